@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail};
 use overturn_dynamics::planar::{
-    fit_braking_tests, simulate, BrakingTests, OverturnLimit, Preset, PresetOptions, Scenario, Soil,
+    fit_braking_tests, simulate_with_criterion, BrakingTests, OverturnLimit, Preset, PresetOptions, Scenario, Soil,
+    TiltVector, TipOverCriterion,
 };
 use overturn_model::Tractor;
+use overturn_stability::general::{GeneralModel, GeneralOptions, TiltPath};
 use overturn_stability::turn::{self, TurnDirection};
 
 use crate::output::{emit, OutputArgs, Report};
@@ -16,8 +18,11 @@ use crate::output::{emit, OutputArgs, Report};
 /// rolling resistance, steering, braking and load transfer, integrated in time;
 /// prints the braking distance and time, the largest lateral acceleration, the
 /// overturn margin against the critical lateral acceleration of `overturn turn`
-/// and the time an inner wheel unloads. With --out: the time series (CSV), the
-/// path, velocity, lateral-acceleration, margin, wheel-load and tyre-force plots.
+/// and the time an inner wheel unloads; the run ends where the tractor begins
+/// to tip over: with a wheel lifted, where the statics' general method says it
+/// overturns under the current lateral and longitudinal acceleration. With
+/// --out: the time series (CSV), the path, velocity, lateral-acceleration,
+/// margin, wheel-load and tyre-force plots.
 ///
 /// With --fit-braking FILE instead of --scenario: fit an effective friction to
 /// measured braking distances and times (e.g. examples/seed002_braking_tests.toml)
@@ -31,7 +36,14 @@ pub struct Args {
     #[arg(long, value_name = "PRESET|FILE", required_unless_present = "fit_braking")]
     pub scenario: Option<String>,
     /// Fit an effective friction to the braking tests in FILE (`overturn.braking-tests.v1`).
-    #[arg(long, value_name = "FILE", conflicts_with = "scenario")]
+    /// The file gives each surface; the manoeuvre options do not apply.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = [
+            "scenario", "speed", "steer", "brake_force", "duration", "soil", "cone_index", "friction", "step_ms",
+        ]
+    )]
     pub fit_braking: Option<PathBuf>,
     /// Initial speed, m/s (straight-acceleration preset: the wheel speed the drive
     /// holds). Presets' defaults: acceleration 4, braking 5, step-steer 5, j-turn 6, steady-circle 2.
@@ -60,23 +72,60 @@ pub struct Args {
     /// RK4 step, ms (default 1; at most 5).
     #[arg(long, value_name = "MS", allow_hyphen_values = true)]
     pub step_ms: Option<f64>,
-    /// Gravity for --fit-braking, m/s² (a scenario gives its own, default standard gravity).
-    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2")]
-    pub gravity: f64,
+    /// Gravity, m/s² (default: the scenario file's `gravity_m_s2`, else standard
+    /// gravity 9.80665). Used by the model, the critical values and the
+    /// tip-over test alike, and by --fit-braking.
+    #[arg(long, value_name = "M_S2", allow_hyphen_values = true)]
+    pub gravity: Option<f64>,
     #[command(flatten)]
     pub output: OutputArgs,
 }
 
 /// The critical lateral accelerations of the statics (`overturn turn`), the
-/// reference of the overturn margin.
+/// reference of the overturn margin; a side on which the tractor does not
+/// overturn within the statics' search (10 g) has an infinite one (margin 1).
 fn critical_limit(t: &Tractor, g: f64) -> anyhow::Result<OverturnLimit> {
-    let left = turn::critical_lateral_acceleration(t, TurnDirection::Left, g)?;
-    let right = turn::critical_lateral_acceleration(t, TurnDirection::Right, g)?;
+    let one = |d: TurnDirection| -> anyhow::Result<f64> {
+        Ok(turn::analyse(t, d, None, g, &GeneralOptions::default())?
+            .critical_lateral_accel
+            .unwrap_or(f64::INFINITY))
+    };
+    let (left, right) = (one(TurnDirection::Left)?, one(TurnDirection::Right)?);
+    let mut method = "overturn turn: quasi-static overturn in a level steady turn".to_string();
+    for (name, a) in [("left", left), ("right", right)] {
+        if a.is_infinite() {
+            method += &format!("; no overturn below 10 g in a {name} turn");
+        }
+    }
     Ok(OverturnLimit {
         left_turn: left,
         right_turn: right,
-        method: "overturn turn: quasi-static overturn in a level steady turn".into(),
+        method,
     })
+}
+
+/// The statics' general method (SPEC §2.2 b) as the handling run's tip-over
+/// test: a state has overturned when, along the tilt path from level to its
+/// d'Alembert tilt vector τ, the weight line leaves the support (for a
+/// pivoting front axle, after the rear body has rolled to the stop).
+struct StaticsTipOver(GeneralModel);
+
+impl TipOverCriterion for StaticsTipOver {
+    fn overturned(&self, tau: TiltVector) -> bool {
+        if !(tau.norm() > 0.0) {
+            return false;
+        }
+        let path = TiltPath {
+            tau0: TiltVector::zeros(),
+            dir: tau,
+            s_max: 1.0,
+        };
+        self.0.events(&path).overturn.is_some_and(|s| s <= 1.0)
+    }
+
+    fn describe(&self) -> String {
+        "the statics' general method (overturn static/turn) under the d'Alembert tilt vector".into()
+    }
 }
 
 fn positive(flag: &str, v: Option<f64>) -> anyhow::Result<()> {
@@ -163,6 +212,9 @@ fn scenario(a: &Args, name: &str, t: &Tractor) -> anyhow::Result<Scenario> {
         s.step = ms * 1e-3;
         s.output_interval = s.output_interval.max(s.step);
     }
+    if let Some(g) = a.gravity {
+        s.gravity = g;
+    }
     s.validate()
         .map_err(|e| anyhow!("invalid handling scenario (after the command-line options)\n{e}"))?;
     Ok(s)
@@ -170,15 +222,14 @@ fn scenario(a: &Args, name: &str, t: &Tractor) -> anyhow::Result<Scenario> {
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let t = crate::input::tractor(&a.tractor)?;
+    positive("--gravity", a.gravity)?;
     if let Some(file) = &a.fit_braking {
-        if !(a.gravity.is_finite() && a.gravity > 0.0) {
-            bail!("--gravity = {}: must be a positive number of m/s²", a.gravity);
-        }
+        let g = a.gravity.unwrap_or(overturn_model::STANDARD_GRAVITY);
         let text = crate::input::read_text(file)?;
         let name = file.display().to_string();
         let tests =
             BrakingTests::from_toml_str(&text, &name).map_err(|e| anyhow!("{name}: invalid braking-test file\n{e}"))?;
-        let fit = fit_braking_tests(&t, &tests, a.gravity)?;
+        let fit = fit_braking_tests(&t, &tests, g)?;
         let doc = overturn_report::handling::fit_document(&t, &fit);
         return emit(
             Report {
@@ -192,7 +243,8 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     let name = a.scenario.as_deref().unwrap_or_default();
     let s = scenario(a, name, &t)?;
     let limit = critical_limit(&t, s.gravity)?;
-    let run = simulate(&t, &s, &limit)?;
+    let criterion = StaticsTipOver(GeneralModel::new(&t, GeneralOptions::default())?);
+    let run = simulate_with_criterion(&t, &s, &limit, &criterion)?;
     let doc = overturn_report::handling::document(&t, &run);
     emit(
         Report {

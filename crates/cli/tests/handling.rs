@@ -148,9 +148,13 @@ fn options_override_the_preset() {
         "--soil",
         "tarmac",
     ]);
-    // 4 m/s less 0.5 s of coasting against the rolling resistance.
+    // 4 m/s less 0.5 s of coasting against the rolling resistance alone:
+    // v = 4 − 0.5·g·ρ with the Wismer–Luth ratio ρ = 0.04 + 1.2/Cn. On tarmac
+    // (cone index 50 MPa) Cn = CI·b·d/N ≥ 50e6·0.42·1.2/25e3 ≈ 1000 for any
+    // wheel load below 25 kN on these tyres, so 0.04 ≤ ρ ≤ 0.041.
     let v = d["braking_speed_m_s"].as_f64().unwrap();
-    assert!(v > 3.6 && v < 4.0, "{v}");
+    let g = 9.80665;
+    assert!(v >= 4.0 - 0.5 * g * 0.041 && v <= 4.0 - 0.5 * g * 0.04, "{v}");
     assert_eq!(d["soil"]["name"], "tarmac");
     let d = json(&[
         "handling",

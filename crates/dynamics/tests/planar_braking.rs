@@ -170,3 +170,35 @@ fn straight_acceleration_reaches_the_wismer_luth_terminal_slip() {
     // The start is wheel spin: the slip of the first sample is 1.
     assert!((run.samples[0].tyres[0].slip - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn standing_tractor_with_the_brake_on_keeps_its_static_loads() {
+    // At rest the brakes and rolling resistance hold the tractor: no
+    // deceleration, so no longitudinal load transfer either.
+    for name in ["reference_4wd.toml", "fiat_666dt.toml"] {
+        let t = tractor(name);
+        let s = Scenario::preset(
+            Preset::Braking,
+            &t,
+            &PresetOptions {
+                speed: Some(0.0),
+                duration: Some(2.0),
+                ..Default::default()
+            },
+        );
+        let run = simulate(&t, &s, &no_limit()).unwrap();
+        let weight = t.mass * s.gravity;
+        let worst = run.samples.iter().fold(0.0f64, |m, p| {
+            (0..4).fold(m, |m, i| m.max((p.tyres[i].normal - run.static_loads[i]).abs()))
+        });
+        let braked = run.samples.iter().filter(|p| p.brake_demand > 0.0).count();
+        println!(
+            "{name}: {braked} samples braked at rest, largest load change {worst:.2e} N, a_x at the end {:.2e}",
+            run.samples.last().unwrap().a_x
+        );
+        assert!(braked > 100);
+        assert!(run.samples.iter().all(|p| p.u == 0.0 && p.a_x == 0.0));
+        // 1e-9 of the weight: the load iteration's tolerance (1e-12) with room for round-off.
+        assert!(worst < 1e-9 * weight, "{worst}");
+    }
+}

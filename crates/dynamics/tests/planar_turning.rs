@@ -94,3 +94,58 @@ fn the_departure_from_the_kinematic_radius_is_tyre_side_slip() {
     // 10 % on the ratio 10: the saturation of the cubic is not quite linear.
     assert!((e_soft / e_stiff / 10.0 - 1.0).abs() < 0.1, "{e_soft} / {e_stiff}");
 }
+
+#[test]
+fn stiff_tyres_at_walking_speed_stay_stable_at_any_step() {
+    // Very stiff tyres (C = 100/rad) at 0.3 m/s: the lateral tyre mode decays
+    // at λ ≈ C g/u ≈ 3300/s, beyond the explicit step's stability at 1 ms
+    // (λh ≈ 3.3 > 2.785); the run shortens its steps so that λh stays below
+    // 2.5. The tractor then follows the circle, with the CoG's lateral
+    // acceleration that of the kinematic path: V²/R_cog towards the turn
+    // centre on the rear axle line, of which the body's y axis sees R/R_cog.
+    let t = tractor("reference_4wd.toml");
+    let (speed, steer) = (0.3, 20f64.to_radians());
+    let l = t.wheels().unwrap().wheelbase;
+    for step in [1e-3, 5e-3] {
+        let mut s = Scenario::preset(
+            Preset::SteadyCircle,
+            &t,
+            &PresetOptions {
+                speed: Some(speed),
+                steer: Some(steer),
+                duration: Some(4.0),
+                ..Default::default()
+            },
+        );
+        s.lateral = LateralForceModel::LimitedCubic {
+            cornering_stiffness: Some(100.0),
+        };
+        s.step = step;
+        s.output_interval = 0.01;
+        let limit = OverturnLimit::support_axis(&t, s.gravity).unwrap();
+        let run = simulate(&t, &s, &limit).unwrap();
+        // The rear axle centre on radius R = L/tan δ, the CoG at x_cg ahead of it.
+        let r = l / steer.tan();
+        let r_cog = r.hypot(t.cog.x);
+        let kinematic = |v: f64| v * v * r / (r_cog * r_cog);
+        let settled: Vec<_> = run.samples.iter().filter(|p| p.t >= 2.0).collect();
+        let worst = settled
+            .iter()
+            .fold(0.0f64, |m, p| m.max((p.a_y / kinematic(p.speed()) - 1.0).abs()));
+        let last = run.samples.last().unwrap();
+        println!(
+            "step {} ms: {} of {} steps shortened; a_y {:.5} m/s², kinematic {:.5}; largest deviation after 2 s {:.2e}",
+            step * 1e3,
+            run.shortened_steps,
+            run.steps,
+            last.a_y,
+            kinematic(last.speed()),
+            worst
+        );
+        assert!(run.shortened_steps > 0);
+        // 0.2 %: the side slip of C = 100 tyres and the rolling-resistance
+        // understeer (radius +0.1 % in the slow-turn test at C = 50); an
+        // unstable step gave 2.09 m/s² against 0.014 (150 times).
+        assert!(worst < 2e-3, "{worst}");
+    }
+}

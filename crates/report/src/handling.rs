@@ -2,7 +2,7 @@
 //! (document, text, time-series CSV, path and time plots), and the fit of
 //! measured braking tests.
 
-use overturn_dynamics::planar::{BrakingFit, EventKind, HandlingRun, Sample, WHEEL_LABELS};
+use overturn_dynamics::planar::{BrakingFit, EventKind, HandlingRun, Sample};
 use overturn_model::Tractor;
 use serde::Serialize;
 
@@ -39,6 +39,11 @@ pub struct EventDoc {
     pub event: String,
     /// The wheel, for lifts and landings.
     pub wheel: Option<String>,
+    /// For a tip-over, what decided it: `criterion` (the statics' quasi-static
+    /// test with a wheel lifted), `support` (the resultant left the planar
+    /// three-wheel support) or `lost_support` (no load distribution carries
+    /// the tractor).
+    pub cause: Option<String>,
     /// Lateral acceleration then, m/s².
     pub lateral_accel_m_s2: f64,
     /// Speed then, m/s.
@@ -73,16 +78,28 @@ pub struct HandlingDoc {
     pub step_s: f64,
     /// Steps taken.
     pub steps: usize,
+    /// Steps shortened below `step_s` for the stability of the explicit step
+    /// (stiff tyre dynamics at low speed).
+    pub shortened_steps: usize,
+    /// Model evaluations whose load transfer stalled short of its tolerance
+    /// (1e-12 of the weight) and took the closest loads (residual at most 1e-3
+    /// of the weight): a tyre working right at its friction limit.
+    pub approximate_load_evaluations: usize,
+    /// Largest residual of those loads, as a fraction of the weight.
+    pub max_load_residual_fraction: f64,
     /// The ground.
     pub soil: SoilDoc,
     /// Yaw inertia used, kg·m².
     pub yaw_inertia_kg_m2: f64,
-    /// Critical lateral acceleration of a left turn (the statics), m/s².
-    pub critical_lateral_accel_left_turn_m_s2: f64,
-    /// Critical lateral acceleration of a right turn, m/s².
-    pub critical_lateral_accel_right_turn_m_s2: f64,
+    /// Critical lateral acceleration of a left turn (the statics), m/s²
+    /// (`null`: the tractor does not overturn to that side; margin 1 there).
+    pub critical_lateral_accel_left_turn_m_s2: Option<f64>,
+    /// Critical lateral acceleration of a right turn, m/s² (`null` as above).
+    pub critical_lateral_accel_right_turn_m_s2: Option<f64>,
     /// Where the critical values come from.
     pub critical_method: String,
+    /// What decides the tip-over that ends a run.
+    pub tip_over_rule: String,
     /// Start of braking, s (`null` without braking).
     pub braking_start_s: Option<f64>,
     /// Speed at the start of braking, m/s.
@@ -111,8 +128,14 @@ pub struct HandlingDoc {
     pub first_wheel_lift_time_s: Option<f64>,
     /// That wheel.
     pub first_wheel_lift_wheel: Option<String>,
-    /// Time the tip-over begins (the resultant leaves the support of the wheels on the ground), s.
+    /// Time the tip-over begins, s (`null`: no tip-over).
     pub tip_over_time_s: Option<f64>,
+    /// What decided it (see [`EventDoc::cause`]).
+    pub tip_over_cause: Option<String>,
+    /// Lateral acceleration of the CoG then, m/s².
+    pub tip_over_lateral_accel_m_s2: Option<f64>,
+    /// Longitudinal acceleration of the CoG then, m/s².
+    pub tip_over_longitudinal_accel_m_s2: Option<f64>,
     /// Largest speed, m/s.
     pub max_speed_m_s: f64,
     /// Speed at the end, m/s.
@@ -135,14 +158,19 @@ pub struct HandlingDoc {
     pub assumptions: Vec<String>,
 }
 
-fn event_name(k: EventKind) -> (&'static str, Option<String>) {
+fn event_name(k: EventKind, labels: &[String; 4]) -> (&'static str, Option<String>) {
     match k {
         EventKind::BrakingStart => ("braking_start", None),
-        EventKind::WheelLift { wheel } => ("wheel_lift", Some(WHEEL_LABELS[wheel].to_string())),
-        EventKind::WheelLanding { wheel } => ("wheel_landing", Some(WHEEL_LABELS[wheel].to_string())),
-        EventKind::TipOver => ("tip_over", None),
+        EventKind::WheelLift { wheel } => ("wheel_lift", Some(labels[wheel].clone())),
+        EventKind::WheelLanding { wheel } => ("wheel_landing", Some(labels[wheel].clone())),
+        EventKind::TipOver { .. } => ("tip_over", None),
         EventKind::Stopped => ("stopped", None),
     }
+}
+
+/// A critical value for outputs: `None` where it is infinite.
+fn finite(a: f64) -> Option<f64> {
+    a.is_finite().then_some(a)
 }
 
 /// Build the document.
@@ -153,7 +181,7 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
         .map(|i| {
             let loads = run.samples.iter().map(|p| p.tyres[i].normal);
             WheelDoc {
-                wheel: WHEEL_LABELS[i].into(),
+                wheel: run.wheel_labels[i].clone(),
                 static_load_n: run.static_loads[i],
                 min_load_n: loads.clone().fold(f64::INFINITY, f64::min),
                 max_load_n: loads.fold(f64::NEG_INFINITY, f64::max),
@@ -168,15 +196,19 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
         end_time_s: run.end_time,
         step_s: run.step,
         steps: run.steps,
+        shortened_steps: run.shortened_steps,
+        approximate_load_evaluations: run.approximate_load_evaluations,
+        max_load_residual_fraction: run.max_load_residual,
         soil: SoilDoc {
             name: run.soil.name.clone(),
             cone_index_kpa: run.soil.cone_index / 1e3,
             friction: run.soil.friction,
         },
         yaw_inertia_kg_m2: run.yaw_inertia,
-        critical_lateral_accel_left_turn_m_s2: run.limit.left_turn,
-        critical_lateral_accel_right_turn_m_s2: run.limit.right_turn,
+        critical_lateral_accel_left_turn_m_s2: finite(run.limit.left_turn),
+        critical_lateral_accel_right_turn_m_s2: finite(run.limit.right_turn),
         critical_method: run.limit.method.clone(),
+        tip_over_rule: run.tip_over_rule.clone(),
         braking_start_s: b.map(|b| b.start),
         braking_speed_m_s: b.map(|b| b.speed_at_start),
         braking_distance_m: b.and_then(|b| b.distance),
@@ -187,11 +219,14 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
         min_overturn_margin: s.min_overturn_margin,
         min_overturn_margin_time_s: s.time_of_min_margin,
         inner_wheel_lift_time_s: s.inner_wheel_lift.as_ref().map(|l| l.time),
-        inner_wheel_lift_wheel: s.inner_wheel_lift.as_ref().map(|l| WHEEL_LABELS[l.wheel].to_string()),
+        inner_wheel_lift_wheel: s.inner_wheel_lift.as_ref().map(|l| run.wheel_labels[l.wheel].clone()),
         inner_wheel_lift_lateral_accel_m_s2: s.inner_wheel_lift.as_ref().map(|l| l.lateral_acceleration),
         first_wheel_lift_time_s: s.first_wheel_lift.as_ref().map(|l| l.time),
-        first_wheel_lift_wheel: s.first_wheel_lift.as_ref().map(|l| WHEEL_LABELS[l.wheel].to_string()),
-        tip_over_time_s: s.tip_over_time,
+        first_wheel_lift_wheel: s.first_wheel_lift.as_ref().map(|l| run.wheel_labels[l.wheel].clone()),
+        tip_over_time_s: s.tip_over.as_ref().map(|x| x.time),
+        tip_over_cause: s.tip_over.as_ref().map(|x| x.cause.name().to_string()),
+        tip_over_lateral_accel_m_s2: s.tip_over.as_ref().map(|x| x.lateral_acceleration),
+        tip_over_longitudinal_accel_m_s2: s.tip_over.as_ref().map(|x| x.longitudinal_acceleration),
         max_speed_m_s: s.max_speed,
         final_speed_m_s: s.final_speed,
         distance_m: s.distance,
@@ -204,14 +239,18 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
             .events
             .iter()
             .map(|e| {
-                let (name, wheel) = event_name(e.kind);
+                let (name, wheel) = event_name(e.kind, &run.wheel_labels);
                 EventDoc {
                     time_s: e.time,
                     event: name.into(),
                     wheel,
+                    cause: match e.kind {
+                        EventKind::TipOver { cause } => Some(cause.name().into()),
+                        _ => None,
+                    },
                     lateral_accel_m_s2: e.lateral_acceleration,
                     speed_m_s: e.speed,
-                    description: e.describe(),
+                    description: e.describe(&run.wheel_labels),
                 }
             })
             .collect(),
@@ -242,10 +281,26 @@ pub fn text(d: &HandlingDoc) -> String {
         d.steps,
         f(1e3 * d.step_s, 3)
     );
+    if d.shortened_steps > 0 {
+        s += &format!(
+            "                         {} steps shortened for the stability of the explicit step (stiff tyres at low speed)\n",
+            d.shortened_steps
+        );
+    }
+    if d.approximate_load_evaluations > 0 {
+        s += &format!(
+            "  warning                {} evaluations took loads whose load-transfer residual is up to {:.1e} of the weight (a tyre at its friction limit)\n",
+            d.approximate_load_evaluations, d.max_load_residual_fraction
+        );
+    }
+    let crit = |a: Option<f64>| match a {
+        Some(a) => format!("{} m/s²", f(a, 3)),
+        None => "none (does not overturn to that side; margin 1)".into(),
+    };
     s += &format!(
-        "  critical lateral accel left turn {} m/s², right turn {} m/s² ({})\n",
-        f(d.critical_lateral_accel_left_turn_m_s2, 3),
-        f(d.critical_lateral_accel_right_turn_m_s2, 3),
+        "  critical lateral accel left turn {}, right turn {} ({})\n",
+        crit(d.critical_lateral_accel_left_turn_m_s2),
+        crit(d.critical_lateral_accel_right_turn_m_s2),
         d.critical_method
     );
     s += &format!(
@@ -279,8 +334,15 @@ pub fn text(d: &HandlingDoc) -> String {
         }
     }
     if let Some(t) = d.tip_over_time_s {
-        s += &format!("  tip-over begins        at {} s\n", f(t, 4));
+        s += &format!(
+            "  tip-over begins        at {} s, lateral accel {} m/s², longitudinal {} m/s² ({})\n",
+            f(t, 4),
+            fo(d.tip_over_lateral_accel_m_s2, 3),
+            fo(d.tip_over_longitudinal_accel_m_s2, 3),
+            d.tip_over_cause.as_deref().unwrap_or("")
+        );
     }
+    s += &format!("  tip-over rule          {}\n", d.tip_over_rule);
     if let Some(t0) = d.braking_start_s {
         s += &format!(
             "  braking                from {} s at {} m/s: distance {} m, time {} s, mean deceleration {} m/s²\n",
@@ -332,8 +394,8 @@ pub fn text(d: &HandlingDoc) -> String {
     s
 }
 
-/// Column names of the time series.
-pub fn time_series_columns() -> Vec<String> {
+/// Column names of the time series, with the run's wheel labels.
+pub fn time_series_columns(labels: &[String; 4]) -> Vec<String> {
     let mut c: Vec<String> = [
         "t_s",
         "x_m",
@@ -352,7 +414,7 @@ pub fn time_series_columns() -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    for w in WHEEL_LABELS {
+    for w in labels {
         let w = w.replace('-', "_");
         for q in [
             "steer_deg",
@@ -373,7 +435,7 @@ pub fn time_series_columns() -> Vec<String> {
 
 /// The time series as a table (the data every plot is drawn from).
 pub fn time_series(run: &HandlingRun) -> Table {
-    let mut t = Table::with_columns(time_series_columns());
+    let mut t = Table::with_columns(time_series_columns(&run.wheel_labels));
     for p in &run.samples {
         let mut row = vec![
             p.t,
@@ -411,9 +473,9 @@ pub fn time_series(run: &HandlingRun) -> Table {
 fn with_events(mut plot: LinePlot, run: &HandlingRun) -> LinePlot {
     for e in &run.events {
         let label = match e.kind {
-            EventKind::WheelLift { wheel } => format!("{} lifts", WHEEL_LABELS[wheel]),
-            EventKind::WheelLanding { wheel } => format!("{} lands", WHEEL_LABELS[wheel]),
-            EventKind::TipOver => "tip-over".into(),
+            EventKind::WheelLift { wheel } => format!("{} lifts", run.wheel_labels[wheel]),
+            EventKind::WheelLanding { wheel } => format!("{} lands", run.wheel_labels[wheel]),
+            EventKind::TipOver { .. } => "tip-over".into(),
             EventKind::Stopped => "at rest".into(),
             EventKind::BrakingStart => "brakes on".into(),
         };
@@ -526,9 +588,9 @@ pub fn path_svg(t: &Tractor, run: &HandlingRun) -> String {
             continue;
         };
         let (color, label) = match e.kind {
-            EventKind::WheelLift { wheel } => ("#d62728", format!("{} lifts", WHEEL_LABELS[wheel])),
-            EventKind::WheelLanding { wheel } => ("#2ca02c", format!("{} lands", WHEEL_LABELS[wheel])),
-            EventKind::TipOver => ("#d62728", "tip-over".to_string()),
+            EventKind::WheelLift { wheel } => ("#d62728", format!("{} lifts", run.wheel_labels[wheel])),
+            EventKind::WheelLanding { wheel } => ("#2ca02c", format!("{} lands", run.wheel_labels[wheel])),
+            EventKind::TipOver { .. } => ("#d62728", "tip-over".to_string()),
             EventKind::Stopped => ("#000000", "at rest".to_string()),
             EventKind::BrakingStart => ("#ff7f0e", "brakes on".to_string()),
         };
@@ -561,10 +623,14 @@ pub fn artifacts(t: &Tractor, run: &HandlingRun) -> Vec<Artifact> {
         "lateral acceleration (m/s²)",
     )
     .with_series(series(run, "a_y of the CoG", |p| p.a_y));
-    if crit_l.is_finite() && crit_r.is_finite() {
-        lateral = lateral
-            .with_series(Series::new("critical, left turn", vec![(0.0, crit_l), (t_end, crit_l)]).dashed())
-            .with_series(Series::new("critical, right turn", vec![(0.0, -crit_r), (t_end, -crit_r)]).dashed());
+    // A side without a finite critical value has no line.
+    if crit_l.is_finite() {
+        lateral =
+            lateral.with_series(Series::new("critical, left turn", vec![(0.0, crit_l), (t_end, crit_l)]).dashed());
+    }
+    if crit_r.is_finite() {
+        lateral =
+            lateral.with_series(Series::new("critical, right turn", vec![(0.0, -crit_r), (t_end, -crit_r)]).dashed());
     }
     let lateral = with_events(lateral, run);
     let margin = with_events(
@@ -582,7 +648,7 @@ pub fn artifacts(t: &Tractor, run: &HandlingRun) -> Vec<Artifact> {
         "time (s)",
         "lateral force across the wheel (N)",
     );
-    for (i, label) in WHEEL_LABELS.iter().enumerate() {
+    for (i, label) in run.wheel_labels.iter().enumerate() {
         loads = loads.with_series(series(run, label, |p| p.tyres[i].normal));
         lateral_forces = lateral_forces.with_series(series(run, label, |p| p.tyres[i].lateral));
     }

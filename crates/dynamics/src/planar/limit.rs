@@ -6,15 +6,57 @@
 //! tipping-axis value of SPEC §2.3 computed here, for library users without
 //! the statics crate and as an independent cross-check of it.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use overturn_model::{ModelError, Tractor};
+
+/// A tilt vector `τ = g_xy/|g_z|` in vehicle axes (x forward, y left),
+/// dimensionless: the convention of the statics (SPEC §0, §2.2 b).
+pub type TiltVector = Vector2<f64>;
+
+/// A quasi-static tip-over test supplied by the caller (for the command-line
+/// program: the general method of the statics, SPEC §2.2 b), so that the
+/// planar model's tip-over follows the statics without this crate depending
+/// on them.
+///
+/// While a wheel has lifted, the run asks it at every step whether the
+/// tractor overturns under the d'Alembert *tilt vector* of the current state,
+/// `τ = −(a_x, a_y)/g` in vehicle axes (SPEC §0): the in-plane shift, per unit
+/// height, of the resultant of weight and inertia force, in the convention of
+/// the statics (a slope falling to the right has `τ_y < 0`, and so has a left
+/// turn, whose inertia force points to the right). The run ends with a
+/// tip-over event where the answer turns to `true`, located like the other
+/// events.
+///
+/// This matters for a pivoting front axle: the pivot carries no roll moment
+/// until its stop, so after an inner rear wheel lifts the rear body tips
+/// about the line from the outer rear contact to the pivot and rolls to the
+/// stop; whether the tractor then overturns is the statics' answer, which the
+/// planar model's rigid three-wheel support cannot give. Any
+/// `Fn(TiltVector) -> bool` is a criterion.
+pub trait TipOverCriterion {
+    /// Does the tractor overturn quasi-statically under the tilt vector `tau`?
+    fn overturned(&self, tau: TiltVector) -> bool;
+
+    /// What the criterion is, in words, for outputs.
+    fn describe(&self) -> String {
+        "a quasi-static tip-over criterion supplied by the caller".into()
+    }
+}
+
+impl<F: Fn(TiltVector) -> bool> TipOverCriterion for F {
+    fn overturned(&self, tau: TiltVector) -> bool {
+        self(tau)
+    }
+}
 
 /// Critical lateral accelerations for turns to either side, m/s².
 #[derive(Debug, Clone, PartialEq)]
 pub struct OverturnLimit {
-    /// Turning left (lateral acceleration towards +y, tipping to the right), m/s².
+    /// Turning left (lateral acceleration towards +y, tipping to the right),
+    /// m/s²; `f64::INFINITY` where the tractor does not overturn to that side.
     pub left_turn: f64,
-    /// Turning right (lateral acceleration towards −y, tipping to the left), m/s².
+    /// Turning right (lateral acceleration towards −y, tipping to the left),
+    /// m/s²; `f64::INFINITY` where the tractor does not overturn to that side.
     pub right_turn: f64,
     /// Where the values come from, in words.
     pub method: String,
@@ -31,7 +73,8 @@ impl OverturnLimit {
     }
 
     /// Overturn margin `1 − |a_y| / a_crit`: 1 with no lateral acceleration,
-    /// 0 at the critical value, negative beyond it.
+    /// 0 at the critical value, negative beyond it; 1 on a side whose
+    /// critical value is infinite (the tractor cannot overturn to that side).
     pub fn margin(&self, a_y: f64) -> f64 {
         1.0 - a_y.abs() / self.for_lateral_acceleration(a_y)
     }

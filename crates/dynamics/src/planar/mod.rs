@@ -23,7 +23,11 @@
 //!   or the seed's cubic), within what the friction circle leaves.
 //!
 //! The overturn margin is the lateral acceleration against the critical one of
-//! the statics ([`OverturnLimit`]); the run also reports when a wheel unloads.
+//! the statics ([`OverturnLimit`]); the run also reports when a wheel unloads,
+//! and ends where the tractor begins to tip over: where the resultant leaves
+//! the rigid three-wheel support after a lift, or, with
+//! [`simulate_with_criterion`], where a quasi-static criterion supplied by the
+//! caller (the statics, for a pivoting front axle) says it overturns.
 //!
 //! ```
 //! use overturn_dynamics::planar::{simulate, OverturnLimit, Preset, PresetOptions, Scenario};
@@ -66,13 +70,16 @@ pub use braking_fit::{
     fit_braking_tests, BrakingFit, BrakingSurface, BrakingTests, RunResidual, SurfaceFit, BRAKING_TESTS_SCHEMA,
 };
 pub use lateral::{limited_cubic, seed_cubic, LateralForceModel, DEFAULT_CORNERING_STIFFNESS};
-pub use limit::OverturnLimit;
-pub use model::{steady_turn_loads, TyreForces, LOW_SPEED_REGULARISATION, WHEEL_LABELS};
+pub use limit::{OverturnLimit, TiltVector, TipOverCriterion};
+pub use model::{steady_turn_loads, TyreForces, LOAD_FALLBACK_TOLERANCE, LOW_SPEED_REGULARISATION};
 pub use scenario::{
     Axles, Braking, Differential, Drive, DriveInput, Preset, PresetOptions, Scenario, Steering,
     DEFAULT_OUTPUT_INTERVAL, DEFAULT_STEP, MAX_STEP, SCENARIO_SCHEMA,
 };
-pub use simulate::{simulate, BrakingResult, EndReason, Event, EventKind, HandlingRun, Sample, Summary, WheelLift};
+pub use simulate::{
+    simulate, simulate_with_criterion, BrakingResult, EndReason, Event, EventKind, HandlingRun, Sample, Summary,
+    TipOver, TipOverCause, WheelLift, STABLE_DECAY_STEP,
+};
 pub use table::{LinearPiece, PiecewiseLinear};
 pub use terramechanics::{Soil, DEFAULT_FRICTION, SOIL_PRESETS};
 

@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::error::Checker;
-use overturn_model::{ModelError, Tractor};
+use overturn_model::{End, ModelError, Tractor};
 
 use super::lateral::{limited_cubic, seed_cubic, LateralForceModel, DEFAULT_CORNERING_STIFFNESS};
 use super::scenario::{Axles, Differential, DriveInput, Scenario, Steering};
@@ -15,8 +15,59 @@ use super::terramechanics::{
 };
 use super::PlanarError;
 
-/// Labels of the four wheels, in the order of every per-wheel array.
-pub const WHEEL_LABELS: [&str; 4] = ["rear-right", "rear-left", "front-right", "front-left"];
+/// The four wheels as the tractor model names and places them
+/// ([`Tractor::ground_contacts`], [`Tractor::contact_groups`]): labels,
+/// ground positions in vehicle axes (m) and sides (−1 right, +1 left), in
+/// the order of every per-wheel array of the handling model (rear-right,
+/// rear-left, front-right, front-left: the contact-group order of a wheeled
+/// tractor, checked here because the drive, brake and steering arrays rely on it).
+#[derive(Debug, Clone)]
+pub(crate) struct WheelLayout {
+    pub labels: [String; 4],
+    pub pos: [(f64, f64); 4],
+    pub side: [f64; 4],
+}
+
+impl WheelLayout {
+    pub fn of(t: &Tractor) -> Result<WheelLayout, PlanarError> {
+        if t.wheels().is_none() {
+            return Err(ModelError::invalid(
+                "kind",
+                "\"tracked\"",
+                "the planar handling model needs a wheeled tractor (four tyres)",
+            )
+            .into());
+        }
+        let contacts = t.ground_contacts();
+        let groups = t.contact_groups();
+        let expected = [
+            (End::Rear, -1.0),
+            (End::Rear, 1.0),
+            (End::Front, -1.0),
+            (End::Front, 1.0),
+        ];
+        let ordered = contacts.len() == 4
+            && groups.len() == 4
+            && contacts
+                .iter()
+                .zip(&expected)
+                .enumerate()
+                .all(|(i, (c, (end, side)))| c.group == i && c.end == *end && c.side == *side);
+        if !ordered {
+            return Err(PlanarError::Numerical {
+                time: 0.0,
+                what:
+                    "the tractor's wheel contacts are not in the order rear-right, rear-left, front-right, front-left"
+                        .into(),
+            });
+        }
+        Ok(WheelLayout {
+            labels: std::array::from_fn(|i| groups[i].label.clone()),
+            pos: std::array::from_fn(|i| (contacts[i].position.x, contacts[i].position.y)),
+            side: std::array::from_fn(|i| contacts[i].side),
+        })
+    }
+}
 
 /// Below this forward speed of a wheel, m/s, its slip angle is computed with
 /// this speed in the denominator: the slip angle of a wheel that hardly rolls
@@ -25,10 +76,19 @@ pub const LOW_SPEED_REGULARISATION: f64 = 0.1;
 
 /// Load-transfer fixed point: relative tolerance on the normal loads (of the weight).
 const LOAD_TOLERANCE: f64 = 1e-12;
+/// Load-transfer fixed point: the residual (of the weight) accepted as a last
+/// resort where no method reaches [`LOAD_TOLERANCE`] (see `Vehicle::evaluate`):
+/// 0.1 % of the weight moves the accelerations by at most about 1e-3 g in that
+/// one evaluation. Every evaluation accepted this way is counted and its
+/// residual reported with the run (`HandlingRun::approximate_load_evaluations`,
+/// `max_load_residual`), so that no answer rests on it silently.
+pub const LOAD_FALLBACK_TOLERANCE: f64 = 1e-3;
 /// Load-transfer fixed point: most accelerated iterations before switching to Newton.
 const ANDERSON_ITERATIONS: usize = 30;
 /// Load-transfer fixed point: most Newton iterations before the damped iteration.
 const LOAD_NEWTON_ITERATIONS: usize = 40;
+/// Load-transfer fixed point: most chord iterations (see `Vehicle::evaluate`).
+const LOAD_CHORD_ITERATIONS: usize = 0;
 /// Load-transfer fixed point: most damped iterations before a numerical failure.
 const LOAD_DAMPED_ITERATIONS: usize = 2000;
 
@@ -86,7 +146,7 @@ struct LoadModel {
 
 impl LoadModel {
     /// The load model of a wheeled tractor (positions, mass, pivot or tyre springs).
-    fn new(t: &Tractor, g: f64, assumptions: &mut Vec<String>) -> Result<LoadModel, PlanarError> {
+    fn new(t: &Tractor, layout: &WheelLayout, g: f64, assumptions: &mut Vec<String>) -> Result<LoadModel, PlanarError> {
         let w = t.wheels().ok_or_else(|| {
             ModelError::invalid(
                 "kind",
@@ -95,7 +155,7 @@ impl LoadModel {
             )
         })?;
         let (l, tf, tr) = (w.wheelbase, w.front_track, w.rear_track);
-        let pos = [(0.0, -0.5 * tr), (0.0, 0.5 * tr), (l, -0.5 * tf), (l, 0.5 * tf)];
+        let pos = layout.pos;
         let support = match t.front_axle {
             Some(a) => Support::Pivot {
                 height: a.pivot.z,
@@ -175,6 +235,13 @@ impl LoadModel {
     /// Loads for CoG accelerations `a_x, a_y` (vehicle axes, m/s²), the lateral
     /// force of the front tyres `fy_front` (N, vehicle y) and the lateral
     /// acceleration of the front body's CoG (m/s²).
+    ///
+    /// Where a wheel lifts, at most one three-wheel support is feasible: the
+    /// load sets that satisfy the three rigid-body equations differ by
+    /// multiples of the one twist mode `z` (Σz = Σz x = Σz y = 0, signs
+    /// alternating around the four wheels), so dropping wheel j or k both
+    /// leave non-negative loads only where the two coincide. The lifted wheel
+    /// is therefore a function of the state; no hysteresis is needed.
     fn solve(&self, g: f64, a_x: f64, a_y: f64, fy_front: f64, a_y_front: f64) -> Loads {
         let b = self.rhs(a_x, a_y);
         let four = match &self.support {
@@ -212,12 +279,9 @@ impl LoadModel {
         }
         // A wheel lifts: the other three carry the tractor as a rigid body. Of
         // the wheels the four-contact solution would pull down, drop the one
-        // whose removal leaves every other load non-negative.
-        let mut best: Option<(f64, usize, [f64; 4])> = None;
-        for j in 0..4 {
-            if four[j] >= 0.0 {
-                continue;
-            }
+        // whose removal leaves every other load non-negative (the one leaving
+        // the largest smallest load).
+        let three = |j: usize| {
             let nv = self.three[j] * Vector3::new(b[0], b[1], b[2]);
             let mut active = [0.0; 4];
             let mut k = 0;
@@ -227,7 +291,14 @@ impl LoadModel {
                     k += 1;
                 }
             }
-            let min = nv.min();
+            (nv.min(), active)
+        };
+        let mut best: Option<(f64, usize, [f64; 4])> = None;
+        for j in 0..4 {
+            if four[j] >= 0.0 {
+                continue;
+            }
+            let (min, active) = three(j);
             if best.is_none_or(|(m, _, _)| min > m) {
                 best = Some((min, j, active));
             }
@@ -401,6 +472,15 @@ pub(crate) struct Evaluation {
     pub loads: Loads,
     pub tyres: [TyreForces; 4],
     pub iterations: usize,
+    /// Residual of the accepted loads, as a fraction of the weight, where the
+    /// last resort of `Vehicle::evaluate` was taken; 0 where the iteration
+    /// reached [`LOAD_TOLERANCE`].
+    pub load_residual: f64,
+    /// `false` when the load-transfer problem has no solution because the
+    /// support changes under it (two wheels unloading together, the
+    /// three-wheel support giving way): the tractor is tipping over. The other
+    /// fields then hold the last trial and must not be integrated.
+    pub resolved: bool,
 }
 
 /// The handling model of one tractor in one scenario.
@@ -414,8 +494,8 @@ pub(crate) struct Vehicle {
     pub front_track: f64,
     /// Wheel positions relative to the CoG, m.
     rho: [(f64, f64); 4],
-    /// Wheel positions in vehicle axes (ground), m.
-    pub pos: [(f64, f64); 4],
+    /// Labels, ground positions and sides of the wheels.
+    pub layout: WheelLayout,
     width: [f64; 4],
     diameter: [f64; 4],
     rolling_radius: [f64; 4],
@@ -455,9 +535,9 @@ impl Vehicle {
             )
         })?;
         let mut assumptions = Vec::new();
-        let (l, tf, tr) = (w.wheelbase, w.front_track, w.rear_track);
-        let pos = [(0.0, -0.5 * tr), (0.0, 0.5 * tr), (l, -0.5 * tf), (l, 0.5 * tf)];
-        let rho = pos.map(|(x, y)| (x - t.cog.x, y - t.cog.y));
+        let (l, tf) = (w.wheelbase, w.front_track);
+        let layout = WheelLayout::of(t)?;
+        let rho = layout.pos.map(|(x, y)| (x - t.cog.x, y - t.cog.y));
         let tyres = [w.rear_tyre, w.rear_tyre, w.front_tyre, w.front_tyre];
         let izz = t.inertia[(2, 2)];
         if t.inertia_source.is_estimate() {
@@ -567,7 +647,7 @@ impl Vehicle {
         c.finish()?;
 
         let g = s.gravity;
-        let loads = LoadModel::new(t, g, &mut assumptions)?;
+        let loads = LoadModel::new(t, &layout, g, &mut assumptions)?;
         let static_loads = loads.solve(g, 0.0, 0.0, 0.0, 0.0).active;
         let count = |b: [bool; 4]| b.iter().filter(|x| **x).count() as f64;
         Ok(Vehicle {
@@ -578,7 +658,7 @@ impl Vehicle {
             wheelbase: l,
             front_track: tf,
             rho,
-            pos,
+            layout,
             width: tyres.map(|ty| ty.width),
             diameter: tyres.map(|ty| 2.0 * ty.radius),
             rolling_radius: tyres.map(|ty| ty.rolling_radius),
@@ -634,6 +714,7 @@ impl Vehicle {
 
     /// The load map of the load-transfer problem: tyre forces for the loads
     /// `n`, the accelerations they give, and the loads those accelerations give.
+    #[allow(clippy::too_many_arguments)]
     fn load_map(
         &self,
         y: &State,
@@ -641,7 +722,7 @@ impl Vehicle {
         inp: &InputValues,
         n: &[f64; 4],
     ) -> (Loads, [TyreForces; 4], [f64; 3]) {
-        let r = y[2];
+        let [u, v, r, ..] = *y;
         let tyres = self.tyre_forces(k, inp, n);
         let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
         for (tf, rho) in tyres.iter().zip(&self.rho) {
@@ -649,7 +730,16 @@ impl Vehicle {
             fy += tf.fy;
             mz += rho.0 * tf.fy - rho.1 * tf.fx;
         }
-        let a_x = fx / self.mass;
+        let mut a_x = fx / self.mass;
+        // At rest (exactly, as at a standing start) the resistances and brakes
+        // are static: they hold the tractor but cannot push it backwards, so
+        // the forward acceleration is at least zero, and the loads carry that
+        // acceleration, not the one the sliding forces would give. A moving
+        // tractor is not clamped, so that an RK4 stage past the standstill
+        // continues the motion and the standstill event is found.
+        if u == 0.0 {
+            a_x = (a_x + v * r).max(0.0) - v * r;
+        }
         let a_y = fy / self.mass;
         let r_dot = mz / self.izz;
         let loads = match &self.loads.support {
@@ -669,6 +759,12 @@ impl Vehicle {
     /// is updated) while that contracts well, else by Newton's method with a
     /// finite-difference Jacobian and backtracking (needed where a driven
     /// wheel works on its friction circle and plain iteration oscillates).
+    ///
+    /// When no fixed point is found and the trials saw
+    /// the support change (a trial without a feasible support, or the lifted
+    /// wheel differing between trials), the load map has no fixed point
+    /// because the tractor is leaving its support: the evaluation is returned
+    /// unresolved (a tip-over) rather than as an error.
     pub fn evaluate(
         &self,
         time: f64,
@@ -680,8 +776,37 @@ impl Vehicle {
         let kin = self.kinematics(y, inp);
         let mut n = *guess;
         let mut iterations = 0;
+        // Whether the trials saw the support change (see above).
+        let first_lifted: std::cell::Cell<Option<Option<usize>>> = std::cell::Cell::new(None);
+        let support_changed = std::cell::Cell::new(false);
+        // The trial with the smallest residual, for the last resort below.
+        type Trial = (Loads, [TyreForces; 4], [f64; 3]);
+        let closest: std::cell::Cell<(f64, [f64; 4], Option<Trial>)> =
+            std::cell::Cell::new((f64::INFINITY, *guess, None));
+        let map = |n: &[f64; 4]| {
+            let out = self.load_map(y, &kin, inp, n);
+            let size = out
+                .0
+                .active
+                .iter()
+                .zip(n)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            if size < closest.get().0 {
+                closest.set((size, *n, Some(out)));
+            }
+            match first_lifted.get() {
+                None => first_lifted.set(Some(out.0.lifted)),
+                Some(l) if l != out.0.lifted => support_changed.set(true),
+                _ => {}
+            }
+            if !out.0.feasible {
+                support_changed.set(true);
+            }
+            out
+        };
         let max_change = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
         let mut solved: Option<(Loads, [TyreForces; 4], [f64; 3])> = None;
+        let mut fallback_residual = None;
         // Anderson acceleration (depth 3) of the iteration n ← G(n): the next
         // loads combine the last maps so as to cancel the residual f = G(n) − n
         // in the span of its recent changes. On this four-unknown problem it
@@ -691,7 +816,7 @@ impl Vehicle {
         let mut best = f64::INFINITY;
         while iterations < ANDERSON_ITERATIONS {
             iterations += 1;
-            let (loads, tyres, acc) = self.load_map(y, &kin, inp, &n);
+            let (loads, tyres, acc) = map(&n);
             let change = max_change(&loads.active, &n);
             if change <= tol {
                 solved = Some((loads, tyres, acc));
@@ -708,7 +833,7 @@ impl Vehicle {
             n = anderson.next(&n, &loads.active);
         }
         let residual = |n: &[f64; 4]| {
-            let (l, t, a) = self.load_map(y, &kin, inp, n);
+            let (l, t, a) = map(n);
             let f = [
                 l.active[0] - n[0],
                 l.active[1] - n[1],
@@ -741,7 +866,7 @@ impl Vehicle {
                         break;
                     }
                 }
-                let eps = 1e-7 * self.loads.weight;
+                let eps = if stalled > 0 { 1e-4 } else { 1e-7 } * self.loads.weight;
                 let mut jac = nalgebra::Matrix4::<f64>::zeros();
                 for k in 0..4 {
                     let mut np = n;
@@ -775,6 +900,53 @@ impl Vehicle {
                 }
             }
         }
+        if solved.is_none() && !support_changed.get() {
+            // Chord iteration n ← n − J⁻¹ (G(n) − n) from the closest trial,
+            // with J the Jacobian of the residual over a wide difference
+            // (1e-4 of the weight) held fixed: where a tyre works right at a
+            // friction limit the map has a kink next to the fixed point,
+            // Newton's local Jacobian flips from one side to the other, and
+            // plain or damped iteration is repelled (the outer tyres' side
+            // force feeding its own load transfer); the fixed chord averages
+            // the kink and contracts on both sides.
+            n = closest.get().1;
+            let (mut f, mut at) = residual(&n);
+            let mut jac_lu = None;
+            let mut last = f64::INFINITY;
+            for _ in 0..LOAD_CHORD_ITERATIONS {
+                iterations += 1;
+                let size = norm(&f);
+                if size <= tol {
+                    solved = Some(at);
+                    break;
+                }
+                if jac_lu.is_none() || size > 0.9 * last {
+                    let eps = 1e-4 * self.loads.weight;
+                    let mut jac = nalgebra::Matrix4::<f64>::zeros();
+                    for k in 0..4 {
+                        let (mut np, mut nm) = (n, n);
+                        np[k] += eps;
+                        nm[k] -= eps;
+                        let (fp, _) = residual(&np);
+                        let (fm, _) = residual(&nm);
+                        for i in 0..4 {
+                            jac[(i, k)] = (fp[i] - fm[i]) / (2.0 * eps);
+                        }
+                    }
+                    jac_lu = Some(jac.lu());
+                }
+                last = size;
+                let rhs = nalgebra::Vector4::new(-f[0], -f[1], -f[2], -f[3]);
+                let Some(step) = jac_lu.as_ref().and_then(|lu| lu.solve(&rhs)) else {
+                    break;
+                };
+                n = [n[0] + step[0], n[1] + step[1], n[2] + step[2], n[3] + step[3]];
+                (f, at) = residual(&n);
+                if !norm(&f).is_finite() {
+                    break;
+                }
+            }
+        }
         if solved.is_none() {
             // Damped iteration n ← n + ω (G(n) − n) with the relaxation halved
             // whenever the residual grows: it converges for a continuous map
@@ -805,25 +977,50 @@ impl Vehicle {
                 }
             }
         }
-        let Some((loads, tyres, [a_x, a_y, r_dot])) = solved else {
-            let [u, v, r, ..] = *y;
-            return Err(PlanarError::Numerical {
-                time,
-                what: format!(
-                    "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s)"
-                ),
-            });
+        if solved.is_none() && !support_changed.get() {
+            // Last resort: a tyre working right at its friction limit puts a
+            // kink into the map next to a fixed point that plain iteration is
+            // repelled from (the outer tyres' side force feeding its own load
+            // transfer through the pivot), and Newton then stalls a little
+            // above the tolerance. The closest trial is accepted while its
+            // loads are within LOAD_FALLBACK_TOLERANCE of the weight.
+            if let (size, _, Some(trial)) = closest.get() {
+                if size <= LOAD_FALLBACK_TOLERANCE * self.loads.weight {
+                    fallback_residual = Some(size / self.loads.weight);
+                    solved = Some(trial);
+                }
+            }
+        }
+        let resolved = solved.is_some();
+        let load_residual = fallback_residual.unwrap_or(0.0);
+        let (loads, tyres, [a_x, a_y, r_dot]) = match solved {
+            Some(x) => {
+                *guess = x.0.active;
+                x
+            }
+            None if support_changed.get() => map(&n),
+            None => {
+                let [u, v, r, ..] = *y;
+                return Err(PlanarError::Numerical {
+                    time,
+                    what: format!(
+                        "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)", closest.get().0 / self.loads.weight
+                    ),
+                });
+            }
         };
-        *guess = loads.active;
         let [u, v, r, _, _, psi, _] = *y;
         let (s, c) = psi.sin_cos();
-        // At rest (exactly, as at a standing start) the resistances are
-        // static: they hold the tractor but cannot push it backwards. A moving
-        // tractor is not clamped, so that an RK4 stage past the standstill
-        // continues the motion and the standstill event is found.
-        let u_dot = if u == 0.0 { (a_x + v * r).max(0.0) } else { a_x + v * r };
-        let a_x = u_dot - v * r;
-        let deriv = [u_dot, a_y - u * r, r_dot, u * c - v * s, u * s + v * c, r, u.hypot(v)];
+        // `a_x` is already held at zero or above at rest (see `load_map`).
+        let deriv = [
+            a_x + v * r,
+            a_y - u * r,
+            r_dot,
+            u * c - v * s,
+            u * s + v * c,
+            r,
+            u.hypot(v),
+        ];
         Ok(Evaluation {
             deriv,
             a_x,
@@ -831,7 +1028,40 @@ impl Vehicle {
             loads,
             tyres,
             iterations,
+            load_residual,
+            resolved,
         })
+    }
+
+    /// Upper bound of the fastest decay rate `λ` of the tyre dynamics at this
+    /// state, 1/s, for the stability of the explicit step (RK4 is stable for
+    /// real decay rates while `λ h < 2.785`). A side force `C α N` with
+    /// `α ≈ v_w/u_w` damps the lateral and yaw velocities at
+    /// `C N/u_w · (1/M + x²/I_zz)` per wheel, and a wheel driven at an
+    /// imposed circumferential speed `rω` damps the forward velocity at
+    /// `∂T/∂u_w · (1/M + y²/I_zz)`, `∂T/∂u_w = 0.225 C_n N e^(−0.3 C_n |s|)/(rω)`
+    /// (Wismer–Luth); the sum over the wheels bounds the largest eigenvalue
+    /// (the trace of the damping). Wheel speeds below
+    /// [`LOW_SPEED_REGULARISATION`] count as that speed, as in the slip angle.
+    pub fn decay_rate_bound(&self, y: &State, inp: &InputValues, e: &Evaluation) -> f64 {
+        let k = self.kinematics(y, inp);
+        let mut rate = 0.0;
+        for i in 0..4 {
+            let n = e.loads.active[i];
+            if n <= 0.0 {
+                continue;
+            }
+            let (rx, ry) = self.rho[i];
+            let u_w = k.u_w[i].max(LOW_SPEED_REGULARISATION);
+            rate += self.cornering[i] * n / u_w * (1.0 / self.mass + rx * rx / self.izz);
+            if self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0 {
+                let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
+                let s = e.tyres[i].slip.abs();
+                let dt = 0.225 * cn * n * (-0.3 * cn * s).exp() / inp.drive.max(LOW_SPEED_REGULARISATION);
+                rate += dt * (1.0 / self.mass + ry * ry / self.izz);
+            }
+        }
+        rate
     }
 
     /// Wheel kinematics: they do not depend on the loads, so they are
@@ -987,7 +1217,8 @@ impl Vehicle {
     }
 }
 
-/// Wheel loads in a steady level turn, N, in the order of [`WHEEL_LABELS`]:
+/// Wheel loads in a steady level turn, N, in the order of
+/// [`Tractor::contact_groups`] (rear-right, rear-left, front-right, front-left):
 /// the load-transfer model of the handling run with a lateral acceleration
 /// `a_y` at the CoG (m/s², + = turning left), no longitudinal or yaw
 /// acceleration, and the tyre side forces shared between the axles as their
@@ -1022,7 +1253,7 @@ impl Vehicle {
 /// assert!((n[1] + n[3]).abs() < 1e-9 && n[3] < 0.0);
 /// ```
 pub fn steady_turn_loads(tractor: &Tractor, a_y: f64, g: f64) -> Result<[f64; 4], PlanarError> {
-    let loads = LoadModel::new(tractor, g, &mut Vec::new())?;
+    let loads = LoadModel::new(tractor, &WheelLayout::of(tractor)?, g, &mut Vec::new())?;
     let front_share = tractor.cog.x / loads.wheelbase;
     let fy_front = tractor.mass * a_y * front_share;
     Ok(loads.solve(g, 0.0, a_y, fy_front, a_y).four)
@@ -1174,6 +1405,44 @@ mod tests {
         assert!(((1.0 / dr.tan() - 1.0 / dl.tan()) - tf / l).abs() < 1e-12);
         let (ml, mr) = ackermann(-d, 0.5 * tf / l);
         assert!((ml + dr).abs() < 1e-15 && (mr + dl).abs() < 1e-15);
+    }
+
+    #[test]
+    fn at_most_one_three_wheel_support_carries_the_tractor() {
+        // Pivoting front axle, left turns with braking and driving: wherever
+        // the four-wheel solution pulls both inner wheels down, dropping
+        // either leaves a negative load on the other except on one of them
+        // at most (see `LoadModel::solve`): the lifted wheel cannot jump
+        // between two feasible supports.
+        let text = include_str!("../../../../examples/narrow_track_4wd.toml");
+        let t = Tractor::from_toml_str(text, "narrow_track_4wd.toml").unwrap();
+        let g = 9.80665;
+        let m = LoadModel::new(&t, &WheelLayout::of(&t).unwrap(), g, &mut Vec::new()).unwrap();
+        let mut both_negative = 0;
+        for i in 0..60 {
+            let a_y = 3.0 + 0.1 * i as f64;
+            for j in 0..21 {
+                let a_x = -5.0 + 0.5 * j as f64;
+                for k in 0..41 {
+                    // Front tyres' share of the side force, from none to twice all of it.
+                    let fy_front = t.mass * a_y * 0.05 * k as f64;
+                    let l = m.solve(g, a_x, a_y, fy_front, a_y);
+                    if l.four[1] < 0.0 && l.four[3] < 0.0 {
+                        both_negative += 1;
+                        let feasible = [1usize, 3]
+                            .iter()
+                            .filter(|&&j| {
+                                let nv = m.three[j] * Vector3::from(m.rhs(a_x, a_y));
+                                nv.min() >= 0.0
+                            })
+                            .count();
+                        assert!(feasible <= 1, "a_y {a_y}, a_x {a_x}, front {fy_front}");
+                        assert_eq!(l.feasible, feasible == 1);
+                    }
+                }
+            }
+        }
+        assert!(both_negative > 100, "{both_negative}");
     }
 
     #[test]

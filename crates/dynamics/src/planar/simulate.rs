@@ -6,12 +6,15 @@
 //!   its fourth order;
 //! - locate events inside a step (a wheel unloading, the tractor coming to
 //!   rest, the resultant leaving the support) by re-stepping from the step's
-//!   start, and restart there, because the dynamics change form at each.
+//!   start, and restart there, because the dynamics change form at each;
+//! - shorten a step where the tyre dynamics are too stiff for it (slow
+//!   speeds, stiff tyres), which a fixed-step library integrator would not.
 
+use nalgebra::Vector2;
 use overturn_model::Tractor;
 
-use super::limit::OverturnLimit;
-use super::model::{Evaluation, InputValues, State, StepInputs, TyreForces, Vehicle, WHEEL_LABELS};
+use super::limit::{OverturnLimit, TipOverCriterion};
+use super::model::{Evaluation, InputValues, State, StepInputs, TyreForces, Vehicle};
 use super::scenario::{Scenario, Steering};
 use super::terramechanics::Soil;
 use super::PlanarError;
@@ -43,7 +46,7 @@ pub struct Sample {
     pub margin: f64,
     /// Demanded braking force, N.
     pub brake_demand: f64,
-    /// The four tyres, in the order of [`WHEEL_LABELS`].
+    /// The four tyres, in the order of [`HandlingRun::wheel_labels`].
     pub tyres: [TyreForces; 4],
 }
 
@@ -66,26 +69,63 @@ pub enum EventKind {
     BrakingStart,
     /// A wheel's normal load reached zero.
     WheelLift {
-        /// Index into [`WHEEL_LABELS`].
+        /// Index into [`HandlingRun::wheel_labels`].
         wheel: usize,
     },
     /// A lifted wheel took load again.
     WheelLanding {
-        /// Index into [`WHEEL_LABELS`].
+        /// Index into [`HandlingRun::wheel_labels`].
         wheel: usize,
     },
-    /// The resultant of weight and inertia force left the support polygon of
-    /// the wheels still on the ground: the tractor begins to tip over. The
-    /// planar model ends here.
-    TipOver,
+    /// The tractor begins to tip over. The planar model ends here.
+    TipOver {
+        /// What decided it.
+        cause: TipOverCause,
+    },
     /// The forward speed reached zero.
     Stopped,
+}
+
+/// What decided a tip-over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TipOverCause {
+    /// With a wheel lifted, the caller's quasi-static criterion
+    /// ([`TipOverCriterion`]) says the tractor overturns under the current
+    /// d'Alembert tilt vector.
+    Criterion,
+    /// The resultant of weight and inertia force left the support of the
+    /// wheels still on the ground (the planar model's rigid three-wheel
+    /// support).
+    Support,
+    /// No distribution of the normal loads carries the tractor: two wheels
+    /// unload together and the support changes under the load iteration.
+    LostSupport,
+}
+
+impl TipOverCause {
+    /// Snake-case name for outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            TipOverCause::Criterion => "criterion",
+            TipOverCause::Support => "support",
+            TipOverCause::LostSupport => "lost_support",
+        }
+    }
+
+    /// In words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            TipOverCause::Criterion => "with a wheel lifted, the quasi-static criterion says the tractor overturns",
+            TipOverCause::Support => "the resultant leaves the support of the wheels on the ground",
+            TipOverCause::LostSupport => "no load distribution carries the tractor (wheels unloading together)",
+        }
+    }
 }
 
 /// An event with its time and the state of motion then.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
-    /// Time, s (located to 1e-9 s inside its step).
+    /// Time, s (located to 1e-10 s inside its step).
     pub time: f64,
     /// What happened.
     pub kind: EventKind,
@@ -96,13 +136,13 @@ pub struct Event {
 }
 
 impl Event {
-    /// Words for outputs.
-    pub fn describe(&self) -> String {
+    /// Words for outputs; `labels` are the run's [`HandlingRun::wheel_labels`].
+    pub fn describe(&self, labels: &[String; 4]) -> String {
         match self.kind {
             EventKind::BrakingStart => "braking starts".into(),
-            EventKind::WheelLift { wheel } => format!("{} wheel lifts (normal load 0)", WHEEL_LABELS[wheel]),
-            EventKind::WheelLanding { wheel } => format!("{} wheel back on the ground", WHEEL_LABELS[wheel]),
-            EventKind::TipOver => "tip-over begins: the resultant leaves the support polygon".into(),
+            EventKind::WheelLift { wheel } => format!("{} wheel lifts (normal load 0)", labels[wheel]),
+            EventKind::WheelLanding { wheel } => format!("{} wheel back on the ground", labels[wheel]),
+            EventKind::TipOver { cause } => format!("tip-over begins: {}", cause.describe()),
             EventKind::Stopped => "standstill".into(),
         }
     }
@@ -135,10 +175,23 @@ impl EndReason {
 pub struct WheelLift {
     /// Time, s.
     pub time: f64,
-    /// Index into [`WHEEL_LABELS`].
+    /// Index into [`HandlingRun::wheel_labels`].
     pub wheel: usize,
     /// Lateral acceleration then, m/s².
     pub lateral_acceleration: f64,
+}
+
+/// The start of a tip-over with its circumstances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TipOver {
+    /// Time, s.
+    pub time: f64,
+    /// What decided it.
+    pub cause: TipOverCause,
+    /// Lateral acceleration of the CoG then, m/s².
+    pub lateral_acceleration: f64,
+    /// Longitudinal acceleration of the CoG then, m/s².
+    pub longitudinal_acceleration: f64,
 }
 
 /// Stopping distance and time of a braking manoeuvre.
@@ -177,8 +230,8 @@ pub struct Summary {
     pub inner_wheel_lift: Option<WheelLift>,
     /// First lift of any wheel.
     pub first_wheel_lift: Option<WheelLift>,
-    /// Start of tip-over, s.
-    pub tip_over_time: Option<f64>,
+    /// Start of tip-over.
+    pub tip_over: Option<TipOver>,
     /// Braking distance and time (scenarios with braking).
     pub braking: Option<BrakingResult>,
     /// Largest speed, m/s.
@@ -216,16 +269,32 @@ pub struct HandlingRun {
     pub summary: Summary,
     /// The critical lateral accelerations the margin is measured against.
     pub limit: OverturnLimit,
+    /// What decides a tip-over, in words: the caller's criterion, or the
+    /// planar model's own three-wheel support.
+    pub tip_over_rule: String,
+    /// Labels of the four wheels, in the order of every per-wheel array
+    /// (from [`Tractor::contact_groups`]).
+    pub wheel_labels: [String; 4],
     /// Nominal RK4 step, s.
     pub step: f64,
     /// Number of steps taken.
     pub steps: usize,
+    /// Steps shortened below the nominal one because the tyre dynamics were
+    /// too stiff for it (`λ h` above [`STABLE_DECAY_STEP`]).
+    pub shortened_steps: usize,
     /// Most load-transfer iterations any evaluation needed.
     pub max_load_iterations: usize,
     /// Model evaluations (four per step, more where events are located).
     pub evaluations: usize,
     /// Mean load-transfer iterations per evaluation.
     pub mean_load_iterations: f64,
+    /// Evaluations whose load-transfer iteration stalled short of its
+    /// tolerance (1e-12 of the weight) and whose closest loads were accepted
+    /// (a tyre working right at its friction limit; residual at most
+    /// [`LOAD_FALLBACK_TOLERANCE`](super::LOAD_FALLBACK_TOLERANCE) of the weight). 0 in most runs.
+    pub approximate_load_evaluations: usize,
+    /// Largest residual of those loads, as a fraction of the weight.
+    pub max_load_residual: f64,
     /// Static wheel loads on level ground, N.
     pub static_loads: [f64; 4],
     /// The ground of the run.
@@ -239,7 +308,9 @@ pub struct HandlingRun {
 }
 
 /// Run a handling scenario for a tractor, measuring the overturn margin
-/// against `limit`.
+/// against `limit`. Tip-over is the planar model's own: the resultant leaving
+/// the rigid three-wheel support after a wheel lifts (right for rigid axles;
+/// for a pivoting front axle see [`simulate_with_criterion`]).
 ///
 /// ```
 /// use overturn_dynamics::planar::{simulate, OverturnLimit, Preset, PresetOptions, Scenario};
@@ -269,34 +340,142 @@ pub struct HandlingRun {
 /// assert!(b.distance.unwrap() > 0.0 && b.time.unwrap() > 0.0);
 /// ```
 pub fn simulate(tractor: &Tractor, scenario: &Scenario, limit: &OverturnLimit) -> Result<HandlingRun, PlanarError> {
+    run(tractor, scenario, limit, None)
+}
+
+/// [`simulate`] with a quasi-static tip-over criterion: while a wheel has
+/// lifted, the run ends in a tip-over where `criterion` says the tractor
+/// overturns under the d'Alembert tilt vector `τ = −(a_x, a_y)/g` (see
+/// [`TipOverCriterion`]), or where the planar three-wheel support gives way,
+/// whichever comes first.
+///
+/// ```
+/// # use overturn_dynamics::planar::{simulate_with_criterion, OverturnLimit, Preset, PresetOptions, Scenario};
+/// # let text = r#"
+/// # schema = "overturn.tractor.v1"
+/// # name = "box"
+/// # kind = "wheeled"
+/// # [mass]
+/// # total_kg = 3000.0
+/// # cog_m = [0.9, 0.0, 0.9]
+/// # [envelope]
+/// # length_m = 3.6
+/// # width_m = 2.0
+/// # height_m = 2.5
+/// # [wheels]
+/// # wheelbase_m = 2.2
+/// # front_track_m = 1.6
+/// # rear_track_m = 1.6
+/// # front_tyre = { radius_m = 0.45, width_m = 0.3 }
+/// # rear_tyre = { radius_m = 0.75, width_m = 0.45 }
+/// # "#;
+/// # let tractor = overturn_model::Tractor::from_toml_str(text, "box.toml").unwrap();
+/// let limit = OverturnLimit::support_axis(&tractor, 9.80665).unwrap();
+/// // A (made-up) criterion: overturned beyond 0.5 g of lateral tilt.
+/// let criterion = |tau: nalgebra::Vector2<f64>| tau.y.abs() > 0.5;
+/// let s = Scenario::preset(Preset::JTurn, &tractor, &PresetOptions::default());
+/// let run = simulate_with_criterion(&tractor, &s, &limit, &criterion).unwrap();
+/// assert!(run.summary.tip_over.is_none() || run.summary.first_wheel_lift.is_some());
+/// ```
+pub fn simulate_with_criterion(
+    tractor: &Tractor,
+    scenario: &Scenario,
+    limit: &OverturnLimit,
+    criterion: &dyn TipOverCriterion,
+) -> Result<HandlingRun, PlanarError> {
+    run(tractor, scenario, limit, Some(criterion))
+}
+
+fn run(
+    tractor: &Tractor,
+    scenario: &Scenario,
+    limit: &OverturnLimit,
+    criterion: Option<&dyn TipOverCriterion>,
+) -> Result<HandlingRun, PlanarError> {
     scenario.validate()?;
     let veh = Vehicle::new(tractor, scenario)?;
     Integrator {
         veh: &veh,
         s: scenario,
         limit,
+        criterion,
         guess: veh.static_loads,
         max_iterations: 0,
         evaluations: 0,
         total_iterations: 0,
+        approximate_loads: 0,
+        max_load_residual: 0.0,
     }
     .run()
 }
+
+/// Largest `λ h` a step may have, with `λ` the bound of the fastest decay
+/// rate of the tyre dynamics (see the model): RK4 is stable on the negative
+/// real axis up to 2.785; 2.5 leaves room for the change of `λ` within the step.
+pub const STABLE_DECAY_STEP: f64 = 2.5;
+
+/// Event location: the bracket of an event in time, s.
+const EVENT_RESOLUTION: f64 = 1e-10;
 
 struct Integrator<'a> {
     veh: &'a Vehicle,
     s: &'a Scenario,
     limit: &'a OverturnLimit,
+    criterion: Option<&'a dyn TipOverCriterion>,
     guess: [f64; 4],
     max_iterations: usize,
     evaluations: usize,
     total_iterations: usize,
+    approximate_loads: usize,
+    max_load_residual: f64,
 }
 
-/// An event found inside a step.
-struct Found {
-    theta: f64,
-    kind: EventKind,
+/// The event indicators at one state.
+#[derive(Debug, Clone, Copy)]
+struct Flags {
+    moving: bool,
+    /// Each wheel's four-contact load is positive.
+    down: [bool; 4],
+    tip: Option<TipOverCause>,
+}
+
+impl Flags {
+    /// The events between two states, wheel lifts and landings first (a
+    /// tip-over at a wheel's lift comes after that lift).
+    fn changes(&self, to: &Flags) -> Vec<EventKind> {
+        let mut out = Vec::new();
+        for w in 0..4 {
+            match (self.down[w], to.down[w]) {
+                (true, false) => out.push(EventKind::WheelLift { wheel: w }),
+                (false, true) => out.push(EventKind::WheelLanding { wheel: w }),
+                _ => {}
+            }
+        }
+        if let (None, Some(cause)) = (self.tip, to.tip) {
+            out.push(EventKind::TipOver { cause });
+        }
+        if self.moving && !to.moving {
+            out.push(EventKind::Stopped);
+        }
+        out
+    }
+}
+
+/// A partial step: reached (with the indicators at its end), or not because
+/// its loads gave way, or because the load solution failed.
+enum Trial {
+    Reached(StepEnd, Flags),
+    Unresolved,
+    Failed(PlanarError),
+}
+
+/// The end of a step: time, state, evaluation and inputs there, and its events.
+struct StepEnd {
+    t: f64,
+    y: State,
+    e: Evaluation,
+    inp: InputValues,
+    events: Vec<EventKind>,
 }
 
 impl Integrator<'_> {
@@ -312,11 +491,17 @@ impl Integrator<'_> {
         self.max_iterations = self.max_iterations.max(e.iterations);
         self.evaluations += 1;
         self.total_iterations += e.iterations;
+        if e.load_residual > 0.0 {
+            self.approximate_loads += 1;
+            self.max_load_residual = self.max_load_residual.max(e.load_residual);
+        }
         Ok((e, inp))
     }
 
-    /// One RK4 step of length `h` from `(t, y)` with the known first slope `k1`.
-    fn rk4(&mut self, t: f64, y: &State, h: f64, p: &StepInputs, k1: &State) -> Result<State, PlanarError> {
+    /// One RK4 step of length `h` from `(t, y)` with the known first slope
+    /// `k1`; `false` with it when a stage's loads were unresolved (the step
+    /// crosses a tip-over and its result must not be used).
+    fn rk4(&mut self, t: f64, y: &State, h: f64, p: &StepInputs, k1: &State) -> Result<(State, bool), PlanarError> {
         let add = |a: &State, k: &State, f: f64| -> State {
             let mut o = *a;
             for i in 0..7 {
@@ -324,14 +509,48 @@ impl Integrator<'_> {
             }
             o
         };
-        let k2 = self.eval(t + 0.5 * h, &add(y, k1, 0.5 * h), p)?.0.deriv;
-        let k3 = self.eval(t + 0.5 * h, &add(y, &k2, 0.5 * h), p)?.0.deriv;
-        let k4 = self.eval(t + h, &add(y, &k3, h), p)?.0.deriv;
+        let e2 = self.eval(t + 0.5 * h, &add(y, k1, 0.5 * h), p)?.0;
+        if !e2.resolved {
+            return Ok((*y, false));
+        }
+        let e3 = self.eval(t + 0.5 * h, &add(y, &e2.deriv, 0.5 * h), p)?.0;
+        if !e3.resolved {
+            return Ok((*y, false));
+        }
+        let e4 = self.eval(t + h, &add(y, &e3.deriv, h), p)?.0;
+        if !e4.resolved {
+            return Ok((*y, false));
+        }
+        let (k2, k3, k4) = (e2.deriv, e3.deriv, e4.deriv);
         let mut o = *y;
         for i in 0..7 {
             o[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        Ok(o)
+        Ok((o, true))
+    }
+
+    /// The event indicators of a state.
+    fn flags(&self, y: &State, e: &Evaluation) -> Flags {
+        let tip = if !e.resolved {
+            Some(TipOverCause::LostSupport)
+        } else if !e.loads.feasible {
+            Some(TipOverCause::Support)
+        } else if e.loads.lifted.is_some()
+            && self.criterion.is_some_and(|c| {
+                // The d'Alembert tilt vector of the statics (SPEC §0).
+                let tau = -Vector2::new(e.a_x, e.a_y) / self.veh.g;
+                c.overturned(tau)
+            })
+        {
+            Some(TipOverCause::Criterion)
+        } else {
+            None
+        };
+        Flags {
+            moving: y[0] > 0.0,
+            down: std::array::from_fn(|w| e.loads.four[w] > 0.0),
+            tip,
+        }
     }
 
     fn sample(&self, t: f64, y: &State, e: &Evaluation, inp: &InputValues) -> Sample {
@@ -352,77 +571,101 @@ impl Integrator<'_> {
         }
     }
 
-    /// Events whose indicator changes sign between two evaluations.
-    fn crossings(y0: &State, e0: &Evaluation, y1: &State, e1: &Evaluation) -> Vec<EventKind> {
-        let mut out = Vec::new();
-        if y0[0] > 0.0 && y1[0] <= 0.0 {
-            out.push(EventKind::Stopped);
-        }
-        if e0.loads.feasible && !e1.loads.feasible {
-            out.push(EventKind::TipOver);
-        }
-        for w in 0..4 {
-            let (a, b) = (e0.loads.four[w], e1.loads.four[w]);
-            if a > 0.0 && b <= 0.0 {
-                out.push(EventKind::WheelLift { wheel: w });
-            } else if a <= 0.0 && b > 0.0 {
-                out.push(EventKind::WheelLanding { wheel: w });
-            }
-        }
-        out
-    }
-
-    /// Is the event's condition met at this state?
-    fn happened(kind: EventKind, y: &State, e: &Evaluation) -> bool {
-        match kind {
-            EventKind::Stopped => y[0] <= 0.0,
-            EventKind::TipOver => !e.loads.feasible,
-            EventKind::WheelLift { wheel } => e.loads.four[wheel] <= 0.0,
-            EventKind::WheelLanding { wheel } => e.loads.four[wheel] > 0.0,
-            EventKind::BrakingStart => true,
-        }
-    }
-
-    /// Locate the earliest event inside the step by bisection on the step
-    /// fraction, re-stepping from its start (one RK4 step of length θh is a
-    /// fourth-order approximation of the solution at t + θh).
+    /// The partial step of length `theta·h` from `(t, y)`, evaluated at its end.
     #[allow(clippy::too_many_arguments)]
-    fn locate(
+    fn try_step(&mut self, t: f64, y: &State, h: f64, theta: f64, p: &StepInputs, k1: &State) -> Trial {
+        let t1 = t + theta * h;
+        let y1 = match self.rk4(t, y, theta * h, p, k1) {
+            Ok((y1, true)) => y1,
+            Ok((_, false)) => return Trial::Unresolved,
+            Err(e) => return Trial::Failed(e),
+        };
+        match self.eval(t1, &y1, p) {
+            Ok((e1, inp1)) if e1.resolved => {
+                let flags = self.flags(&y1, &e1);
+                Trial::Reached(
+                    StepEnd {
+                        t: t1,
+                        y: y1,
+                        e: e1,
+                        inp: inp1,
+                        events: Vec::new(),
+                    },
+                    flags,
+                )
+            }
+            Ok(_) => Trial::Unresolved,
+            Err(e) => Trial::Failed(e),
+        }
+    }
+
+    /// Step from `(t, y)` (evaluated as `e`, indicators `f0`) to `t1`; where
+    /// an event happens inside the step, stop at its first one instead, found
+    /// by bisection on the step fraction, re-stepping from the step's start
+    /// (one RK4 step of length θh is a fourth-order approximation of the
+    /// solution at t + θh). A step whose loads become unresolved ends at the
+    /// last resolved fraction with a tip-over; a numerical failure inside the
+    /// step is an error only where no event comes before it.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
         &mut self,
         t: f64,
         y: &State,
-        h: f64,
+        e: &Evaluation,
+        inp: &InputValues,
+        f0: &Flags,
+        t1: f64,
         p: &StepInputs,
-        k1: &State,
-        kinds: &[EventKind],
-    ) -> Result<Found, PlanarError> {
-        let mut best: Option<Found> = None;
-        for &kind in kinds {
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
-            while (hi - lo) * h > 1e-10 {
-                let mid = 0.5 * (lo + hi);
-                let ym = self.rk4(t, y, mid * h, p, k1)?;
-                let hit = match kind {
-                    EventKind::Stopped => ym[0] <= 0.0,
-                    _ => {
-                        let (em, _) = self.eval(t + mid * h, &ym, p)?;
-                        Self::happened(kind, &ym, &em)
-                    }
-                };
-                if hit {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            if best.as_ref().is_none_or(|b| hi < b.theta) {
-                best = Some(Found { theta: hi, kind });
+    ) -> Result<StepEnd, PlanarError> {
+        let h = t1 - t;
+        let k1 = e.deriv;
+        let quiet = |trial: &Trial| matches!(trial, Trial::Reached(_, f) if f0.changes(f).is_empty());
+        let full = self.try_step(t, y, h, 1.0, p, &k1);
+        if quiet(&full) {
+            if let Trial::Reached(end, _) = full {
+                return Ok(end);
             }
         }
-        best.ok_or_else(|| PlanarError::Numerical {
-            time: t,
-            what: "an event could not be located".into(),
-        })
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        let mut at_hi = full;
+        while (hi - lo) * h > EVENT_RESOLUTION {
+            let mid = 0.5 * (lo + hi);
+            let trial = self.try_step(t, y, h, mid, p, &k1);
+            if quiet(&trial) {
+                lo = mid;
+            } else {
+                hi = mid;
+                at_hi = trial;
+            }
+        }
+        match at_hi {
+            Trial::Reached(mut end, f) => {
+                end.events = f0.changes(&f);
+                Ok(end)
+            }
+            Trial::Failed(err) => Err(err),
+            Trial::Unresolved => {
+                // The loads give way within 1e-10 s after `lo`: the tip-over
+                // starts there, in the last state the model can represent.
+                let mut end = match (lo > 0.0).then(|| self.try_step(t, y, h, lo, p, &k1)) {
+                    Some(Trial::Reached(end, _)) => end,
+                    _ => StepEnd {
+                        t,
+                        y: *y,
+                        e: e.clone(),
+                        inp: *inp,
+                        events: Vec::new(),
+                    },
+                };
+                end.events = f0.changes(&self.flags(&end.y, &end.e));
+                if !end.events.iter().any(|k| matches!(k, EventKind::TipOver { .. })) {
+                    end.events.push(EventKind::TipOver {
+                        cause: TipOverCause::LostSupport,
+                    });
+                }
+                Ok(end)
+            }
+        }
     }
 
     fn run(mut self) -> Result<HandlingRun, PlanarError> {
@@ -443,7 +686,7 @@ impl Integrator<'_> {
             time_of_min_margin: 0.0,
             inner_wheel_lift: None,
             first_wheel_lift: None,
-            tip_over_time: None,
+            tip_over: None,
             braking: None,
             max_speed: 0.0,
             final_speed: 0.0,
@@ -457,6 +700,7 @@ impl Integrator<'_> {
         let mut braking_start_distance = 0.0;
         let mut end = EndReason::Completed;
         let mut steps = 0usize;
+        let mut shortened_steps = 0usize;
         let mut next_output = s.output_interval;
 
         let track = |summary: &mut Summary, t: f64, y: &State, e: &Evaluation, limit: &OverturnLimit| {
@@ -479,33 +723,66 @@ impl Integrator<'_> {
         };
         track(&mut summary, t, &y, &e, self.limit);
 
-        let record =
-            |events: &mut Vec<Event>, summary: &mut Summary, kind: EventKind, t: f64, y: &State, e: &Evaluation| {
-                let ev = Event {
-                    time: t,
-                    kind,
-                    lateral_acceleration: e.a_y,
-                    speed: y[0].hypot(y[1]),
-                };
-                if let EventKind::WheelLift { wheel } = kind {
+        // Records an event; returns how it ends the run, if it does.
+        let record = |events: &mut Vec<Event>,
+                      summary: &mut Summary,
+                      kind: EventKind,
+                      t: f64,
+                      y: &State,
+                      e: &Evaluation|
+         -> Option<EndReason> {
+            events.push(Event {
+                time: t,
+                kind,
+                lateral_acceleration: e.a_y,
+                speed: y[0].hypot(y[1]),
+            });
+            match kind {
+                EventKind::WheelLift { wheel } => {
                     let lift = WheelLift {
                         time: t,
                         wheel,
                         lateral_acceleration: e.a_y,
                     };
-                    let side = veh.pos[wheel].1.signum();
                     if summary.first_wheel_lift.is_none() {
                         summary.first_wheel_lift = Some(lift.clone());
                     }
-                    if summary.inner_wheel_lift.is_none() && e.a_y != 0.0 && side == e.a_y.signum() {
+                    // Inner: on the side the lateral acceleration points to.
+                    if summary.inner_wheel_lift.is_none() && e.a_y != 0.0 && veh.layout.side[wheel] == e.a_y.signum() {
                         summary.inner_wheel_lift = Some(lift);
                     }
+                    None
                 }
-                if kind == EventKind::TipOver {
-                    summary.tip_over_time = Some(t);
+                EventKind::TipOver { cause } => {
+                    summary.tip_over = Some(TipOver {
+                        time: t,
+                        cause,
+                        lateral_acceleration: e.a_y,
+                        longitudinal_acceleration: e.a_x,
+                    });
+                    Some(EndReason::TipOver)
                 }
-                events.push(ev);
-            };
+                EventKind::Stopped => Some(EndReason::Stopped),
+                _ => None,
+            }
+        };
+        // Records the events of one instant; the first that ends the run ends it.
+        let record_all = |events: &mut Vec<Event>,
+                          summary: &mut Summary,
+                          end: &mut EndReason,
+                          kinds: &[EventKind],
+                          t: f64,
+                          y: &State,
+                          e: &Evaluation| {
+            for &kind in kinds {
+                if *end != EndReason::Completed {
+                    break;
+                }
+                if let Some(r) = record(events, summary, kind, t, y, e) {
+                    *end = r;
+                }
+            }
+        };
 
         // Braking from t = 0.
         if braking_start == Some(0.0) {
@@ -517,9 +794,16 @@ impl Integrator<'_> {
             });
             record(&mut events, &mut summary, EventKind::BrakingStart, t, &y, &e);
         }
-        if !e.loads.feasible {
-            record(&mut events, &mut summary, EventKind::TipOver, t, &y, &e);
-            end = EndReason::TipOver;
+        if let Some(cause) = self.flags(&y, &e).tip {
+            record_all(
+                &mut events,
+                &mut summary,
+                &mut end,
+                &[EventKind::TipOver { cause }],
+                t,
+                &y,
+                &e,
+            );
         }
 
         // Steps are counted from the last breakpoint (or event), so that time
@@ -540,51 +824,50 @@ impl Integrator<'_> {
                 at_breakpoint = at_breakpoint && (t_end - t1).abs() <= 1e-12;
                 t1 = t_end;
             }
-            let h = t1 - t;
-            let k1 = e.deriv;
-            let mut y1 = self.rk4(t, &y, h, &p, &k1)?;
-            let (mut e1, mut inp1) = self.eval(t1, &y1, &p)?;
-            let found = Self::crossings(&y, &e, &y1, &e1);
-            let mut event_here: Option<EventKind> = None;
-            if !found.is_empty() {
-                let f = self.locate(t, &y, h, &p, &k1, &found)?;
-                t1 = t + f.theta * h;
-                y1 = self.rk4(t, &y, f.theta * h, &p, &k1)?;
-                (e1, inp1) = self.eval(t1, &y1, &p)?;
-                event_here = Some(f.kind);
-                at_breakpoint = at_breakpoint && f.theta >= 1.0;
+            // Stiff tyre dynamics (slow, stiff tyres): take the step in parts
+            // short enough for the explicit step to stay stable; the nominal
+            // grid resumes once the part reaches it.
+            let parts = (veh.decay_rate_bound(&y, &inp, &e) * (t1 - t) / STABLE_DECAY_STEP).ceil();
+            let shortened = parts > 1.0;
+            if shortened {
+                t1 = t + (t1 - t) / parts.min(1e6);
+                at_breakpoint = false;
+                shortened_steps += 1;
             }
+            let f0 = self.flags(&y, &e);
+            let next = self.step(t, &y, &e, &inp, &f0, t1, &p)?;
+            let event_here = !next.events.is_empty();
+            let reached = next.t >= t1;
+            at_breakpoint = at_breakpoint && reached;
             steps += 1;
-            k_steps += 1;
-            if at_breakpoint || event_here.is_some() {
-                anchor = t1;
+            if !shortened && reached {
+                k_steps += 1;
+            }
+            if at_breakpoint || event_here {
+                anchor = next.t;
                 k_steps = 0;
             }
-            t = t1;
-            y = y1;
-            e = e1;
-            inp = inp1;
-            if let Some(kind) = event_here {
-                record(&mut events, &mut summary, kind, t, &y, &e);
-                match kind {
-                    EventKind::Stopped => end = EndReason::Stopped,
-                    EventKind::TipOver => end = EndReason::TipOver,
-                    _ => {}
-                }
-            }
+            t = next.t;
+            y = next.y;
+            e = next.e;
+            inp = next.inp;
+            record_all(&mut events, &mut summary, &mut end, &next.events, t, &y, &e);
             if end == EndReason::Completed && at_breakpoint {
                 // New input pieces; an input step may itself trigger events here.
                 p = veh.step_inputs(s, t);
                 let (er, ir) = self.eval(t, &y, &p)?;
-                for kind in Self::crossings(&y, &e, &y, &er) {
-                    record(&mut events, &mut summary, kind, t, &y, &er);
-                    if kind == EventKind::TipOver {
-                        end = EndReason::TipOver;
-                    }
+                if er.resolved {
+                    let kinds = self.flags(&y, &e).changes(&self.flags(&y, &er));
+                    e = er;
+                    inp = ir;
+                    record_all(&mut events, &mut summary, &mut end, &kinds, t, &y, &e);
+                } else {
+                    let kinds = [EventKind::TipOver {
+                        cause: TipOverCause::LostSupport,
+                    }];
+                    record_all(&mut events, &mut summary, &mut end, &kinds, t, &y, &e);
                 }
-                e = er;
-                inp = ir;
-                if braking_start == Some(t) {
+                if end == EndReason::Completed && braking_start == Some(t) {
                     braking_start_distance = y[6];
                     summary.braking = Some(BrakingResult {
                         start: t,
@@ -599,7 +882,7 @@ impl Integrator<'_> {
                 b.time = Some(t - b.start);
             }
             track(&mut summary, t, &y, &e, self.limit);
-            if event_here.is_some() || t >= next_output - 1e-9 * h_nom || end != EndReason::Completed || t >= t_end {
+            if event_here || t >= next_output - 1e-9 * h_nom || end != EndReason::Completed || t >= t_end {
                 samples.push(self.sample(t, &y, &e, &inp));
                 while next_output <= t + 1e-9 * h_nom {
                     next_output += s.output_interval;
@@ -635,11 +918,22 @@ impl Integrator<'_> {
             end_time: t,
             summary,
             limit: self.limit.clone(),
+            tip_over_rule: match self.criterion {
+                Some(c) => format!(
+                    "{}, while a wheel has lifted; else the planar model's rigid three-wheel support",
+                    c.describe()
+                ),
+                None => "the planar model's rigid three-wheel support after a wheel lifts".into(),
+            },
+            wheel_labels: veh.layout.labels.clone(),
             step: h_nom,
             steps,
+            shortened_steps,
             max_load_iterations: self.max_iterations,
             evaluations: self.evaluations,
             mean_load_iterations: self.total_iterations as f64 / self.evaluations.max(1) as f64,
+            approximate_load_evaluations: self.approximate_loads,
+            max_load_residual: self.max_load_residual,
             static_loads: veh.static_loads,
             soil: s.soil.clone(),
             friction: veh.friction,
