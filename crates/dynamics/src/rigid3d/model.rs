@@ -156,24 +156,6 @@ pub struct Model {
     pub assumptions: Vec<String>,
 }
 
-/// Front body inertia estimate: two wheels (60 % of its mass, thin disks at
-/// the wheel centres) and a uniform axle beam (40 %) across the track.
-fn front_body_inertia(mass: f64, track: f64, radius: f64) -> Matrix3<f64> {
-    let mw = 0.3 * mass; // each wheel
-    let mb = 0.4 * mass;
-    let half = 0.5 * track;
-    let ixx = 2.0 * (0.25 * mw * radius * radius + mw * half * half) + mb * track * track / 12.0;
-    let iyy = 2.0 * 0.5 * mw * radius * radius + 1e-3 * mass * track * track;
-    Matrix3::from_diagonal(&Vector3::new(ixx, iyy, ixx))
-}
-
-fn is_positive_definite(m: &Matrix3<f64>) -> bool {
-    m.cholesky().is_some() && {
-        let e = m.symmetric_eigen().eigenvalues;
-        e.min() > 1e-9 * e.max()
-    }
-}
-
 impl Model {
     /// Build the model of a validated tractor with resolved contact properties.
     pub fn new(t: &Tractor, c: &ResolvedContacts) -> Result<Model, Rigid3dError> {
@@ -187,25 +169,20 @@ impl Model {
         };
         let mut front = None;
         let (mut rear_mass, mut rear_cog, mut rear_inertia) = (t.mass, t.cog, t.inertia);
-        if let (Some(a), Some(w)) = (t.front_axle, t.wheels()) {
+        if let Some(a) = t.front_axle {
             let stop = c
                 .stop
                 .ok_or_else(|| Rigid3dError::invalid("front_axle", "(stop)", "stop properties missing"))?;
-            let fi = front_body_inertia(a.mass, w.front_track, w.front_tyre.radius);
-            let rb = t.rear_body();
-            let ir = t.inertia
-                - fi
-                - overturn_model::mass::parallel_axis(a.mass, a.cog - t.cog)
-                - overturn_model::mass::parallel_axis(rb.mass, rb.cog - t.cog);
-            let ir = 0.5 * (ir + ir.transpose());
-            rear_inertia = if is_positive_definite(&ir) {
-                ir
-            } else {
+            // The split of the tractor's inertia between the two bodies is the model crate's.
+            let fb = t.front_body();
+            let fi = fb.inertia;
+            let (rb, split_ok) = t.rear_body_with_flag();
+            rear_inertia = rb.inertia;
+            if !split_ok {
                 assumptions.push(
                     "the tractor's inertia minus the front body's is not positive definite: the rear body takes the whole tractor's inertia".into(),
                 );
-                t.inertia
-            };
+            }
             assumptions.push(format!(
                 "front body inertia estimated from two wheels and an axle beam: Ixx {:.4e}, Iyy {:.4e}, Izz {:.4e} kg·m²; rear body inertia is the tractor's less the front body's",
                 fi[(0, 0)],
