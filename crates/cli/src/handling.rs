@@ -112,7 +112,7 @@ struct StaticsTipOver(GeneralModel);
 
 impl TipOverCriterion for StaticsTipOver {
     fn overturned(&self, tau: TiltVector) -> bool {
-        if !(tau.norm() > 0.0) {
+        if tau.norm().is_nan() || tau.norm() <= 0.0 {
             return false;
         }
         let path = TiltPath {

@@ -202,8 +202,19 @@ fn text_and_out_directory() {
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("t_s,x_m,y_m,yaw_deg,u_m_s,v_m_s"));
     assert!(header.contains("rear_left_normal_n") && header.contains("front_right_lateral_n"));
-    // 6 s at 10 ms plus the event sample.
-    assert!(csv.lines().count() > 600);
+    // This J-turn tips over (the statics' criterion, after the inner rear
+    // wheel lifts): the series runs at the 10 ms output interval from 0 to
+    // the tip-over, plus the event samples, and ends there.
+    assert!(text.contains("ended: tip-over begins"), "{text}");
+    let times: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    let end = *times.last().unwrap();
+    assert!(end > 1.0 && end < 6.0, "{end}");
+    assert!(times.len() as f64 >= end / 0.01, "{} rows to {end} s", times.len());
+    assert!(times.windows(2).all(|w| w[1] >= w[0]));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -77,7 +77,7 @@ pub const LOW_SPEED_REGULARISATION: f64 = 0.1;
 /// Load-transfer fixed point: relative tolerance on the normal loads (of the weight).
 const LOAD_TOLERANCE: f64 = 1e-12;
 /// Load-transfer fixed point: the residual (of the weight) accepted as a last
-/// resort where no method reaches [`LOAD_TOLERANCE`] (see `Vehicle::evaluate`):
+/// resort where no method reaches the tolerance (1e-12 of the weight) (see `Vehicle::evaluate`):
 /// 0.1 % of the weight moves the accelerations by at most about 1e-3 g in that
 /// one evaluation. Every evaluation accepted this way is counted and its
 /// residual reported with the run (`HandlingRun::approximate_load_evaluations`,
@@ -87,8 +87,6 @@ pub const LOAD_FALLBACK_TOLERANCE: f64 = 1e-3;
 const ANDERSON_ITERATIONS: usize = 30;
 /// Load-transfer fixed point: most Newton iterations before the damped iteration.
 const LOAD_NEWTON_ITERATIONS: usize = 40;
-/// Load-transfer fixed point: most chord iterations (see `Vehicle::evaluate`).
-const LOAD_CHORD_ITERATIONS: usize = 0;
 /// Load-transfer fixed point: most damped iterations before a numerical failure.
 const LOAD_DAMPED_ITERATIONS: usize = 2000;
 
@@ -897,53 +895,6 @@ impl Vehicle {
                         break;
                     }
                     lambda *= 0.5;
-                }
-            }
-        }
-        if solved.is_none() && !support_changed.get() {
-            // Chord iteration n ← n − J⁻¹ (G(n) − n) from the closest trial,
-            // with J the Jacobian of the residual over a wide difference
-            // (1e-4 of the weight) held fixed: where a tyre works right at a
-            // friction limit the map has a kink next to the fixed point,
-            // Newton's local Jacobian flips from one side to the other, and
-            // plain or damped iteration is repelled (the outer tyres' side
-            // force feeding its own load transfer); the fixed chord averages
-            // the kink and contracts on both sides.
-            n = closest.get().1;
-            let (mut f, mut at) = residual(&n);
-            let mut jac_lu = None;
-            let mut last = f64::INFINITY;
-            for _ in 0..LOAD_CHORD_ITERATIONS {
-                iterations += 1;
-                let size = norm(&f);
-                if size <= tol {
-                    solved = Some(at);
-                    break;
-                }
-                if jac_lu.is_none() || size > 0.9 * last {
-                    let eps = 1e-4 * self.loads.weight;
-                    let mut jac = nalgebra::Matrix4::<f64>::zeros();
-                    for k in 0..4 {
-                        let (mut np, mut nm) = (n, n);
-                        np[k] += eps;
-                        nm[k] -= eps;
-                        let (fp, _) = residual(&np);
-                        let (fm, _) = residual(&nm);
-                        for i in 0..4 {
-                            jac[(i, k)] = (fp[i] - fm[i]) / (2.0 * eps);
-                        }
-                    }
-                    jac_lu = Some(jac.lu());
-                }
-                last = size;
-                let rhs = nalgebra::Vector4::new(-f[0], -f[1], -f[2], -f[3]);
-                let Some(step) = jac_lu.as_ref().and_then(|lu| lu.solve(&rhs)) else {
-                    break;
-                };
-                n = [n[0] + step[0], n[1] + step[1], n[2] + step[2], n[3] + step[3]];
-                (f, at) = residual(&n);
-                if !norm(&f).is_finite() {
-                    break;
                 }
             }
         }

@@ -463,6 +463,9 @@ impl Flags {
 
 /// A partial step: reached (with the indicators at its end), or not because
 /// its loads gave way, or because the load solution failed.
+// A short-lived stack value returned once per trial step; boxing the large
+// variant would allocate on every step of the hot loop.
+#[allow(clippy::large_enum_variant)]
 enum Trial {
     Reached(StepEnd, Flags),
     Unresolved,
