@@ -234,7 +234,7 @@ fn narrow_track_tractor_tips_over_at_the_statics_critical_value() {
     // than their static share of the side force, which the pivoting front
     // axle turns into front-axle load transfer, so the inner rear wheel lifts
     // (and the tractor tips, the statics agreeing at once) above the critical
-    // value. Reported in docs/validation/handling.md.
+    // value. Reported in docs/validation.md §9.
     for (name, speed, steer) in [
         ("narrow_track_4wd.toml", 9.0, 20.0),
         ("narrow_track_4wd.toml", 12.0, 30.0),
