@@ -123,6 +123,7 @@ fn command(a: &Args, t: &overturn_model::Tractor) -> anyhow::Result<DriveCommand
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let t = crate::input::tractor(&a.tractor)?;
+    crate::input::heading_needs_slope(a.slope, a.heading)?;
     let cmd = command(a, &t)?;
     let mut contacts = a.contact.model(ContactPreset::Realistic);
     if let Some(mu) = a.friction {

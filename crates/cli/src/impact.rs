@@ -44,7 +44,7 @@ pub struct Args {
     pub tractor: PathBuf,
     /// `bank` (tipping off a bank at its edge), `slope` (thrown into a roll on
     /// a long uniform slope: the multiple-roll case), or a scenario file
-    /// (`overturn.impact_scenario.v1`).
+    /// (`overturn.impact-scenario.v1`).
     #[arg(long, default_value = "bank", value_name = "bank|slope|FILE")]
     pub scenario: String,
     /// Bank height, m [bank; default 3].
@@ -90,7 +90,7 @@ pub struct Args {
     #[arg(long)]
     pub compare_impulse: bool,
     /// Coefficient of restitution of the impulse model [default 0: plastic].
-    #[arg(long, value_name = "E", allow_negative_numbers = true)]
+    #[arg(long, value_name = "E", allow_negative_numbers = true, requires = "compare_impulse")]
     pub restitution: Option<f64>,
     #[command(flatten)]
     pub output: OutputArgs,

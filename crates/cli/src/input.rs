@@ -23,3 +23,12 @@ pub fn weighing(path: &Path) -> anyhow::Result<WeighingRecord> {
     let name = path.display().to_string();
     WeighingRecord::from_toml_str(&text, &name).map_err(|e| anyhow::anyhow!("{name}: invalid weighing file\n{e}"))
 }
+
+/// A heading other than 0 means nothing on level ground: refuse it rather than
+/// ignore it.
+pub fn heading_needs_slope(slope_deg: f64, heading_deg: f64) -> anyhow::Result<()> {
+    if slope_deg == 0.0 && heading_deg != 0.0 {
+        anyhow::bail!("--heading = {heading_deg}: a heading needs a slope; give --slope (degrees) as well");
+    }
+    Ok(())
+}

@@ -60,7 +60,7 @@ pub struct Args {
     pub increment: f64,
     /// Coarse increment, degrees, used while no contact changes state; an
     /// interval in which something happens is redone with --increment.
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", conflicts_with = "ramp")]
     pub coarse: Option<f64>,
     /// Turn the table as a slow ramp at this rate instead of by increments, degrees per second.
     #[arg(long, value_name = "DEG_PER_S")]
@@ -71,7 +71,8 @@ pub struct Args {
     /// Contact values: `file` uses the tractor file's stiffness where given and
     /// the no-sideslip preset for the rest; damping is always the preset's
     /// ratio (settled states do not depend on it) and the friction is the
-    /// table surface's (no-sideslip, 2.0) unless --friction is given.
+    /// preset's test surface (no-sideslip 2.0, realistic 0.8), never the
+    /// file's field value, unless --friction is given.
     #[arg(long, value_enum, default_value_t = ContactChoice::File)]
     pub contact: ContactChoice,
     /// Friction coefficient of the table surface.
@@ -81,7 +82,8 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     pub track_points: Option<usize>,
     /// Time step, s. Default: 0.5/ω_max of the stiffest contact mode (at most
-    /// 4/γ_max of the fastest damper; the dampers act implicitly beyond 0.8/γ_max).
+    /// 4/γ_max of the fastest damper; the dampers act implicitly beyond 0.8/γ_max);
+    /// refused above 1/ω_max.
     #[arg(long, value_name = "S")]
     pub step: Option<f64>,
     /// Settling tolerance, fraction of g: every contact point's acceleration

@@ -16,13 +16,13 @@ pub struct Args {
     /// Tractor file (`overturn.tractor.v1`).
     pub tractor: PathBuf,
     /// Turning radius of the CoG for the critical speed, m.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub radius: Option<f64>,
     /// Slope of the ground, degrees (0: level).
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_hyphen_values = true)]
     pub slope: f64,
     /// Heading on the slope, degrees (0: contour with the ground falling to the right; 90: facing uphill).
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_hyphen_values = true)]
     pub heading: f64,
     /// Smallest and largest radius of the critical-speed curve, m (default: 0.5 to 15 wheelbases).
     #[arg(long, num_args = 2, value_names = ["MIN_M", "MAX_M"])]
@@ -36,6 +36,7 @@ pub struct Args {
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let t = crate::input::tractor(&a.tractor)?;
+    crate::input::heading_needs_slope(a.slope, a.heading)?;
     if let Some(r) = a.radius {
         if !(r > 0.0 && r <= 1e5) {
             bail!("--radius = {r}: must be a positive radius in metres, at most 100 km");

@@ -147,6 +147,8 @@ fn bad_input_exits_with_2_and_names_the_key() {
             vec!["impact", &t, "--scenario", "no_such_file.toml"],
             "no_such_file.toml",
         ),
+        // Restitution belongs to the impulse model: without it the option would do nothing.
+        (vec!["impact", &t, "--restitution", "0.3"], "--compare-impulse"),
     ];
     for (args, needle) in cases {
         let out = overturn(&args);
@@ -160,7 +162,7 @@ fn bad_input_exits_with_2_and_names_the_key() {
     let f = dir.join("bad.toml");
     std::fs::write(
         &f,
-        "schema = \"overturn.impact_scenario.v1\"\n[terrain]\nkind = \"bank\"\nbank_hieght_m = 3.0\n",
+        "schema = \"overturn.impact-scenario.v1\"\n[terrain]\nkind = \"bank\"\nbank_hieght_m = 3.0\n",
     )
     .unwrap();
     let out = overturn(&["impact", &t, "--scenario", f.to_str().unwrap()]);

@@ -110,6 +110,44 @@ fn tilt_out_writes_curves_plots_and_pictures() {
 }
 
 #[test]
+fn wheeled_tilt_out_has_one_column_per_wheel_and_a_standing_lift_off_picture() {
+    // The box lifts and tips in the same 0.01° increment: the lift-off
+    // picture must show the last equilibrium (table below the overturn angle),
+    // not the fall; a wheel's column appears once (a wheel is its own group).
+    let dir = temp_dir("tilt-box");
+    let f = example("rigid_box.toml");
+    let out = run(&[
+        "tilt",
+        &f,
+        "--coarse",
+        "1",
+        "--side",
+        "right",
+        "--contact",
+        "no-sideslip",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("tilt/contact_forces_right.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let mut unique = header.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), header.len(), "{header:?}");
+    let pic = std::fs::read_to_string(dir.join("tilt/picture_right.svg")).unwrap();
+    let angle = |label: &str| -> f64 {
+        let i = pic.find(label).unwrap_or_else(|| panic!("{label} missing"));
+        let rest = &pic[i..];
+        let j = rest.find("table at ").unwrap() + "table at ".len();
+        rest[j..].split('°').next().unwrap().parse().unwrap()
+    };
+    let (lift, over) = (angle("first upslope lift-off"), angle("overturn: "));
+    assert!(lift < over, "lift-off picture at {lift}°, overturn at {over}°");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn drive_min_turning_radius_of_the_miniature() {
     let dir = temp_dir("drive");
     let f = example("tracked_miniature_1to11.toml");
@@ -189,6 +227,47 @@ fn bad_input_exits_with_code_2_and_names_the_problem() {
                 "0",
             ],
             "duration_s",
+        ),
+        (
+            vec![
+                "drive",
+                wheeled.as_str(),
+                "--test",
+                "min-turning-radius",
+                "--duration",
+                "1e7",
+            ],
+            "must not exceed 3600",
+        ),
+        // A step beyond 1/ω_max (half the leapfrog's stability limit) is refused.
+        (vec!["tilt", wheeled.as_str(), "--step", "0.01"], "must not exceed"),
+        (
+            vec![
+                "drive",
+                wheeled.as_str(),
+                "--test",
+                "min-turning-radius",
+                "--step",
+                "0.05",
+            ],
+            "must not exceed",
+        ),
+        (
+            vec![
+                "drive",
+                wheeled.as_str(),
+                "--test",
+                "min-turning-radius",
+                "--heading",
+                "45",
+            ],
+            "needs a slope",
+        ),
+        (vec!["turn", wheeled.as_str(), "--heading", "45"], "needs a slope"),
+        (vec!["turn", wheeled.as_str(), "--radius", "-1"], "--radius = -1"),
+        (
+            vec!["tilt", wheeled.as_str(), "--ramp", "1", "--coarse", "1"],
+            "cannot be used",
         ),
     ] {
         let out = run(&args);

@@ -77,9 +77,11 @@ fn frictionless_undamped_drop_closes_the_energy_audit() {
 
 #[test]
 fn the_audit_sees_a_too_large_step() {
-    // The same drop at 8× the chosen step: the audit must show a much larger error.
+    // The same drop at 3.3× the chosen step (h·ω_max = 0.99, just inside the
+    // 1/ω_max a given step may have): the audit must show a much larger error
+    // (O((hω)²): about 11 times).
     let t = load("rigid_box.toml");
-    let errors: Vec<f64> = [1.0, 8.0]
+    let errors: Vec<f64> = [1.0, 3.3]
         .iter()
         .map(|f| {
             let model = conservative(&t);
@@ -93,7 +95,8 @@ fn the_audit_sees_a_too_large_step() {
             sim.audit().error_fraction()
         })
         .collect();
-    assert!(errors[1] > 10.0 * errors[0], "{errors:?}");
+    println!("audit errors at the chosen step and 3.3 times it: {errors:?}");
+    assert!(errors[1] > 5.0 * errors[0], "{errors:?}");
 }
 
 /// Displacement of the CoG over `duration` after settling for `settle`, m.

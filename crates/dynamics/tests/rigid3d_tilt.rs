@@ -304,3 +304,26 @@ fn an_increment_starts_in_equilibrium() {
     let per_increment = s.steps as f64 / s.samples.len() as f64;
     assert!(per_increment < 1.5, "{per_increment} steps an increment");
 }
+
+#[test]
+fn a_tractor_and_its_scale_model_tilt_alike() {
+    // SPEC §2.5: geometric similarity leaves every angle unchanged. The 1:20
+    // reference 4WD (pivoting axle, lengths /20, masses /8000, stiffness /400)
+    // on the same no-sideslip presets (which scale with the weight and the
+    // track) must lift and overturn where the full-size tractor does.
+    let t = load("reference_4wd.toml");
+    let m = t.scaled(20.0);
+    let (a, b) = (stiff_tilt(&t, &[Side::Right]), stiff_tilt(&m, &[Side::Right]));
+    let (x, y) = (&a.sides[0], &b.sides[0]);
+    println!(
+        "full size: lift {:?}, overturn {:?}; 1:20: lift {:?}, overturn {:?}",
+        x.lift_off_deg, x.overturn_deg, y.lift_off_deg, y.overturn_deg
+    );
+    // 1e-6°: in dimensionless form the scaled problem is the same one (the
+    // step and the settling tolerances scale with it), so only round-off
+    // separates the two (3e-9° at the last run); the overturn is the same
+    // 0.01° increment.
+    assert!((x.lift_off_deg.unwrap() - y.lift_off_deg.unwrap()).abs() < 1e-6);
+    assert_eq!(x.overturn_deg, y.overturn_deg);
+    assert!(b.energy_error_fraction < 0.01);
+}

@@ -506,6 +506,12 @@ impl Tractor {
             _ => None,
         };
         if let (Some(w), RunningGear::Wheeled(_)) = (f.wheels.as_ref(), gear) {
+            if w.max_steer_angle_deg.is_none() {
+                assumptions.push(format!(
+                    "wheels.max_steer_angle_deg not given: steering lock {:.0} deg assumed (full-lock turning tests depend on it)",
+                    DEFAULT_MAX_STEER.to_degrees()
+                ));
+            }
             let body = m.total_kg - f.front_axle.as_ref().map_or(0.0, |a| a.mass_kg);
             if let Some(mw) = w.rear_wheels_mass_kg {
                 if mw >= body {

@@ -303,6 +303,9 @@ pub fn text(d: &DriveDoc) -> String {
         d.energy.residual_j,
         d.energy.scale_j
     );
+    if d.energy_error_fraction > 0.01 {
+        s += "  WARNING: the energy audit closes above 1 %: the step is too large for these contacts; results are unreliable\n";
+    }
     if d.overturned {
         s += "  the tractor OVERTURNED\n";
     }

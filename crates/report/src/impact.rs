@@ -91,6 +91,9 @@ pub struct PointDoc {
     pub energy_total_j: f64,
     /// Time of the first contact, s.
     pub first_contact_s: Option<f64>,
+    /// The peak deflection went past the last breakpoint of the point's
+    /// characteristic (the last line extrapolated).
+    pub beyond_characteristic: bool,
 }
 
 /// Energy lost at one point in the impulse model.
@@ -192,11 +195,32 @@ pub struct ImpactDoc {
     pub impulse_model: Option<ImpulseDoc>,
     /// Values that are defaults, not from the tractor file.
     pub defaults: Vec<String>,
-    /// Contact steps whose friction was limited to keep the contact solvable,
-    /// contacts solved by bisection, contact steps whose friction was stiffer
-    /// than the step can follow, and contact steps whose normal stiffness
-    /// the step does not resolve (use smaller steps if either of the last two is not 0).
-    pub diagnostics: [usize; 4],
+    /// Counts of numerical special cases in the run.
+    pub diagnostics: DiagnosticsDoc,
+}
+
+/// Numerical special cases of an impact run (use smaller steps if either of
+/// the last two is not 0).
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnosticsDoc {
+    /// Contact steps whose friction was limited to keep the contact solvable.
+    pub friction_limited_contact_steps: usize,
+    /// Contacts solved by bisection instead of the direct flexibility solve.
+    pub bisection_solves: usize,
+    /// Contact steps whose friction (dμ/dv) was stiffer than the step can follow.
+    pub friction_stiffer_than_step: usize,
+    /// Contact steps whose normal stiffness the step does not resolve.
+    pub contact_stiffer_than_step: usize,
+}
+
+impl DiagnosticsDoc {
+    fn any(&self) -> bool {
+        self.friction_limited_contact_steps
+            + self.bisection_solves
+            + self.friction_stiffer_than_step
+            + self.contact_stiffer_than_step
+            > 0
+    }
 }
 
 fn end_name(e: EndReason) -> &'static str {
@@ -248,6 +272,7 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
             energy_friction_j: p.energy_friction,
             energy_total_j: p.energy_total,
             first_contact_s: p.first_contact,
+            beyond_characteristic: p.beyond_characteristic,
         })
         .collect();
     let oecd = oecd_side_energy(m.mass);
@@ -304,12 +329,12 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
         points,
         impulse_model,
         defaults: m.defaults.clone(),
-        diagnostics: [
-            run.friction_limited,
-            run.bisection_fallbacks,
-            run.stiff_friction_steps,
-            run.stiff_contact_steps,
-        ],
+        diagnostics: DiagnosticsDoc {
+            friction_limited_contact_steps: run.friction_limited,
+            bisection_solves: run.bisection_fallbacks,
+            friction_stiffer_than_step: run.stiff_friction_steps,
+            contact_stiffer_than_step: run.stiff_contact_steps,
+        },
     }
 }
 
@@ -427,23 +452,39 @@ pub fn text(d: &ImpactDoc) -> String {
             pct(i.energy_balance_error_fraction)
         );
     }
-    if d.diagnostics != [0, 0, 0, 0] {
+    if d.diagnostics.any() {
         let _ = writeln!(
             s,
             "  diagnostics      friction limited at {} contact step(s), {} contact(s) solved by bisection, friction stiffer than the step at {}, contact stiffer than the step at {}",
-            d.diagnostics[0], d.diagnostics[1], d.diagnostics[2], d.diagnostics[3]
+            d.diagnostics.friction_limited_contact_steps,
+            d.diagnostics.bisection_solves,
+            d.diagnostics.friction_stiffer_than_step,
+            d.diagnostics.contact_stiffer_than_step
         );
     }
-    if d.diagnostics[2] > 0 {
+    if d.diagnostics.friction_stiffer_than_step > 0 {
         let _ = writeln!(
             s,
             "  warning          friction at some contacts is stiffer than the explicit step can follow: halve --step-after, or raise the soil's full_slip_velocity_m_s"
         );
     }
-    if d.diagnostics[3] > 0 {
+    if d.diagnostics.contact_stiffer_than_step > 0 {
         let _ = writeln!(
             s,
             "  warning          some contacts are stiffer than the step resolves (a light or small tractor on stiff ground?): halve --step-before and --step-after and compare"
+        );
+    }
+    let beyond: Vec<&str> = d
+        .points
+        .iter()
+        .filter(|p| p.beyond_characteristic)
+        .map(|p| p.name.as_str())
+        .collect();
+    if !beyond.is_empty() {
+        let _ = writeln!(
+            s,
+            "  warning          deflected past the last point of its characteristic (the last line extrapolated; for a ROPS, check the driver's clearance zone): {}",
+            beyond.join(", ")
         );
     }
     for a in &d.defaults {

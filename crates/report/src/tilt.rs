@@ -414,6 +414,12 @@ pub fn text(d: &TiltDoc) -> String {
         let v = pick(&|x| Some(100.0 * x.energy_error_fraction));
         (v.0, v.1)
     });
+    if d.energy_error_fraction > 0.01 {
+        s += &format!(
+            "  WARNING: the energy audit closes to {:.2} % only (above 1 %): the step is too large for these contacts; results are unreliable\n",
+            100.0 * d.energy_error_fraction
+        );
+    }
     s += &format!(
         "\n  static sidelong falling angle: {} deg\n",
         fo(d.static_sidelong_falling_angle_deg, 2)
@@ -496,7 +502,15 @@ pub fn artifacts(t: &Tractor, r: &TiltResult) -> Vec<Artifact> {
         let name = side.side.name();
         let mut cols = vec!["table_angle_deg".to_string()];
         cols.extend(r.group_labels.iter().map(|l| format!("{}_normal_n", snake(l))));
-        cols.extend(r.contact_labels.iter().map(|l| format!("{}_normal_n", snake(l))));
+        // A wheel is one contact in a group of its own name: its column is the group's.
+        let own_column: Vec<bool> = r.contact_labels.iter().map(|l| !r.group_labels.contains(l)).collect();
+        cols.extend(
+            r.contact_labels
+                .iter()
+                .zip(&own_column)
+                .filter(|(_, own)| **own)
+                .map(|(l, _)| format!("{}_normal_n", snake(l))),
+        );
         cols.extend(
             [
                 "axle_angle_deg",
@@ -510,7 +524,13 @@ pub fn artifacts(t: &Tractor, r: &TiltResult) -> Vec<Artifact> {
         for smp in &side.samples {
             let mut row = vec![smp.angle_deg];
             row.extend(smp.group_force_n.iter().copied());
-            row.extend(smp.normal_force_n.iter().copied());
+            row.extend(
+                smp.normal_force_n
+                    .iter()
+                    .zip(&own_column)
+                    .filter(|(_, own)| **own)
+                    .map(|(f, _)| *f),
+            );
             row.push(smp.axle_angle_deg);
             row.push(if smp.margin_m.is_finite() {
                 smp.margin_m

@@ -61,6 +61,10 @@ impl DriveCommand {
     }
 }
 
+/// Longest driving test accepted, s of simulated time (about 10 s of wall
+/// time at the turning test's cost).
+pub const MAX_DRIVE_DURATION_S: f64 = 3600.0;
+
 /// Options of the driving test.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DriveOptions {
@@ -302,6 +306,13 @@ impl DrivingTest {
             }
         };
         pos("duration_s", o.duration_s)?;
+        if o.duration_s > MAX_DRIVE_DURATION_S {
+            return Err(Rigid3dError::invalid(
+                "duration_s",
+                o.duration_s,
+                format!("must not exceed {MAX_DRIVE_DURATION_S} s (a driving test settles in tens of seconds)"),
+            ));
+        }
         pos("sample_s", o.sample_s)?;
         if !(o.settle_s.is_finite() && o.settle_s >= 0.0) {
             return Err(Rigid3dError::invalid("settle_s", o.settle_s, "must not be negative"));

@@ -709,6 +709,11 @@ fn rotation_increment(a: &Vector3<f64>) -> UnitQuaternion<f64> {
 /// 0.35/ω_max the box on its file tyres 2° below atan μ creeps 0.5 m in
 /// 60 s), so the general default stays here.
 pub const STEP_FACTOR_STIFFNESS: f64 = 0.3;
+
+/// Largest `h·ω_max` a step given by the user may have: half the leapfrog's
+/// stability limit of 2.
+pub const MAX_STEP_OMEGA: f64 = 1.0;
+
 /// Explicit (lagged) damping is used while `h·γ_max ≤ 0.8`; beyond it the
 /// dampers act implicitly (see [`Simulation::advance`]).
 pub const STEP_FACTOR_DAMPING: f64 = 0.8;
@@ -792,6 +797,20 @@ impl<T: Terrain> Simulation<T> {
             Some(h) => {
                 if !(h.is_finite() && h > 0.0) {
                     return Err(Rigid3dError::invalid("step_s", h, "must be a positive number"));
+                }
+                // The leapfrog is stable below 2/ω_max; half of that keeps the
+                // contact-switching energy error O((hω)²) in bounds.
+                let (omega, _) = sim.fastest_modes();
+                if omega.is_finite() && omega > 0.0 && h * omega > MAX_STEP_OMEGA {
+                    return Err(Rigid3dError::invalid(
+                        "step_s",
+                        h,
+                        format!(
+                            "must not exceed {:.3e} s ({MAX_STEP_OMEGA}/ω_max, half the integrator's stability limit, with the stiffest contact mode ω_max = {omega:.1} rad/s; the default is {:.3e} s)",
+                            MAX_STEP_OMEGA / omega,
+                            sim.stable_step()?
+                        ),
+                    ));
                 }
                 h
             }

@@ -170,7 +170,9 @@ pub struct SideResult {
     pub samples: Vec<TiltSample>,
     /// Increments that reached the settling time limit.
     pub unsettled_increments: usize,
-    /// The tractor at the first lift-off.
+    /// The tractor at the first lift-off: the first recorded state with an
+    /// upslope group unloaded, or, where the tractor tips within the same
+    /// increment, the last equilibrium before it (one increment earlier).
     pub at_lift_off: Option<TiltSnapshot>,
     /// The tractor when it overturned.
     pub at_overturn: Option<TiltSnapshot>,
@@ -421,6 +423,7 @@ impl TiltTableTest {
             overturn: None,
             at_overturn: None,
             at_first_lift: None,
+            last_settled: None,
             upslope_loaded: Vec::new(),
             start_up: Vec::new(),
             slid_off: None,
@@ -797,6 +800,24 @@ fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up
 }
 
 fn snapshot(sim: &Simulation<TiltTable>) -> TiltSnapshot {
+    let mut s = TiltSnapshot {
+        table_angle_deg: 0.0,
+        hinge_y_m: 0.0,
+        table_sense: 0.0,
+        rear_cog_m: [0.0; 3],
+        rotation: [[0.0; 3]; 3],
+        axle_angle_rad: 0.0,
+        system_cog_m: [0.0; 3],
+        contact_points_m: Vec::new(),
+        normal_force_n: Vec::new(),
+    };
+    snapshot_into(sim, &mut s);
+    s
+}
+
+/// [`snapshot`] into an existing one, reusing its buffers (taken at every
+/// settled increment until the first lift).
+fn snapshot_into(sim: &Simulation<TiltTable>, out: &mut TiltSnapshot) {
     let p = sim.pose();
     let m: Matrix3<f64> = p.rotation;
     let mut rot = [[0.0; 3]; 3];
@@ -805,17 +826,18 @@ fn snapshot(sim: &Simulation<TiltTable>) -> TiltSnapshot {
             *v = m[(i, j)];
         }
     }
-    TiltSnapshot {
-        table_angle_deg: sim.terrain.angle.to_degrees(),
-        hinge_y_m: sim.terrain.hinge_y,
-        table_sense: sim.terrain.sense,
-        rear_cog_m: p.rear_cog.into(),
-        rotation: rot,
-        axle_angle_rad: p.axle_angle,
-        system_cog_m: sim.system_cog().into(),
-        contact_points_m: sim.contacts().iter().map(|c| c.patch.into()).collect(),
-        normal_force_n: sim.contacts().iter().map(|c| c.normal_force).collect(),
-    }
+    out.table_angle_deg = sim.terrain.angle.to_degrees();
+    out.hinge_y_m = sim.terrain.hinge_y;
+    out.table_sense = sim.terrain.sense;
+    out.rear_cog_m = p.rear_cog.into();
+    out.rotation = rot;
+    out.axle_angle_rad = p.axle_angle;
+    out.system_cog_m = sim.system_cog().into();
+    out.contact_points_m.clear();
+    out.contact_points_m
+        .extend(sim.contacts().iter().map(|c| <[f64; 3]>::from(c.patch)));
+    out.normal_force_n.clear();
+    out.normal_force_n.extend(sim.contacts().iter().map(|c| c.normal_force));
 }
 
 struct RunCtx {
@@ -825,6 +847,8 @@ struct RunCtx {
     overturn: Option<f64>,
     at_overturn: Option<TiltSnapshot>,
     at_first_lift: Option<TiltSnapshot>,
+    /// The last settled state while no upslope group has lifted yet.
+    last_settled: Option<TiltSnapshot>,
     upslope_loaded: Vec<bool>,
     start_up: Vec<f64>,
     slid_off: Option<f64>,
@@ -924,7 +948,19 @@ impl RunCtx {
                 }
             }
             if lifted {
-                self.at_first_lift = Some(snapshot(sim));
+                // A lift found in a state that did not settle (the tractor
+                // tipping within the increment) would show the fall, not the
+                // lift-off: the picture is then the last equilibrium before it,
+                // one increment earlier.
+                self.at_first_lift = match (settled, self.last_settled.take()) {
+                    (None, Some(prev)) => Some(prev),
+                    _ => Some(snapshot(sim)),
+                };
+            } else if settled.is_some() {
+                match &mut self.last_settled {
+                    Some(s) => snapshot_into(sim, s),
+                    None => self.last_settled = Some(snapshot(sim)),
+                }
             }
             self.upslope_loaded = gf.iter().map(|f| *f > 0.0).collect();
         }

@@ -98,6 +98,12 @@ pub struct Characteristic {
 pub const LINE_TOLERANCE: f64 = 1e-9;
 
 impl Characteristic {
+    /// Deflection of the last breakpoint, m: beyond it the last line is
+    /// extrapolated (0 for a rigid direction).
+    pub fn last_breakpoint(&self) -> f64 {
+        self.d.last().copied().unwrap_or(0.0)
+    }
+
     /// Build from a validated specification.
     pub fn new(s: &ForceDeflectionSpec) -> Self {
         if s.is_rigid() {

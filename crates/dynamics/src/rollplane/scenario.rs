@@ -1,9 +1,9 @@
 //! Impact scenarios: the terrain, the start of the overturn and the solver
 //! settings, as presets (a bank fall, rolls down a long slope) or from a
-//! scenario file (`schema = "overturn.impact_scenario.v1"`).
+//! scenario file (`schema = "overturn.impact-scenario.v1"`).
 //!
 //! ```toml
-//! schema = "overturn.impact_scenario.v1"
+//! schema = "overturn.impact-scenario.v1"
 //! name = "Bank 3 m, face 20 degrees from vertical"
 //! roll_to = "right"              # side the tractor rolls to; default right
 //! forward_speed_m_s = 1.5        # for the tyre slip angle; default 1.5
@@ -48,7 +48,7 @@ use super::terrain::{BankProfile, Soil, Terrain};
 use super::{body_axes, RollPlaneError, RollPlaneModel};
 
 /// The schema tag of a scenario file.
-pub const SCENARIO_SCHEMA: &str = "overturn.impact_scenario.v1";
+pub const SCENARIO_SCHEMA: &str = "overturn.impact-scenario.v1";
 
 /// Default nominal forward speed, m/s (slow field work along a bank).
 pub const DEFAULT_FORWARD_SPEED: f64 = 1.5;
@@ -793,7 +793,7 @@ mod tests {
     #[test]
     fn parse_bank_file() {
         let text = r#"
-schema = "overturn.impact_scenario.v1"
+schema = "overturn.impact-scenario.v1"
 name = "b"
 [terrain]
 kind = "bank"
@@ -821,7 +821,7 @@ roll_rate_deg_s = 10.0
     #[test]
     fn bad_values_are_named() {
         let e = ImpactScenario::from_toml_str(
-            "schema = \"overturn.impact_scenario.v1\"\n[terrain]\nkind = \"bank\"\nbank_height_m = -1.0\nsoil = \"mud\"\n",
+            "schema = \"overturn.impact-scenario.v1\"\n[terrain]\nkind = \"bank\"\nbank_height_m = -1.0\nsoil = \"mud\"\n",
             "s.toml",
         )
         .unwrap_err()
@@ -832,7 +832,7 @@ roll_rate_deg_s = 10.0
             "{e}"
         );
         let e = ImpactScenario::from_toml_str(
-            "schema = \"overturn.impact_scenario.v1\"\n[terrain]\nkind = \"slope\"\nheight_m = 3.0\n",
+            "schema = \"overturn.impact-scenario.v1\"\n[terrain]\nkind = \"slope\"\nheight_m = 3.0\n",
             "s.toml",
         )
         .unwrap_err()

@@ -197,6 +197,10 @@ pub struct PointResult {
     pub energy_total: f64,
     /// Time of the first contact, s (`None`: never touched; 0 when touching at the start).
     pub first_contact: Option<f64>,
+    /// The peak deflection in a direction went past the last breakpoint of
+    /// its characteristic, where the last line is extrapolated: the result
+    /// there rests on data the characteristic does not give.
+    pub beyond_characteristic: bool,
 }
 
 /// The energy balance of a run.
@@ -1173,6 +1177,9 @@ pub fn simulate(
             energy_friction: s.work[3],
             energy_total: s.work.iter().sum(),
             first_contact: s.first_contact,
+            beyond_characteristic: [(&p.lateral, s.peak_xi[0]), (&p.vertical, s.peak_xi[1])]
+                .iter()
+                .any(|(c, xi)| !c.rigid && c.last_breakpoint() > 0.0 && *xi > c.last_breakpoint() * (1.0 + 1e-9)),
         })
         .collect();
     let rops_peak_deflection = points
