@@ -50,7 +50,7 @@ pub struct Args {
     #[arg(long, value_name = "M_S", allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Held steer angle of a preset, degrees, + = left (Ackermann reference angle at the
-    /// front axle centre). Defaults: step-steer 10, j-turn 25, steady-circle 20.
+    /// front axle centre). Defaults: step-steer 10, j-turn 25, steady-circle 20, each at most the steering lock.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub steer: Option<f64>,
     /// Braking force of the braking preset, N (default 0.35 × weight), on the rear wheels.

@@ -117,14 +117,26 @@ impl ClassicalInputs {
 }
 
 /// Why the classical formulas do not apply to a tractor (`None`: they apply):
-/// they need a pivoting front axle with a non-zero oscillation range and the
-/// pivot above the front axle.
+/// they need a pivoting front axle with a non-zero oscillation range, the
+/// pivot above the front axle, and the rear body's CoG above the axis through
+/// the rear wheel contacts and the pivot.
 pub fn not_applicable(t: &Tractor) -> Option<&'static str> {
     match (t.front_axle, t.wheels()) {
         (None, _) | (_, None) => Some("no pivoting front axle"),
         (Some(a), _) if a.limit == 0.0 => Some("the front axle's oscillation limit is 0 (a rigid axle)"),
         (Some(a), Some(w)) if (a.pivot.x - w.wheelbase).abs() > 1e-9 * w.wheelbase => {
             Some("the pivot is not above the front axle (front_axle.pivot_x_m differs from the wheelbase)")
+        }
+        // θ_R's denominator `(h + A_Ry) L − h L₁` is the rear body CoG's height
+        // above the axis through the rear contact and the pivot (times L). At or
+        // below that axis the rear body hangs from it: the upslope rear wheel is
+        // loaded more as the slope steepens and θ_R has no root below 90°.
+        (Some(a), Some(w)) if {
+            let r = t.rear_body();
+            r.cog.z * w.wheelbase <= a.pivot.z * r.cog.x
+        } =>
+        {
+            Some("the rear body's CoG is not above the axis through the rear wheel contacts and the pivot (the pivot is too high): the closed form's rear wheel never lifts")
         }
         _ => None,
     }

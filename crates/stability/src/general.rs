@@ -1142,6 +1142,27 @@ impl GeneralModel {
         for k in 0..r.group_lifts.len() {
             r.group_lifts[k].1 = angle(false, &|x| x.group_lifts[k].1);
         }
+        // Each angle is its own fixed point, and a lift's may lie beyond the
+        // overturn's (a soft support tips the tractor over before the upslope
+        // contacts unload): that state is never reached. As in the rigid
+        // analysis, everything still down off the tipping edge lifts at the
+        // overturn, and a stop not reached before it is not reached at all.
+        if let Some(o) = r.overturn {
+            let at_most = |a: &mut Option<f64>| {
+                if let Some(v) = a.as_mut() {
+                    *v = v.min(o);
+                }
+            };
+            if let Some(e) = r.first_lift.as_mut() {
+                e.angle = e.angle.min(o);
+            }
+            at_most(&mut r.rear_lift);
+            at_most(&mut r.front_lift);
+            for g in &mut r.group_lifts {
+                at_most(&mut g.1);
+            }
+            r.stop_contact = r.stop_contact.filter(|&a| a <= o);
+        }
         r
     }
 
@@ -1170,6 +1191,11 @@ impl GeneralModel {
         let first = self
             .compliant_event(&path, false, |_, ev| ev.first_lift.map(|(_, s)| s))
             .map(f64::atan);
+        // Nothing lifts later than the overturn (see `compliant_lateral`).
+        let first = match (first, over) {
+            (Some(f), Some(o)) => Some(f.min(o)),
+            (f, _) => f,
+        };
         (over, first)
     }
 }

@@ -627,6 +627,15 @@ impl Scenario {
             lateral: LateralForceModel::default(),
         };
         let ramp = |t0: f64, dt: f64, v: f64| PiecewiseLinear::new(vec![(t0, 0.0), (t0 + dt, v)]);
+        // A preset's own steer angle is held within the steering lock: the Ackermann
+        // reference angle whose inner wheel is at wheels.max_steer_angle_deg,
+        // tan δ = tan δ_i / (1 + k tan δ_i) with k = t_f / (2 L). A --steer the user
+        // gives is kept as given (and refused by the model if beyond the lock).
+        let lock_ref = tractor.wheels().map_or(f64::INFINITY, |w| {
+            let ti = w.max_steer.tan();
+            (ti / (1.0 + 0.5 * w.front_track / w.wheelbase * ti)).atan()
+        });
+        let default_steer = |d: f64| o.steer.unwrap_or(d.min(lock_ref));
         let mut s = match preset {
             Preset::StraightAcceleration => {
                 let v = o.speed.unwrap_or(4.0);
@@ -653,7 +662,7 @@ impl Scenario {
             }
             Preset::StepSteer => {
                 let u0 = o.speed.unwrap_or(5.0);
-                let d = o.steer.unwrap_or(10.0 * deg);
+                let d = default_steer(10.0 * deg);
                 let mut s = base(format!("step steer to {:.1} deg at {u0} m/s", d.to_degrees()), 6.0, u0);
                 s.steering = Steering::Ackermann(ramp(1.0, 0.15, d));
                 s.drive = wheel_speed(u0);
@@ -661,7 +670,7 @@ impl Scenario {
             }
             Preset::JTurn => {
                 let u0 = o.speed.unwrap_or(6.0);
-                let d = o.steer.unwrap_or(25.0 * deg);
+                let d = default_steer(25.0 * deg);
                 let mut s = base(format!("J-turn to {:.1} deg at {u0} m/s", d.to_degrees()), 5.0, u0);
                 s.steering = Steering::Ackermann(ramp(1.0, 0.3, d));
                 s.drive = wheel_speed(u0);
@@ -669,7 +678,7 @@ impl Scenario {
             }
             Preset::SteadyCircle => {
                 let u0 = o.speed.unwrap_or(2.0);
-                let d = o.steer.unwrap_or(20.0 * deg);
+                let d = default_steer(20.0 * deg);
                 let mut s = base(
                     format!("steady circle at {:.1} deg and {u0} m/s", d.to_degrees()),
                     20.0,
@@ -727,12 +736,12 @@ pub enum Preset {
     /// (default 0.35 × weight) applied as a step at 0.5 s; ends at standstill.
     Braking,
     /// At a speed (default 5 m/s) held by the drive, the steer angle ramps to
-    /// its value (default 10°) in 0.15 s at t = 1 s and is held (ISO 7401 style); 6 s.
+    /// its value (default 10°, at most the steering lock) in 0.15 s at t = 1 s and is held (ISO 7401 style); 6 s.
     StepSteer,
     /// At a speed (default 6 m/s) held by the drive, a fast steer to a large
-    /// angle (default 25°) in 0.3 s at t = 1 s, held; 5 s. The rollover manoeuvre.
+    /// angle (default 25°, at most the steering lock) in 0.3 s at t = 1 s, held; 5 s. The rollover manoeuvre.
     JTurn,
-    /// Steer angle ramped to its value (default 20°) over the first second,
+    /// Steer angle ramped to its value (default 20°, at most the steering lock) over the first second,
     /// then held, at a speed (default 2 m/s) held by the drive, for 20 s.
     SteadyCircle,
 }
