@@ -80,10 +80,11 @@ pub struct Args {
     /// Longest simulated time, s [default 8]; the run ends earlier at rest.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Step before the first impact, s [default 0.001, the seed's].
+    /// Step before the first impact, s [default 0.001, the seed's; with both steps left to their
+    /// defaults they are halved (at most 6 times) while the energy balance error exceeds 1 %].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step_before: Option<f64>,
-    /// Step once the first impact approaches (a point within 0.1 m of the ground), s [default 0.0005, the seed's].
+    /// Step once the first impact approaches (a point within 0.1 m of the ground), s [default 0.0005, the seed's; see --step-before].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step_after: Option<f64>,
     /// Also run the classical plastic-impulse model on the same case.
@@ -234,12 +235,58 @@ fn fmt(v: f64) -> String {
     overturn_model::tractor::fmt_num(v)
 }
 
+/// Most halvings of the seed's default steps (down to 1/64: about 16 µs before
+/// and 8 µs after the first impact).
+const MAX_STEP_HALVINGS: u32 = 6;
+
+/// Energy balance error, as a fraction of the energy absorbed at the contacts,
+/// above which the default steps are halved.
+const STEP_ENERGY_TOLERANCE: f64 = 0.01;
+
+/// The seed's fixed steps (1 ms, 0.5 ms) resolve a full-size tractor's contacts;
+/// a small or light one has faster contact and friction modes (ω = √(k/m)
+/// grows as the mass falls) and the explicit steps then feed energy into the
+/// run. Where neither the command line nor the scenario file gives the steps,
+/// both are halved while the energy balance error exceeds
+/// [`STEP_ENERGY_TOLERANCE`], at most [`MAX_STEP_HALVINGS`] times; the steps used
+/// are in the output. A refined run that fails leaves the last good one.
+fn run_with_resolved_steps(
+    a: &Args,
+    s: &mut ImpactScenario,
+    model: &RollPlaneModel,
+) -> anyhow::Result<overturn_dynamics::rollplane::RollPlaneRun> {
+    let seed = overturn_dynamics::rollplane::SimulationSettings::seed();
+    let defaults = a.step_before.is_none()
+        && a.step_after.is_none()
+        && s.settings.step_before_impact == seed.step_before_impact
+        && s.settings.step_after_impact == seed.step_after_impact;
+    let mut fd = s.run(model)?;
+    if !defaults {
+        return Ok(fd);
+    }
+    for _ in 0..MAX_STEP_HALVINGS {
+        if !fd.energy.error_fraction.is_some_and(|e| e > STEP_ENERGY_TOLERANCE) {
+            break;
+        }
+        let previous = s.settings;
+        s.settings = previous.refined(2.0);
+        match s.run(model) {
+            Ok(r) => fd = r,
+            Err(_) => {
+                s.settings = previous;
+                break;
+            }
+        }
+    }
+    Ok(fd)
+}
+
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let tractor = crate::input::tractor(&a.tractor)?;
-    let s = scenario(a)?;
+    let mut s = scenario(a)?;
     let model = RollPlaneModel::from_tractor(&tractor, s.side);
     let terrain = s.terrain.build()?;
-    let fd = s.run(&model)?;
+    let fd = run_with_resolved_steps(a, &mut s, &model)?;
     let imp = if a.compare_impulse {
         Some(s.run_impulse(&model)?)
     } else {

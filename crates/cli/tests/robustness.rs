@@ -58,3 +58,110 @@ fn handling_presets_run_within_a_small_steering_lock() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("steering lock"));
 }
+
+/// A 5.6 kg model rolling down the slope preset comes to rest on two points
+/// with motion left; the impulse model zeroed that kinetic energy without
+/// charging it to any contact, and reported an energy balance error of 50 %.
+#[test]
+fn impulse_model_charges_the_final_stop_to_the_supports() {
+    let t = tractor_file(
+        "impulse-rest",
+        r#"
+schema = "overturn.tractor.v1"
+name = "small wheeled model"
+kind = "wheeled"
+[mass]
+total_kg = 5.6158
+cog_m = [0.0988, 0.0057, 0.0342]
+[envelope]
+length_m = 0.3590
+width_m = 0.3134
+height_m = 0.1112
+[wheels]
+wheelbase_m = 0.1954
+front_track_m = 0.2082
+rear_track_m = 0.2514
+front_tyre = { radius_m = 0.0572, width_m = 0.0247 }
+rear_tyre = { radius_m = 0.0855, width_m = 0.0599 }
+[[parts]]
+name = "p01"
+shape = "box"
+size_m = [0.0718, 0.0626, 0.0068]
+centre_m = [0.1183, 0.0282, 0.0212]
+mass_kg = 0.8225
+[[parts]]
+name = "p0-1"
+shape = "box"
+size_m = [0.0718, 0.0626, 0.0068]
+centre_m = [0.0794, -0.0168, 0.0473]
+density_kg_m3 = 26635.6382
+[[parts]]
+name = "ballast"
+shape = "point"
+ballast = true
+"#,
+    );
+    let d = json(&["impact", &t, "--scenario", "slope", "--compare-impulse"]);
+    let i = &d["impulse_model"];
+    assert_eq!(i["end"], "rest", "{i}");
+    // 1e-4: the impacts are exact; what is left is the RK4 error of the free
+    // motion between them (about 2e-8 here). It was 0.50 with the final stop uncounted.
+    let e = i["energy_balance_error_fraction"].as_f64().unwrap();
+    assert!(e < 1e-4, "impulse energy balance error {e}");
+    let points: f64 = i["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["energy_j"].as_f64().unwrap())
+        .sum();
+    assert!(points > 0.0);
+}
+
+/// A 0.28 kg tracked model off the default 3 m bank: with the seed's fixed
+/// 1 ms / 0.5 ms steps its stiff contacts fed energy into the run (balance
+/// error 570 %); the default steps are now halved until the balance closes.
+#[test]
+fn impact_default_steps_resolve_a_light_tractor() {
+    let t = tractor_file(
+        "impact-light",
+        r#"
+schema = "overturn.tractor.v1"
+name = "0.28 kg tracked model"
+kind = "tracked"
+[mass]
+total_kg = 0.28
+cog_m = [0.0400, 0.0, 0.0374]
+inertia_kg_m2 = [8.9e-6, 3.7e-6, 1.22e-5]
+[envelope]
+length_m = 0.0746
+width_m = 0.1272
+height_m = 0.0423
+[tracks]
+gauge_m = 0.0838
+contact_length_m = 0.0611
+shoe_width_m = 0.0361
+sprocket_height_m = 0.0133
+idler_height_m = 0.0096
+"#,
+    );
+    let d = json(&["impact", &t, "--scenario", "bank"]);
+    let e = d["energy_balance_error_fraction"].as_f64().unwrap();
+    // 1 %: the refinement's own stopping tolerance.
+    assert!(e <= 0.01, "energy balance error {e}");
+    assert!(
+        d["step_after_impact_s"].as_f64().unwrap() < 5e-4,
+        "the steps were refined"
+    );
+    // Steps the user gives are kept as given.
+    let d = json(&[
+        "impact",
+        &t,
+        "--scenario",
+        "bank",
+        "--step-before",
+        "0.001",
+        "--step-after",
+        "0.0005",
+    ]);
+    assert_eq!(d["step_after_impact_s"].as_f64(), Some(5e-4));
+}

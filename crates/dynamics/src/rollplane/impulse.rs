@@ -601,6 +601,21 @@ pub fn simulate(
                 Some(m) => mode = m,
                 None => {
                     // Supported on two or more points with nothing to move it: rest.
+                    // Whatever motion is left is stopped there (a plastic stop on
+                    // the supporting points): its kinetic energy is charged to
+                    // them in equal shares so that the energy balance holds.
+                    let ke = sim.kinetic(&b);
+                    if ke > 0.0 && !touching.is_empty() {
+                        let share = ke / touching.len() as f64;
+                        for (k, _) in &touching {
+                            let pi = sim.vertices[*k].0;
+                            point_energy[pi] += share;
+                            if model.points[pi].is_rops() {
+                                rops_energy += share;
+                            }
+                        }
+                        absorbed += ke;
+                    }
                     b.v = Vector2::zeros();
                     b.omega = 0.0;
                     events.push(Event {
