@@ -54,7 +54,9 @@ impl std::error::Error for OutputError {}
 /// Exit code for an error: 1 for output failures, 2 for everything else
 /// (invalid input, numerical failure).
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    if e.chain().any(|c| c.is::<OutputError>()) {
+    // `.context(OutputError)` wraps the marker: the chain holds anyhow's
+    // wrapper, not the marker itself, but `downcast_ref` sees the context.
+    if e.downcast_ref::<OutputError>().is_some() || e.chain().any(|c| c.is::<OutputError>()) {
         1
     } else {
         2

@@ -165,3 +165,22 @@ idler_height_m = 0.0096
     ]);
     assert_eq!(d["step_after_impact_s"].as_f64(), Some(5e-4));
 }
+
+/// An output directory that cannot be created is exit code 1 (the README's),
+/// not 2: the marker added as context was not found in the error chain.
+#[test]
+fn unwritable_output_is_exit_code_one() {
+    let dir = temp_dir("unwritable");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    let tractor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/reference_4wd.toml");
+    let out = run(&[
+        "static",
+        tractor.to_str().unwrap(),
+        "--out",
+        file.join("sub").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot write the output"), "{err}");
+}
