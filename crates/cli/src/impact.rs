@@ -81,7 +81,8 @@ pub struct Args {
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Step before the first impact, s [default 0.001, the seed's; with both steps left to their
-    /// defaults they are halved (at most 6 times) while the energy balance error exceeds 1 %].
+    /// defaults they are halved (at most 6 times) while the run reports contacts stiffer than its
+    /// step and an energy balance error above 1 %].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step_before: Option<f64>,
     /// Step once the first impact approaches (a point within 0.1 m of the ground), s [default 0.0005, the seed's; see --step-before].
@@ -247,9 +248,12 @@ const STEP_ENERGY_TOLERANCE: f64 = 0.01;
 /// a small or light one has faster contact and friction modes (ω = √(k/m)
 /// grows as the mass falls) and the explicit steps then feed energy into the
 /// run. Where neither the command line nor the scenario file gives the steps,
-/// both are halved while the energy balance error exceeds
-/// [`STEP_ENERGY_TOLERANCE`], at most [`MAX_STEP_HALVINGS`] times; the steps used
-/// are in the output. A refined run that fails leaves the last good one.
+/// and the run reports contacts or friction stiffer than its step together
+/// with an energy balance error above [`STEP_ENERGY_TOLERANCE`], both steps are
+/// halved until the error is below it, at most [`MAX_STEP_HALVINGS`] times; the
+/// run with the smallest error is kept (the error need not fall at every
+/// halving, and an error the steps do not cause, e.g. from the friction
+/// limiting, stays as it is). The steps used are in the output.
 fn run_with_resolved_steps(
     a: &Args,
     s: &mut ImpactScenario,
@@ -260,25 +264,31 @@ fn run_with_resolved_steps(
         && a.step_after.is_none()
         && s.settings.step_before_impact == seed.step_before_impact
         && s.settings.step_after_impact == seed.step_after_impact;
-    let mut fd = s.run(model)?;
+    let mut best = s.run(model)?;
     if !defaults {
-        return Ok(fd);
+        return Ok(best);
     }
+    let error = |r: &overturn_dynamics::rollplane::RollPlaneRun| r.energy.error_fraction.unwrap_or(0.0);
+    let needs_refining = |r: &overturn_dynamics::rollplane::RollPlaneRun| {
+        r.stiff_contact_steps + r.stiff_friction_steps > 0 && error(r) > STEP_ENERGY_TOLERANCE
+    };
+    if !needs_refining(&best) {
+        return Ok(best);
+    }
+    let mut trial = s.clone();
     for _ in 0..MAX_STEP_HALVINGS {
-        if !fd.energy.error_fraction.is_some_and(|e| e > STEP_ENERGY_TOLERANCE) {
+        trial.settings = trial.settings.refined(2.0);
+        let Ok(r) = trial.run(model) else { break };
+        let converged = error(&r) <= STEP_ENERGY_TOLERANCE;
+        if error(&r) < error(&best) {
+            best = r;
+            s.settings = trial.settings;
+        }
+        if converged {
             break;
         }
-        let previous = s.settings;
-        s.settings = previous.refined(2.0);
-        match s.run(model) {
-            Ok(r) => fd = r,
-            Err(_) => {
-                s.settings = previous;
-                break;
-            }
-        }
     }
-    Ok(fd)
+    Ok(best)
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
