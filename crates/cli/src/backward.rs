@@ -14,16 +14,16 @@ pub struct Args {
     /// Tractor file (`overturn.tractor.v1`).
     pub tractor: PathBuf,
     /// Slope, facing uphill, degrees.
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
     pub slope: f64,
     /// Initial pitch of the body (nose up), degrees.
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
     pub pitch: f64,
     /// Drawbar height (horizontal line of pull), m. Default: the rear axle height.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub drawbar_height: Option<f64>,
     /// Gravity, m/s².
-    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2")]
+    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2", allow_negative_numbers = true)]
     pub gravity: f64,
     #[command(flatten)]
     pub output: OutputArgs,

@@ -15,19 +15,19 @@ pub struct Args {
     /// Full-size tractor file (`overturn.tractor.v1`).
     pub tractor: PathBuf,
     /// Scale denominator n: the model is 1:n.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub scale: f64,
     /// Printing material of the model (e.g. pla, abs, petg, steel); needs `[[parts]]` for the ballast.
     #[arg(long, value_name = "NAME", conflicts_with = "density")]
     pub material: Option<String>,
     /// Density of the printing material instead of a name, kg/m³.
-    #[arg(long, value_name = "KG_M3")]
+    #[arg(long, value_name = "KG_M3", allow_negative_numbers = true)]
     pub density: Option<f64>,
     /// Infill (solid fraction) of the print, 0–1 (with --material or --density).
-    #[arg(long, default_value_t = 1.0, value_name = "FRACTION")]
+    #[arg(long, default_value_t = 1.0, value_name = "FRACTION", allow_negative_numbers = true)]
     pub infill: f64,
     /// Target mass of the finished model, kg (with --material or --density). Default: full-size mass ÷ n³.
-    #[arg(long, value_name = "KG")]
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     pub model_mass_kg: Option<f64>,
     /// Tractor file of the built miniature whose `[measured]` block holds its measured
     /// axle loads and angles.

@@ -19,16 +19,16 @@ pub struct Args {
     #[arg(long)]
     pub compliance: bool,
     /// Heading step of the critical-slope sweep, degrees.
-    #[arg(long, default_value_t = 1.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 1.0, value_name = "DEG", allow_negative_numbers = true)]
     pub heading_step: f64,
     /// Slope step of the contact-force curves, degrees.
-    #[arg(long, default_value_t = 0.25, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.25, value_name = "DEG", allow_negative_numbers = true)]
     pub curve_step: f64,
     /// Largest slope searched, degrees.
-    #[arg(long, default_value_t = 89.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 89.0, value_name = "DEG", allow_negative_numbers = true)]
     pub max_slope: f64,
     /// Gravity, m/s² (contact forces, and the deflections under --compliance).
-    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2")]
+    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2", allow_negative_numbers = true)]
     pub gravity: f64,
     #[command(flatten)]
     pub output: OutputArgs,

@@ -56,17 +56,17 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = SideChoice::Both)]
     pub side: SideChoice,
     /// Table increment, degrees (also the sampling interval of a ramp).
-    #[arg(long, default_value_t = 0.01, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.01, value_name = "DEG", allow_negative_numbers = true)]
     pub increment: f64,
     /// Coarse increment, degrees, used while no contact changes state; an
     /// interval in which something happens is redone with --increment.
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub coarse: Option<f64>,
     /// Turn the table as a slow ramp at this rate instead of by increments, degrees per second.
-    #[arg(long, value_name = "DEG_PER_S")]
+    #[arg(long, value_name = "DEG_PER_S", allow_negative_numbers = true)]
     pub ramp: Option<f64>,
     /// Stop at this table angle if the tractor still stands, degrees.
-    #[arg(long, default_value_t = 75.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 75.0, value_name = "DEG", allow_negative_numbers = true)]
     pub max_angle: f64,
     /// Contact values: `file` uses the tractor file's stiffness where given and
     /// the no-sideslip preset for the rest; damping is always the preset's
@@ -75,19 +75,19 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = ContactChoice::File)]
     pub contact: ContactChoice,
     /// Friction coefficient of the table surface.
-    #[arg(long, value_name = "MU")]
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
     pub friction: Option<f64>,
     /// Contact points per track row (two rows per track at the shoe edges). Default: the preset's.
     #[arg(long, value_name = "N")]
     pub track_points: Option<usize>,
     /// Time step, s. Default: 0.5/ω_max of the stiffest contact mode (at most
     /// 4/γ_max of the fastest damper; the dampers act implicitly beyond 0.8/γ_max).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Settling tolerance, fraction of g: every contact point's acceleration
     /// below tol·g and its speed below tol·g/ω_min (a force error of tol times
     /// the weight, about 180·tol degrees on a lift-off angle).
-    #[arg(long, default_value_t = 2e-5, value_name = "FRACTION")]
+    #[arg(long, default_value_t = 2e-5, value_name = "FRACTION", allow_negative_numbers = true)]
     pub settle_tolerance: f64,
     #[command(flatten)]
     pub output: OutputArgs,

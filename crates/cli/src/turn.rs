@@ -16,19 +16,19 @@ pub struct Args {
     /// Tractor file (`overturn.tractor.v1`).
     pub tractor: PathBuf,
     /// Turning radius of the CoG for the critical speed, m.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub radius: Option<f64>,
     /// Slope of the ground, degrees (0: level).
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
     pub slope: f64,
     /// Heading on the slope, degrees (0: contour with the ground falling to the right; 90: facing uphill).
-    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
     pub heading: f64,
     /// Smallest and largest radius of the critical-speed curve, m (default: 0.5 to 15 wheelbases).
-    #[arg(long, num_args = 2, value_names = ["MIN_M", "MAX_M"])]
+    #[arg(long, num_args = 2, value_names = ["MIN_M", "MAX_M"], allow_negative_numbers = true)]
     pub radii: Option<Vec<f64>>,
     /// Gravity, m/s².
-    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2")]
+    #[arg(long, default_value_t = overturn_model::STANDARD_GRAVITY, value_name = "M_S2", allow_negative_numbers = true)]
     pub gravity: f64,
     #[command(flatten)]
     pub output: OutputArgs,

@@ -184,3 +184,24 @@ fn unwritable_output_is_exit_code_one() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("cannot write the output"), "{err}");
 }
+
+/// Negative numbers are values, not flags: a heading of −90°, a nose-down
+/// pitch and a negative (invalid) radius used to stop in the argument parser
+/// ("unexpected argument '-9'") instead of being analysed or named.
+#[test]
+fn negative_numbers_reach_the_analysis() {
+    let tractor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/reference_4wd.toml");
+    let t = tractor.to_str().unwrap();
+    let d = json(&["turn", t, "--slope", "10", "--heading", "-90"]);
+    assert_eq!(d["schema"], "overturn.turn.v1");
+    let d = json(&["backward", t, "--pitch", "-5"]);
+    assert_eq!(d["schema"], "overturn.backward.v1");
+    let out = run(&["turn", t, "--radius", "-1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--radius") && err.contains("positive"), "{err}");
+    let out = run(&["tilt", t, "--max-angle", "-5"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("max_angle_deg"), "{err}");
+}
