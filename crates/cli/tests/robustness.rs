@@ -1,0 +1,207 @@
+//! The real binary on tractors unlike the examples: regressions found by
+//! running every subcommand on many generated tractor files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn example_text(name: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).unwrap()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("overturn-robustness-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Writes `text` as a tractor file in a fresh directory and returns its path.
+fn tractor_file(name: &str, text: &str) -> String {
+    let p = temp_dir(name).join("tractor.toml");
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_overturn"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let mut a: Vec<&str> = args.to_vec();
+    a.extend(["--format", "json"]);
+    let out = run(&a);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: not JSON ({e})"))
+}
+
+/// A preset's own steer angle must respect a small steering lock: the
+/// j-turn's 25° used to be refused as beyond a 20° lock although the user
+/// gave no angle at all.
+#[test]
+fn handling_presets_run_within_a_small_steering_lock() {
+    let text = example_text("reference_4wd.toml").replace("max_steer_angle_deg = 50.0", "max_steer_angle_deg = 20.0");
+    assert!(text.contains("max_steer_angle_deg = 20.0"));
+    let t = tractor_file("lock", &text);
+    for preset in ["step-steer", "j-turn", "steady-circle"] {
+        let d = json(&["handling", &t, "--scenario", preset, "--duration", "2"]);
+        assert_eq!(d["schema"], "overturn.handling.v1", "{preset}");
+        assert!(d["end_time_s"].as_f64().unwrap() > 0.0, "{preset}");
+    }
+    // An angle the user gives is still checked against the lock.
+    let out = run(&["handling", &t, "--scenario", "j-turn", "--steer", "25"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("steering lock"));
+}
+
+/// A 5.6 kg model rolling down the slope preset comes to rest on two points
+/// with motion left; the impulse model zeroed that kinetic energy without
+/// charging it to any contact, and reported an energy balance error of 50 %.
+#[test]
+fn impulse_model_charges_the_final_stop_to_the_supports() {
+    let t = tractor_file(
+        "impulse-rest",
+        r#"
+schema = "overturn.tractor.v1"
+name = "small wheeled model"
+kind = "wheeled"
+[mass]
+total_kg = 5.6158
+cog_m = [0.0988, 0.0057, 0.0342]
+[envelope]
+length_m = 0.3590
+width_m = 0.3134
+height_m = 0.1112
+[wheels]
+wheelbase_m = 0.1954
+front_track_m = 0.2082
+rear_track_m = 0.2514
+front_tyre = { radius_m = 0.0572, width_m = 0.0247 }
+rear_tyre = { radius_m = 0.0855, width_m = 0.0599 }
+[[parts]]
+name = "p01"
+shape = "box"
+size_m = [0.0718, 0.0626, 0.0068]
+centre_m = [0.1183, 0.0282, 0.0212]
+mass_kg = 0.8225
+[[parts]]
+name = "p0-1"
+shape = "box"
+size_m = [0.0718, 0.0626, 0.0068]
+centre_m = [0.0794, -0.0168, 0.0473]
+density_kg_m3 = 26635.6382
+[[parts]]
+name = "ballast"
+shape = "point"
+ballast = true
+"#,
+    );
+    let d = json(&["impact", &t, "--scenario", "slope", "--compare-impulse"]);
+    let i = &d["impulse_model"];
+    assert_eq!(i["end"], "rest", "{i}");
+    // 1e-4: the impacts are exact; what is left is the RK4 error of the free
+    // motion between them (about 2e-8 here). It was 0.50 with the final stop uncounted.
+    let e = i["energy_balance_error_fraction"].as_f64().unwrap();
+    assert!(e < 1e-4, "impulse energy balance error {e}");
+    let points: f64 = i["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["energy_j"].as_f64().unwrap())
+        .sum();
+    assert!(points > 0.0);
+}
+
+/// A 0.28 kg tracked model off the default 3 m bank: with the seed's fixed
+/// 1 ms / 0.5 ms steps its stiff contacts fed energy into the run (balance
+/// error 570 %); the default steps are now halved until the balance closes.
+#[test]
+fn impact_default_steps_resolve_a_light_tractor() {
+    let t = tractor_file(
+        "impact-light",
+        r#"
+schema = "overturn.tractor.v1"
+name = "0.28 kg tracked model"
+kind = "tracked"
+[mass]
+total_kg = 0.28
+cog_m = [0.0400, 0.0, 0.0374]
+inertia_kg_m2 = [8.9e-6, 3.7e-6, 1.22e-5]
+[envelope]
+length_m = 0.0746
+width_m = 0.1272
+height_m = 0.0423
+[tracks]
+gauge_m = 0.0838
+contact_length_m = 0.0611
+shoe_width_m = 0.0361
+sprocket_height_m = 0.0133
+idler_height_m = 0.0096
+"#,
+    );
+    let d = json(&["impact", &t, "--scenario", "bank"]);
+    let e = d["energy_balance_error_fraction"].as_f64().unwrap();
+    // 1 %: the refinement's own stopping tolerance.
+    assert!(e <= 0.01, "energy balance error {e}");
+    assert!(
+        d["step_after_impact_s"].as_f64().unwrap() < 5e-4,
+        "the steps were refined"
+    );
+    // Steps the user gives are kept as given.
+    let d = json(&[
+        "impact",
+        &t,
+        "--scenario",
+        "bank",
+        "--step-before",
+        "0.001",
+        "--step-after",
+        "0.0005",
+    ]);
+    assert_eq!(d["step_after_impact_s"].as_f64(), Some(5e-4));
+}
+
+/// An output directory that cannot be created is exit code 1 (the README's),
+/// not 2: the marker added as context was not found in the error chain.
+#[test]
+fn unwritable_output_is_exit_code_one() {
+    let dir = temp_dir("unwritable");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    let tractor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/reference_4wd.toml");
+    let out = run(&[
+        "static",
+        tractor.to_str().unwrap(),
+        "--out",
+        file.join("sub").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot write the output"), "{err}");
+}
+
+/// Negative numbers are values, not flags: a heading of −90°, a nose-down
+/// pitch and a negative (invalid) radius used to stop in the argument parser
+/// ("unexpected argument '-9'") instead of being analysed or named.
+#[test]
+fn negative_numbers_reach_the_analysis() {
+    let tractor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/reference_4wd.toml");
+    let t = tractor.to_str().unwrap();
+    let d = json(&["turn", t, "--slope", "10", "--heading", "-90"]);
+    assert_eq!(d["schema"], "overturn.turn.v1");
+    let d = json(&["backward", t, "--pitch", "-5"]);
+    assert_eq!(d["schema"], "overturn.backward.v1");
+    let out = run(&["turn", t, "--radius", "-1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--radius") && err.contains("positive"), "{err}");
+    let out = run(&["tilt", t, "--max-angle", "-5"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("max_angle_deg"), "{err}");
+}
