@@ -142,3 +142,52 @@ fn wrong_commands_are_errors_naming_the_key() {
         .to_string();
     assert!(e.contains("duration_s") && e.contains("-3"), "{e}");
 }
+
+/// A 50 g model with undamped, very soft front tyres and the CoG almost over
+/// the rear axle (7 % on the front wheels).
+const LIGHT_MODEL: &str = r#"
+schema = "overturn.tractor.v1"
+name = "light model"
+kind = "wheeled"
+[mass]
+total_kg = 0.05
+cog_m = [0.00668, 0.0, 0.02216]
+[envelope]
+length_m = 0.1853
+width_m = 0.1618
+height_m = 0.0544
+[wheels]
+wheelbase_m = 0.09472
+front_track_m = 0.07602
+rear_track_m = 0.11657
+front_tyre = { radius_m = 0.02719, width_m = 0.01074, vertical_stiffness_n_per_m = 61.82, vertical_damping_n_s_per_m = 0.0 }
+rear_tyre = { radius_m = 0.03351, width_m = 0.01842, vertical_stiffness_n_per_m = 184.0, lateral_stiffness_n_per_m = 173.5, rolling_radius_m = 0.03046 }
+"#;
+
+#[test]
+fn a_light_model_at_the_default_step_is_refined_until_the_audit_closes() {
+    // The minimum-turning-radius drive (full lock, 2 km/h) of a light model:
+    // at the step chosen from the contact stiffness (capped at 2 ms) its audit
+    // closes to about 7 % (the scrubbing tyres converge at first order); the
+    // default step must be refined until it closes below 1 % (the issue's
+    // limit for every test), and the result must say so.
+    let t = Tractor::from_toml_str(LIGHT_MODEL, "light.toml").unwrap();
+    let contacts = ContactModel::from_file_or(ContactPreset::Realistic);
+    let opts = short(DriveCommand::full_lock_wheeled(&t), 8.0);
+    let r = drive::driving_test(&t, &contacts, &opts).unwrap();
+    let refined = r.assumptions.iter().any(|a| a.contains("time step refined"));
+    println!(
+        "light model: step {:.3e} s, energy error {:.3} %, refined: {refined}",
+        r.step_s,
+        100.0 * r.energy_error_fraction
+    );
+    assert!(refined);
+    assert!(r.energy_error_fraction < drive::DRIVE_ENERGY_TOLERANCE);
+    // A step given by the caller is kept as it is, and the audit shows its error.
+    let mut fixed = opts.clone();
+    fixed.step_s = Some(2e-3);
+    let f = drive::driving_test(&t, &contacts, &fixed).unwrap();
+    assert_eq!(f.step_s, 2e-3);
+    assert!(f.energy_error_fraction > drive::DRIVE_ENERGY_TOLERANCE);
+    assert!(!f.assumptions.iter().any(|a| a.contains("time step refined")));
+}

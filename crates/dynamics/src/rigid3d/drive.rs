@@ -599,9 +599,51 @@ impl DrivingTest {
     }
 }
 
+/// Energy error fraction above which a run at the default step is repeated
+/// at half the step (see [`driving_test`]).
+pub const DRIVE_ENERGY_TOLERANCE: f64 = 0.01;
+
+/// Most halvings of the default step (see [`driving_test`]).
+pub const MAX_DRIVE_STEP_HALVINGS: u32 = 4;
+
 /// Run the driving test.
+///
+/// With the default step (`opts.step_s` `None`), a run whose energy audit
+/// closes above [`DRIVE_ENERGY_TOLERANCE`] is repeated at half the step, at
+/// most [`MAX_DRIVE_STEP_HALVINGS`] times, and the run with the smallest
+/// error is returned, its assumptions saying so. Light scale models driven
+/// fast (their tyres scrubbing and stick–slipping at full lock, lightly
+/// loaded driven wheels hopping) converge only at first order in the step —
+/// the friction and damper forces act with the half-step velocity — and the
+/// step chosen from the contact stiffness alone can leave a few percent.
 pub fn driving_test(t: &Tractor, contacts: &ContactModel, opts: &DriveOptions) -> Result<DriveResult, Rigid3dError> {
-    DrivingTest::new(t, contacts, opts)?.run()
+    let mut best = DrivingTest::new(t, contacts, opts)?.run()?;
+    if opts.step_s.is_some() || best.energy_error_fraction <= DRIVE_ENERGY_TOLERANCE {
+        return Ok(best);
+    }
+    let (h0, e0) = (best.step_s, best.energy_error_fraction);
+    let mut o = opts.clone();
+    let mut h = h0;
+    for _ in 0..MAX_DRIVE_STEP_HALVINGS {
+        h *= 0.5;
+        o.step_s = Some(h);
+        let r = DrivingTest::new(t, contacts, &o)?.run()?;
+        let done = r.energy_error_fraction <= DRIVE_ENERGY_TOLERANCE;
+        if r.energy_error_fraction < best.energy_error_fraction {
+            best = r;
+        }
+        if done {
+            break;
+        }
+    }
+    if best.step_s < h0 {
+        best.assumptions.push(format!(
+            "time step refined from {h0:.3e} s to {:.3e} s: at the step chosen from the contact stiffness the energy audit closed to {:.2} % only",
+            best.step_s,
+            100.0 * e0
+        ));
+    }
+    Ok(best)
 }
 
 #[cfg(test)]
