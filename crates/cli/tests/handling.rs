@@ -1,35 +1,8 @@
 //! The real binary: `overturn handling` on the example tractors, presets,
 //! scenario files and braking tests, and on broken input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn example(name: &str) -> String {
-    examples().join(name).to_str().unwrap().to_string()
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_overturn"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let mut a: Vec<&str> = args.to_vec();
-    a.extend(["--format", "json"]);
-    let out = run(&a);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: not JSON ({e})"))
-}
+mod common;
+use common::*;
 
 /// Fails with exit code 2 and a message containing every `needle`.
 fn fails(args: &[&str], needles: &[&str]) {

@@ -1,31 +1,9 @@
 //! The real binary on every example file and on broken files (issue: statics).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_overturn"))
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let mut a: Vec<&str> = args.to_vec();
-    a.extend(["--format", "json"]);
-    let out = run(&a);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: not JSON ({e})"))
-}
+use std::path::PathBuf;
 
 fn tractor_examples() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(examples())
