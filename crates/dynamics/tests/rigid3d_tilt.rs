@@ -327,3 +327,55 @@ fn a_tractor_and_its_scale_model_tilt_alike() {
     assert_eq!(x.overturn_deg, y.overturn_deg);
     assert!(b.energy_error_fraction < 0.01);
 }
+
+/// A light model whose rear body, once its downhill rear wheel lifts (44.04°
+/// in the statics), hangs from the pivot and its upslope rear wheel like a
+/// pendulum below that axis: a swing that the contacts hardly damp.
+const HANGING_REAR_BODY: &str = r#"
+schema = "overturn.tractor.v1"
+name = "hanging rear body"
+kind = "wheeled"
+[mass]
+total_kg = 3.3194
+cog_m = [0.10869, 0.0, 0.016349]
+inertia_kg_m2 = [0.007614, 0.011613, 0.016227]
+[envelope]
+length_m = 0.2089
+width_m = 0.1627
+height_m = 0.0556
+[wheels]
+wheelbase_m = 0.12326
+front_track_m = 0.13913
+rear_track_m = 0.13822
+front_tyre = { radius_m = 0.023878, width_m = 0.016562 }
+rear_tyre = { radius_m = 0.042755, width_m = 0.02093 }
+rear_wheels_mass_kg = 0.26177
+[front_axle]
+pivot_height_m = 0.030775
+oscillation_limit_deg = 14.9
+mass_kg = 0.93038
+cog_m = [0.12326, 0.0013913, 0.023878]
+pivot_x_m = 0.127706
+"#;
+
+#[test]
+fn a_test_that_no_longer_settles_stops_and_says_where() {
+    // Before the limit on unsettled increments this side ran 1460 increments
+    // of 3 s each (over a minute of wall time) to 58.7°; now it stops after 20
+    // in a row, just past the statics' first lift, and reports the angle.
+    let t = Tractor::from_toml_str(HANGING_REAR_BODY, "hanging.toml").unwrap();
+    let r = stiff_tilt(&t, &[Side::Right]);
+    let s = &r.sides[0];
+    let g = general::lateral(&t, Side::Right, &GeneralOptions::default()).unwrap();
+    let first = g.first_lift.as_ref().map(|l| l.angle.to_degrees()).unwrap();
+    let stop = s.stopped_unsettled_deg.expect("the test stops unsettled");
+    println!(
+        "statics first lift {first:.3}°, stopped unsettled at {stop:.2}°, {} unsettled increments",
+        s.unsettled_increments
+    );
+    // The swing starts at the first lift: within a few 0.01° increments past it
+    // (20 unsettled ones, plus the last settled states before).
+    assert!(stop > first && stop < first + 1.0, "{stop} vs {first}");
+    assert!(s.unsettled_increments >= overturn_dynamics::rigid3d::tilt::MAX_CONSECUTIVE_UNSETTLED);
+    assert!(s.overturn_deg.is_none());
+}

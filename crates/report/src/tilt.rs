@@ -196,6 +196,9 @@ pub struct TiltSideDoc {
     pub samples: usize,
     /// Increments that hit the settling time limit.
     pub unsettled_increments: usize,
+    /// The test stopped here, degrees, after 20 increments in a row did not
+    /// settle; `null` when it did not.
+    pub stopped_unsettled_deg: Option<f64>,
     /// Time steps.
     pub steps: u64,
     /// Simulated time, s.
@@ -283,6 +286,7 @@ fn side_doc(s: &SideResult) -> TiltSideDoc {
         energy_error_fraction: s.energy_error_fraction,
         samples: s.samples.len(),
         unsettled_increments: s.unsettled_increments,
+        stopped_unsettled_deg: s.stopped_unsettled_deg,
         steps: s.steps,
         simulated_s: s.simulated_s,
     }
@@ -414,6 +418,15 @@ pub fn text(d: &TiltDoc) -> String {
         let v = pick(&|x| Some(100.0 * x.energy_error_fraction));
         (v.0, v.1)
     });
+    for (name, side) in [("right", &d.sides.right), ("left", &d.sides.left)] {
+        if let Some(a) = side.as_ref().and_then(|x| x.stopped_unsettled_deg) {
+            s += &format!(
+                "  WARNING: slope falling to the {}: the test stopped at {} deg, where 20 increments in a row did not settle (a motion the contacts do not damp); the angles above it are not found\n",
+                name,
+                fo(Some(a), 2)
+            );
+        }
+    }
     if d.energy_error_fraction > 0.01 {
         s += &format!(
             "  WARNING: the energy audit closes to {:.2} % only (above 1 %): the step is too large for these contacts; results are unreliable\n",

@@ -108,6 +108,11 @@ pub struct TiltSample {
     pub settled: bool,
 }
 
+/// Increments in a row that may reach the settling time limit before the
+/// test stops (each takes `max_settle_s` of simulated time, so 20 of them are
+/// a minute of motion that the contacts do not damp).
+pub const MAX_CONSECUTIVE_UNSETTLED: usize = 20;
+
 /// The tractor on the table at one moment, for pictures.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TiltSnapshot {
@@ -170,6 +175,11 @@ pub struct SideResult {
     pub samples: Vec<TiltSample>,
     /// Increments that reached the settling time limit.
     pub unsettled_increments: usize,
+    /// The test stopped at this table angle, degrees, because
+    /// [`MAX_CONSECUTIVE_UNSETTLED`] increments in a row did not settle (a
+    /// motion the contacts do not damp, e.g. a swing about a tipping axis):
+    /// the angles above it are not found.
+    pub stopped_unsettled_deg: Option<f64>,
     /// The tractor at the first lift-off: the first recorded state with an
     /// upslope group unloaded, or, where the tractor tips within the same
     /// increment, the last equilibrium before it (one increment earlier).
@@ -420,6 +430,8 @@ impl TiltTableTest {
             samples: Vec::new(),
             times: Vec::new(),
             unsettled: 0,
+            consecutive_unsettled: 0,
+            stopped_unsettled: None,
             overturn: None,
             at_overturn: None,
             at_first_lift: None,
@@ -537,6 +549,7 @@ impl TiltTableTest {
             groups,
             contacts,
             unsettled_increments: ctx.unsettled,
+            stopped_unsettled_deg: ctx.stopped_unsettled,
             at_lift_off,
             at_overturn: ctx.at_overturn.take(),
             energy: audit,
@@ -617,13 +630,19 @@ impl TiltTableTest {
         *k += 1;
         match settle(sim, (v_tol, a_tol), self.options.max_settle_s, &ctx.start_up) {
             s @ Settle::Settled(_) => {
+                ctx.consecutive_unsettled = 0;
                 ctx.record(sim, settled_margin(&s));
                 ctx.remember(sim, target);
             }
             Settle::TimedOut => {
                 ctx.unsettled += 1;
+                ctx.consecutive_unsettled += 1;
                 ctx.record(sim, None);
                 ctx.history.clear();
+                if ctx.consecutive_unsettled >= MAX_CONSECUTIVE_UNSETTLED {
+                    ctx.stopped_unsettled = Some(target);
+                    return Ok(true);
+                }
             }
             Settle::SlidOff => {
                 ctx.record(sim, None);
@@ -844,6 +863,8 @@ struct RunCtx {
     samples: Vec<TiltSample>,
     times: Vec<f64>,
     unsettled: usize,
+    consecutive_unsettled: usize,
+    stopped_unsettled: Option<f64>,
     overturn: Option<f64>,
     at_overturn: Option<TiltSnapshot>,
     at_first_lift: Option<TiltSnapshot>,
