@@ -236,67 +236,18 @@ fn fmt(v: f64) -> String {
     overturn_model::tractor::fmt_num(v)
 }
 
-/// Most halvings of the seed's default steps (down to 1/64: about 16 µs before
-/// and 8 µs after the first impact).
-const MAX_STEP_HALVINGS: u32 = 6;
-
-/// Energy balance error, as a fraction of the energy absorbed at the contacts,
-/// above which the default steps are halved.
-const STEP_ENERGY_TOLERANCE: f64 = 0.01;
-
-/// The seed's fixed steps (1 ms, 0.5 ms) resolve a full-size tractor's contacts;
-/// a small or light one has faster contact and friction modes (ω = √(k/m)
-/// grows as the mass falls) and the explicit steps then feed energy into the
-/// run. Where neither the command line nor the scenario file gives the steps,
-/// and the run reports contacts or friction stiffer than its step together
-/// with an energy balance error above [`STEP_ENERGY_TOLERANCE`], both steps are
-/// halved until the error is below it, at most [`MAX_STEP_HALVINGS`] times; the
-/// run with the smallest error is kept (the error need not fall at every
-/// halving, and an error the steps do not cause, e.g. from the friction
-/// limiting, stays as it is). The steps used are in the output.
-fn run_with_resolved_steps(
-    a: &Args,
-    s: &mut ImpactScenario,
-    model: &RollPlaneModel,
-) -> anyhow::Result<overturn_dynamics::rollplane::RollPlaneRun> {
-    let seed = overturn_dynamics::rollplane::SimulationSettings::seed();
-    let defaults = a.step_before.is_none()
-        && a.step_after.is_none()
-        && s.settings.step_before_impact == seed.step_before_impact
-        && s.settings.step_after_impact == seed.step_after_impact;
-    let mut best = s.run(model)?;
-    if !defaults {
-        return Ok(best);
-    }
-    let error = |r: &overturn_dynamics::rollplane::RollPlaneRun| r.energy.error_fraction.unwrap_or(0.0);
-    let needs_refining = |r: &overturn_dynamics::rollplane::RollPlaneRun| {
-        r.stiff_contact_steps + r.stiff_friction_steps > 0 && error(r) > STEP_ENERGY_TOLERANCE
-    };
-    if !needs_refining(&best) {
-        return Ok(best);
-    }
-    let mut trial = s.clone();
-    for _ in 0..MAX_STEP_HALVINGS {
-        trial.settings = trial.settings.refined(2.0);
-        let Ok(r) = trial.run(model) else { break };
-        let converged = error(&r) <= STEP_ENERGY_TOLERANCE;
-        if error(&r) < error(&best) {
-            best = r;
-            s.settings = trial.settings;
-        }
-        if converged {
-            break;
-        }
-    }
-    Ok(best)
-}
-
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let tractor = crate::input::tractor(&a.tractor)?;
     let mut s = scenario(a)?;
     let model = RollPlaneModel::from_tractor(&tractor, s.side);
     let terrain = s.terrain.build()?;
-    let fd = run_with_resolved_steps(a, &mut s, &model)?;
+    // Steps given on the command line are kept; otherwise the seed's are
+    // refined where they do not resolve this tractor (the output says which).
+    let fd = if a.step_before.is_some() || a.step_after.is_some() {
+        s.run(&model)?
+    } else {
+        s.run_refining_default_steps(&model)?
+    };
     let imp = if a.compare_impulse {
         Some(s.run_impulse(&model)?)
     } else {

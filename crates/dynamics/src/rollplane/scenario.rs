@@ -271,6 +271,15 @@ struct ImpulseBlock {
     step_s: Option<f64>,
 }
 
+/// Most halvings of the seed's default steps in
+/// [`ImpactScenario::run_refining_default_steps`] (down to 1/64: about 16 µs
+/// before and 8 µs after the first impact).
+pub const MAX_STEP_HALVINGS: u32 = 6;
+
+/// Energy balance error, as a fraction of the energy absorbed at the
+/// contacts, above which the default steps are halved.
+pub const STEP_ENERGY_TOLERANCE: f64 = 0.01;
+
 impl ImpactScenario {
     /// A tractor tipping off a bank of `height` m with a face
     /// `face_from_vertical` rad from the vertical (level top and lower ground,
@@ -770,6 +779,47 @@ impl ImpactScenario {
         let terrain = self.terrain.build()?;
         let initial = self.initial_state(model, &terrain, true)?;
         simulate(model, &terrain, &initial, &self.settings)
+    }
+
+    /// [`ImpactScenario::run`], refining the seed's default steps where they
+    /// do not resolve this tractor.
+    ///
+    /// The seed's fixed steps (1 ms, 0.5 ms) resolve a full-size tractor's
+    /// contacts; a small or light one has faster contact and friction modes
+    /// (ω = √(k/m) grows as the mass falls) and the explicit steps then feed
+    /// energy into the run. Where the scenario keeps the seed's steps and the
+    /// run reports contacts or friction stiffer than its step together with an
+    /// energy balance error above [`STEP_ENERGY_TOLERANCE`], both steps are
+    /// halved until the error is below it, at most [`MAX_STEP_HALVINGS`]
+    /// times; the run with the smallest error is kept (the error need not
+    /// fall at every halving, and an error the steps do not cause, e.g. from
+    /// the friction limiting, stays as it is) and `self.settings` is left at
+    /// its steps.
+    pub fn run_refining_default_steps(&mut self, model: &RollPlaneModel) -> Result<RollPlaneRun, RollPlaneError> {
+        let seed = SimulationSettings::seed();
+        let defaults = self.settings.step_before_impact == seed.step_before_impact
+            && self.settings.step_after_impact == seed.step_after_impact;
+        let mut best = self.run(model)?;
+        let error = |r: &RollPlaneRun| r.energy.error_fraction.unwrap_or(0.0);
+        let needs_refining =
+            |r: &RollPlaneRun| r.stiff_contact_steps + r.stiff_friction_steps > 0 && error(r) > STEP_ENERGY_TOLERANCE;
+        if !defaults || !needs_refining(&best) {
+            return Ok(best);
+        }
+        let mut trial = self.clone();
+        for _ in 0..MAX_STEP_HALVINGS {
+            trial.settings = trial.settings.refined(2.0);
+            let Ok(r) = trial.run(model) else { break };
+            let converged = error(&r) <= STEP_ENERGY_TOLERANCE;
+            if error(&r) < error(&best) {
+                best = r;
+                self.settings = trial.settings;
+            }
+            if converged {
+                break;
+            }
+        }
+        Ok(best)
     }
 
     /// Run the plastic-impulse model on the same tractor, terrain and start.
