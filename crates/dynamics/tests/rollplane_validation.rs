@@ -301,7 +301,12 @@ fn energy_balance_of_the_example_scenarios() {
             assert!(e < 0.01, "{file}, {name}: energy balance error {e:.2e}");
             let imp = s.run_impulse(&model).expect("impulse run");
             let e = imp.energy.error_fraction.expect("energy absorbed");
-            assert!(e < 0.01, "{file}, {name}, impulse model: energy balance error {e:.2e}");
+            // 1e-3, tighter than the 1 %: the impacts are exact, RK4
+            // and the bisection of contact instants leave about 1e-4, and the
+            // projection of the contact point back onto the ground is booked
+            // as the ground's work (unbooked it left up to 1.3e-3 here and
+            // 20 % on bodies settling by thousands of impacts).
+            assert!(e < 1e-3, "{file}, {name}, impulse model: energy balance error {e:.2e}");
         }
     }
 }

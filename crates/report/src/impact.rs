@@ -118,6 +118,9 @@ pub struct ImpulseDoc {
     pub stops_after_first_rops_impact: Option<bool>,
     /// Energy balance error over the energy lost (integration only), fraction.
     pub energy_balance_error_fraction: Option<f64>,
+    /// Energy the projection of the contact point back onto the ground took
+    /// out of the body (booked at that point, part of the energy lost), J.
+    pub projection_work_j: f64,
     /// `(impulse − force–deflection) / force–deflection` ROPS energy, fraction.
     pub rops_energy_difference_fraction: Option<f64>,
     /// Coefficient of restitution used.
@@ -282,6 +285,7 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
         half_rolls: i.half_rolls,
         stops_after_first_rops_impact: i.stops_after_first_rops_impact,
         energy_balance_error_fraction: i.energy.error_fraction,
+        projection_work_j: i.projection_work,
         rops_energy_difference_fraction: (run.rops_energy > 0.0)
             .then(|| (i.rops_energy - run.rops_energy) / run.rops_energy),
         restitution: input.restitution,

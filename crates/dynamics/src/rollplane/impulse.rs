@@ -121,6 +121,11 @@ pub struct ImpulseRun {
     pub final_roll: f64,
     /// Energy balance (integration error only: the impacts are exact).
     pub energy: EnergySummary,
+    /// Energy the projection of the contact vertex back onto the ground
+    /// took out of the body over the run (part of `energy.absorbed`), J: the
+    /// drift of the rotation about a ground point, which grows with the
+    /// number of impacts when a rocking body settles by many small ones.
+    pub projection_work: f64,
     /// Time series.
     pub samples: Vec<ImpulseSample>,
 }
@@ -425,6 +430,8 @@ pub fn simulate(
     let mut point_energy = vec![0.0; model.points.len()];
     let mut friction_power_prev = 0.0;
     let mut absorbed = 0.0;
+    // Energy the projection onto the contact took out (positive) or put in.
+    let mut projection_total = 0.0;
     let mut impacts: Vec<Impact> = Vec::new();
     let mut events = Vec::new();
     let mut samples = Vec::new();
@@ -468,7 +475,12 @@ pub fn simulate(
         let h = h0.min(settings.duration - t);
         let saved = b;
         let mut nb = sim.rk4(&b, mode, h);
+        // The projection onto the contact (position and velocity) is the
+        // ground's work on the body: booked at the contact vertex, so that the
+        // balance measures the integration alone.
+        let mut projection_work = sim.kinetic(&nb) + pe(&nb);
         sim.project(&mut nb, mode, &anchor);
+        projection_work -= sim.kinetic(&nb) + pe(&nb);
         let mut step = h;
         // Points already in the ground at the start of the step (within the
         // contact tolerance) are the impact loop's business, not the bisection's.
@@ -492,7 +504,16 @@ pub fn simulate(
                 }
                 step = hi.max(1e-9);
                 nb = sim.rk4(&saved, mode, step);
+                projection_work = sim.kinetic(&nb) + pe(&nb);
                 sim.project(&mut nb, mode, &anchor);
+                projection_work -= sim.kinetic(&nb) + pe(&nb);
+            }
+        }
+        if let Mode::Contact { v, .. } = mode {
+            if projection_work != 0.0 {
+                point_energy[sim.vertices[v].0] += projection_work;
+                absorbed += projection_work;
+                projection_total += projection_work;
             }
         }
         // Friction work over the step (trapezoidal).
@@ -687,6 +708,7 @@ pub fn simulate(
             max_error,
             error_fraction: (absorbed > 0.0).then(|| max_error / absorbed),
         },
+        projection_work: projection_total,
         samples,
     })
 }
