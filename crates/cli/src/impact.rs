@@ -242,12 +242,14 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     let model = RollPlaneModel::from_tractor(&tractor, s.side);
     let terrain = s.terrain.build()?;
     // Steps given on the command line are kept; otherwise the seed's are
-    // refined where they do not resolve this tractor (the output says which).
+    // refined where they do not resolve this tractor (said among the defaults).
+    let seed_steps = (s.settings.step_before_impact, s.settings.step_after_impact);
     let fd = if a.step_before.is_some() || a.step_after.is_some() {
         s.run(&model)?
     } else {
         s.run_refining_default_steps(&model)?
     };
+    let refined = (s.settings.step_before_impact, s.settings.step_after_impact) != seed_steps;
     let imp = if a.compare_impulse {
         Some(s.run_impulse(&model)?)
     } else {
@@ -260,7 +262,16 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         terrain: &terrain,
         restitution: s.impulse.restitution,
     };
-    let doc = impact::document(&input, &fd, imp.as_ref());
+    let mut doc = impact::document(&input, &fd, imp.as_ref());
+    if refined {
+        doc.defaults.push(format!(
+            "steps refined from the seed's {} ms / {} ms to {:.4} ms / {:.4} ms: at the seed's steps the contacts were stiffer than the step and the energy balance closed above 1 %",
+            1e3 * seed_steps.0,
+            1e3 * seed_steps.1,
+            1e3 * s.settings.step_before_impact,
+            1e3 * s.settings.step_after_impact
+        ));
+    }
     emit(
         Report {
             text: impact::text(&doc),

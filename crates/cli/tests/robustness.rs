@@ -129,6 +129,14 @@ idler_height_m = 0.0096
         d["step_after_impact_s"].as_f64().unwrap() < 5e-4,
         "the steps were refined"
     );
+    assert!(
+        d["defaults"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|x| x.as_str().unwrap().contains("steps refined")),
+        "the refinement is said"
+    );
     // Steps the user gives are kept as given.
     let d = json(&[
         "impact",

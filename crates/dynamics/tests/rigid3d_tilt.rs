@@ -328,7 +328,7 @@ fn a_tractor_and_its_scale_model_tilt_alike() {
     assert!(b.energy_error_fraction < 0.01);
 }
 
-/// A light model whose rear body, once its downhill rear wheel lifts (44.04°
+/// A light model whose rear body, once its downhill rear wheel lifts (44.03°
 /// in the statics), hangs from the pivot and its upslope rear wheel like a
 /// pendulum below that axis: a swing that the contacts hardly damp.
 const HANGING_REAR_BODY: &str = r#"

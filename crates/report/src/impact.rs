@@ -456,6 +456,18 @@ pub fn text(d: &ImpactDoc) -> String {
             pct(i.energy_balance_error_fraction)
         );
     }
+    let unbalanced = |e: Option<f64>| e.is_none_or(|e| e > 0.01);
+    if unbalanced(d.energy_balance_error_fraction) {
+        let _ = writeln!(
+            s,
+            "  WARNING: the energy balance closes above 1 % of the energy absorbed (or nothing was absorbed): the results are unreliable; smaller steps (--step-before, --step-after) or the tractor's own characteristics"
+        );
+    }
+    if let Some(i) = &d.impulse_model {
+        if unbalanced(i.energy_balance_error_fraction) {
+            let _ = writeln!(s, "  WARNING: the impulse model's energy balance closes above 1 %");
+        }
+    }
     if d.diagnostics.any() {
         let _ = writeln!(
             s,

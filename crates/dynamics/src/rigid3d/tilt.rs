@@ -594,6 +594,7 @@ impl TiltTableTest {
                 if !eventful {
                     angle = target;
                     k += span;
+                    ctx.consecutive_unsettled = 0;
                     ctx.record(sim, settled_margin(&s));
                     ctx.remember(sim, target);
                     continue;

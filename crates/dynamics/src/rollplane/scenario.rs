@@ -800,16 +800,20 @@ impl ImpactScenario {
         let defaults = self.settings.step_before_impact == seed.step_before_impact
             && self.settings.step_after_impact == seed.step_after_impact;
         let mut best = self.run(model)?;
-        let error = |r: &RollPlaneRun| r.energy.error_fraction.unwrap_or(0.0);
-        let needs_refining =
-            |r: &RollPlaneRun| r.stiff_contact_steps + r.stiff_friction_steps > 0 && error(r) > STEP_ENERGY_TOLERANCE;
-        if !defaults || !needs_refining(&best) {
+        // A run that absorbed nothing or put energy in has no error fraction:
+        // it counts as failing the balance.
+        let error = |r: &RollPlaneRun| r.energy.error_fraction.unwrap_or(f64::INFINITY);
+        let step_limited = |r: &RollPlaneRun| r.stiff_contact_steps + r.stiff_friction_steps > 0;
+        if !(defaults && step_limited(&best) && error(&best) > STEP_ENERGY_TOLERANCE) {
             return Ok(best);
         }
         let mut trial = self.clone();
         for _ in 0..MAX_STEP_HALVINGS {
             trial.settings = trial.settings.refined(2.0);
             let Ok(r) = trial.run(model) else { break };
+            // The stiffness counters can fall to zero one halving before the
+            // balance converges (a 0.28 kg model: 33 % there, 0.02 % two
+            // halvings on), so only the balance ends the refinement.
             let converged = error(&r) <= STEP_ENERGY_TOLERANCE;
             if error(&r) < error(&best) {
                 best = r;
