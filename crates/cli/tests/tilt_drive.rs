@@ -38,22 +38,27 @@ fn tilt_uses_the_tractor_files_tyres_by_default() {
     assert!(v["sides"]["left"].is_null());
 }
 
-#[test]
-fn tilt_out_writes_curves_plots_and_pictures() {
-    let dir = temp_dir("tilt");
-    let f = example("tracked_miniature_1to11.toml");
-    let out = run(&[
+/// `overturn tilt` on no-sideslip contacts, 1° coarse increments, one side, `--out dir`.
+fn stiff_tilt_out(file: &str, side: &str, dir: &std::path::Path) -> std::process::Output {
+    run(&[
         "tilt",
-        &f,
+        file,
         "--coarse",
         "1",
         "--side",
-        "left",
+        side,
         "--contact",
         "no-sideslip",
         "--out",
         dir.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn tilt_out_writes_curves_plots_and_pictures() {
+    let dir = temp_dir("tilt");
+    let f = example("tracked_miniature_1to11.toml");
+    let out = stiff_tilt_out(&f, "left", &dir);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Tilt-table test") && text.contains("overturn"), "{text}");
@@ -83,18 +88,7 @@ fn wheeled_tilt_out_has_one_column_per_wheel_and_a_standing_lift_off_picture() {
     // not the fall; a wheel's column appears once (a wheel is its own group).
     let dir = temp_dir("tilt-box");
     let f = example("rigid_box.toml");
-    let out = run(&[
-        "tilt",
-        &f,
-        "--coarse",
-        "1",
-        "--side",
-        "right",
-        "--contact",
-        "no-sideslip",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = stiff_tilt_out(&f, "right", &dir);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("tilt/contact_forces_right.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();

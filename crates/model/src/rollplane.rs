@@ -1080,24 +1080,7 @@ fn section(t: &Tractor, defaults: &mut Vec<String>) -> Section {
 mod tests {
     use super::*;
 
-    const BASE: &str = r#"
-schema = "overturn.tractor.v1"
-name = "t"
-kind = "wheeled"
-[mass]
-total_kg = 1000.0
-cog_m = [0.8, 0.0, 0.7]
-[envelope]
-length_m = 3.0
-width_m = 1.6
-height_m = 2.0
-[wheels]
-wheelbase_m = 2.0
-front_track_m = 1.4
-rear_track_m = 1.4
-front_tyre = { radius_m = 0.4, width_m = 0.2 }
-rear_tyre = { radius_m = 0.5, width_m = 0.3 }
-"#;
+    use crate::tractor::tests::BASE;
 
     fn tractor(extra: &str) -> Result<Tractor, String> {
         Tractor::from_toml_str(&format!("{BASE}{extra}"), "t.toml").map_err(|e| e.to_string())

@@ -1385,10 +1385,11 @@ fn check_parts(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const BASE: &str = r#"
+    /// A minimal valid wheeled tractor; tests append blocks to it.
+    pub(crate) const BASE: &str = r#"
 schema = "overturn.tractor.v1"
 name = "t"
 kind = "wheeled"
