@@ -440,6 +440,12 @@ struct Flags {
 }
 
 impl Flags {
+    /// `true` when [`Flags::changes`] would list an event, without building
+    /// the list (checked on every step).
+    fn eventful(&self, to: &Flags) -> bool {
+        self.down != to.down || (self.tip.is_none() && to.tip.is_some()) || (self.moving && !to.moving)
+    }
+
     /// The events between two states, wheel lifts and landings first (a
     /// tip-over at a wheel's lift comes after that lift).
     fn changes(&self, to: &Flags) -> Vec<EventKind> {
@@ -622,7 +628,7 @@ impl Integrator<'_> {
     ) -> Result<StepEnd, PlanarError> {
         let h = t1 - t;
         let k1 = e.deriv;
-        let quiet = |trial: &Trial| matches!(trial, Trial::Reached(_, f) if f0.changes(f).is_empty());
+        let quiet = |trial: &Trial| matches!(trial, Trial::Reached(_, f) if !f0.eventful(f));
         let full = self.try_step(t, y, h, 1.0, p, &k1);
         if quiet(&full) {
             if let Trial::Reached(end, _) = full {
