@@ -6,5 +6,6 @@
 //! [`overturn_model::Tractor`] and a scenario, returning a result value.
 
 pub mod planar;
+mod refine;
 pub mod rigid3d;
 pub mod rollplane;

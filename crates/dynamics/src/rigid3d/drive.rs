@@ -617,25 +617,25 @@ pub const MAX_DRIVE_STEP_HALVINGS: u32 = 4;
 /// the friction and damper forces act with the half-step velocity — and the
 /// step chosen from the contact stiffness alone can leave a few percent.
 pub fn driving_test(t: &Tractor, contacts: &ContactModel, opts: &DriveOptions) -> Result<DriveResult, Rigid3dError> {
-    let mut best = DrivingTest::new(t, contacts, opts)?.run()?;
+    let best = DrivingTest::new(t, contacts, opts)?.run()?;
     if opts.step_s.is_some() || best.energy_error_fraction <= DRIVE_ENERGY_TOLERANCE {
         return Ok(best);
     }
     let (h0, e0) = (best.step_s, best.energy_error_fraction);
-    let mut o = opts.clone();
-    let mut h = h0;
-    for _ in 0..MAX_DRIVE_STEP_HALVINGS {
-        h *= 0.5;
-        o.step_s = Some(h);
-        let r = DrivingTest::new(t, contacts, &o)?.run()?;
-        let done = r.energy_error_fraction <= DRIVE_ENERGY_TOLERANCE;
-        if r.energy_error_fraction < best.energy_error_fraction {
-            best = r;
-        }
-        if done {
-            break;
-        }
-    }
+    let mut start = opts.clone();
+    start.step_s = Some(h0);
+    let (mut best, _) = crate::refine::halve_until_balanced(
+        best,
+        &start,
+        MAX_DRIVE_STEP_HALVINGS,
+        DRIVE_ENERGY_TOLERANCE,
+        |o: &DriveOptions| DriveOptions {
+            step_s: o.step_s.map(|h| 0.5 * h),
+            ..o.clone()
+        },
+        |o| DrivingTest::new(t, contacts, o)?.run(),
+        |r: &DriveResult| r.energy_error_fraction,
+    );
     if best.step_s < h0 {
         best.assumptions.push(format!(
             "time step refined from {h0:.3e} s to {:.3e} s: at the step chosen from the contact stiffness the energy audit closed to {:.2} % only",

@@ -799,7 +799,7 @@ impl ImpactScenario {
         let seed = SimulationSettings::seed();
         let defaults = self.settings.step_before_impact == seed.step_before_impact
             && self.settings.step_after_impact == seed.step_after_impact;
-        let mut best = self.run(model)?;
+        let best = self.run(model)?;
         // A run that absorbed nothing or put energy in has no error fraction:
         // it counts as failing the balance.
         let error = |r: &RollPlaneRun| r.energy.error_fraction.unwrap_or(f64::INFINITY);
@@ -807,21 +807,24 @@ impl ImpactScenario {
         if !(defaults && step_limited(&best) && error(&best) > STEP_ENERGY_TOLERANCE) {
             return Ok(best);
         }
-        let mut trial = self.clone();
-        for _ in 0..MAX_STEP_HALVINGS {
-            trial.settings = trial.settings.refined(2.0);
-            let Ok(r) = trial.run(model) else { break };
-            // The stiffness counters can fall to zero one halving before the
-            // balance converges (a 0.28 kg model: 33 % there, 0.02 % two
-            // halvings on), so only the balance ends the refinement.
-            let converged = error(&r) <= STEP_ENERGY_TOLERANCE;
-            if error(&r) < error(&best) {
-                best = r;
-                self.settings = trial.settings;
-            }
-            if converged {
-                break;
-            }
+        // The stiffness counters can fall to zero one halving before the
+        // balance converges (a 0.28 kg model: 33 % there, 0.02 % two halvings
+        // on), so only the balance ends the refinement.
+        let (best, refined) = crate::refine::halve_until_balanced(
+            best,
+            &self.settings,
+            MAX_STEP_HALVINGS,
+            STEP_ENERGY_TOLERANCE,
+            |s: &SimulationSettings| s.refined(2.0),
+            |s| {
+                let mut trial = self.clone();
+                trial.settings = *s;
+                trial.run(model)
+            },
+            error,
+        );
+        if let Some(s) = refined {
+            self.settings = s;
         }
         Ok(best)
     }
