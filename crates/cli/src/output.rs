@@ -4,7 +4,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 use overturn_report::Artifact;
 use serde::Serialize;
 
@@ -71,17 +71,27 @@ pub fn emit_document<D: Serialize>(
         write_artifacts(dir, &files).context(OutputError)?;
         written = files.len();
     }
-    let mut stdout = std::io::stdout().lock();
-    let out = match args.format {
+    let mut out = match args.format {
         Format::Text => text(doc),
         Format::Json => json,
     };
-    // A closed pipe (e.g. `| head`) is not an error of the analysis.
-    let _ = stdout.write_all(out.as_bytes());
     if let (Some(dir), Format::Text) = (&args.out, args.format) {
-        let _ = writeln!(stdout, "wrote {written} file(s) to {}", dir.display());
+        out.push_str(&format!("wrote {written} file(s) to {}\n", dir.display()));
     }
-    Ok(())
+    print_stdout(&out)
+}
+
+/// Write to standard output. A failed or short write (a full disk, a file-size
+/// limit) is an output error, exit 1; a closed pipe (`| head`) only ends the
+/// output, as it does for other command-line tools.
+pub fn print_stdout(text: &str) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(anyhow::Error::new(e)
+            .context("writing to standard output")
+            .context(OutputError)),
+        _ => Ok(()),
+    }
 }
 
 /// `NAME` of the schema `overturn.NAME.v1`.
@@ -91,17 +101,101 @@ fn document_name(schema: &str) -> &str {
         .map_or("result", |r| r.rsplit_once('.').map_or(r, |(n, _)| n))
 }
 
-/// Write every artifact under `dir`: each to a temporary file first, then renamed,
-/// so that a reader never sees a half-written file.
+/// Write every artifact under `dir` as one set: each file is written whole
+/// into a staging folder inside `dir` first, and only when all of them are
+/// written are they renamed into place, in the given order (callers put the
+/// JSON document last, so it is the last file to change). A failure while
+/// staging leaves `dir` as it was. Staging folders and temporary files left
+/// by runs that were killed are removed first.
 pub fn write_artifacts(dir: &Path, artifacts: &[Artifact]) -> anyhow::Result<()> {
-    for a in artifacts {
-        let path = dir.join(&a.path);
-        if let Some(parent) = path.parent() {
-            fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    remove_stale_temporaries(dir);
+    // A rename onto a folder is the one failure left once the set is staged:
+    // refuse it before anything changes.
+    if let Some(a) = artifacts.iter().find(|a| dir.join(&a.path).is_dir()) {
+        bail!(
+            "writing {}: a folder of that name is in the way",
+            dir.join(&a.path).display()
+        );
+    }
+    let staging = dir.join(format!("{STAGING_PREFIX}{}", std::process::id()));
+    let staged = stage(&staging, artifacts);
+    let placed = staged.and_then(|()| {
+        for a in artifacts {
+            let path = dir.join(&a.path);
+            if let Some(parent) = path.parent() {
+                fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+            }
+            fs::rename(staging.join(&a.path), &path).with_context(|| format!("writing {}", path.display()))?;
         }
-        write_atomic(&path, a.contents.as_bytes())?;
+        Ok(())
+    });
+    let _ = fs::remove_dir_all(&staging);
+    placed
+}
+
+/// Name of the staging folder inside an output folder, followed by the process id.
+const STAGING_PREFIX: &str = ".overturn-staging.";
+
+fn stage(staging: &Path, artifacts: &[Artifact]) -> anyhow::Result<()> {
+    for a in artifacts {
+        let path = staging.join(&a.path);
+        let parent = path.parent().unwrap_or(staging);
+        fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+        let result = fs::File::create(&path).and_then(|mut f| {
+            f.write_all(a.contents.as_bytes())?;
+            f.sync_all()
+        });
+        result.with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// Remove the staging folders and temporary files (`.NAME.PID.tmp`) in `dir`
+/// that belong to processes no longer running. Best effort: a folder that
+/// cannot be listed or cleaned is left as it is.
+pub fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let (pid, is_dir) = if let Some(pid) = name.strip_prefix(STAGING_PREFIX) {
+            (pid.to_string(), true)
+        } else if let Some(pid) = name
+            .strip_prefix('.')
+            .and_then(|n| n.strip_suffix(".tmp"))
+            .and_then(|n| n.rsplit_once('.'))
+            .map(|(_, pid)| pid)
+        {
+            (pid.to_string(), false)
+        } else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else { continue };
+        if pid == std::process::id() || process_may_be_running(pid, &entry) {
+            continue;
+        }
+        let _ = if is_dir {
+            fs::remove_dir_all(entry.path())
+        } else {
+            fs::remove_file(entry.path())
+        };
+    }
+}
+
+/// Whether the process that made `entry` may still be writing it: where
+/// `/proc` lists processes, whether `pid` is among them; elsewhere, whether
+/// the entry changed within the last hour.
+fn process_may_be_running(pid: u32, entry: &fs::DirEntry) -> bool {
+    let proc = Path::new("/proc");
+    if proc.join("self").exists() {
+        return proc.join(pid.to_string()).exists();
+    }
+    entry
+        .metadata()
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .is_none_or(|age| age < std::time::Duration::from_secs(3600))
 }
 
 /// Write a file whole or not at all.

@@ -7,7 +7,7 @@
 
 use std::collections::BTreeSet;
 use std::fs;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
@@ -21,7 +21,7 @@ use overturn_study::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::output::{write_atomic, Format, OutputError};
+use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, Format, OutputError};
 
 /// Run a study: one analysis over a grid, samples or a Sobol design of its
 /// inputs (schema `overturn.study.v1`, see docs/studies.md). Cases run in
@@ -393,8 +393,7 @@ fn write_manifest(dir: &Path, m: &Manifest) -> anyhow::Result<()> {
     write_atomic(&dir.join("study.json"), text.as_bytes())
 }
 
-fn print_summary(summary: &serde_json::Value, format: Format, tail: &str) {
-    let mut out = std::io::stdout().lock();
+fn print_summary(summary: &serde_json::Value, format: Format, tail: &str) -> anyhow::Result<()> {
     let text = match format {
         Format::Text => overturn_report::study::text(summary) + tail,
         Format::Json => {
@@ -403,7 +402,7 @@ fn print_summary(summary: &serde_json::Value, format: Format, tail: &str) {
             j
         }
     };
-    let _ = out.write_all(text.as_bytes());
+    print_stdout(&text)
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
@@ -449,6 +448,9 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         write_manifest(&dir, &m)
     };
     prepare().context(OutputError)?;
+    // Chunks half-written by a killed run are temporaries, never chunks: clear them.
+    remove_stale_temporaries(&dir);
+    remove_stale_temporaries(&chunks_dir);
     let mut store = FileStore { dir: chunks_dir };
     if !a.resume {
         // A fresh run recomputes this shard's chunks (the old ones are replaced as it goes).
@@ -482,19 +484,17 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         report.computed, report.ok, report.invalid, report.failed, report.resumed
     );
     if shard.count > 1 {
-        if a.format == Format::Text {
-            println!(
-                "shard {shard} of study {:?}: {done}; written to {}\njoin the shards with `overturn study merge DIR... --out DIR`",
+        let line = if a.format == Format::Text {
+            format!(
+                "shard {shard} of study {:?}: {done}; written to {}\njoin the shards with `overturn study merge DIR... --out DIR`\n",
                 study.file().name,
                 dir.display()
-            );
+            )
         } else {
-            println!(
-                "{}",
-                serde_json::json!({ "shard": shard.to_string(), "computed": report.computed, "resumed": report.resumed, "dir": dir.display().to_string() })
-            );
-        }
-        return Ok(());
+            let doc = serde_json::json!({ "shard": shard.to_string(), "computed": report.computed, "resumed": report.resumed, "dir": dir.display().to_string() });
+            format!("{doc}\n")
+        };
+        return print_stdout(&line);
     }
     let chunks = store.chunks(Some(ShardSpec::ALL))?;
     let rows = merge_chunks(&study, &chunks).map_err(|e| anyhow!("{e}"))?;
@@ -506,8 +506,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
             "\n{done}\nwrote study.json, cases.csv and summary.json to {}\n",
             dir.display()
         ),
-    );
-    Ok(())
+    )
 }
 
 fn merge(a: &MergeArgs) -> anyhow::Result<()> {
@@ -547,8 +546,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
             a.dirs.len(),
             a.out.display()
         ),
-    );
-    Ok(())
+    )
 }
 
 #[cfg(test)]

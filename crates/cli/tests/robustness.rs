@@ -191,3 +191,58 @@ fn negative_numbers_reach_the_analysis() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`--slope` = 70"), "{err}");
 }
+
+/// A full disk on standard output is an output error (exit 1), not a silent
+/// success; `/dev/full` fails every write with "no space left on device".
+#[test]
+fn a_failed_write_to_standard_output_exits_1() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full (Linux)");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_overturn"))
+        .args(["static", &example("reference_4wd.toml"), "--format", "json"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("standard output"), "{err}");
+}
+
+/// `--out` writes its files as a set: when one of them cannot be placed, none
+/// of the others is left behind, and temporaries of killed runs are cleared.
+#[test]
+fn out_writes_the_whole_set_or_nothing() {
+    let dir = temp_dir("out-set");
+    std::fs::create_dir_all(dir.join("static.json")).unwrap();
+    let stale_staging = dir.join(".overturn-staging.999999999");
+    std::fs::create_dir_all(&stale_staging).unwrap();
+    std::fs::write(stale_staging.join("x.csv"), "half").unwrap();
+    let stale_file = dir.join(".static.json.999999999.tmp");
+    std::fs::write(&stale_file, "half").unwrap();
+    let d = dir.to_str().unwrap();
+    let out = run(&["static", &example("reference_4wd.toml"), "--out", d]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["static.json"], "only the folder in the way is left");
+    // With the way clear, the whole set is written.
+    std::fs::remove_dir(dir.join("static.json")).unwrap();
+    let out = run(&["static", &example("reference_4wd.toml"), "--out", d]);
+    assert_eq!(out.status.code(), Some(0));
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.contains(&"static.json".to_string()) && names.len() > 1,
+        "{names:?}"
+    );
+    assert!(
+        names.iter().all(|n| !n.starts_with('.')),
+        "no temporaries left: {names:?}"
+    );
+}
