@@ -1,6 +1,6 @@
 //! `overturn cog`: the centre of gravity from weighings.
 
-use overturn_model::WeighingRecord;
+use overturn_model::{TractorKind, WeighingRecord};
 use overturn_stability::cog::CogEstimate;
 use serde::Serialize;
 
@@ -21,6 +21,12 @@ pub struct CogDoc {
     /// Covariance of the coordinates (x, y, z), m², rows of a symmetric 3×3
     /// matrix; a study's `covariance_from` reads it.
     pub cog_covariance_m2: [[f64; 3]; 3],
+    /// Where x, y and z are measured from (docs/conventions.md §1).
+    pub origin: String,
+    /// x of the CoG ahead of the rear support (rear wheels or rear knife edge), m.
+    pub x_from_rear_support_m: f64,
+    /// x of the CoG behind the front support (front wheels or front knife edge), m.
+    pub x_to_front_support_m: f64,
     /// Whether y was measured (else 0).
     pub lateral_measured: bool,
     /// Number of weighing lines for x and z.
@@ -44,6 +50,9 @@ pub fn document(r: &WeighingRecord, e: &CogEstimate) -> CogDoc {
         cog_m: e.cog.into(),
         cog_uncertainty_m: e.uncertainty.into(),
         cog_covariance_m2: std::array::from_fn(|i| std::array::from_fn(|j| e.covariance[(i, j)])),
+        origin: origin(r.kind).to_string(),
+        x_from_rear_support_m: e.cog.x - r.rear_support_x,
+        x_to_front_support_m: r.rear_support_x + r.support_spacing - e.cog.x,
         lateral_measured: e.lateral_measured,
         lines: e.lines,
         residuals_m: e.residuals.clone(),
@@ -68,6 +77,14 @@ pub fn document(r: &WeighingRecord, e: &CogEstimate) -> CogDoc {
     }
 }
 
+/// The origin of vehicle axes in words.
+fn origin(kind: TractorKind) -> &'static str {
+    match kind {
+        TractorKind::Wheeled => "midway between the rear-wheel contact points, below the rear axle centre",
+        TractorKind::Tracked => "midway between the tracks, at the rear end of their ground contact",
+    }
+}
+
 /// Text for people.
 pub fn text(d: &CogDoc) -> String {
     let mut s = format!("Centre of gravity from weighings: {}\n", d.record);
@@ -81,6 +98,12 @@ pub fn text(d: &CogDoc) -> String {
         if d.lateral_measured { "" } else { " (not measured)" },
         mm(d.cog_m[2]),
         mm(d.cog_uncertainty_m[2])
+    );
+    s += &format!("  origin: {} (docs/conventions.md §1)\n", d.origin);
+    s += &format!(
+        "  x is {} mm ahead of the rear support and {} mm behind the front support\n",
+        mm(d.x_from_rear_support_m),
+        mm(d.x_to_front_support_m)
     );
     s += &format!(
         "  cog_m = {}  (paste into the tractor file's [mass])\n",

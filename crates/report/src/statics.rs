@@ -80,6 +80,12 @@ pub struct ClassicalDoc {
     pub front_lift_deg: f64,
     /// The later of the two, degrees.
     pub falling_angle_deg: f64,
+    /// The slope at which the whole tractor's CoG passes over the outer edges
+    /// of the downhill tyres, degrees: no tractor on rigid tyres stands beyond it.
+    pub rigid_body_bound_deg: f64,
+    /// Whether the classical falling angle lies beyond that bound (the closed
+    /// forms let the rear body turn about the pivot without limit).
+    pub beyond_rigid_body_bound: bool,
 }
 
 /// One side.
@@ -184,6 +190,8 @@ fn side_doc(s: &SideAnalysis) -> SideDoc {
         rear_lift_deg: c.rear_lift.to_degrees(),
         front_lift_deg: c.front_lift.to_degrees(),
         falling_angle_deg: c.falling_angle.to_degrees(),
+        rigid_body_bound_deg: c.rigid_body_bound.to_degrees(),
+        beyond_rigid_body_bound: c.falling_angle > c.rigid_body_bound,
     });
     SideDoc {
         general: GeneralDoc::of(&s.general),
@@ -365,9 +373,25 @@ pub fn text(doc: &StaticDoc) -> String {
         r.general.stop_contact_deg,
         l.general.stop_contact_deg,
     );
-    s += &line("overturn", r.general.overturn_deg, l.general.overturn_deg);
+    // A side that neither lifts nor overturns within the slopes searched.
+    let beyond = format!(">{}", f(doc.method.max_slope_deg, 2));
+    let reached = |a: Option<f64>| a.map_or(beyond.clone(), |v| f(v, 2));
+    if r.general.first_lift_deg.is_none() || l.general.first_lift_deg.is_none() {
+        s += &format!(
+            "  {:<24}{:>8} {:>11}\n",
+            "  no lift up to",
+            reached(r.general.first_lift_deg),
+            reached(l.general.first_lift_deg)
+        );
+    }
+    s += &format!(
+        "  {:<24}{:>8} {:>11}\n",
+        "overturn",
+        reached(r.general.overturn_deg),
+        reached(l.general.overturn_deg)
+    );
     if let (Some(rc), Some(lc)) = (&r.classical, &l.classical) {
-        s += "  classical (Yang et al. 2024, eq 3; Jang et al. 2022, eq 6):\n";
+        s += "  classical (Yang et al. 2024, eq 3; Jang et al. 2022, eq 6; closed forms, not limited to the slopes searched):\n";
         s += &line("  rear lift θ_R", Some(rc.rear_lift_deg), Some(lc.rear_lift_deg));
         s += &line("  front lift θ_F", Some(rc.front_lift_deg), Some(lc.front_lift_deg));
         s += &line(
@@ -380,14 +404,28 @@ pub fn text(doc: &StaticDoc) -> String {
             r.general_minus_classical_deg,
             l.general_minus_classical_deg,
         );
+        for (name, c) in [("right", rc), ("left", lc)] {
+            if c.beyond_rigid_body_bound {
+                s += &format!(
+                    "  warning: the classical falling angle to the {name} ({} deg) lies beyond the rigid-body bound {} deg \
+                     (the CoG over the outer tyre edges): the closed forms let the rear body turn about the pivot without limit; \
+                     use the general method's overturn\n",
+                    f(c.falling_angle_deg, 2),
+                    f(c.rigid_body_bound_deg, 2)
+                );
+            }
+        }
     }
     if let Some(why) = &doc.classical_not_applicable {
         s += &format!("  classical formulas not applied: {why}\n");
     }
-    s += &format!(
-        "\n  static sidelong falling angle: {} deg\n",
-        fo(doc.static_sidelong_falling_angle_deg, 2)
-    );
+    s += &match doc.static_sidelong_falling_angle_deg {
+        Some(a) => format!("\n  static sidelong falling angle: {} deg\n", f(a, 2)),
+        None => format!(
+            "\n  static sidelong falling angle: stable up to {} deg on both sides (the largest slope searched)\n",
+            f(doc.method.max_slope_deg, 2)
+        ),
+    };
     s += &format!(
         "  longitudinal: facing uphill {} deg, facing downhill {} deg\n",
         fo(doc.longitudinal.facing_uphill_deg, 2),

@@ -15,6 +15,7 @@
 //! eq 3) the consistent term is `(d/2 − A_Rx) cos θ`, which is used here so
 //! that `F_R(θ_R) = 0`.
 
+use nalgebra::Vector2;
 use overturn_model::{Side, Tractor};
 
 use crate::StabilityError;
@@ -28,6 +29,9 @@ pub struct ClassicalSide {
     pub rear_lift: f64,
     /// Upslope front wheel lifts, rad.
     pub front_lift: f64,
+    /// The slope at which the whole tractor's CoG passes over the outer edges
+    /// of the downhill tyres ([`rigid_body_bound`]), rad.
+    pub rigid_body_bound: f64,
     /// Static sidelong falling angle: the later of the two lifts, rad.
     pub falling_angle: f64,
 }
@@ -157,8 +161,27 @@ pub fn lateral(t: &Tractor, side: Side) -> Result<Option<ClassicalSide>, Stabili
     }
     Ok(Some(ClassicalSide {
         side,
+        rigid_body_bound: rigid_body_bound(t, side).unwrap_or(f64::NAN),
         rear_lift,
         front_lift,
         falling_angle: rear_lift.max(front_lift),
     }))
+}
+
+/// The slope falling to `side` at which the whole tractor's CoG passes over the
+/// line through the outer edges of the downhill rear and front tyres, rad
+/// (`None` for a tracked tractor). No tractor on rigid tyres stands beyond it,
+/// whatever its front axle does: a classical falling angle above it is an
+/// artefact of the closed forms, which let the rear body turn about the pivot
+/// without limit (docs/methods.md §3).
+pub fn rigid_body_bound(t: &Tractor, side: Side) -> Option<f64> {
+    let w = t.wheels()?;
+    let s = side.sign();
+    let rear = Vector2::new(0.0, s * 0.5 * (w.rear_track + w.rear_tyre.width));
+    let front = Vector2::new(w.wheelbase, s * 0.5 * (w.front_track + w.front_tyre.width));
+    let along = (front - rear).normalize();
+    let to_cog = Vector2::new(t.cog.x, t.cog.y) - rear;
+    // Distance from the CoG's ground projection to the edge line, toward uphill.
+    let uphill = -s * (along.x * to_cog.y - along.y * to_cog.x);
+    Some(uphill.atan2(t.cog.z))
 }

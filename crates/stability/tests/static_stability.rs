@@ -392,3 +392,46 @@ proptest! {
         prop_assert!((a - b).abs() < 1e-10);
     }
 }
+
+/// The rigid-body bound: the CoG over the line through the outer edges of the
+/// downhill tyres. On the rigid box (equal tracks and tyres) it is
+/// atan((t/2 + w/2)/h) exactly; no general-method overturn of a wheeled
+/// example lies beyond it (it is an upper bound: the general method stands the
+/// tyres on their centre planes); the reference 4WD's classical falling angle
+/// does, which the static report warns about.
+#[test]
+fn rigid_body_bound_caps_every_overturn() {
+    let boxed = tk::tractor(tk::RIGID_BOX);
+    let w = boxed.wheels().unwrap();
+    let expected = ((0.5 * (w.rear_track + w.rear_tyre.width)) / boxed.cog.z).atan();
+    for side in Side::BOTH {
+        // 1e-12 rad: the same closed form, round-off only.
+        assert_close(
+            classical::rigid_body_bound(&boxed, side).unwrap(),
+            expected,
+            1e-12,
+            "box bound",
+        );
+    }
+    for text in [tk::RIGID_BOX, tk::REFERENCE_4WD, tk::NARROW_TRACK_4WD, tk::FIAT_666DT] {
+        let t = tk::tractor(text);
+        for side in Side::BOTH {
+            let bound = classical::rigid_body_bound(&t, side).unwrap();
+            let r = general::lateral(&t, side, &GeneralOptions::default()).unwrap();
+            // No tolerance: a bound.
+            assert!(
+                r.overturn.unwrap() <= bound,
+                "{} {side:?}: overturn beyond the bound",
+                t.name
+            );
+        }
+    }
+    let t = tk::tractor(tk::REFERENCE_4WD);
+    let c = classical::lateral(&t, Side::Right).unwrap().unwrap();
+    // Reference 4WD: classical 52.74° beyond the bound (rear edge y = 1.21 m, front
+    // 1.135 m: the edge line is 1.178 m from the centre line at x = 0.98 m, and
+    // inclined by atan(0.075/2.3) to x, so 1.178·cos(…) from the CoG).
+    let a = (1.21 - 0.075 * 0.98 / 2.3f64) * (0.075 / 2.3f64).atan().cos();
+    assert_close(deg(c.rigid_body_bound), deg(a.atan2(0.95)), 1e-9, "4WD bound");
+    assert!(c.falling_angle > c.rigid_body_bound);
+}
