@@ -130,7 +130,14 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     let text = if preset {
         None
     } else {
-        Some(crate::input::read_text(&PathBuf::from(&a.scenario))?)
+        let path = PathBuf::from(&a.scenario);
+        if !path.exists() {
+            bail!(
+                "--scenario {}: neither a preset (bank, slope) nor an existing scenario file",
+                a.scenario
+            );
+        }
+        Some(crate::input::read_text(&path)?)
     };
     let name = PathBuf::from(&a.scenario).display().to_string();
     let file = text.as_deref().map(|text| ScenarioText { text, name: &name });
