@@ -19,9 +19,18 @@ impl Problem {
     pub fn new(key: impl Into<String>, value: impl fmt::Display, constraint: impl Into<String>) -> Self {
         Problem {
             key: key.into(),
-            value: value.to_string(),
+            value: compact_number(value.to_string()),
             constraint: constraint.into(),
         }
+    }
+}
+
+/// A number whose plain decimal form is long (1e308 prints 309 digits, 1e-300
+/// three hundred zeros) in scientific notation; anything else as it is.
+fn compact_number(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(v) if text.len() > 20 && v.is_finite() => format!("{v:e}"),
+        _ => text,
     }
 }
 
@@ -246,6 +255,14 @@ fn enclosing_table(before: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_numbers_are_written_compactly() {
+        assert_eq!(Problem::new("k", 1e308, "c").value, "1e308");
+        assert_eq!(Problem::new("k", 1e-300, "c").value, "1e-300");
+        assert_eq!(Problem::new("k", 0.1 + 0.2, "c").value, "0.30000000000000004");
+        assert_eq!(Problem::new("k", "(missing)", "c").value, "(missing)");
+    }
 
     #[derive(serde::Deserialize, Debug)]
     #[serde(deny_unknown_fields)]
