@@ -33,6 +33,7 @@ pub mod backward;
 pub mod drive;
 pub mod handling;
 pub mod impact;
+pub mod report;
 pub mod scale;
 pub mod statics;
 pub mod tilt;

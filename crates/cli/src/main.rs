@@ -18,6 +18,7 @@ mod handling;
 mod impact;
 mod input;
 mod output;
+mod report;
 mod scale;
 mod statics;
 mod study;
@@ -58,6 +59,8 @@ enum Command {
     Handling(handling::Args),
     /// Roll-plane overturn and impact: ROPS energy, half-rolls, contact forces (bank falls, rolls down slopes).
     Impact(Box<impact::Args>),
+    /// One report of every analysis of a tractor: HTML page, JSON document, CSV and SVG files.
+    Report(Box<report::Args>),
     /// Studies: sweeps, Monte Carlo and sensitivities of any analysis, resumable and shardable.
     Study(Box<study::Args>),
 }
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Drive(a) => drive::run(a),
         Command::Handling(a) => handling::run(a),
         Command::Impact(a) => impact::run(a),
+        Command::Report(a) => report::run(a),
         Command::Study(a) => study::run(a),
     };
     match result {

@@ -19,6 +19,7 @@ pub mod backward;
 pub mod check;
 pub mod cog;
 pub mod csv;
+pub mod dossier;
 pub mod drive;
 pub mod handling;
 pub mod impact;

@@ -1,0 +1,322 @@
+//! `overturn report`: the document against the commands', skipped analyses,
+//! bad scenario files, and the page rendered in headless Chromium as a person
+//! would look at it (phone and desktop widths, A4 PDF).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{example, json, run, temp_dir};
+
+fn report(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = args
+        .iter()
+        .position(|a| *a == "--out")
+        .map(|i| PathBuf::from(args[i + 1]))
+        .unwrap();
+    let text = std::fs::read_to_string(dir.join("report.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn analysis<'a>(doc: &'a serde_json::Value, id: &str) -> &'a serde_json::Value {
+    doc["analyses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["id"] == id)
+        .unwrap_or_else(|| panic!("no analysis {id}"))
+}
+
+#[test]
+fn each_document_in_the_report_is_the_commands() {
+    let dir = temp_dir("report-json");
+    let t = example("reference_4wd_rops.toml");
+    let out = dir.to_str().unwrap();
+    let doc = report(&["report", &t, "--quick", "--out", out, "--format", "json"]);
+    assert_eq!(doc["schema"], "overturn.report.v1");
+    assert_eq!(doc["quick"], true);
+    assert_eq!(analysis(&doc, "static")["document"], json(&["static", &t]));
+    assert_eq!(analysis(&doc, "backward")["document"], json(&["backward", &t]));
+    assert_eq!(
+        analysis(&doc, "impact_bank_3m")["document"],
+        json(&["impact", &t, "--scenario", "bank"])
+    );
+    let slope = format!("{}", (1.0f64 / 1.5).atan().to_degrees());
+    assert_eq!(
+        analysis(&doc, "impact_slope_1in1.5")["document"],
+        json(&["impact", &t, "--scenario", "slope", "--slope", &slope])
+    );
+    // The turn runs at the kinematic full-lock radius when the drive test is left out.
+    let turn = analysis(&doc, "turn");
+    let r = turn["document"]["radius_m"].as_f64().unwrap();
+    assert_eq!(turn["document"], json(&["turn", &t, "--radius", &r.to_string()]));
+    // --quick lists what it left out, with the reason.
+    for id in ["static_compliance", "tilt", "drive", "handling_j-turn"] {
+        let e = analysis(&doc, id);
+        assert_eq!(e["status"], "skipped", "{id}");
+        assert!(e["reason"].as_str().unwrap().contains("--quick"), "{id}");
+        assert!(e["document"].is_null());
+    }
+    // Headline numbers and the standards context.
+    let h = &doc["headline"];
+    assert!(h["falling_angle_rigid_deg"]["right"].as_f64().unwrap() > 30.0);
+    assert!((h["oecd_side_load_energy_j"].as_f64().unwrap() - 1.75 * 4720.0).abs() < 1e-9);
+    assert!(h["bank_3m"]["rops_energy_j"].as_f64().unwrap() > 0.0);
+    let standards = doc["standards"].as_array().unwrap();
+    assert!(standards.iter().any(|s| s["standard"].as_str().is_some_and(|s| s.contains("38°"))));
+    assert!(standards.iter().any(|s| s["standard"].as_str().is_some_and(|s| s.contains("1.75·M"))));
+    // Each analysis's files, in its own folder.
+    assert!(dir.join("static/critical_slope_polar.svg").is_file());
+    assert!(dir.join("impact_bank_3m/contact_forces.svg").is_file());
+    assert!(dir.join("turn/critical_speed.csv").is_file());
+    assert!(!dir.join("report.html").exists(), "--format json writes no page");
+}
+
+#[test]
+fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
+    let dir = temp_dir("report-tracked");
+    let t = example("tracked_miniature_1to11.toml");
+    let doc = report(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
+    for p in ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"] {
+        let e = analysis(&doc, &format!("handling_{p}"));
+        assert_eq!(e["status"], "skipped");
+        assert!(e["reason"].as_str().unwrap().contains("wheeled"), "{e}");
+    }
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("Analyses not run") && html.contains("needs a wheeled tractor"));
+}
+
+#[test]
+fn a_bad_scenario_file_stops_the_report_before_anything_runs() {
+    let dir = temp_dir("report-bad-scenario");
+    let bad = dir.join("bad_turn.toml");
+    let text = std::fs::read_to_string(example("handling_j_turn.toml"))
+        .unwrap()
+        .replace("duration_s = ", "duration_s = -");
+    assert!(text.contains("duration_s = -"), "the example has a duration");
+    std::fs::write(&bad, text).unwrap();
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "report",
+        &example("reference_4wd_rops.toml"),
+        "--handling",
+        bad.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad_turn.toml") && err.contains("duration_s"), "{err}");
+    assert!(!out_dir.exists(), "nothing is written");
+}
+
+#[test]
+fn scenario_dir_runs_the_scenario_files_of_a_folder() {
+    let dir = temp_dir("report-scenario-dir");
+    let scen = dir.join("scenarios");
+    std::fs::create_dir_all(&scen).unwrap();
+    for f in ["handling_lane_change.toml", "impact_bank_2m_vertical.toml", "reference_4wd.toml"] {
+        std::fs::copy(example(f), scen.join(f)).unwrap();
+    }
+    let out = dir.join("out");
+    let doc = report(&[
+        "report",
+        &example("reference_4wd_rops.toml"),
+        "--scenario-dir",
+        scen.to_str().unwrap(),
+        "--quick",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let ids: Vec<&str> = doc["analyses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
+    assert!(ids.contains(&"handling_lane_change"), "{ids:?}");
+    assert!(ids.contains(&"impact_bank_2m_vertical"), "{ids:?}");
+    assert!(!ids.contains(&"handling_j-turn"), "files replace the handling presets: {ids:?}");
+    assert_eq!(analysis(&doc, "impact_bank_2m_vertical")["status"], "done");
+}
+
+// ---- Rendering in headless Chromium ----
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// Headless Chromium with a throw-away profile and nothing that reaches the network.
+fn chromium(profile: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .output()
+        .expect("chromium runs")
+}
+
+fn count(hay: &str, needle: &str) -> usize {
+    hay.matches(needle).count()
+}
+
+/// A `data-NAME="VALUE"` attribute of the dumped `<html>` element.
+fn data_attr(dom: &str, name: &str) -> Option<String> {
+    let key = format!("data-{name}=\"");
+    let i = dom.find(&key)? + key.len();
+    let j = dom[i..].find('"')? + i;
+    Some(dom[i..j].to_string())
+}
+
+/// Pages of a PDF: the `/Type /Page` objects (not `/Pages`).
+fn pdf_pages(pdf: &[u8]) -> usize {
+    let s = String::from_utf8_lossy(pdf);
+    let mut n = 0;
+    let mut rest: &str = &s;
+    while let Some(i) = rest.find("/Type") {
+        let after = rest[i + 5..].trim_start();
+        if after.starts_with("/Page") && !after.starts_with("/Pages") {
+            n += 1;
+        }
+        rest = &rest[i + 5..];
+    }
+    n
+}
+
+fn render_and_check(name: &str, extra: &[&str], expect_sections: &[&str]) {
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-render").join(name);
+    let _ = std::fs::remove_dir_all(&root);
+    let out = root.join("report");
+    let mut args = vec!["report".to_string(), example(&format!("{name}.toml"))];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(["--out".to_string(), out.display().to_string()]);
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let doc = report(&a);
+    let page = out.join("report.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(!html.contains("http://") || !html.contains("src=\"http"), "no network resources");
+    assert!(!html.contains("<link") && !html.contains(" src="), "self-contained");
+    let url = format!("file://{}", page.display());
+    let profile = root.join("profile");
+    let done = doc["analyses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["status"] == "done")
+        .count();
+    for (label, w, h) in [("phone", 390, 844), ("desktop", 1280, 900)] {
+        let size = format!("--window-size={w},{h}");
+        let dom = chromium(&profile, &[&size, "--dump-dom", &url]);
+        let stderr = String::from_utf8_lossy(&dom.stderr);
+        assert!(dom.status.success(), "{label}: {stderr}");
+        assert!(!stderr.contains("Uncaught"), "{label}: console error: {stderr}");
+        let dom = String::from_utf8_lossy(&dom.stdout).to_string();
+        assert!(dom.contains("</html>"), "{label}: the page loads");
+        for s in expect_sections {
+            assert!(dom.contains(&format!("<section id=\"{s}\"")), "{label}: section {s}");
+        }
+        // Summary, tractor, assumptions, one per analysis that ran, measured, methods.
+        let sections = count(&dom, "<section ");
+        assert!(sections >= 5 + done, "{label}: {sections} sections for {done} analyses");
+        let figures = count(&dom, "<figure");
+        let plots: usize = data_attr(&dom, "plots").unwrap().parse().unwrap();
+        assert_eq!(plots, figures, "{label}: one plot per figure");
+        assert!(plots > done, "{label}: {plots} plots");
+        assert_eq!(data_attr(&dom, "plots-empty").as_deref(), Some("0"), "{label}");
+        assert_eq!(
+            data_attr(&dom, "plots-overflowing").as_deref(),
+            Some("0"),
+            "{label}: a plot is wider than its box"
+        );
+        assert_eq!(
+            data_attr(&dom, "page-overflow").as_deref(),
+            Some("no"),
+            "{label}: the page scrolls sideways"
+        );
+        // Screenshots to look at: the first screen and a long strip of the page.
+        for (suffix, hh) in [("top", h), ("long", 9000)] {
+            let shot = root.join(format!("{label}_{suffix}.png"));
+            let o = chromium(
+                &profile,
+                &[
+                    &format!("--window-size={w},{hh}"),
+                    &format!("--screenshot={}", shot.display()),
+                    &url,
+                ],
+            );
+            assert!(o.status.success(), "{label}: {}", String::from_utf8_lossy(&o.stderr));
+            assert!(std::fs::metadata(&shot).unwrap().len() > 10_000, "{label}: empty screenshot");
+        }
+    }
+    let pdf = root.join("report.pdf");
+    let o = chromium(
+        &profile,
+        &[
+            "--no-pdf-header-footer",
+            &format!("--print-to-pdf={}", pdf.display()),
+            &url,
+        ],
+    );
+    assert!(o.status.success(), "pdf: {}", String::from_utf8_lossy(&o.stderr));
+    let pages = pdf_pages(&std::fs::read(&pdf).unwrap());
+    let sections = count(&html, "<section ");
+    let figures = count(&html, "<figure");
+    // Each section starts a page; two plots to a row, at most a few rows a page.
+    assert!(
+        pages >= sections && pages <= sections + figures,
+        "{pages} PDF pages for {sections} sections and {figures} plots"
+    );
+    println!(
+        "{name}: {sections} sections, {figures} plots, {pages} A4 pages; screenshots in {}",
+        root.display()
+    );
+}
+
+#[test]
+fn the_report_page_renders_on_a_phone_a_desktop_and_a4() {
+    if !Path::new(CHROMIUM).exists() {
+        println!("SKIPPED: {CHROMIUM} is not installed (apt-get install chromium); the report page was not rendered");
+        return;
+    }
+    render_and_check(
+        "reference_4wd_rops",
+        &[],
+        &[
+            "summary",
+            "tractor",
+            "assumptions",
+            "static",
+            "static_compliance",
+            "turn",
+            "backward",
+            "tilt",
+            "drive",
+            "handling_j-turn",
+            "impact_bank_3m",
+            "impact_slope_1in1_5",
+            "measured",
+            "methods",
+        ],
+    );
+    render_and_check(
+        "tracked_miniature_1to11",
+        &["--quick"],
+        &["summary", "tractor", "static", "turn", "impact_bank_3m", "not-run", "measured", "methods"],
+    );
+}

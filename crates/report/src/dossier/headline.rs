@@ -1,0 +1,329 @@
+//! The headline numbers of a report and the standards they are read against.
+
+use serde::Serialize;
+
+use super::{non_continuous_rolling_slope_deg, AnalysisDoc, Dossier, OECD_SIDE_ENERGY_J_PER_KG, OECD_TILT_TABLE_DEG};
+use crate::impact::ImpactDoc;
+use crate::statics::StaticDoc;
+
+/// A value per side.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SidesDoc {
+    /// Falling (turning) to the right.
+    pub right: Option<f64>,
+    /// Falling (turning) to the left.
+    pub left: Option<f64>,
+}
+
+impl SidesDoc {
+    fn least(&self) -> Option<f64> {
+        match (self.right, self.left) {
+            (Some(r), Some(l)) => Some(r.min(l)),
+            (r, l) => r.or(l),
+        }
+    }
+}
+
+/// The ROPS energy of one roll-plane scenario.
+#[derive(Debug, Clone, Serialize)]
+pub struct RopsDoc {
+    /// The entry id.
+    pub id: String,
+    /// The scenario.
+    pub scenario: String,
+    /// Energy absorbed by the ROPS, J.
+    pub rops_energy_j: f64,
+    /// Over the OECD Code 4 side-load energy 1.75·M J.
+    pub over_oecd_side_load_energy: f64,
+    /// Whether the roll stops after the first ROPS impact.
+    pub stops_after_first_rops_impact: Option<bool>,
+    /// Half-rolls.
+    pub half_rolls: u32,
+}
+
+/// The headline numbers (None: the analysis was skipped or found no value).
+#[derive(Debug, Clone, Serialize)]
+pub struct HeadlineDoc {
+    /// Total mass, kg.
+    pub mass_kg: f64,
+    /// Static falling angle (general method), rigid tyres, degrees.
+    pub falling_angle_rigid_deg: Option<SidesDoc>,
+    /// Static falling angle with tyre (track) compliance, degrees.
+    pub falling_angle_compliant_deg: Option<SidesDoc>,
+    /// Overturn angle of the simulated tilt-table test, degrees.
+    pub tilt_table_overturn_deg: Option<SidesDoc>,
+    /// Heading of the least critical slope, degrees (0: contour, slope falling to the right; 90: facing uphill).
+    pub least_stable_heading_deg: Option<f64>,
+    /// The critical slope at that heading, degrees.
+    pub least_stable_heading_critical_slope_deg: Option<f64>,
+    /// Critical lateral acceleration of a level turn, m/s² (left and right turns).
+    pub critical_lateral_accel_m_s2: Option<SidesDoc>,
+    /// The radius of the CoG's circle the critical speed is given at, m.
+    pub min_turning_radius_m: Option<f64>,
+    /// Where that radius comes from.
+    pub min_turning_radius_source: Option<String>,
+    /// Critical speed at that radius, km/h (left and right turns).
+    pub critical_speed_at_min_turning_radius_km_h: Option<SidesDoc>,
+    /// Critical pitch rate for backward rollover on level ground, degrees per second.
+    pub critical_pitch_rate_deg_s: Option<f64>,
+    /// The OECD Code 4 side-load energy 1.75·M, J.
+    pub oecd_side_load_energy_j: f64,
+    /// The 3 m bank fall.
+    pub bank_3m: Option<RopsDoc>,
+    /// The roll down the 1:1.5 slope.
+    pub slope_1_in_1_5: Option<RopsDoc>,
+}
+
+/// A summary row: a headline number, read against a standard's figure where there is one.
+#[derive(Debug, Clone, Serialize)]
+pub struct StandardDoc {
+    /// What it is.
+    pub quantity: String,
+    /// The value as shown (units included).
+    pub value: String,
+    /// The entry that computed it.
+    pub source: String,
+    /// The standard and its figure, as context (None: no standard applies).
+    pub standard: Option<String>,
+    /// The value read against that figure, in words.
+    pub verdict: String,
+    /// Whether the value is on the safe side of that figure.
+    pub within: Option<bool>,
+}
+
+fn sides_of(s: &StaticDoc) -> SidesDoc {
+    SidesDoc {
+        right: s.sides.right.general.overturn_deg,
+        left: s.sides.left.general.overturn_deg,
+    }
+}
+
+fn rops(id: &str, i: &ImpactDoc) -> RopsDoc {
+    RopsDoc {
+        id: id.into(),
+        scenario: i.scenario.clone(),
+        rops_energy_j: i.rops_energy_j,
+        over_oecd_side_load_energy: i.rops_energy_over_oecd_side_load_energy,
+        stops_after_first_rops_impact: i.stops_after_first_rops_impact,
+        half_rolls: i.half_rolls,
+    }
+}
+
+pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
+    let doc = |id: &str| d.entry(id).and_then(|e| e.doc());
+    let statics = match doc("static") {
+        Some(AnalysisDoc::Static(s)) => Some(s.as_ref()),
+        _ => None,
+    };
+    let least = statics.and_then(|s| {
+        s.by_heading
+            .iter()
+            .filter_map(|h| h.critical_slope_deg.map(|c| (h.heading_deg, c)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    });
+    let turn = match doc("turn") {
+        Some(AnalysisDoc::Turn(t)) => Some(t.as_ref()),
+        _ => None,
+    };
+    HeadlineDoc {
+        mass_kg: d.tractor.mass,
+        falling_angle_rigid_deg: statics.map(sides_of),
+        falling_angle_compliant_deg: match doc("static_compliance") {
+            Some(AnalysisDoc::Static(s)) => Some(sides_of(s)),
+            _ => None,
+        },
+        tilt_table_overturn_deg: match doc("tilt") {
+            Some(AnalysisDoc::Tilt(t)) => Some(SidesDoc {
+                right: t.sides.right.as_ref().and_then(|s| s.overturn_deg),
+                left: t.sides.left.as_ref().and_then(|s| s.overturn_deg),
+            }),
+            _ => None,
+        },
+        least_stable_heading_deg: least.map(|l| l.0),
+        least_stable_heading_critical_slope_deg: least.map(|l| l.1),
+        critical_lateral_accel_m_s2: turn.map(|t| SidesDoc {
+            right: t.directions.right.critical_lateral_accel_m_s2,
+            left: t.directions.left.critical_lateral_accel_m_s2,
+        }),
+        min_turning_radius_m: d.turn_radius.as_ref().map(|r| r.radius_m),
+        min_turning_radius_source: d.turn_radius.as_ref().map(|r| r.source.clone()),
+        critical_speed_at_min_turning_radius_km_h: turn.filter(|t| t.radius_m.is_some()).map(|t| SidesDoc {
+            right: t.directions.right.critical_speed_km_h,
+            left: t.directions.left.critical_speed_km_h,
+        }),
+        critical_pitch_rate_deg_s: match doc("backward") {
+            Some(AnalysisDoc::Backward(b)) => Some(b.critical_pitch_rate_deg_s),
+            _ => None,
+        },
+        oecd_side_load_energy_j: OECD_SIDE_ENERGY_J_PER_KG * d.tractor.mass,
+        bank_3m: match doc(super::BANK_ID) {
+            Some(AnalysisDoc::Impact(i)) => Some(rops(super::BANK_ID, i)),
+            _ => None,
+        },
+        slope_1_in_1_5: match doc(super::SLOPE_ID) {
+            Some(AnalysisDoc::Impact(i)) => Some(rops(super::SLOPE_ID, i)),
+            _ => None,
+        },
+    }
+}
+
+fn deg(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{v:.1}°"))
+}
+
+fn sides(s: &SidesDoc, f: impl Fn(Option<f64>) -> String) -> String {
+    format!("{} right, {} left", f(s.right), f(s.left))
+}
+
+/// The summary rows, in the page's order.
+pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
+    let mut out = Vec::new();
+    let tilt_std = format!("OECD Codes 6/7: lateral stability {OECD_TILT_TABLE_DEG:.0}° on the tilt table");
+    let angle_row = |quantity: &str, source: &str, s: &SidesDoc| {
+        let least = s.least();
+        StandardDoc {
+            quantity: quantity.into(),
+            value: sides(s, deg),
+            source: source.into(),
+            standard: Some(tilt_std.clone()),
+            verdict: match least {
+                Some(a) if a >= OECD_TILT_TABLE_DEG => format!("both sides at or above {OECD_TILT_TABLE_DEG:.0}°"),
+                Some(a) => format!("{:.1}° below {OECD_TILT_TABLE_DEG:.0}°", OECD_TILT_TABLE_DEG - a),
+                None => "stable up to the largest angle searched".into(),
+            },
+            within: Some(least.is_none_or(|a| a >= OECD_TILT_TABLE_DEG)),
+        }
+    };
+    let missing = |quantity: &str, source: &str| StandardDoc {
+        quantity: quantity.into(),
+        value: "not computed".into(),
+        source: source.into(),
+        standard: None,
+        verdict: "the analysis did not run (see its entry)".into(),
+        within: None,
+    };
+    let q = "static falling angle, rigid tyres (general method)";
+    out.push(match &h.falling_angle_rigid_deg {
+        Some(s) => angle_row(q, "static", s),
+        None => missing(q, "static"),
+    });
+    let q = "static falling angle with tyre compliance";
+    out.push(match &h.falling_angle_compliant_deg {
+        Some(s) => angle_row(q, "static_compliance", s),
+        None => missing(q, "static_compliance"),
+    });
+    let q = "tilt-table test, simulated in 3D: overturn angle";
+    out.push(match &h.tilt_table_overturn_deg {
+        Some(s) => angle_row(q, "tilt", s),
+        None => missing(q, "tilt"),
+    });
+    let q = "least stable heading on a slope";
+    out.push(match (h.least_stable_heading_deg, h.least_stable_heading_critical_slope_deg) {
+        (Some(hd), Some(c)) => StandardDoc {
+            quantity: q.into(),
+            value: format!("{hd:.0}°: critical slope {c:.1}°"),
+            source: "static".into(),
+            standard: None,
+            verdict: "heading 0°: along the contour, slope falling to the right; 90°: facing uphill".into(),
+            within: None,
+        },
+        _ => missing(q, "static"),
+    });
+    let q = "critical lateral acceleration, level turn";
+    out.push(match &h.critical_lateral_accel_m_s2 {
+        Some(s) => StandardDoc {
+            quantity: q.into(),
+            value: format!(
+                "{} left turn, {} right turn",
+                s.left.map_or("—".into(), |a| format!("{:.2} g", a / overturn_model::STANDARD_GRAVITY)),
+                s.right.map_or("—".into(), |a| format!("{:.2} g", a / overturn_model::STANDARD_GRAVITY))
+            ),
+            source: "turn".into(),
+            standard: None,
+            verdict: "the steady-state limit; transients (the handling scenarios) reach it earlier".into(),
+            within: None,
+        },
+        None => missing(q, "turn"),
+    });
+    let q = "critical speed at the minimum turning radius";
+    out.push(match (&h.critical_speed_at_min_turning_radius_km_h, h.min_turning_radius_m) {
+        (Some(s), Some(r)) => StandardDoc {
+            quantity: q.into(),
+            value: format!(
+                "{} left, {} right (R = {r:.2} m)",
+                s.left.map_or("—".into(), |v| format!("{v:.1} km/h")),
+                s.right.map_or("—".into(), |v| format!("{v:.1} km/h"))
+            ),
+            source: "turn".into(),
+            standard: None,
+            verdict: h.min_turning_radius_source.clone().unwrap_or_default(),
+            within: None,
+        },
+        _ => missing(q, "turn"),
+    });
+    let q = "critical pitch rate, backward rollover (level)";
+    out.push(match h.critical_pitch_rate_deg_s {
+        Some(r) => StandardDoc {
+            quantity: q.into(),
+            value: format!("{r:.1}°/s"),
+            source: "backward".into(),
+            standard: None,
+            verdict: "a sudden clutch engagement faster than this rolls the tractor over backwards".into(),
+            within: None,
+        },
+        None => missing(q, "backward"),
+    });
+    let oecd = h.oecd_side_load_energy_j;
+    let code4 = format!("OECD Code 4: ROPS side-load energy 1.75·M = {oecd:.0} J");
+    for (q, r, id) in [
+        ("ROPS energy, fall off a 3 m bank", &h.bank_3m, super::BANK_ID),
+        ("ROPS energy, roll down a 1:1.5 slope", &h.slope_1_in_1_5, super::SLOPE_ID),
+    ] {
+        out.push(match r {
+            Some(r) => StandardDoc {
+                quantity: q.into(),
+                value: format!("{:.0} J", r.rops_energy_j),
+                source: id.into(),
+                standard: Some(code4.clone()),
+                verdict: if r.over_oecd_side_load_energy <= 1.0 {
+                    format!(
+                        "{:.0} % of the test energy: within what the test demands",
+                        100.0 * r.over_oecd_side_load_energy
+                    )
+                } else {
+                    format!(
+                        "{:.2} × the test energy: beyond what the test demands",
+                        r.over_oecd_side_load_energy
+                    )
+                },
+                within: Some(r.over_oecd_side_load_energy <= 1.0),
+            },
+            None => missing(q, id),
+        });
+    }
+    let q = "roll stops after the first ROPS impact on the 1:1.5 slope";
+    let ncr = format!(
+        "non-continuous-rolling test: a 1:1.5 slope ({:.1}°), the roll must stop after the first ROPS impact",
+        non_continuous_rolling_slope_deg()
+    );
+    out.push(match &h.slope_1_in_1_5 {
+        Some(r) => StandardDoc {
+            quantity: q.into(),
+            value: match r.stops_after_first_rops_impact {
+                Some(true) => "yes".into(),
+                Some(false) => "no".into(),
+                None => "no ROPS impact".into(),
+            },
+            source: super::SLOPE_ID.into(),
+            standard: Some(ncr),
+            verdict: format!(
+                "{} half-roll{}",
+                r.half_rolls,
+                if r.half_rolls == 1 { "" } else { "s" }
+            ),
+            within: r.stops_after_first_rops_impact.or(Some(true)),
+        },
+        None => missing(q, super::SLOPE_ID),
+    });
+    out
+}
