@@ -78,27 +78,44 @@ fn m(v: f64) -> String {
     format!("{v:.2} m")
 }
 
-/// Side view (from the left, forward to the right) and rear view (from behind)
-/// at one scale, with the CoG, the main dimensions and a 1 m scale bar.
-pub(crate) fn views(t: &Tractor) -> String {
+/// The scale both views share, pixels per metre, and the canvas height.
+fn scale(t: &Tractor) -> (f64, f64) {
+    let e = &t.envelope;
+    let s = (620.0 / (e.x_max() - e.x_min()).max(0.1)).min(300.0 / e.height.max(0.1));
+    (s, TOP + e.height * s + 14.0 + 74.0)
+}
+
+const TOP: f64 = 46.0;
+const PAD: f64 = 50.0;
+
+fn scale_bar(svg: &mut Svg, s: f64, height_px: f64) {
+    let y = height_px - 16.0;
+    svg.line(PAD, y, PAD + s, y, "#000", 3.0);
+    svg.line(PAD, y - 5.0, PAD, y + 5.0, "#000", 1.5);
+    svg.line(PAD + s, y - 5.0, PAD + s, y + 5.0, "#000", 1.5);
+    svg.text(PAD + s + 8.0, y + 4.0, "1 m", "start", 12.0, "normal");
+}
+
+/// Side view (from the left, forward to the right) and rear view (from
+/// behind), each its own SVG, at one scale, with the CoG, the main dimensions
+/// and a 1 m scale bar.
+pub(crate) fn views(t: &Tractor) -> (String, String) {
     let e = &t.envelope;
     let (x_min, x_max) = (e.x_min(), e.x_max());
     let half_w = 0.5 * e.width;
-    let width_px = 900.0;
-    let (pad, gap) = (50.0, 90.0);
-    let span = (x_max - x_min) + e.width;
-    let s = ((width_px - 2.0 * pad - gap) / span).min(300.0 / e.height.max(0.1));
-    let top = 46.0;
-    let ground = top + e.height * s + 14.0;
-    let height_px = ground + 74.0;
-    let mut svg = Svg::new(width_px, height_px);
+    let (s, height_px) = scale(t);
+    let ground = TOP + e.height * s + 14.0;
+    let side_w = 2.0 * PAD + (x_max - x_min) * s + 40.0;
+    let rear_w = (2.0 * PAD + e.width * s + 120.0).max(300.0);
+    let mut svg = Svg::new(side_w, height_px);
+    let mut rsvg = Svg::new(rear_w, height_px);
     let side = Frame {
-        ox: pad - x_min * s,
+        ox: PAD + 20.0 - x_min * s,
         oy: ground,
         s,
         dir: 1.0,
     };
-    let rear_cx = pad + (x_max - x_min) * s + gap + half_w * s;
+    let rear_cx = 0.5 * rear_w;
     // Viewed from behind, +y (left) is on the viewer's left.
     let rear = Frame {
         ox: rear_cx,
@@ -106,24 +123,19 @@ pub(crate) fn views(t: &Tractor) -> String {
         s,
         dir: -1.0,
     };
-    svg.text(pad, 20.0, "side view (from the left)", "start", 13.0, "bold");
-    svg.text(rear_cx, 20.0, "rear view (from behind)", "middle", 13.0, "bold");
-    svg.text(
-        width_px - 8.0,
-        height_px - 8.0,
-        "dashed: the envelope box",
-        "end",
-        11.0,
-        "normal",
-    );
+    svg.text(PAD, 20.0, "side view (from the left), to scale", "start", 13.0, "bold");
+    rsvg.text(rear_cx, 20.0, "rear view (from behind), to scale", "middle", 13.0, "bold");
+    for (v, w) in [(&mut svg, side_w), (&mut rsvg, rear_w)] {
+        v.text(w - 8.0, height_px - 12.0, "dashed: the envelope box", "end", 11.0, "normal");
+    }
     // Ground lines.
     let (g0, g1) = (side.p(x_min - 0.2, 0.0), side.p(x_max + 0.2, 0.0));
     svg.line(g0.0, g0.1, g1.0, g1.1, "#6b4f2a", 2.0);
     let (g0, g1) = (rear.p(half_w + 0.2, 0.0), rear.p(-half_w - 0.2, 0.0));
-    svg.line(g0.0, g0.1, g1.0, g1.1, "#6b4f2a", 2.0);
+    rsvg.line(g0.0, g0.1, g1.0, g1.1, "#6b4f2a", 2.0);
     // Envelopes.
     dashed_rect(&mut svg, side.p(x_min, 0.0), side.p(x_max, e.height));
-    dashed_rect(&mut svg, rear.p(-half_w, 0.0), rear.p(half_w, e.height));
+    dashed_rect(&mut rsvg, rear.p(-half_w, 0.0), rear.p(half_w, e.height));
     let rim = t.rollplane.as_ref().and_then(|r| r.rim_radius);
     match &t.gear {
         RunningGear::Wheeled(w) => {
@@ -152,7 +164,7 @@ pub(crate) fn views(t: &Tractor) -> String {
                     let a = rear.p(y - 0.5 * tyre.width, 0.0);
                     let b = rear.p(y + 0.5 * tyre.width, 2.0 * tyre.radius);
                     if solid {
-                        svg.raw(&format!(
+                        rsvg.raw(&format!(
                             "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" rx=\"4\" fill=\"#333\" stroke=\"#111\"/>",
                             a.0.min(b.0),
                             b.1,
@@ -160,12 +172,12 @@ pub(crate) fn views(t: &Tractor) -> String {
                             a.1 - b.1
                         ));
                     } else {
-                        dashed_rect(&mut svg, a, b);
+                        dashed_rect(&mut rsvg, a, b);
                     }
                 }
             }
             let (a, b) = (rear.p(0.5 * w.rear_track, 0.0), rear.p(-0.5 * w.rear_track, 0.0));
-            dimension(&mut svg, a.0, b.0, ground + 16.0, &format!("rear track {}", m(w.rear_track)), false);
+            dimension(&mut rsvg, a.0, b.0, ground + 16.0, &format!("rear track {}", m(w.rear_track)), false);
         }
         RunningGear::Tracked(tr) => {
             let (hs, hi, lc) = (tr.sprocket_height, tr.idler_height, tr.contact_length);
@@ -186,7 +198,7 @@ pub(crate) fn views(t: &Tractor) -> String {
                 let y = sign * 0.5 * tr.gauge;
                 let a = rear.p(y - 0.5 * tr.shoe_width, 0.0);
                 let b = rear.p(y + 0.5 * tr.shoe_width, hgt);
-                svg.raw(&format!(
+                rsvg.raw(&format!(
                     "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#333\" stroke=\"#111\"/>",
                     a.0.min(b.0),
                     b.1,
@@ -195,7 +207,7 @@ pub(crate) fn views(t: &Tractor) -> String {
                 ));
             }
             let (a, b) = (rear.p(0.5 * tr.gauge, 0.0), rear.p(-0.5 * tr.gauge, 0.0));
-            dimension(&mut svg, a.0, b.0, ground + 16.0, &format!("gauge {}", m(tr.gauge)), false);
+            dimension(&mut rsvg, a.0, b.0, ground + 16.0, &format!("gauge {}", m(tr.gauge)), false);
         }
     }
     if let Some(a) = &t.front_axle {
@@ -211,11 +223,11 @@ pub(crate) fn views(t: &Tractor) -> String {
         if let (Some(h), Some(wd)) = (rp.rops_height, rp.rops_width) {
             for sign in [-1.0, 1.0] {
                 let p = rear.p(sign * 0.5 * wd, h);
-                svg.circle(p.0, p.1, 4.0, "#1f77b4");
+                rsvg.circle(p.0, p.1, 4.0, "#1f77b4");
             }
             let (a, b) = (rear.p(0.5 * wd, h), rear.p(-0.5 * wd, h));
-            svg.line(a.0, a.1, b.0, b.1, "#1f77b4", 2.0);
-            svg.text(
+            rsvg.line(a.0, a.1, b.0, b.1, "#1f77b4", 2.0);
+            rsvg.text(
                 0.5 * (a.0 + b.0),
                 a.1 - 8.0,
                 &format!("ROPS corners {}", m(wd)),
@@ -227,11 +239,11 @@ pub(crate) fn views(t: &Tractor) -> String {
     }
     // Overall dimensions.
     let (a, b) = (side.p(x_min, e.height), side.p(x_max, e.height));
-    dimension(&mut svg, a.0, b.0, top - 8.0, &format!("length {}", m(e.length)), true);
+    dimension(&mut svg, a.0, b.0, TOP - 8.0, &format!("length {}", m(e.length)), true);
     let (a, b) = (side.p(x_min, 0.0), side.p(x_min, e.height));
     vdimension(&mut svg, a.0 - 12.0, a.1, b.1, &format!("height {}", m(e.height)));
     let (a, b) = (rear.p(half_w, e.height), rear.p(-half_w, e.height));
-    dimension(&mut svg, a.0, b.0, top - 8.0, &format!("width {}", m(e.width)), true);
+    dimension(&mut rsvg, a.0, b.0, TOP - 8.0, &format!("width {}", m(e.width)), true);
     // CoG.
     cog_symbol(
         &mut svg,
@@ -240,16 +252,12 @@ pub(crate) fn views(t: &Tractor) -> String {
         true,
     );
     cog_symbol(
-        &mut svg,
+        &mut rsvg,
         rear.p(t.cog.y, t.cog.z),
         &format!("CoG y {:.2}", t.cog.y),
         true,
     );
-    // Scale bar.
-    let y = height_px - 16.0;
-    svg.line(pad, y, pad + s, y, "#000", 3.0);
-    svg.line(pad, y - 5.0, pad, y + 5.0, "#000", 1.5);
-    svg.line(pad + s, y - 5.0, pad + s, y + 5.0, "#000", 1.5);
-    svg.text(pad + s + 8.0, y + 4.0, "1 m", "start", 12.0, "normal");
-    svg.finish()
+    scale_bar(&mut svg, s, height_px);
+    scale_bar(&mut rsvg, s, height_px);
+    (svg.finish(), rsvg.finish())
 }

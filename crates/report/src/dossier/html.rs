@@ -22,6 +22,7 @@ p { margin: .4em 0; }
 code { font-size: .92em; background: #f3f3f3; padding: 0 .25em; border-radius: 3px; overflow-wrap: anywhere; }
 .muted { color: var(--muted); font-size: .92em; }
 .context { border-left: 4px solid #f2b01e; background: #fff8e6; padding: .5em .8em; margin: .6em 0; }
+nav h2 { font-size: 1.05em; border: 0; margin: 1em 0 .2em; }
 nav ol { columns: 2 15em; column-gap: 2em; padding-left: 1.4em; margin: .3em 0; }
 nav a, a { color: var(--accent); }
 .table-wrap { overflow-x: auto; max-width: 100%; }
@@ -43,8 +44,16 @@ details { margin: .6em 0; }
 details summary { cursor: pointer; color: var(--accent); }
 .tag { display: inline-block; font-size: .8em; background: #eef2f8; border-radius: 3px; padding: 0 .35em; margin: 0 .2em .1em 0; }
 footer { color: var(--muted); font-size: .85em; padding-bottom: 24px; margin-top: 2em; }
+.drawings { grid-template-columns: repeat(auto-fit, minmax(min(100%, 340px), 1fr)); }
+@media (min-width: 900px) { .drawings { grid-template-columns: 2fr 1fr; } }
 @media (max-width: 600px) {
   body { font-size: 14px; }
+  table.summary thead { display: none; }
+  table.summary, table.summary tbody, table.summary tr, table.summary td { display: block; width: 100%; }
+  table.summary tr { border-bottom: 1px solid #999; padding: .35em 0; }
+  table.summary td { border: 0; padding: .1em .2em; }
+  table.summary td:first-child { font-weight: 600; }
+  table.summary td:last-child::before { content: "from: "; color: var(--muted); }
   header, main, footer { padding: 0 10px; }
   th, td { padding: .25em .4em; }
   h1 { font-size: 1.3em; }
@@ -125,20 +134,41 @@ pub(crate) fn figure(out: &mut String, svg: &str, caption: &str, wide: bool) {
 /// A table: header cells and rows of cells (already HTML); cells whose text
 /// starts with a digit, a sign or a dash-for-missing are right-aligned.
 pub(crate) fn table(out: &mut String, head: &[&str], rows: &[Vec<String>]) {
-    out.push_str("<div class=\"table-wrap\"><table>\n<thead><tr>");
+    table_class(out, "", head, rows)
+}
+
+/// [`table`] with a class on the `<table>`.
+pub(crate) fn table_class(out: &mut String, class: &str, head: &[&str], rows: &[Vec<String>]) {
+    if class.is_empty() {
+        out.push_str("<div class=\"table-wrap\"><table>\n<thead><tr>");
+    } else {
+        let _ = write!(out, "<div class=\"table-wrap\"><table class=\"{class}\">\n<thead><tr>");
+    }
     for h in head {
         let _ = write!(out, "<th>{}</th>", escape(h));
     }
     out.push_str("</tr></thead>\n<tbody>\n");
+    // A column is right-aligned when every cell in it is a bare number.
+    let is_number = |c: &str| {
+        let c = c.strip_prefix("<strong>").and_then(|c| c.strip_suffix("</strong>")).unwrap_or(c);
+        c.chars()
+            .next()
+            .is_some_and(|ch| ch.is_ascii_digit() || ch == '-' || ch == '+' || ch == '—')
+            && !c.contains(' ')
+    };
+    let numeric: Vec<bool> = (0..head.len())
+        .map(|j| rows.iter().all(|r| r.get(j).is_some_and(|c| is_number(c))))
+        .collect();
     for r in rows {
         out.push_str("<tr>");
-        for c in r {
-            let numeric = c
-                .chars()
-                .next()
-                .is_some_and(|ch| ch.is_ascii_digit() || ch == '-' || ch == '−' || ch == '—')
-                && !c.contains(' ');
-            let _ = write!(out, "<td{}>{c}</td>", if numeric { " class=\"num\"" } else { "" });
+        for (j, c) in r.iter().enumerate() {
+            let num = numeric.get(j).copied().unwrap_or(false);
+            let label = head.get(j).map_or(String::new(), |h| escape(h));
+            let _ = write!(
+                out,
+                "<td data-label=\"{label}\"{}>{c}</td>",
+                if num { " class=\"num\"" } else { "" }
+            );
         }
         out.push_str("</tr>\n");
     }
@@ -187,19 +217,20 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
     let _ = write!(out, "<p class=\"context\">{}</p>\n", escape(doc.standards_note));
     let ran: Vec<&super::Entry> = d.entries.iter().filter(|e| e.doc().is_some()).collect();
     let not_run: Vec<&super::Entry> = d.entries.iter().filter(|e| e.doc().is_none()).collect();
-    out.push_str("<nav><ol>\n<li><a href=\"#summary\">Summary</a></li>\n<li><a href=\"#tractor\">The tractor</a></li>\n<li><a href=\"#assumptions\">Assumptions and defaults</a></li>\n");
+    let mut nav = String::from("<nav><h2>Contents</h2><ol>\n<li><a href=\"#summary\">Summary</a></li>\n<li><a href=\"#tractor\">The tractor</a></li>\n<li><a href=\"#assumptions\">Assumptions and defaults</a></li>\n");
     for e in &ran {
         let _ = writeln!(
-            out,
+            nav,
             "<li><a href=\"#{}\">{}</a></li>",
             anchor(&e.id),
             escape(&e.title)
         );
     }
     if !not_run.is_empty() {
-        out.push_str("<li><a href=\"#not-run\">Analyses not run</a></li>\n");
+        nav.push_str("<li><a href=\"#not-run\">Analyses not run</a></li>\n");
     }
-    out.push_str("<li><a href=\"#measured\">Measured against computed</a></li>\n<li><a href=\"#methods\">Methods and energy audits</a></li>\n</ol></nav>\n</header>\n<main>\n");
+    nav.push_str("<li><a href=\"#measured\">Measured against computed</a></li>\n<li><a href=\"#methods\">Methods and energy audits</a></li>\n</ol></nav>\n");
+    out.push_str("</header>\n<main>\n");
 
     // Summary.
     open_section(&mut out, "summary", "Summary", true);
@@ -232,7 +263,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             ]
         })
         .collect();
-    table(&mut out, &["quantity", "value", "against (context)", "from"], &rows);
+    table_class(&mut out, "summary", &["quantity", "value", "against (context)", "from"], &rows);
     out.push_str("<p class=\"muted\">✓: on the safe side of the figure quoted; ✗: not. Falling angles are the overturn angles of the general quasi-static method (docs/methods.md §4) and of the simulated tilt table (§8); ROPS energies are those of the roll-plane model (§10).</p>\n");
     if !not_run.is_empty() {
         let _ = writeln!(
@@ -241,6 +272,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             not_run.iter().map(|e| escape(&e.id)).collect::<Vec<_>>().join(", ")
         );
     }
+    out.push_str(&nav);
     out.push_str("</section>\n");
 
     // The tractor.

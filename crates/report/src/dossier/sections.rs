@@ -124,12 +124,11 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         kv(&mut rows, "solved ballast", n(b.mass_kg, 1), "kg");
     }
     table(out, &["", "value", "unit"], &rows);
-    figure(
-        out,
-        &super::drawing::views(t),
-        "side and rear view to scale, CoG marked",
-        true,
-    );
+    let (side, rear) = super::drawing::views(t);
+    out.push_str("<div class=\"plots drawings\">\n");
+    figure(out, &side, "side view to scale, CoG marked", false);
+    figure(out, &rear, "rear view to scale, CoG marked", false);
+    out.push_str("</div>\n");
 }
 
 /// The key numbers of one analysis.
