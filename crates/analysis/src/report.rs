@@ -50,7 +50,9 @@ pub fn check_scenarios(
 
 /// One analysis to run.
 enum Job<'a> {
-    Static { compliance: bool },
+    Static {
+        compliance: bool,
+    },
     Backward,
     Tilt,
     Drive,
@@ -217,7 +219,9 @@ pub fn run<'t>(
                 "handling",
                 &title,
                 command,
-                Outcome::Skipped("the planar handling model needs a wheeled tractor (four tyres); this one is tracked".into()),
+                Outcome::Skipped(
+                    "the planar handling model needs a wheeled tractor (four tyres); this one is tracked".into(),
+                ),
             ))
         } else if o.quick {
             long(&id, "handling", &title, command)

@@ -144,7 +144,5 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         ),
         ReportFormat::Json => overturn_report::document(dossier::SCHEMA, &doc),
     };
-    use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(out.as_bytes());
-    Ok(())
+    crate::output::print_stdout(&out)
 }

@@ -70,8 +70,12 @@ fn each_document_in_the_report_is_the_commands() {
     assert!((h["oecd_side_load_energy_j"].as_f64().unwrap() - 1.75 * 4720.0).abs() < 1e-9);
     assert!(h["bank_3m"]["rops_energy_j"].as_f64().unwrap() > 0.0);
     let standards = doc["standards"].as_array().unwrap();
-    assert!(standards.iter().any(|s| s["standard"].as_str().is_some_and(|s| s.contains("38°"))));
-    assert!(standards.iter().any(|s| s["standard"].as_str().is_some_and(|s| s.contains("1.75·M"))));
+    assert!(standards
+        .iter()
+        .any(|s| s["standard"].as_str().is_some_and(|s| s.contains("38°"))));
+    assert!(standards
+        .iter()
+        .any(|s| s["standard"].as_str().is_some_and(|s| s.contains("1.75·M"))));
     // Each analysis's files, in its own folder.
     assert!(dir.join("static/critical_slope_polar.svg").is_file());
     assert!(dir.join("impact_bank_3m/contact_forces.svg").is_file());
@@ -84,7 +88,13 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     let dir = temp_dir("report-tracked");
     let t = example("tracked_miniature_1to11.toml");
     let doc = report(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
-    for p in ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"] {
+    for p in [
+        "straight-acceleration",
+        "braking",
+        "step-steer",
+        "j-turn",
+        "steady-circle",
+    ] {
         let e = analysis(&doc, &format!("handling_{p}"));
         assert_eq!(e["status"], "skipped");
         assert!(e["reason"].as_str().unwrap().contains("wheeled"), "{e}");
@@ -122,7 +132,11 @@ fn scenario_dir_runs_the_scenario_files_of_a_folder() {
     let dir = temp_dir("report-scenario-dir");
     let scen = dir.join("scenarios");
     std::fs::create_dir_all(&scen).unwrap();
-    for f in ["handling_lane_change.toml", "impact_bank_2m_vertical.toml", "reference_4wd.toml"] {
+    for f in [
+        "handling_lane_change.toml",
+        "impact_bank_2m_vertical.toml",
+        "reference_4wd.toml",
+    ] {
         std::fs::copy(example(f), scen.join(f)).unwrap();
     }
     let out = dir.join("out");
@@ -143,7 +157,10 @@ fn scenario_dir_runs_the_scenario_files_of_a_folder() {
         .collect();
     assert!(ids.contains(&"handling_lane_change"), "{ids:?}");
     assert!(ids.contains(&"impact_bank_2m_vertical"), "{ids:?}");
-    assert!(!ids.contains(&"handling_j-turn"), "files replace the handling presets: {ids:?}");
+    assert!(
+        !ids.contains(&"handling_j-turn"),
+        "files replace the handling presets: {ids:?}"
+    );
     assert_eq!(analysis(&doc, "impact_bank_2m_vertical")["status"], "done");
 }
 
@@ -200,7 +217,9 @@ fn pdf_pages(pdf: &[u8]) -> usize {
 }
 
 fn render_and_check(name: &str, extra: &[&str], expect_sections: &[&str]) {
-    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-render").join(name);
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("report-render")
+        .join(name);
     let _ = std::fs::remove_dir_all(&root);
     let out = root.join("report");
     let mut args = vec!["report".to_string(), example(&format!("{name}.toml"))];
@@ -210,7 +229,10 @@ fn render_and_check(name: &str, extra: &[&str], expect_sections: &[&str]) {
     let doc = report(&a);
     let page = out.join("report.html");
     let html = std::fs::read_to_string(&page).unwrap();
-    assert!(!html.contains("http://") || !html.contains("src=\"http"), "no network resources");
+    assert!(
+        !html.contains("http://") || !html.contains("src=\"http"),
+        "no network resources"
+    );
     assert!(!html.contains("<link") && !html.contains(" src="), "self-contained");
     let url = format!("file://{}", page.display());
     let profile = root.join("profile");
@@ -261,7 +283,10 @@ fn render_and_check(name: &str, extra: &[&str], expect_sections: &[&str]) {
                 ],
             );
             assert!(o.status.success(), "{label}: {}", String::from_utf8_lossy(&o.stderr));
-            assert!(std::fs::metadata(&shot).unwrap().len() > 10_000, "{label}: empty screenshot");
+            assert!(
+                std::fs::metadata(&shot).unwrap().len() > 10_000,
+                "{label}: empty screenshot"
+            );
         }
     }
     let pdf = root.join("report.pdf");
@@ -317,6 +342,15 @@ fn the_report_page_renders_on_a_phone_a_desktop_and_a4() {
     render_and_check(
         "tracked_miniature_1to11",
         &["--quick"],
-        &["summary", "tractor", "static", "turn", "impact_bank_3m", "not-run", "measured", "methods"],
+        &[
+            "summary",
+            "tractor",
+            "static",
+            "turn",
+            "impact_bank_3m",
+            "not-run",
+            "measured",
+            "methods",
+        ],
     );
 }

@@ -579,6 +579,9 @@ pub fn path_svg(t: &Tractor, run: &HandlingRun) -> String {
     }
     let path: Vec<(f64, f64)> = run.samples.iter().map(|p| (sx(p.x), sy(p.y))).collect();
     s.polyline(&path, "#1f77b4", 2.0);
+    // Labels already placed (x, y of the baseline start, width): a label that
+    // would overlap one moves down, with a leader to its point.
+    let mut placed: Vec<(f64, f64, f64)> = Vec::new();
     for e in &run.events {
         let Some(p) = run
             .samples
@@ -594,12 +597,26 @@ pub fn path_svg(t: &Tractor, run: &HandlingRun) -> String {
             HandlingEventKind::Stopped => ("#000000", "at rest".to_string()),
             HandlingEventKind::BrakingStart => ("#ff7f0e", "brakes on".to_string()),
         };
-        s.circle(sx(p.x), sy(p.y), 4.5, color);
+        let text = format!("{label} ({:.2} s)", e.time);
+        let (px, py) = (sx(p.x), sy(p.y));
+        let (tx, width) = (px + 7.0, 6.2 * text.chars().count() as f64);
+        let mut ty = py - 6.0;
+        let overlaps = |ty: f64, placed: &[(f64, f64, f64)]| {
+            placed
+                .iter()
+                .any(|&(x, y, w)| tx < x + w && x < tx + width && (ty - y).abs() < 13.0)
+        };
+        while overlaps(ty, &placed) {
+            ty += 13.0;
+        }
+        if ty > py - 6.0 + 1.0 {
+            s.line(px, py, tx - 2.0, ty - 4.0, color, 0.8);
+        }
+        placed.push((tx, ty, width));
+        s.circle(px, py, 4.5, color);
         s.raw(&format!(
-            "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"11\" fill=\"{color}\" font-family=\"sans-serif\">{}</text>",
-            sx(p.x) + 7.0,
-            sy(p.y) - 6.0,
-            escape(&format!("{label} ({:.2} s)", e.time))
+            "<text x=\"{tx:.2}\" y=\"{ty:.2}\" font-size=\"11\" fill=\"{color}\" font-family=\"sans-serif\">{}</text>",
+            escape(&text)
         ));
     }
     s.finish()

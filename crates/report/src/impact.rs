@@ -754,7 +754,8 @@ fn extent(terrain: &TerrainProfile, run: &RollPlaneRun) -> (f64, f64, f64, f64) 
     }
     let margin = 1.0;
     let (x0, x1) = (x0 - margin, x1 + margin);
-    for v in terrain.outline() {
+    let ends = [x0, x1].map(|x| Vector2::new(x, terrain.surface_at(x).0));
+    for v in terrain.outline().iter().chain(&ends) {
         if v.x >= x0 && v.x <= x1 {
             z0 = z0.min(v.y);
             z1 = z1.max(v.y);
@@ -771,12 +772,17 @@ fn ground_path(
     sx: &dyn Fn(f64) -> f64,
     sz: &dyn Fn(f64) -> f64,
 ) -> String {
-    let mut pts: Vec<(f64, f64)> = terrain
-        .outline()
-        .iter()
-        .filter(|v| v.x >= x0 - 5.0 && v.x <= x1 + 5.0)
-        .map(|v| (sx(v.x), sz(v.y)))
-        .collect();
+    // The whole ground across the view: the surface at both edges of the
+    // view and every vertex between (a bank's top and its lower ground too).
+    let mut pts: Vec<(f64, f64)> = vec![(sx(x0), sz(terrain.surface_at(x0).0))];
+    pts.extend(
+        terrain
+            .outline()
+            .iter()
+            .filter(|v| v.x > x0 && v.x < x1)
+            .map(|v| (sx(v.x), sz(v.y))),
+    );
+    pts.push((sx(x1), sz(terrain.surface_at(x1).0)));
     if let (Some(first), Some(last)) = (pts.first().copied(), pts.last().copied()) {
         pts.push((last.0, sz(z0)));
         pts.push((first.0, sz(z0)));
@@ -840,6 +846,10 @@ fn filmstrip(input: &ImpactInput<'_>, run: &RollPlaneRun) -> String {
         11.0,
         "normal",
     );
+    // Scale bar: 1 m.
+    let (bx, by) = (w - 40.0 - scale, h - 12.0);
+    s.line(bx, by, bx + scale, by, "#000", 3.0);
+    s.text(bx - 6.0, by + 4.0, "1 m", "end", 11.0, "normal");
     s.finish()
 }
 

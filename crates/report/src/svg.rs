@@ -8,6 +8,12 @@ const PALETTE: [&str; 8] = [
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
 ];
 
+/// Colours of the lines of a plot; further series repeat them in [`DASHES`].
+const LINE_COLOURS: usize = 6;
+
+/// Line styles of the series beyond the first six (then beyond twelve, ...).
+const DASHES: [&str; 3] = ["7 4", "2 3", "9 3 2 3"];
+
 /// Escape text for XML.
 pub fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -192,7 +198,15 @@ impl LinePlot {
         let sx = |x: f64| ml + (x - xa) / (xb - xa) * pw;
         let sy = |y: f64| mt + ph - (y - ya) / (yb - ya) * ph;
         let mut s = Svg::new(w, h);
-        s.text(w / 2.0 - mr / 2.0 + ml / 2.0, 24.0, &self.title, "middle", 16.0, "bold");
+        // A title too long for the plot's width is centred on the whole
+        // canvas and set smaller, so that it is never cut off.
+        let chars = self.title.chars().count() as f64;
+        let (tx, size) = if 0.58 * 16.0 * chars <= pw + ml {
+            (w / 2.0 - mr / 2.0 + ml / 2.0, 16.0)
+        } else {
+            (w / 2.0, (16.0f64).min((w - 16.0) / (0.58 * chars)).max(9.0).floor())
+        };
+        s.text(tx, 24.0, &self.title, "middle", size, "bold");
         s.raw(&format!(
             "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"#444\"/>"
         ));
@@ -240,7 +254,13 @@ impl LinePlot {
             ));
         }
         for (i, ser) in self.series.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
+            // Six colours, then the same six in other line styles.
+            let color = PALETTE[i % LINE_COLOURS];
+            let dash = match (ser.dashed, i / LINE_COLOURS) {
+                (true, _) => Some("6 4"),
+                (false, 0) => None,
+                (false, k) => Some(DASHES[(k - 1) % DASHES.len()]),
+            };
             if ser.markers {
                 for p in ser.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
                     s.circle(sx(p.0), sy(p.1), 3.0, color);
@@ -259,11 +279,20 @@ impl LinePlot {
                 s.raw(&format!(
                     "<path d=\"{}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"1.8\"{}/>",
                     d.trim_end(),
-                    if ser.dashed { " stroke-dasharray=\"6 4\"" } else { "" }
+                    dash.map_or(String::new(), |d| format!(" stroke-dasharray=\"{d}\""))
                 ));
             }
             let ly = mt + 12.0 + 18.0 * i as f64;
-            s.line(ml + pw + 12.0, ly - 4.0, ml + pw + 34.0, ly - 4.0, color, 2.5);
+            match dash.filter(|_| !ser.markers) {
+                Some(d) => s.raw(&format!(
+                    "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"{color}\" stroke-width=\"2.5\" stroke-dasharray=\"{d}\"/>",
+                    ml + pw + 12.0,
+                    ly - 4.0,
+                    ml + pw + 34.0,
+                    ly - 4.0
+                )),
+                None => s.line(ml + pw + 12.0, ly - 4.0, ml + pw + 34.0, ly - 4.0, color, 2.5),
+            }
             s.text(ml + pw + 40.0, ly, &ser.name, "start", 12.0, "normal");
         }
         s.finish()

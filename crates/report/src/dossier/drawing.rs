@@ -124,9 +124,23 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
         dir: -1.0,
     };
     svg.text(PAD, 20.0, "side view (from the left), to scale", "start", 13.0, "bold");
-    rsvg.text(rear_cx, 20.0, "rear view (from behind), to scale", "middle", 13.0, "bold");
+    rsvg.text(
+        rear_cx,
+        20.0,
+        "rear view (from behind), to scale",
+        "middle",
+        13.0,
+        "bold",
+    );
     for (v, w) in [(&mut svg, side_w), (&mut rsvg, rear_w)] {
-        v.text(w - 8.0, height_px - 12.0, "dashed: the envelope box", "end", 11.0, "normal");
+        v.text(
+            w - 8.0,
+            height_px - 12.0,
+            "dashed: the envelope box",
+            "end",
+            11.0,
+            "normal",
+        );
     }
     // Ground lines.
     let (g0, g1) = (side.p(x_min - 0.2, 0.0), side.p(x_max + 0.2, 0.0));
@@ -156,9 +170,19 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
                 ));
             }
             let (a, b) = (side.p(0.0, 0.0), side.p(w.wheelbase, 0.0));
-            dimension(&mut svg, a.0, b.0, ground + 16.0, &format!("wheelbase {}", m(w.wheelbase)), false);
+            dimension(
+                &mut svg,
+                a.0,
+                b.0,
+                ground + 16.0,
+                &format!("wheelbase {}", m(w.wheelbase)),
+                false,
+            );
             // Rear view: the front tyres behind the rear ones, dashed.
-            for (track, tyre, solid) in [(w.front_track, &w.front_tyre, false), (w.rear_track, &w.rear_tyre, true)] {
+            for (track, tyre, solid) in [
+                (w.front_track, &w.front_tyre, false),
+                (w.rear_track, &w.rear_tyre, true),
+            ] {
                 for sign in [-1.0, 1.0] {
                     let y = sign * 0.5 * track;
                     let a = rear.p(y - 0.5 * tyre.width, 0.0);
@@ -177,7 +201,14 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
                 }
             }
             let (a, b) = (rear.p(0.5 * w.rear_track, 0.0), rear.p(-0.5 * w.rear_track, 0.0));
-            dimension(&mut rsvg, a.0, b.0, ground + 16.0, &format!("rear track {}", m(w.rear_track)), false);
+            dimension(
+                &mut rsvg,
+                a.0,
+                b.0,
+                ground + 16.0,
+                &format!("rear track {}", m(w.rear_track)),
+                false,
+            );
         }
         RunningGear::Tracked(tr) => {
             let (hs, hi, lc) = (tr.sprocket_height, tr.idler_height, tr.contact_length);
@@ -192,7 +223,14 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
             }
             svg.polygon(&pts, "#333", "#111");
             let (a, b) = (side.p(0.0, 0.0), side.p(lc, 0.0));
-            dimension(&mut svg, a.0, b.0, ground + 16.0, &format!("track on the ground {}", m(lc)), false);
+            dimension(
+                &mut svg,
+                a.0,
+                b.0,
+                ground + 16.0,
+                &format!("track on the ground {}", m(lc)),
+                false,
+            );
             let hgt = 2.0 * hs.max(hi);
             for sign in [-1.0, 1.0] {
                 let y = sign * 0.5 * tr.gauge;
@@ -207,7 +245,14 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
                 ));
             }
             let (a, b) = (rear.p(0.5 * tr.gauge, 0.0), rear.p(-0.5 * tr.gauge, 0.0));
-            dimension(&mut rsvg, a.0, b.0, ground + 16.0, &format!("gauge {}", m(tr.gauge)), false);
+            dimension(
+                &mut rsvg,
+                a.0,
+                b.0,
+                ground + 16.0,
+                &format!("gauge {}", m(tr.gauge)),
+                false,
+            );
         }
     }
     if let Some(a) = &t.front_axle {

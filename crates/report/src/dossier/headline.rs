@@ -218,25 +218,33 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         None => missing(q, "tilt"),
     });
     let q = "least stable heading on a slope";
-    out.push(match (h.least_stable_heading_deg, h.least_stable_heading_critical_slope_deg) {
-        (Some(hd), Some(c)) => StandardDoc {
-            quantity: q.into(),
-            value: format!("{hd:.0}°: critical slope {c:.1}°"),
-            source: "static".into(),
-            standard: None,
-            verdict: "heading 0°: along the contour, slope falling to the right; 90°: facing uphill".into(),
-            within: None,
+    out.push(
+        match (h.least_stable_heading_deg, h.least_stable_heading_critical_slope_deg) {
+            (Some(hd), Some(c)) => StandardDoc {
+                quantity: q.into(),
+                value: format!("{hd:.0}°: critical slope {c:.1}°"),
+                source: "static".into(),
+                standard: None,
+                verdict: "heading 0°: along the contour, slope falling to the right; 90°: facing uphill".into(),
+                within: None,
+            },
+            _ => missing(q, "static"),
         },
-        _ => missing(q, "static"),
-    });
+    );
     let q = "critical lateral acceleration, level turn";
     out.push(match &h.critical_lateral_accel_m_s2 {
         Some(s) => StandardDoc {
             quantity: q.into(),
             value: format!(
                 "{} left turn, {} right turn",
-                s.left.map_or("—".into(), |a| format!("{:.2} g", a / overturn_model::STANDARD_GRAVITY)),
-                s.right.map_or("—".into(), |a| format!("{:.2} g", a / overturn_model::STANDARD_GRAVITY))
+                s.left.map_or("—".into(), |a| format!(
+                    "{:.2} g",
+                    a / overturn_model::STANDARD_GRAVITY
+                )),
+                s.right.map_or("—".into(), |a| format!(
+                    "{:.2} g",
+                    a / overturn_model::STANDARD_GRAVITY
+                ))
             ),
             source: "turn".into(),
             standard: None,
@@ -246,21 +254,23 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         None => missing(q, "turn"),
     });
     let q = "critical speed at the minimum turning radius";
-    out.push(match (&h.critical_speed_at_min_turning_radius_km_h, h.min_turning_radius_m) {
-        (Some(s), Some(r)) => StandardDoc {
-            quantity: q.into(),
-            value: format!(
-                "{} left, {} right (R = {r:.2} m)",
-                s.left.map_or("—".into(), |v| format!("{v:.1} km/h")),
-                s.right.map_or("—".into(), |v| format!("{v:.1} km/h"))
-            ),
-            source: "turn".into(),
-            standard: None,
-            verdict: h.min_turning_radius_source.clone().unwrap_or_default(),
-            within: None,
+    out.push(
+        match (&h.critical_speed_at_min_turning_radius_km_h, h.min_turning_radius_m) {
+            (Some(s), Some(r)) => StandardDoc {
+                quantity: q.into(),
+                value: format!(
+                    "{} left, {} right (R = {r:.2} m)",
+                    s.left.map_or("—".into(), |v| format!("{v:.1} km/h")),
+                    s.right.map_or("—".into(), |v| format!("{v:.1} km/h"))
+                ),
+                source: "turn".into(),
+                standard: None,
+                verdict: h.min_turning_radius_source.clone().unwrap_or_default(),
+                within: None,
+            },
+            _ => missing(q, "turn"),
         },
-        _ => missing(q, "turn"),
-    });
+    );
     let q = "critical pitch rate, backward rollover (level)";
     out.push(match h.critical_pitch_rate_deg_s {
         Some(r) => StandardDoc {
@@ -277,7 +287,11 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
     let code4 = format!("OECD Code 4: ROPS side-load energy 1.75·M = {oecd:.0} J");
     for (q, r, id) in [
         ("ROPS energy, fall off a 3 m bank", &h.bank_3m, super::BANK_ID),
-        ("ROPS energy, roll down a 1:1.5 slope", &h.slope_1_in_1_5, super::SLOPE_ID),
+        (
+            "ROPS energy, roll down a 1:1.5 slope",
+            &h.slope_1_in_1_5,
+            super::SLOPE_ID,
+        ),
     ] {
         out.push(match r {
             Some(r) => StandardDoc {
@@ -316,11 +330,7 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
             },
             source: super::SLOPE_ID.into(),
             standard: Some(ncr),
-            verdict: format!(
-                "{} half-roll{}",
-                r.half_rolls,
-                if r.half_rolls == 1 { "" } else { "s" }
-            ),
+            verdict: format!("{} half-roll{}", r.half_rolls, if r.half_rolls == 1 { "" } else { "s" }),
             within: r.stops_after_first_rops_impact.or(Some(true)),
         },
         None => missing(q, super::SLOPE_ID),

@@ -150,7 +150,10 @@ pub(crate) fn table_class(out: &mut String, class: &str, head: &[&str], rows: &[
     out.push_str("</tr></thead>\n<tbody>\n");
     // A column is right-aligned when every cell in it is a bare number.
     let is_number = |c: &str| {
-        let c = c.strip_prefix("<strong>").and_then(|c| c.strip_suffix("</strong>")).unwrap_or(c);
+        let c = c
+            .strip_prefix("<strong>")
+            .and_then(|c| c.strip_suffix("</strong>"))
+            .unwrap_or(c);
         c.chars()
             .next()
             .is_some_and(|ch| ch.is_ascii_digit() || ch == '-' || ch == '+' || ch == '—')
@@ -219,12 +222,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
     let not_run: Vec<&super::Entry> = d.entries.iter().filter(|e| e.doc().is_none()).collect();
     let mut nav = String::from("<nav><h2>Contents</h2><ol>\n<li><a href=\"#summary\">Summary</a></li>\n<li><a href=\"#tractor\">The tractor</a></li>\n<li><a href=\"#assumptions\">Assumptions and defaults</a></li>\n");
     for e in &ran {
-        let _ = writeln!(
-            nav,
-            "<li><a href=\"#{}\">{}</a></li>",
-            anchor(&e.id),
-            escape(&e.title)
-        );
+        let _ = writeln!(nav, "<li><a href=\"#{}\">{}</a></li>", anchor(&e.id), escape(&e.title));
     }
     if !not_run.is_empty() {
         nav.push_str("<li><a href=\"#not-run\">Analyses not run</a></li>\n");
@@ -255,15 +253,21 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
                 format!(
                     "{mark}{}{}",
                     escape(&s.verdict),
-                    s.standard
-                        .as_ref()
-                        .map_or(String::new(), |st| format!("<br><span class=\"muted\">{}</span>", escape(st)))
+                    s.standard.as_ref().map_or(String::new(), |st| format!(
+                        "<br><span class=\"muted\">{}</span>",
+                        escape(st)
+                    ))
                 ),
                 link,
             ]
         })
         .collect();
-    table_class(&mut out, "summary", &["quantity", "value", "against (context)", "from"], &rows);
+    table_class(
+        &mut out,
+        "summary",
+        &["quantity", "value", "against (context)", "from"],
+        &rows,
+    );
     out.push_str("<p class=\"muted\">✓: on the safe side of the figure quoted; ✗: not. Falling angles are the overturn angles of the general quasi-static method (docs/methods.md §4) and of the simulated tilt table (§8); ROPS energies are those of the roll-plane model (§10).</p>\n");
     if !not_run.is_empty() {
         let _ = writeln!(

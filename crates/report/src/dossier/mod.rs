@@ -356,7 +356,9 @@ pub fn text(doc: &ReportDoc) -> String {
 }
 
 fn pct(computed: Option<f64>, measured: f64) -> Option<f64> {
-    computed.filter(|_| measured != 0.0).map(|c| 100.0 * (c - measured) / measured)
+    computed
+        .filter(|_| measured != 0.0)
+        .map(|c| 100.0 * (c - measured) / measured)
 }
 
 /// Measured against computed: the comparisons of the analyses' documents, and
@@ -384,7 +386,12 @@ fn measured(d: &Dossier<'_>) -> Vec<MeasuredDoc> {
         match e.doc() {
             Some(AnalysisDoc::Static(s)) => {
                 for c in &s.measured_comparison {
-                    push(&format!("{} (general method)", c.quantity), &e.id, c.measured, c.general);
+                    push(
+                        &format!("{} (general method)", c.quantity),
+                        &e.id,
+                        c.measured,
+                        c.general,
+                    );
                     if c.classical.is_some() {
                         push(&format!("{} (classical)", c.quantity), &e.id, c.measured, c.classical);
                     }

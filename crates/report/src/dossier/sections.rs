@@ -63,7 +63,12 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         ),
         "N",
     );
-    kv(&mut rows, "share on the left side", n(100.0 * c.left_load_fraction, 1), "%");
+    kv(
+        &mut rows,
+        "share on the left side",
+        n(100.0 * c.left_load_fraction, 1),
+        "%",
+    );
     let e = &t.envelope;
     kv(
         &mut rows,
@@ -175,7 +180,11 @@ pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
                 "<p>Longitudinal tipping: facing uphill at {}°, facing downhill at {}°. Tyre compliance: {}.</p>",
                 o(s.longitudinal.facing_uphill_deg, 1),
                 o(s.longitudinal.facing_downhill_deg, 1),
-                if s.method.compliance { "included" } else { "not included (rigid)" }
+                if s.method.compliance {
+                    "included"
+                } else {
+                    "not included (rigid)"
+                }
             );
             if let Some(na) = &s.classical_not_applicable {
                 let _ = writeln!(out, "<p class=\"muted\">Classical closed forms: {}</p>", escape(na));
@@ -214,8 +223,18 @@ pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
         }
         AnalysisDoc::Backward(b) => {
             let mut rows = Vec::new();
-            kv(&mut rows, "critical pitch rate", n(b.critical_pitch_rate_deg_s, 2), "°/s");
-            kv(&mut rows, "balance slope (facing uphill)", n(b.balance_slope_deg, 2), "°");
+            kv(
+                &mut rows,
+                "critical pitch rate",
+                n(b.critical_pitch_rate_deg_s, 2),
+                "°/s",
+            );
+            kv(
+                &mut rows,
+                "balance slope (facing uphill)",
+                n(b.balance_slope_deg, 2),
+                "°",
+            );
             kv(&mut rows, "static rear overturn", o(b.static_rear_overturn_deg, 2), "°");
             kv(
                 &mut rows,
@@ -284,11 +303,26 @@ pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
         }
         AnalysisDoc::Drive(dr) => {
             let mut rows = Vec::new();
-            kv(&mut rows, "turning radius (outer track or outer front wheel)", o(dr.turning_radius_m, 3), "m");
-            kv(&mut rows, "CoG circle radius", o(dr.cog_fit.as_ref().map(|f| f.radius_m), 3), "m");
+            kv(
+                &mut rows,
+                "turning radius (outer track or outer front wheel)",
+                o(dr.turning_radius_m, 3),
+                "m",
+            );
+            kv(
+                &mut rows,
+                "CoG circle radius",
+                o(dr.cog_fit.as_ref().map(|f| f.radius_m), 3),
+                "m",
+            );
             kv(&mut rows, "kinematic radius", o(dr.kinematic_radius_m, 3), "m");
             kv(&mut rows, "yaw rate", n(dr.yaw_rate_deg_s, 2), "°/s");
-            kv(&mut rows, "overturned", if dr.overturned { "yes" } else { "no" }.into(), "");
+            kv(
+                &mut rows,
+                "overturned",
+                if dr.overturned { "yes" } else { "no" }.into(),
+                "",
+            );
             kv(
                 &mut rows,
                 "energy balance error",
@@ -316,7 +350,11 @@ pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
             kv(
                 &mut rows,
                 "least overturn margin",
-                format!("{} at {:.2} s", n(h.min_overturn_margin, 3), h.min_overturn_margin_time_s),
+                format!(
+                    "{} at {:.2} s",
+                    n(h.min_overturn_margin, 3),
+                    h.min_overturn_margin_time_s
+                ),
                 "",
             );
             kv(
@@ -411,7 +449,9 @@ pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
 /// Measured against computed, with the differences in %.
 pub(crate) fn measured(out: &mut String, doc: &ReportDoc) {
     if doc.measured_comparison.is_empty() {
-        out.push_str("<p>The tractor file has no published measurements (<code>[measured]</code>) to compare with.</p>\n");
+        out.push_str(
+            "<p>The tractor file has no published measurements (<code>[measured]</code>) to compare with.</p>\n",
+        );
     } else {
         let rows: Vec<Vec<String>> = doc
             .measured_comparison
