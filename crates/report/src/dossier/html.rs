@@ -122,9 +122,9 @@ pub(crate) fn inline_svg(svg: &str, label: &str) -> String {
 
 /// A figure of one SVG with its caption.
 pub(crate) fn figure(out: &mut String, svg: &str, caption: &str, wide: bool) {
-    let _ = write!(
+    let _ = writeln!(
         out,
-        "<figure{}>{}<figcaption>{}</figcaption></figure>\n",
+        "<figure{}>{}<figcaption>{}</figcaption></figure>",
         if wide { " class=\"wide\"" } else { "" },
         inline_svg(svg, caption),
         escape(caption)
@@ -203,9 +203,9 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
         escape(&title),
         escape(&title)
     );
-    let _ = write!(
+    let _ = writeln!(
         out,
-        "<p class=\"muted\">Tractor file <code>{}</code>{}. Every analysis of <code>overturn</code> that applies to this tractor{}.</p>\n",
+        "<p class=\"muted\">Tractor file <code>{}</code>{}. Every analysis of <code>overturn</code> that applies to this tractor{}.</p>",
         escape(&d.tractor_file),
         d.tractor
             .source
@@ -217,7 +217,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             ""
         }
     );
-    let _ = write!(out, "<p class=\"context\">{}</p>\n", escape(doc.standards_note));
+    let _ = writeln!(out, "<p class=\"context\">{}</p>", escape(doc.standards_note));
     let ran: Vec<&super::Entry> = d.entries.iter().filter(|e| e.doc().is_some()).collect();
     let not_run: Vec<&super::Entry> = d.entries.iter().filter(|e| e.doc().is_none()).collect();
     let mut nav = String::from("<nav><h2>Contents</h2><ol>\n<li><a href=\"#summary\">Summary</a></li>\n<li><a href=\"#tractor\">The tractor</a></li>\n<li><a href=\"#assumptions\">Assumptions and defaults</a></li>\n");
@@ -331,9 +331,9 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
                 }
                 out.push_str("</ul></details>\n");
             }
-            let _ = write!(
+            let _ = writeln!(
                 out,
-                "<details><summary>The command's text output</summary><pre>{}</pre></details>\n",
+                "<details><summary>The command's text output</summary><pre>{}</pre></details>",
                 escape(&doc.text())
             );
         }
