@@ -32,7 +32,7 @@ th { background: #f4f4f4; font-weight: 600; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 .ok { color: var(--ok); font-weight: 600; }
 .bad { color: var(--bad); font-weight: 600; }
-.plots { display: grid; grid-template-columns: repeat(auto-fit, minmax(min(100%, 480px), 1fr)); gap: 12px; margin: .6em 0; }
+.plots { display: grid; grid-template-columns: repeat(auto-fill, minmax(min(100%, 480px), 1fr)); gap: 12px; margin: .6em 0; }
 figure { margin: 0; border: 1px solid var(--line); padding: 4px; min-width: 0; break-inside: avoid; }
 figure.wide { grid-column: 1 / -1; }
 figure svg { display: block; width: 100%; height: auto; }
@@ -313,13 +313,16 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
         );
         if let Outcome::Done { doc, artifacts } = &e.outcome {
             sections::analysis(&mut out, e, doc);
+            // The plots two to a row, then the pictures that take a row each.
+            let name = |a: &crate::Artifact| a.path.rsplit('/').next().unwrap_or(&a.path).to_string();
+            let wide = |n: &str| n.starts_with("filmstrip") || n.starts_with("picture");
             let svgs: Vec<&crate::Artifact> = artifacts.iter().filter(|a| a.path.ends_with(".svg")).collect();
             if !svgs.is_empty() {
                 out.push_str("<div class=\"plots\">\n");
-                for a in svgs {
-                    let name = a.path.rsplit('/').next().unwrap_or(&a.path);
-                    let wide = name.starts_with("filmstrip") || name.starts_with("picture");
-                    figure(&mut out, &a.contents, &format!("{}/{name}", e.id), wide);
+                for last in [false, true] {
+                    for a in svgs.iter().filter(|a| wide(&name(a)) == last) {
+                        figure(&mut out, &a.contents, &format!("{}/{}", e.id, name(a)), last);
+                    }
                 }
                 out.push_str("</div>\n");
             }
