@@ -59,8 +59,9 @@ footer { color: var(--muted); font-size: .85em; padding-bottom: 24px; margin-top
   h1 { font-size: 1.3em; }
 }
 @media print {
-  @page { size: A4; margin: 14mm 12mm; }
-  body { font-size: 10pt; }
+  @page { size: A4; margin: 12mm 11mm; }
+  body { font-size: 9.5pt; line-height: 1.35; }
+  th, td { padding: .2em .45em; }
   header, main, footer { max-width: none; padding: 0; }
   section { break-before: page; }
   section.first { break-before: auto; }
