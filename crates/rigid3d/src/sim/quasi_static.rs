@@ -1,0 +1,304 @@
+//! The quasi-static side of a simulation: configurations without
+//! velocities, the static residual and its Newton correction, the rigid
+//! carrying by a moving ground, each booking its energy change as work of
+//! the ground.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use super::linalg::{rows7, solve7};
+use super::step::rotation_increment;
+use super::{Configuration, Simulation};
+use crate::model::{add_point_force, direction_jacobian, point_velocity, ContactShape, Mat7, Model, Vec7, WheelDrive};
+use crate::terrain::Terrain;
+
+impl<T: Terrain> Simulation<T> {
+    /// Turn the tractor rigidly by the world rotation `g` about the point
+    /// `pivot` (positions, orientation, velocities and the anchored spring
+    /// deflections turn with it). This is what a slow motion of the ground
+    /// does to a tractor that does not slip, without the (negligible)
+    /// inertial forces of that motion; the change of potential energy is
+    /// booked as work put in by the ground.
+    pub fn carry_rigidly(&mut self, pivot: &Vector3<f64>, g: &Matrix3<f64>) {
+        let rot = self.q.to_rotation_matrix().into_inner();
+        let pe0 = self.model.potential_energy(&self.r, &rot, self.phi);
+        self.r = pivot + g * (self.r - pivot);
+        let gq = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(*g));
+        self.q = gq * self.q;
+        self.q.renormalize_fast();
+        for u in [&mut self.u_half, &mut self.u_now] {
+            let v = g * Vector3::new(u[0], u[1], u[2]);
+            u[0] = v.x;
+            u[1] = v.y;
+            u[2] = v.z;
+        }
+        for c in &mut self.contacts {
+            c.deflection = g * c.deflection;
+            c.point = pivot + g * (c.point - pivot);
+            c.patch = pivot + g * (c.patch - pivot);
+        }
+        let rot = self.q.to_rotation_matrix().into_inner();
+        let pe1 = self.model.potential_energy(&self.r, &rot, self.phi);
+        if self.audit_started {
+            self.audit.input_work_j += pe1 - pe0;
+            self.audit.input_work_abs_j += (pe1 - pe0).abs();
+        }
+    }
+
+    /// The current configuration.
+    pub fn configuration(&self) -> Configuration {
+        Configuration {
+            rear_cog: self.r,
+            rotation: self.q.to_rotation_matrix().into_inner(),
+            axle_angle: self.phi,
+            deflections: self.contacts.iter().map(|c| c.deflection).collect(),
+        }
+    }
+
+    /// The current configuration into `c` (reusing its buffer).
+    pub(crate) fn configuration_into(&self, c: &mut Configuration) {
+        c.rear_cog = self.r;
+        c.rotation = self.q.to_rotation_matrix().into_inner();
+        c.axle_angle = self.phi;
+        c.deflections.clear();
+        c.deflections.extend(self.contacts.iter().map(|c| c.deflection));
+    }
+
+    /// Put the tractor at rest in configuration `c` (an initial guess for a
+    /// quasi-static step, e.g. extrapolated from the last two equilibria).
+    /// The change of kinetic, potential and elastic energy is booked as work
+    /// put in by the ground, which is the work a slow motion of the ground
+    /// does on a tractor that follows it quasi-statically.
+    pub fn set_configuration(&mut self, c: &Configuration) {
+        let e0 = self.audit.kinetic_j + self.stored_energy();
+        self.restore(c);
+        self.q.renormalize();
+        self.come_to_rest_by_ground_work(e0);
+    }
+
+    /// Stop the tractor where it is and book the change from the energy `e0`
+    /// (kinetic plus stored, J) to the stored energy now as work of the ground.
+    fn come_to_rest_by_ground_work(&mut self, e0: f64) {
+        self.u_half = Vec7::zeros();
+        self.u_now = Vec7::zeros();
+        let e1 = self.stored_energy();
+        if self.audit_started {
+            self.audit.input_work_j += e1 - e0;
+            self.audit.input_work_abs_j += (e1 - e0).abs();
+            self.audit.kinetic_j = 0.0;
+        }
+    }
+
+    /// Potential energy plus the elastic energy of the contacts and the stop
+    /// at the current configuration, J.
+    pub fn stored_energy(&self) -> f64 {
+        let rot = self.q.to_rotation_matrix().into_inner();
+        let rx = Model::front_rotation(self.phi);
+        let mut e = self.model.potential_energy(&self.r, &rot, self.phi);
+        for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
+            let (point, _, _, _) = self.contact_geometry(p, &rot, &rx);
+            let gap = self.terrain.surface(&point).gap;
+            let kt = p.props.tangential_stiffness.value;
+            if gap < 0.0 {
+                e += 0.5 * p.props.normal_stiffness.value * gap * gap;
+                e += 0.5 * kt * st.deflection.norm_squared();
+            }
+        }
+        if let Some(f) = &self.model.front {
+            let ex = self.phi.abs() - f.limit;
+            if ex > 0.0 {
+                e += 0.5 * f.stop.stiffness * ex * ex;
+            }
+        }
+        e
+    }
+
+    /// Static residual and tangent stiffness at the current configuration
+    /// with the tractor at rest: the generalised force of gravity, the
+    /// contact springs (with the Coulomb cap of the anchored springs, as in
+    /// [`Simulation::advance`] at zero velocity) and the axle stop, and
+    /// `K = −∂Q/∂q` of the springs (the material stiffness of the loaded
+    /// contacts; sliding contacts contribute no tangential stiffness). The
+    /// geometric terms (the turning of the forces with the body, gravity
+    /// about the pivot) are left out: they are below 10⁻³ of the material
+    /// stiffness for stiff contacts and a few per cent for soft tyres, so a
+    /// Newton iteration with this `K` still converges, linearly.
+    pub fn static_residual(&self) -> (Vec7, Mat7) {
+        let rot = self.q.to_rotation_matrix().into_inner();
+        let rx = Model::front_rotation(self.phi);
+        let mut q = self.model.gravity_force(&rot, self.phi);
+        let mut k = Mat7::zeros();
+        for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
+            let (point, rho, sigma, forward_hint) = self.contact_geometry(p, &rot, &rx);
+            let surf = self.terrain.surface(&point);
+            if surf.gap >= 0.0 {
+                continue;
+            }
+            let n = surf.normal;
+            let fwd = (forward_hint - n * forward_hint.dot(&n))
+                .try_normalize(1e-12)
+                .unwrap_or_else(Vector3::x);
+            let lat = n.cross(&fwd);
+            let free = p.drive == WheelDrive::FreeRolling;
+            let pr = &p.props;
+            let (kn, kt) = (pr.normal_stiffness.value, pr.tangential_stiffness.value);
+            let delta = -surf.gap;
+            let mut d = st.deflection - n * st.deflection.dot(&n);
+            if free {
+                d = lat * d.dot(&lat);
+            }
+            let fnorm = kn * delta;
+            let limit = pr.friction.value * fnorm;
+            let f_spring = -d * kt;
+            let fsn = f_spring.norm();
+            let capped = fsn > limit;
+            if capped {
+                d *= limit / fsn;
+            }
+            let force = n * fnorm - d * kt;
+            let (rho_p, sigma_p) = if matches!(p.shape, ContactShape::Wheel { .. }) {
+                let shift = rot.transpose() * (d - n * delta);
+                (rho - shift, sigma.map(|s| s - shift))
+            } else {
+                (rho, sigma)
+            };
+            add_point_force(&mut q, &rot, &rho_p, sigma_p.as_ref(), &force);
+            let mut stiffen = |a: &Vector3<f64>, c: f64| {
+                let gp = direction_jacobian(a, &rot, &rho_p, sigma_p.as_ref());
+                let gr = direction_jacobian(a, &rot, &rho, sigma.as_ref());
+                k += gp * gr.transpose() * c;
+            };
+            stiffen(&n, kn);
+            if !capped {
+                stiffen(&lat, kt);
+                if !free {
+                    stiffen(&fwd, kt);
+                }
+            } else if let Some(dh) = d.try_normalize(1e-300) {
+                // At the Coulomb limit the force −μ·F_n·d̂ keeps the spring's
+                // stiffness across the slip direction and follows the normal
+                // force along it.
+                if !free {
+                    stiffen(&n.cross(&dh), kt);
+                }
+                let gp = direction_jacobian(&dh, &rot, &rho_p, sigma_p.as_ref());
+                let gr = direction_jacobian(&n, &rot, &rho, sigma.as_ref());
+                k -= gp * gr.transpose() * (pr.friction.value * kn);
+            }
+        }
+        match &self.model.front {
+            Some(f) => {
+                let e = self.phi.abs() - f.limit;
+                if e > 0.0 {
+                    q[6] -= self.phi.signum() * f.stop.stiffness * e;
+                    k[(6, 6)] += f.stop.stiffness;
+                }
+            }
+            // The locked coordinate of a rigid axle.
+            None => k[(6, 6)] = 1.0,
+        }
+        (q, k)
+    }
+
+    /// Size of a static residual as a fraction of the weight (forces) and of
+    /// the weight times the track width (moments).
+    fn residual_size(&self, q: &Vec7) -> f64 {
+        let w = self.model.total_mass() * self.model.gravity;
+        let wl = w * self.model.width;
+        let f = Vector3::new(q[0], q[1], q[2]).norm() / w;
+        let m = Vector3::new(q[3], q[4], q[5]).norm() / wl;
+        let j = if self.model.front.is_some() {
+            q[6].abs() / wl
+        } else {
+            0.0
+        };
+        f.max(m).max(j)
+    }
+
+    /// Move the tractor by the generalised displacement `dq` (`[Δr world,
+    /// Δθ vehicle axes, Δφ]`), the anchored spring deflections following the
+    /// tangential displacement of their points (what the integrator's drift
+    /// does with `dq = h·u`).
+    fn displace(&mut self, dq: &Vec7) {
+        let rot = self.q.to_rotation_matrix().into_inner();
+        let rx = Model::front_rotation(self.phi);
+        for i in 0..self.model.contacts.len() {
+            let p = &self.model.contacts[i];
+            let (point, rho, sigma, forward_hint) = self.contact_geometry(p, &rot, &rx);
+            let n = self.terrain.surface(&point).normal;
+            let mut dp = point_velocity(dq, &rot, &rho, sigma.as_ref());
+            dp -= n * dp.dot(&n);
+            if p.drive == WheelDrive::FreeRolling {
+                let fwd = (forward_hint - n * forward_hint.dot(&n))
+                    .try_normalize(1e-12)
+                    .unwrap_or_else(Vector3::x);
+                let lat = n.cross(&fwd);
+                dp = lat * dp.dot(&lat);
+            }
+            self.contacts[i].deflection += dp;
+        }
+        self.r += Vector3::new(dq[0], dq[1], dq[2]);
+        self.q *= rotation_increment(&Vector3::new(dq[3], dq[4], dq[5]));
+        self.q.renormalize_fast();
+        self.phi += dq[6];
+    }
+
+    /// Move the tractor, at rest, toward its static equilibrium on the
+    /// loaded contacts by Newton iterations on [`Simulation::static_residual`]
+    /// (at most `max_iterations`, until the residual is below `target` as a
+    /// fraction of the weight, see `residual_size`). A quasi-static test uses
+    /// it to correct its continuation predictor: the increment then starts in
+    /// equilibrium instead of ringing down from the predictor's error. An
+    /// iteration that does not reduce the residual, or that moves a point by
+    /// more than `max_move` (m), is undone and ends the correction. The
+    /// change of stored energy is booked as work of the ground, as in
+    /// [`Simulation::set_configuration`]. Returns the residual reached.
+    pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
+        let (mut q, mut k) = self.static_residual();
+        let r0 = self.residual_size(&q);
+        if r0 < target || max_iterations == 0 {
+            return r0;
+        }
+        let start = self.configuration();
+        let e0 = self.audit.kinetic_j + self.stored_energy();
+        let mut r = r0;
+        for _ in 0..max_iterations {
+            let Some(dq) = solve7(&rows7(&k), &q.into()).map(Vec7::from) else {
+                break;
+            };
+            let reach = Vector3::new(dq[0], dq[1], dq[2]).norm()
+                + Vector3::new(dq[3], dq[4], dq[5]).norm() * (self.model.width + self.model.length)
+                + dq[6].abs() * self.model.width;
+            if !reach.is_finite() || reach > max_move {
+                break;
+            }
+            let before = self.configuration();
+            self.displace(&dq);
+            let (q1, k1) = self.static_residual();
+            let r1 = self.residual_size(&q1);
+            if !(r1.is_finite() && r1 < r) {
+                self.restore(&before);
+                break;
+            }
+            (q, k, r) = (q1, k1, r1);
+            if r < target {
+                break;
+            }
+        }
+        if r >= r0 {
+            self.restore(&start);
+            return r0;
+        }
+        self.come_to_rest_by_ground_work(e0);
+        r
+    }
+
+    /// Put back a configuration without booking anything (undoing a trial move).
+    fn restore(&mut self, c: &Configuration) {
+        self.r = c.rear_cog;
+        self.q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(c.rotation));
+        self.phi = c.axle_angle;
+        for (st, d) in self.contacts.iter_mut().zip(&c.deflections) {
+            st.deflection = *d;
+        }
+    }
+}
