@@ -9,7 +9,7 @@
 //! tangential force is an elastic restoring force, not a velocity-dependent
 //! drag that would let the tractor slide slowly.
 
-use overturn_model::{RunningGear, Tractor, Tyre, STANDARD_GRAVITY};
+use overturn_model::{PivotingAxle, RunningGear, Tracks, Tractor, Tyre, STANDARD_GRAVITY};
 
 use super::Rigid3dError;
 
@@ -252,53 +252,15 @@ fn critical(ratio: f64, k: f64, m: f64) -> f64 {
 
 /// Resolve the contact properties for a tractor.
 pub fn resolve(t: &Tractor, model: &ContactModel) -> Result<ResolvedContacts, Rigid3dError> {
-    if let Some(mu) = model.friction {
-        if !(mu.is_finite() && mu > 0.0 && mu <= 3.0) {
-            return Err(Rigid3dError::invalid("friction", mu, "must lie in (0, 3]"));
-        }
-    }
-    if model.track_points_per_row < 2 || model.track_points_per_row > 200 {
-        return Err(Rigid3dError::invalid(
-            "track_points_per_row",
-            model.track_points_per_row,
-            "must lie between 2 and 200",
-        ));
-    }
+    check_options(model)?;
     let w = t.mass * STANDARD_GRAVITY;
     let mut notes = Vec::new();
-    let friction_override = model.friction.map(|mu| Sourced {
-        value: mu,
-        source: ValueSource::Option,
-    });
-    let file_mu = |v: Option<f64>| -> Option<Sourced> {
-        if model.use_file_values && model.file_friction {
-            v.map(|value| Sourced {
-                value,
-                source: ValueSource::TractorFile,
-            })
-        } else {
-            None
-        }
-    };
-    let file_c = |v: Option<f64>| -> Option<Sourced> {
-        if model.use_file_values && model.file_damping {
-            v.map(|value| Sourced {
-                value,
-                source: ValueSource::TractorFile,
-            })
-        } else {
-            None
-        }
-    };
-    let file = |v: Option<f64>| -> Option<Sourced> {
-        if model.use_file_values {
-            v.map(|value| Sourced {
-                value,
-                source: ValueSource::TractorFile,
-            })
-        } else {
-            None
-        }
+    let values = ValueChoice {
+        model,
+        friction_override: model.friction.map(|mu| Sourced {
+            value: mu,
+            source: ValueSource::Option,
+        }),
     };
     let min_width = match t.gear {
         RunningGear::Wheeled(w) => w.front_track.min(w.rear_track),
@@ -318,54 +280,8 @@ pub fn resolve(t: &Tractor, model: &ContactModel) -> Result<ResolvedContacts, Ri
     match t.gear {
         RunningGear::Wheeled(wh) => {
             let ff = t.front_axle_load_fraction().clamp(0.05, 0.95);
-            let tyre = |tyre: &Tyre, load: f64, name: &str, notes: &mut Vec<String>| -> PointProperties {
-                let m_share = load / STANDARD_GRAVITY;
-                let (k_preset, kt_preset, ratio, mu_preset) = match model.preset {
-                    ContactPreset::NoSideslip => {
-                        // Equal stiffness at every wheel, as the quasi-static method shares load.
-                        let k = 0.25 * w / stiff_deflection;
-                        (k, k, 1.0, NO_SIDESLIP_FRICTION)
-                    }
-                    ContactPreset::Realistic => {
-                        let k = load / (REALISTIC_TYRE_DEFLECTION_FRACTION * tyre.radius);
-                        (k, 0.6 * k, 0.1, 0.8)
-                    }
-                };
-                let kn = file(tyre.vertical_stiffness).unwrap_or(Sourced::preset(k_preset));
-                let cn = file_c(tyre.vertical_damping).unwrap_or(Sourced::preset(critical(ratio, kn.value, m_share)));
-                let kt = file(tyre.lateral_stiffness).unwrap_or(Sourced::preset(kt_preset));
-                let ct = Sourced::preset(critical(ratio, kt.value, m_share));
-                let mu = friction_override
-                    .or(file_mu(tyre.friction))
-                    .unwrap_or(Sourced::preset(mu_preset));
-                // Cornering stiffness per unit load c_α gives C_α = c_α·F_z and σ = C_α / k_lat.
-                let sigma = match file(tyre.cornering_stiffness) {
-                    Some(c) => Sourced {
-                        value: c.value * load / kt.value,
-                        source: ValueSource::TractorFile,
-                    },
-                    None => Sourced::preset(0.6 * tyre.radius),
-                };
-                if kn.source == ValueSource::Preset {
-                    notes.push(match model.preset {
-                        ContactPreset::NoSideslip => format!(
-                            "{name} tyre: normal stiffness {:.4e} N/m so that a quarter of the weight deflects it {:.3e} m (2e-5 of the narrowest track)",
-                            kn.value, stiff_deflection
-                        ),
-                        ContactPreset::Realistic => format!(
-                            "{name} tyre: normal stiffness {:.4e} N/m so that its static load {:.1} N deflects it 4 % of its radius",
-                            kn.value, load
-                        ),
-                    });
-                }
-                PointProperties {
-                    normal_stiffness: kn,
-                    normal_damping: cn,
-                    tangential_stiffness: kt,
-                    tangential_damping: ct,
-                    friction: mu,
-                    relaxation_length: sigma,
-                }
+            let tyre = |tyre: &Tyre, load: f64, name: &str, notes: &mut Vec<String>| {
+                tyre_properties(&values, tyre, load, w, stiff_deflection, name, notes)
             };
             out.front_tyre = Some(tyre(&wh.front_tyre, 0.5 * ff * w, "front", &mut notes));
             out.rear_tyre = Some(tyre(&wh.rear_tyre, 0.5 * (1.0 - ff) * w, "rear", &mut notes));
@@ -374,78 +290,227 @@ pub fn resolve(t: &Tractor, model: &ContactModel) -> Result<ResolvedContacts, Ri
             );
         }
         RunningGear::Tracked(tr) => {
-            let n = model.track_points_per_row;
-            let points = 4 * n;
-            let per_point_length = tr.contact_length / (2 * n) as f64; // two rows share a track's length
-            let load = w / points as f64;
-            let m_share = t.mass / points as f64;
-            let (k_point, kt_ratio, ratio, mu_preset) = match model.preset {
-                ContactPreset::NoSideslip => (load / stiff_deflection, 1.0, 1.0, NO_SIDESLIP_FRICTION),
-                ContactPreset::Realistic => (load / (REALISTIC_TRACK_SINKAGE_FRACTION * tr.shoe_width), 0.5, 0.3, 0.7),
-            };
-            let per_length = file(tr.stiffness_per_length).unwrap_or(Sourced::preset(k_point / per_point_length));
-            let kn = Sourced {
-                value: per_length.value * per_point_length,
-                source: per_length.source,
-            };
-            let cn = match file_c(tr.damping_per_length) {
-                Some(c) => Sourced {
-                    value: c.value * per_point_length,
-                    source: c.source,
-                },
-                None => Sourced::preset(critical(ratio, kn.value, m_share)),
-            };
-            let kt = Sourced::preset(kt_ratio * kn.value);
-            let ct = Sourced::preset(critical(ratio, kt.value, m_share));
-            let mu = friction_override
-                .or(file_mu(tr.friction))
-                .unwrap_or(Sourced::preset(mu_preset));
-            if per_length.source == ValueSource::Preset {
-                notes.push(match model.preset {
-                    ContactPreset::NoSideslip => format!(
-                        "track: {:.4e} N/m per point so that each of the {points} points deflects {:.3e} m under its share of the weight (2e-5 of the inner track width)",
-                        kn.value, stiff_deflection
-                    ),
-                    ContactPreset::Realistic => format!(
-                        "track: {:.4e} N/m per point so that the tractor sinks 1 % of the shoe width ({:.3e} m)",
-                        kn.value,
-                        REALISTIC_TRACK_SINKAGE_FRACTION * tr.shoe_width
-                    ),
-                });
-            }
-            notes.push(format!(
-                "track: {n} points per row at the inner and outer shoe edges, from the rear to the front end of the ground run; the points move with the belt"
-            ));
-            out.track_point = Some(PointProperties {
-                normal_stiffness: kn,
-                normal_damping: cn,
-                tangential_stiffness: kt,
-                tangential_damping: ct,
-                friction: mu,
-                // A shoe carries its shear deflection over the whole ground run.
-                relaxation_length: Sourced::preset(tr.contact_length),
-            });
+            let (point, per_length) = track_properties(&values, t, &tr, w, stiff_deflection, &mut notes);
+            out.track_point = Some(point);
             out.track_stiffness_per_length = Some(per_length);
         }
     }
     if let Some(a) = t.front_axle {
-        let half_track = t.wheels().map(|w| 0.5 * w.front_track).unwrap_or(0.5);
-        let moment = w * half_track;
-        let dev = match model.preset {
-            ContactPreset::NoSideslip => 1e-4,
-            ContactPreset::Realistic => 1e-3,
-        };
-        let stiffness = moment / dev;
-        // Critical damping against the rear body's roll inertia about the pivot axis.
-        let rb = t.rear_body();
-        let arm = rb.cog - a.pivot;
-        let roll_inertia = t.inertia[(0, 0)] + rb.mass * (arm.y * arm.y + arm.z * arm.z);
-        let damping = critical(1.0, stiffness, roll_inertia.max(1e-12));
-        notes.push(format!(
-            "axle stop: {stiffness:.4e} N·m/rad so that the full roll moment {moment:.1} N·m deflects it {dev:e} rad; critical damping"
-        ));
-        out.stop = Some(StopProperties { stiffness, damping });
+        out.stop = Some(axle_stop_properties(t, &a, model.preset, w, &mut notes));
     }
     out.notes = notes;
     Ok(out)
+}
+
+/// The contact model's own options: the friction override and the track points.
+fn check_options(model: &ContactModel) -> Result<(), Rigid3dError> {
+    if let Some(mu) = model.friction {
+        if !(mu.is_finite() && mu > 0.0 && mu <= 3.0) {
+            return Err(Rigid3dError::invalid("friction", mu, "must lie in (0, 3]"));
+        }
+    }
+    if model.track_points_per_row < 2 || model.track_points_per_row > 200 {
+        return Err(Rigid3dError::invalid(
+            "track_points_per_row",
+            model.track_points_per_row,
+            "must lie between 2 and 200",
+        ));
+    }
+    Ok(())
+}
+
+/// Which of the tractor file's contact values the model uses (and the
+/// friction option that overrides them all).
+struct ValueChoice<'a> {
+    model: &'a ContactModel,
+    friction_override: Option<Sourced>,
+}
+
+impl ValueChoice<'_> {
+    /// A stiffness or length from the file, if file values are used.
+    fn file(&self, v: Option<f64>) -> Option<Sourced> {
+        self.from_file(v, true)
+    }
+
+    /// A damping value from the file, if file dampings are used.
+    fn damping(&self, v: Option<f64>) -> Option<Sourced> {
+        self.from_file(v, self.model.file_damping)
+    }
+
+    /// The friction: the option, else the file's (if file frictions are
+    /// used), else the preset's.
+    fn friction(&self, v: Option<f64>, preset: f64) -> Sourced {
+        self.friction_override
+            .or(self.from_file(v, self.model.file_friction))
+            .unwrap_or(Sourced::preset(preset))
+    }
+
+    fn from_file(&self, v: Option<f64>, kind_used: bool) -> Option<Sourced> {
+        if self.model.use_file_values && kind_used {
+            v.map(|value| Sourced {
+                value,
+                source: ValueSource::TractorFile,
+            })
+        } else {
+            None
+        }
+    }
+}
+
+/// One tyre's contact properties under its static `load` (N; `w` the
+/// tractor's weight, `stiff_deflection` the no-sideslip preset's deflection, m).
+fn tyre_properties(
+    values: &ValueChoice,
+    tyre: &Tyre,
+    load: f64,
+    w: f64,
+    stiff_deflection: f64,
+    name: &str,
+    notes: &mut Vec<String>,
+) -> PointProperties {
+    let model = values.model;
+    let m_share = load / STANDARD_GRAVITY;
+    let (k_preset, kt_preset, ratio, mu_preset) = match model.preset {
+        ContactPreset::NoSideslip => {
+            // Equal stiffness at every wheel, as the quasi-static method shares load.
+            let k = 0.25 * w / stiff_deflection;
+            (k, k, 1.0, NO_SIDESLIP_FRICTION)
+        }
+        ContactPreset::Realistic => {
+            let k = load / (REALISTIC_TYRE_DEFLECTION_FRACTION * tyre.radius);
+            (k, 0.6 * k, 0.1, 0.8)
+        }
+    };
+    let kn = values
+        .file(tyre.vertical_stiffness)
+        .unwrap_or(Sourced::preset(k_preset));
+    let cn = values
+        .damping(tyre.vertical_damping)
+        .unwrap_or(Sourced::preset(critical(ratio, kn.value, m_share)));
+    let kt = values
+        .file(tyre.lateral_stiffness)
+        .unwrap_or(Sourced::preset(kt_preset));
+    let ct = Sourced::preset(critical(ratio, kt.value, m_share));
+    let mu = values.friction(tyre.friction, mu_preset);
+    // Cornering stiffness per unit load c_α gives C_α = c_α·F_z and σ = C_α / k_lat.
+    let sigma = match values.file(tyre.cornering_stiffness) {
+        Some(c) => Sourced {
+            value: c.value * load / kt.value,
+            source: ValueSource::TractorFile,
+        },
+        None => Sourced::preset(0.6 * tyre.radius),
+    };
+    if kn.source == ValueSource::Preset {
+        notes.push(match model.preset {
+            ContactPreset::NoSideslip => format!(
+                "{name} tyre: normal stiffness {:.4e} N/m so that a quarter of the weight deflects it {:.3e} m (2e-5 of the narrowest track)",
+                kn.value, stiff_deflection
+            ),
+            ContactPreset::Realistic => format!(
+                "{name} tyre: normal stiffness {:.4e} N/m so that its static load {:.1} N deflects it 4 % of its radius",
+                kn.value, load
+            ),
+        });
+    }
+    PointProperties {
+        normal_stiffness: kn,
+        normal_damping: cn,
+        tangential_stiffness: kt,
+        tangential_damping: ct,
+        friction: mu,
+        relaxation_length: sigma,
+    }
+}
+
+/// The properties of one track point and the track's stiffness per length
+/// (the weight `w`, N, shared by every point of the four rows).
+fn track_properties(
+    values: &ValueChoice,
+    t: &Tractor,
+    tr: &Tracks,
+    w: f64,
+    stiff_deflection: f64,
+    notes: &mut Vec<String>,
+) -> (PointProperties, Sourced) {
+    let model = values.model;
+    let n = model.track_points_per_row;
+    let points = 4 * n;
+    let per_point_length = tr.contact_length / (2 * n) as f64; // two rows share a track's length
+    let load = w / points as f64;
+    let m_share = t.mass / points as f64;
+    let (k_point, kt_ratio, ratio, mu_preset) = match model.preset {
+        ContactPreset::NoSideslip => (load / stiff_deflection, 1.0, 1.0, NO_SIDESLIP_FRICTION),
+        ContactPreset::Realistic => (load / (REALISTIC_TRACK_SINKAGE_FRACTION * tr.shoe_width), 0.5, 0.3, 0.7),
+    };
+    let per_length = values
+        .file(tr.stiffness_per_length)
+        .unwrap_or(Sourced::preset(k_point / per_point_length));
+    let kn = Sourced {
+        value: per_length.value * per_point_length,
+        source: per_length.source,
+    };
+    let cn = match values.damping(tr.damping_per_length) {
+        Some(c) => Sourced {
+            value: c.value * per_point_length,
+            source: c.source,
+        },
+        None => Sourced::preset(critical(ratio, kn.value, m_share)),
+    };
+    let kt = Sourced::preset(kt_ratio * kn.value);
+    let ct = Sourced::preset(critical(ratio, kt.value, m_share));
+    let mu = values.friction(tr.friction, mu_preset);
+    if per_length.source == ValueSource::Preset {
+        notes.push(match model.preset {
+            ContactPreset::NoSideslip => format!(
+                "track: {:.4e} N/m per point so that each of the {points} points deflects {:.3e} m under its share of the weight (2e-5 of the inner track width)",
+                kn.value, stiff_deflection
+            ),
+            ContactPreset::Realistic => format!(
+                "track: {:.4e} N/m per point so that the tractor sinks 1 % of the shoe width ({:.3e} m)",
+                kn.value,
+                REALISTIC_TRACK_SINKAGE_FRACTION * tr.shoe_width
+            ),
+        });
+    }
+    notes.push(format!(
+        "track: {n} points per row at the inner and outer shoe edges, from the rear to the front end of the ground run; the points move with the belt"
+    ));
+    let point = PointProperties {
+        normal_stiffness: kn,
+        normal_damping: cn,
+        tangential_stiffness: kt,
+        tangential_damping: ct,
+        friction: mu,
+        // A shoe carries its shear deflection over the whole ground run.
+        relaxation_length: Sourced::preset(tr.contact_length),
+    };
+    (point, per_length)
+}
+
+/// The oscillation stop of a pivoting front axle: stiff enough that the full
+/// roll moment of the weight `w` (N) deflects it by a small angle, critically
+/// damped against the rear body's roll inertia about the pivot axis.
+fn axle_stop_properties(
+    t: &Tractor,
+    a: &PivotingAxle,
+    preset: ContactPreset,
+    w: f64,
+    notes: &mut Vec<String>,
+) -> StopProperties {
+    let half_track = t.wheels().map(|w| 0.5 * w.front_track).unwrap_or(0.5);
+    let moment = w * half_track;
+    let dev = match preset {
+        ContactPreset::NoSideslip => 1e-4,
+        ContactPreset::Realistic => 1e-3,
+    };
+    let stiffness = moment / dev;
+    // Critical damping against the rear body's roll inertia about the pivot axis.
+    let rb = t.rear_body();
+    let arm = rb.cog - a.pivot;
+    let roll_inertia = t.inertia[(0, 0)] + rb.mass * (arm.y * arm.y + arm.z * arm.z);
+    let damping = critical(1.0, stiffness, roll_inertia.max(1e-12));
+    notes.push(format!(
+        "axle stop: {stiffness:.4e} N·m/rad so that the full roll moment {moment:.1} N·m deflects it {dev:e} rad; critical damping"
+    ));
+    StopProperties { stiffness, damping }
 }

@@ -169,283 +169,17 @@ impl ImpactScenario {
     pub fn from_toml_str(text: &str, what: &str) -> Result<Self, RollPlaneError> {
         let f: ScenarioFile = parse_toml(text, what)?;
         let mut c = Checker::new();
-        if f.schema != IMPACT_SCENARIO_SCHEMA {
-            c.push(
-                "schema",
-                format!("{:?}", f.schema),
-                format!("must be \"{IMPACT_SCENARIO_SCHEMA}\""),
-            );
-        }
-        // Soils: presets plus the file's own.
-        let mut soils: BTreeMap<String, DeformableSoil> = DeformableSoil::PRESETS
-            .iter()
-            .filter_map(|n| DeformableSoil::named(n).map(|s| (n.to_string(), s)))
-            .collect();
-        for (name, b) in &f.soils {
-            let key = format!("soils.{name}");
-            let normal = check_characteristic(
-                &mut c,
-                &key,
-                &CharacteristicBlock {
-                    rigid: None,
-                    deflection_m_force_n: Some(b.deflection_m_force_n.clone()),
-                    plastic: b.plastic.clone(),
-                    recovery_stiffness_n_per_m: b.recovery_stiffness_n_per_m,
-                    damping_n_s_per_m: b.damping_n_s_per_m,
-                    compression: None,
-                },
-            );
-            for (k, v) in [("friction", b.friction), ("tyre_friction", b.tyre_friction)] {
-                c.in_range(&format!("{key}.{k}"), v, 0.0, 3.0);
-            }
-            let v = b
-                .full_slip_velocity_m_s
-                .unwrap_or(super::terrain::DEFAULT_FULL_SLIP_VELOCITY);
-            c.positive(&format!("{key}.full_slip_velocity_m_s"), v);
-            soils.insert(
-                name.clone(),
-                DeformableSoil {
-                    name: name.clone(),
-                    normal,
-                    friction: b.friction,
-                    tyre_friction: b.tyre_friction,
-                    full_slip_velocity: v,
-                },
-            );
-        }
-        let soil_named = |c: &mut Checker, key: &str, name: &str| -> DeformableSoil {
-            match soils.get(name) {
-                Some(s) => s.clone(),
-                None => {
-                    let names: Vec<&str> = soils.keys().map(|s| s.as_str()).collect();
-                    c.push(key, format!("{name:?}"), format!("must be one of {}", names.join(", ")));
-                    DeformableSoil::firm()
-                }
-            }
-        };
+        c.schema(&f.schema, IMPACT_SCENARIO_SCHEMA);
+        let soils = soils(&mut c, &f.soils);
         let tb = &f.terrain;
-        let soil = soil_named(&mut c, "terrain.soil", tb.soil.as_deref().unwrap_or("firm"));
-        let only = |c: &mut Checker, key: &str, given: bool, kinds: &str| {
-            if given {
-                c.push(
-                    format!("terrain.{key}"),
-                    "(given)",
-                    format!("applies only to kind = {kinds}"),
-                );
-            }
-        };
-        let rad = |c: &mut Checker, key: &str, v: Option<f64>, default: f64, lo: f64, hi: f64| -> f64 {
-            match v {
-                Some(v) => {
-                    c.in_range(&format!("terrain.{key}"), v, lo, hi);
-                    v.to_radians()
-                }
-                None => default.to_radians(),
-            }
-        };
-        only(
-            &mut c,
-            "bank_height_m / face_from_vertical_deg / top_slope_deg / lower_slope_deg",
-            tb.kind != TerrainKind::Bank
-                && (tb.bank_height_m.is_some()
-                    || tb.face_from_vertical_deg.is_some()
-                    || tb.top_slope_deg.is_some()
-                    || tb.lower_slope_deg.is_some()),
-            "\"bank\"",
-        );
-        only(
-            &mut c,
-            "slope_deg",
-            tb.kind != TerrainKind::Slope && tb.slope_deg.is_some(),
-            "\"slope\"",
-        );
-        only(
-            &mut c,
-            "points_m / segment_soils",
-            tb.kind != TerrainKind::Profile && (tb.points_m.is_some() || tb.segment_soils.is_some()),
-            "\"profile\"",
-        );
-        let terrain = match tb.kind {
-            TerrainKind::Bank => {
-                let height = tb.bank_height_m.unwrap_or(3.0);
-                c.in_range("terrain.bank_height_m", height, 0.05, 50.0);
-                let mut p = BankProfile::new(
-                    height,
-                    rad(
-                        &mut c,
-                        "face_from_vertical_deg",
-                        tb.face_from_vertical_deg,
-                        20.0,
-                        0.0,
-                        80.0,
-                    ),
-                );
-                p.top_slope = rad(&mut c, "top_slope_deg", tb.top_slope_deg, 0.0, -45.0, 45.0);
-                p.lower_slope = rad(&mut c, "lower_slope_deg", tb.lower_slope_deg, 0.0, -45.0, 45.0);
-                TerrainSpec::Bank { profile: p, soil }
-            }
-            TerrainKind::Slope => TerrainSpec::Slope {
-                slope: rad(&mut c, "slope_deg", tb.slope_deg, DEFAULT_SLOPE.to_degrees(), 0.0, 60.0),
-                soil,
-            },
-            TerrainKind::Profile => match &tb.points_m {
-                None => {
-                    c.push(
-                        "terrain.points_m",
-                        "(missing)",
-                        "kind = \"profile\" needs points_m = [[x, z], ...]",
-                    );
-                    TerrainSpec::Slope { slope: 0.0, soil }
-                }
-                Some(pts) => {
-                    let vertices: Vec<Vector2<f64>> = pts.iter().map(|p| Vector2::new(p[0], p[1])).collect();
-                    let nseg = vertices.len().saturating_sub(1);
-                    let mut list: Vec<DeformableSoil> = Vec::new();
-                    let mut idx = Vec::new();
-                    match &tb.segment_soils {
-                        Some(names) => {
-                            if names.len() != nseg {
-                                c.push(
-                                    "terrain.segment_soils",
-                                    format!("{} entries", names.len()),
-                                    format!("needs one soil per segment ({nseg})"),
-                                );
-                            }
-                            for (i, n) in names.iter().enumerate() {
-                                let s = soil_named(&mut c, &format!("terrain.segment_soils[{i}]"), n);
-                                match list.iter().position(|x| x.name == s.name) {
-                                    Some(j) => idx.push(j),
-                                    None => {
-                                        list.push(s);
-                                        idx.push(list.len() - 1);
-                                    }
-                                }
-                            }
-                        }
-                        None => {
-                            list.push(soil);
-                            idx = vec![0; nseg];
-                        }
-                    }
-                    c.checkpoint()?;
-                    let name = format!("profile of {} points", vertices.len());
-                    TerrainSpec::Profile(TerrainProfile::profile(name, vertices, list, &idx)?)
-                }
-            },
-        };
-        // Start.
-        let sb = f.start.as_ref();
-        let attitude = sb.and_then(|s| s.attitude).unwrap_or(Attitude::Tipping);
-        let roll_rate = sb
-            .and_then(|s| s.roll_rate_deg_s)
-            .map(|v| {
-                c.in_range("start.roll_rate_deg_s", v, -3600.0, 3600.0);
-                v.to_radians()
-            })
-            .unwrap_or(DEFAULT_ROLL_RATE);
-        let lateral_velocity = sb.and_then(|s| s.lateral_velocity_m_s).unwrap_or(0.0);
-        c.in_range("start.lateral_velocity_m_s", lateral_velocity, -50.0, 50.0);
-        let vertical_velocity = sb.and_then(|s| s.vertical_velocity_m_s).unwrap_or(0.0);
-        c.in_range("start.vertical_velocity_m_s", vertical_velocity, -50.0, 50.0);
-        let default_edge = if tb.kind == TerrainKind::Bank {
-            DEFAULT_EDGE_DISTANCE
-        } else {
-            0.0
-        };
-        let edge_distance = sb.and_then(|s| s.edge_distance_m).unwrap_or(default_edge);
-        c.in_range("start.edge_distance_m", edge_distance, -5.0, 10.0);
-        if attitude != Attitude::State {
-            if let Some(s) = sb {
-                if s.cog_m.is_some() || s.roll_deg.is_some() {
-                    c.push(
-                        "start.cog_m / start.roll_deg",
-                        "(given)",
-                        "apply only to attitude = \"state\"",
-                    );
-                }
-            }
-        }
-        if attitude != Attitude::Tipping && attitude != Attitude::State && vertical_velocity != 0.0 {
-            c.push(
-                "start.vertical_velocity_m_s",
-                vertical_velocity,
-                "applies only to attitude = \"state\"",
-            );
-        }
-        let start = match attitude {
-            Attitude::Tipping => Start::Tipping {
-                edge_distance,
-                roll_rate,
-                lateral_velocity,
-            },
-            Attitude::Upright => Start::Upright {
-                edge_distance,
-                roll_rate,
-                lateral_velocity,
-            },
-            Attitude::State => {
-                let cog = sb.and_then(|s| s.cog_m);
-                let roll = sb.and_then(|s| s.roll_deg);
-                if cog.is_none() {
-                    c.push("start.cog_m", "(missing)", "attitude = \"state\" needs cog_m = [x, z]");
-                }
-                if roll.is_none() {
-                    c.push("start.roll_deg", "(missing)", "attitude = \"state\" needs roll_deg");
-                }
-                let cog = cog.unwrap_or([0.0, 1.0]);
-                c.finite_vec("start.cog_m", &cog);
-                let roll = roll.unwrap_or(0.0);
-                c.in_range("start.roll_deg", roll, -360.0, 720.0);
-                Start::State {
-                    position: Vector2::new(cog[0], cog[1]),
-                    roll: roll.to_radians(),
-                    velocity: Vector2::new(lateral_velocity, vertical_velocity),
-                    roll_rate,
-                }
-            }
-        };
-        let mut settings = SimulationSettings::seed();
-        if let Some(d) = f.duration_s {
-            c.in_range("duration_s", d, 0.001, 600.0);
-            settings.duration = d;
-        }
-        if let Some(ib) = &f.integration {
-            if let Some(h) = ib.step_before_impact_s {
-                c.in_range("integration.step_before_impact_s", h, 1e-6, 0.01);
-                settings.step_before_impact = h;
-            }
-            if let Some(h) = ib.step_after_impact_s {
-                c.in_range("integration.step_after_impact_s", h, 1e-6, 0.01);
-                settings.step_after_impact = h;
-            }
-            if let Some(o) = ib.output_interval_s {
-                c.in_range("integration.output_interval_s", o, 1e-4, 10.0);
-                settings.output_interval = Some(o);
-            }
-        }
-        let mut imp = ImpulseSettings::default();
-        if let Some(b) = &f.impulse_model {
-            if let Some(e) = b.restitution {
-                c.in_range("impulse_model.restitution", e, 0.0, 1.0);
-                imp.restitution = e;
-            }
-            if let Some(h) = b.step_s {
-                c.in_range("impulse_model.step_s", h, 1e-6, 0.01);
-                imp.step = h;
-            }
-        }
+        let soil = soil_named(&mut c, &soils, "terrain.soil", tb.soil.as_deref().unwrap_or("firm"));
+        let terrain = terrain(&mut c, tb, &soils, soil)?;
+        let start = start(&mut c, f.start.as_ref(), tb.kind);
+        let (settings, imp) = settings(&mut c, &f);
         let forward_speed = f.forward_speed_m_s.unwrap_or(DEFAULT_FORWARD_SPEED);
         c.in_range("forward_speed_m_s", forward_speed, 0.0, 30.0);
         c.finish()?;
-        let name = f.name.unwrap_or_else(|| match &terrain {
-            TerrainSpec::Bank { profile, .. } => format!(
-                "bank {:.2} m, face {:.0}° from vertical",
-                profile.height,
-                profile.face_from_vertical.to_degrees()
-            ),
-            TerrainSpec::Slope { slope, .. } => format!("uniform slope {:.1}°", slope.to_degrees()),
-            TerrainSpec::Profile(t) => t.name.clone(),
-        });
+        let name = f.name.unwrap_or_else(|| default_name(&terrain));
         Ok(ImpactScenario {
             name,
             side: f.roll_to.unwrap_or(Side::Right),
@@ -455,6 +189,295 @@ impl ImpactScenario {
             settings,
             impulse: imp,
         })
+    }
+}
+
+/// `[soils.NAME]`: the presets plus the file's own soils.
+fn soils(c: &mut Checker, file_soils: &BTreeMap<String, SoilBlock>) -> BTreeMap<String, DeformableSoil> {
+    let mut soils: BTreeMap<String, DeformableSoil> = DeformableSoil::PRESETS
+        .iter()
+        .filter_map(|n| DeformableSoil::named(n).map(|s| (n.to_string(), s)))
+        .collect();
+    for (name, b) in file_soils {
+        let key = format!("soils.{name}");
+        let normal = check_characteristic(
+            c,
+            &key,
+            &CharacteristicBlock {
+                rigid: None,
+                deflection_m_force_n: Some(b.deflection_m_force_n.clone()),
+                plastic: b.plastic.clone(),
+                recovery_stiffness_n_per_m: b.recovery_stiffness_n_per_m,
+                damping_n_s_per_m: b.damping_n_s_per_m,
+                compression: None,
+            },
+        );
+        for (k, v) in [("friction", b.friction), ("tyre_friction", b.tyre_friction)] {
+            c.in_range(&format!("{key}.{k}"), v, 0.0, 3.0);
+        }
+        let v = b
+            .full_slip_velocity_m_s
+            .unwrap_or(super::terrain::DEFAULT_FULL_SLIP_VELOCITY);
+        c.positive(&format!("{key}.full_slip_velocity_m_s"), v);
+        soils.insert(
+            name.clone(),
+            DeformableSoil {
+                name: name.clone(),
+                normal,
+                friction: b.friction,
+                tyre_friction: b.tyre_friction,
+                full_slip_velocity: v,
+            },
+        );
+    }
+    soils
+}
+
+/// The soil `name` (a preset or a `[soils.NAME]` table) for `key`.
+fn soil_named(c: &mut Checker, soils: &BTreeMap<String, DeformableSoil>, key: &str, name: &str) -> DeformableSoil {
+    match soils.get(name) {
+        Some(s) => s.clone(),
+        None => {
+            let names: Vec<&str> = soils.keys().map(|s| s.as_str()).collect();
+            c.push(key, format!("{name:?}"), format!("must be one of {}", names.join(", ")));
+            DeformableSoil::firm()
+        }
+    }
+}
+
+/// `[terrain]`: a bank, a uniform slope or a profile of points, with its
+/// soil (`soil`, or one per segment of a profile).
+fn terrain(
+    c: &mut Checker,
+    tb: &TerrainBlock,
+    soils: &BTreeMap<String, DeformableSoil>,
+    soil: DeformableSoil,
+) -> Result<TerrainSpec, RollPlaneError> {
+    let only = |c: &mut Checker, key: &str, given: bool, kinds: &str| {
+        if given {
+            c.push(
+                format!("terrain.{key}"),
+                "(given)",
+                format!("applies only to kind = {kinds}"),
+            );
+        }
+    };
+    let rad = |c: &mut Checker, key: &str, v: Option<f64>, default: f64, lo: f64, hi: f64| -> f64 {
+        match v {
+            Some(v) => {
+                c.in_range(&format!("terrain.{key}"), v, lo, hi);
+                v.to_radians()
+            }
+            None => default.to_radians(),
+        }
+    };
+    only(
+        c,
+        "bank_height_m / face_from_vertical_deg / top_slope_deg / lower_slope_deg",
+        tb.kind != TerrainKind::Bank
+            && (tb.bank_height_m.is_some()
+                || tb.face_from_vertical_deg.is_some()
+                || tb.top_slope_deg.is_some()
+                || tb.lower_slope_deg.is_some()),
+        "\"bank\"",
+    );
+    only(
+        c,
+        "slope_deg",
+        tb.kind != TerrainKind::Slope && tb.slope_deg.is_some(),
+        "\"slope\"",
+    );
+    only(
+        c,
+        "points_m / segment_soils",
+        tb.kind != TerrainKind::Profile && (tb.points_m.is_some() || tb.segment_soils.is_some()),
+        "\"profile\"",
+    );
+    let terrain = match tb.kind {
+        TerrainKind::Bank => {
+            let height = tb.bank_height_m.unwrap_or(3.0);
+            c.in_range("terrain.bank_height_m", height, 0.05, 50.0);
+            let mut p = BankProfile::new(
+                height,
+                rad(c, "face_from_vertical_deg", tb.face_from_vertical_deg, 20.0, 0.0, 80.0),
+            );
+            p.top_slope = rad(c, "top_slope_deg", tb.top_slope_deg, 0.0, -45.0, 45.0);
+            p.lower_slope = rad(c, "lower_slope_deg", tb.lower_slope_deg, 0.0, -45.0, 45.0);
+            TerrainSpec::Bank { profile: p, soil }
+        }
+        TerrainKind::Slope => TerrainSpec::Slope {
+            slope: rad(c, "slope_deg", tb.slope_deg, DEFAULT_SLOPE.to_degrees(), 0.0, 60.0),
+            soil,
+        },
+        TerrainKind::Profile => match &tb.points_m {
+            None => {
+                c.push(
+                    "terrain.points_m",
+                    "(missing)",
+                    "kind = \"profile\" needs points_m = [[x, z], ...]",
+                );
+                TerrainSpec::Slope { slope: 0.0, soil }
+            }
+            Some(pts) => {
+                let vertices: Vec<Vector2<f64>> = pts.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+                let nseg = vertices.len().saturating_sub(1);
+                let mut list: Vec<DeformableSoil> = Vec::new();
+                let mut idx = Vec::new();
+                match &tb.segment_soils {
+                    Some(names) => {
+                        if names.len() != nseg {
+                            c.push(
+                                "terrain.segment_soils",
+                                format!("{} entries", names.len()),
+                                format!("needs one soil per segment ({nseg})"),
+                            );
+                        }
+                        for (i, n) in names.iter().enumerate() {
+                            let s = soil_named(c, soils, &format!("terrain.segment_soils[{i}]"), n);
+                            match list.iter().position(|x| x.name == s.name) {
+                                Some(j) => idx.push(j),
+                                None => {
+                                    list.push(s);
+                                    idx.push(list.len() - 1);
+                                }
+                            }
+                        }
+                    }
+                    None => {
+                        list.push(soil);
+                        idx = vec![0; nseg];
+                    }
+                }
+                c.checkpoint()?;
+                let name = format!("profile of {} points", vertices.len());
+                TerrainSpec::Profile(TerrainProfile::profile(name, vertices, list, &idx)?)
+            }
+        },
+    };
+    Ok(terrain)
+}
+
+/// `[start]`: the attitude (tipping at the edge, upright, or a given state)
+/// and the initial velocities.
+fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
+    // Start.
+    let attitude = sb.and_then(|s| s.attitude).unwrap_or(Attitude::Tipping);
+    let roll_rate = sb
+        .and_then(|s| s.roll_rate_deg_s)
+        .map(|v| {
+            c.in_range("start.roll_rate_deg_s", v, -3600.0, 3600.0);
+            v.to_radians()
+        })
+        .unwrap_or(DEFAULT_ROLL_RATE);
+    let lateral_velocity = sb.and_then(|s| s.lateral_velocity_m_s).unwrap_or(0.0);
+    c.in_range("start.lateral_velocity_m_s", lateral_velocity, -50.0, 50.0);
+    let vertical_velocity = sb.and_then(|s| s.vertical_velocity_m_s).unwrap_or(0.0);
+    c.in_range("start.vertical_velocity_m_s", vertical_velocity, -50.0, 50.0);
+    let default_edge = if kind == TerrainKind::Bank {
+        DEFAULT_EDGE_DISTANCE
+    } else {
+        0.0
+    };
+    let edge_distance = sb.and_then(|s| s.edge_distance_m).unwrap_or(default_edge);
+    c.in_range("start.edge_distance_m", edge_distance, -5.0, 10.0);
+    if attitude != Attitude::State {
+        if let Some(s) = sb {
+            if s.cog_m.is_some() || s.roll_deg.is_some() {
+                c.push(
+                    "start.cog_m / start.roll_deg",
+                    "(given)",
+                    "apply only to attitude = \"state\"",
+                );
+            }
+        }
+    }
+    if attitude != Attitude::Tipping && attitude != Attitude::State && vertical_velocity != 0.0 {
+        c.push(
+            "start.vertical_velocity_m_s",
+            vertical_velocity,
+            "applies only to attitude = \"state\"",
+        );
+    }
+    let start = match attitude {
+        Attitude::Tipping => Start::Tipping {
+            edge_distance,
+            roll_rate,
+            lateral_velocity,
+        },
+        Attitude::Upright => Start::Upright {
+            edge_distance,
+            roll_rate,
+            lateral_velocity,
+        },
+        Attitude::State => {
+            let cog = sb.and_then(|s| s.cog_m);
+            let roll = sb.and_then(|s| s.roll_deg);
+            if cog.is_none() {
+                c.push("start.cog_m", "(missing)", "attitude = \"state\" needs cog_m = [x, z]");
+            }
+            if roll.is_none() {
+                c.push("start.roll_deg", "(missing)", "attitude = \"state\" needs roll_deg");
+            }
+            let cog = cog.unwrap_or([0.0, 1.0]);
+            c.finite_vec("start.cog_m", &cog);
+            let roll = roll.unwrap_or(0.0);
+            c.in_range("start.roll_deg", roll, -360.0, 720.0);
+            Start::State {
+                position: Vector2::new(cog[0], cog[1]),
+                roll: roll.to_radians(),
+                velocity: Vector2::new(lateral_velocity, vertical_velocity),
+                roll_rate,
+            }
+        }
+    };
+    start
+}
+
+/// `duration_s`, `[integration]` and `[impulse_model]`.
+fn settings(c: &mut Checker, f: &ScenarioFile) -> (SimulationSettings, ImpulseSettings) {
+    let mut settings = SimulationSettings::seed();
+    if let Some(d) = f.duration_s {
+        c.in_range("duration_s", d, 0.001, 600.0);
+        settings.duration = d;
+    }
+    if let Some(ib) = &f.integration {
+        if let Some(h) = ib.step_before_impact_s {
+            c.in_range("integration.step_before_impact_s", h, 1e-6, 0.01);
+            settings.step_before_impact = h;
+        }
+        if let Some(h) = ib.step_after_impact_s {
+            c.in_range("integration.step_after_impact_s", h, 1e-6, 0.01);
+            settings.step_after_impact = h;
+        }
+        if let Some(o) = ib.output_interval_s {
+            c.in_range("integration.output_interval_s", o, 1e-4, 10.0);
+            settings.output_interval = Some(o);
+        }
+    }
+    let mut imp = ImpulseSettings::default();
+    if let Some(b) = &f.impulse_model {
+        if let Some(e) = b.restitution {
+            c.in_range("impulse_model.restitution", e, 0.0, 1.0);
+            imp.restitution = e;
+        }
+        if let Some(h) = b.step_s {
+            c.in_range("impulse_model.step_s", h, 1e-6, 0.01);
+            imp.step = h;
+        }
+    }
+    (settings, imp)
+}
+
+/// The scenario's name when the file gives none.
+fn default_name(terrain: &TerrainSpec) -> String {
+    match terrain {
+        TerrainSpec::Bank { profile, .. } => format!(
+            "bank {:.2} m, face {:.0}° from vertical",
+            profile.height,
+            profile.face_from_vertical.to_degrees()
+        ),
+        TerrainSpec::Slope { slope, .. } => format!("uniform slope {:.1}°", slope.to_degrees()),
+        TerrainSpec::Profile(t) => t.name.clone(),
     }
 }
 
