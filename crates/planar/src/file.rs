@@ -121,13 +121,7 @@ impl Scenario {
     pub fn from_toml_str(text: &str, what: &str) -> Result<Scenario, ModelError> {
         let f: ScenarioFile = parse_toml(text, what)?;
         let mut c = Checker::new();
-        if f.schema != HANDLING_SCENARIO_SCHEMA {
-            c.push(
-                "schema",
-                format!("{:?}", f.schema),
-                format!("must be \"{HANDLING_SCENARIO_SCHEMA}\""),
-            );
-        }
+        c.schema(&f.schema, HANDLING_SCENARIO_SCHEMA);
         let deg = std::f64::consts::PI / 180.0;
         // [soil]
         let soil = match &f.soil {
@@ -362,13 +356,7 @@ impl BrakingTests {
     pub fn from_toml_str(text: &str, what: &str) -> Result<BrakingTests, ModelError> {
         let f: BrakingTestsFile = parse_toml(text, what)?;
         let mut c = Checker::new();
-        if f.schema != BRAKING_TESTS_SCHEMA {
-            c.push(
-                "schema",
-                format!("{:?}", f.schema),
-                format!("must be \"{BRAKING_TESTS_SCHEMA}\""),
-            );
-        }
+        c.schema(&f.schema, BRAKING_TESTS_SCHEMA);
         if f.surface.is_empty() {
             c.push("surface", "[]", "needs at least one [[surface]]");
         }
