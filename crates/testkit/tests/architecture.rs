@@ -1,8 +1,8 @@
 //! ARCHITECTURE.md's invariants that a text scan can check: no library crate
 //! opens a file, prints, parses arguments or writes JSON (only `crates/cli`
 //! touches the disk, only `overturn-report` and the CLI serialise), and the
-//! crate dependencies run one way, `numerics ← model ← stability, rigid3d,
-//! planar, rollplane ← report ← analysis ← cli`.
+//! crate dependencies run one way, `model, numerics ← stability, rigid3d,
+//! planar, rollplane ← report ← analysis ← cli`, with `study` on `model` alone.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -31,12 +31,13 @@ const FORBIDDEN_DEPENDENCIES: [&str; 2] = ["clap", "serde_json"];
 /// depend only on crates of a lower rank.
 fn rank(package: &str) -> Option<u8> {
     Some(match package {
-        "overturn-numerics" => 0,
-        "overturn-model" => 1,
-        "overturn-stability" | "overturn-rigid3d" | "overturn-planar" | "overturn-rollplane" => 2,
-        "overturn-report" => 3,
-        "overturn-analysis" => 4,
-        "overturn-cli" => 5,
+        // `model` knows no solver: the two foundations are independent.
+        "overturn-numerics" | "overturn-model" => 0,
+        // The study engine knows no analysis: it stands on `model` alone.
+        "overturn-stability" | "overturn-rigid3d" | "overturn-planar" | "overturn-rollplane" | "overturn-study" => 1,
+        "overturn-report" => 2,
+        "overturn-analysis" => 3,
+        "overturn-cli" => 4,
         _ => return None,
     })
 }
@@ -240,12 +241,12 @@ fn workspace_dependencies_follow_the_architecture() {
                 problems.push(format!("{package}: overturn-testkit as a normal dependency"));
             } else if let Some(r) = rank(&d) {
                 if r >= own {
-                    problems.push(format!("{package} depends on {d}, against numerics ← model ← stability, rigid3d, planar, rollplane ← report ← analysis ← cli"));
+                    problems.push(format!("{package} depends on {d}, against model, numerics ← stability, rigid3d, planar, rollplane (and study) ← report ← analysis ← cli"));
                 }
             }
         }
     }
-    assert_eq!(seen, 9, "workspace crates with a place in the dependency direction");
+    assert_eq!(seen, 10, "workspace crates with a place in the dependency direction");
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
 
