@@ -1,6 +1,6 @@
 //! `overturn handling`: planar handling manoeuvres.
 
-use overturn_model::Tractor;
+use overturn_model::{ModelError, Tractor};
 use overturn_planar::{simulate_with_criterion, HandlingRun, Preset, PresetOptions, Scenario, TractionSoil};
 use overturn_report::handling::{self as report, HandlingDoc};
 use overturn_stability::tip_over::{critical_limit, StaticsTipOver};
@@ -177,10 +177,14 @@ impl Options {
         if let Some(g) = self.gravity_m_s2 {
             s.gravity = g;
         }
-        s.validate().map_err(|e| {
-            AnalysisError::Invalid(format!(
+        s.validate().map_err(|e| match e {
+            ModelError::Invalid(problems) => AnalysisError::Problems {
+                context: "invalid handling scenario (after the command-line options)".into(),
+                problems,
+            },
+            e => AnalysisError::Invalid(format!(
                 "invalid handling scenario (after the command-line options)\n{e}"
-            ))
+            )),
         })?;
         Ok(s)
     }

@@ -101,6 +101,16 @@ pub enum AnalysisError {
     /// message names the key, the value and the constraint.
     #[error("{0}")]
     Invalid(String),
+    /// The same, as the validation problems (each naming its key, value and
+    /// constraint) after a line saying what was invalid; a front end can
+    /// rename the keys (the command line to its flags).
+    #[error("{context}\n{}", overturn_model::ModelError::Invalid(.problems.clone()))]
+    Problems {
+        /// What was invalid, e.g. "invalid handling scenario (after the command-line options)".
+        context: String,
+        /// The problems.
+        problems: Vec<Problem>,
+    },
     /// The analysis itself failed (invalid tractor for this analysis, numerical failure).
     #[error(transparent)]
     Failed(Box<dyn std::error::Error + Send + Sync + 'static>),
@@ -119,7 +129,7 @@ impl AnalysisError {
 
     /// Whether the input (options, scenario) is at fault rather than the analysis.
     pub fn is_invalid_input(&self) -> bool {
-        matches!(self, AnalysisError::Invalid(_))
+        matches!(self, AnalysisError::Invalid(_) | AnalysisError::Problems { .. })
     }
 }
 

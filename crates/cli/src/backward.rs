@@ -42,7 +42,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         drawbar_height_m: a.drawbar_height,
         gravity_m_s2: a.gravity,
     };
-    let r = backward::run(&t, &options)?;
+    let r = backward::run(&t, &options).map_err(|e| crate::flags::rename_analysis(e, crate::flags::BACKWARD))?;
     emit_document(
         &r.doc,
         overturn_report::backward::SCHEMA,

@@ -3,9 +3,12 @@
 //! gave a flag (`--increment`, in degrees). Each subcommand that sets library
 //! options has one table here, and its errors pass through [`rename`].
 
+use overturn_analysis::AnalysisError;
 use overturn_model::Problem;
 use overturn_rigid3d::drive::KMH;
 use overturn_rigid3d::Rigid3dError;
+use overturn_rollplane::RollPlaneError;
+use overturn_stability::StabilityError;
 
 /// A domain key, the flag that sets it and the conversion from the library's
 /// unit to the flag's.
@@ -16,13 +19,38 @@ pub struct Flag {
     pub flag: &'static str,
     /// Library unit to flag unit.
     pub to_flag_unit: fn(f64) -> f64,
+    /// The library's unit as it follows a number in a constraint (`rad`)
+    /// and the flag's unit that replaces it (`°`); `None` where they agree.
+    pub units: Option<(&'static str, &'static str)>,
 }
 
-const fn flag(key: &'static str, flag: &'static str, to_flag_unit: fn(f64) -> f64) -> Flag {
+/// A flag in the library's unit.
+const fn flag(key: &'static str, flag: &'static str) -> Flag {
     Flag {
         key,
         flag,
-        to_flag_unit,
+        to_flag_unit: same,
+        units: None,
+    }
+}
+
+/// An angle: rad in the library, degrees on the command line.
+const fn angle(key: &'static str, flag: &'static str) -> Flag {
+    Flag {
+        key,
+        flag,
+        to_flag_unit: f64::to_degrees,
+        units: Some(("rad", "°")),
+    }
+}
+
+/// A speed: m/s in the library, km/h on the command line.
+const fn speed(key: &'static str, flag: &'static str) -> Flag {
+    Flag {
+        key,
+        flag,
+        to_flag_unit: km_h,
+        units: Some(("m/s", " km/h")),
     }
 }
 
@@ -36,42 +64,149 @@ fn km_h(v: f64) -> f64 {
 
 /// `overturn tilt`.
 pub const TILT: &[Flag] = &[
-    flag("tilt.increment", "--increment", f64::to_degrees),
-    flag("tilt.coarse_increment", "--coarse", f64::to_degrees),
-    flag("tilt.ramp_rate", "--ramp", f64::to_degrees),
-    flag("tilt.max_angle", "--max-angle", f64::to_degrees),
-    flag("tilt.settle_tolerance", "--settle-tolerance", same),
-    flag("tilt.step_s", "--step", same),
+    angle("tilt.increment", "--increment"),
+    angle("tilt.coarse_increment", "--coarse"),
+    angle("tilt.ramp_rate", "--ramp"),
+    angle("tilt.max_angle", "--max-angle"),
+    flag("tilt.settle_tolerance", "--settle-tolerance"),
+    flag("tilt.step_s", "--step"),
 ];
 
 /// `overturn drive`.
 pub const DRIVE: &[Flag] = &[
-    flag("drive.slope", "--slope", f64::to_degrees),
-    flag("drive.heading", "--heading", f64::to_degrees),
-    flag("drive.steer", "--steer", f64::to_degrees),
-    flag("drive.speed", "--speed", km_h),
-    flag("drive.left_track", "--left-track", km_h),
-    flag("drive.right_track", "--right-track", km_h),
-    flag("drive.duration_s", "--duration", same),
-    flag("drive.ramp_s", "--ramp", same),
-    flag("drive.fit_after_s", "--fit-after", same),
-    flag("drive.step_s", "--step", same),
+    angle("drive.slope", "--slope"),
+    angle("drive.heading", "--heading"),
+    angle("drive.steer", "--steer"),
+    speed("drive.speed", "--speed"),
+    speed("drive.left_track", "--left-track"),
+    speed("drive.right_track", "--right-track"),
+    flag("drive.duration_s", "--duration"),
+    flag("drive.ramp_s", "--ramp"),
+    flag("drive.fit_after_s", "--fit-after"),
+    flag("drive.step_s", "--step"),
 ];
 
+/// `overturn static`.
+pub const STATIC: &[Flag] = &[
+    angle("static.heading_step", "--heading-step"),
+    angle("static.curve_step", "--curve-step"),
+    angle("general.max_slope", "--max-slope"),
+    flag("general.gravity", "--gravity"),
+];
+
+/// `overturn turn`.
+pub const TURN: &[Flag] = &[
+    angle("turn.slope", "--slope"),
+    angle("turn.heading", "--heading"),
+    flag("general.gravity", "--gravity"),
+];
+
+/// `overturn backward`.
+pub const BACKWARD: &[Flag] = &[
+    flag("backward.drawbar_height", "--drawbar-height"),
+    flag("general.gravity", "--gravity"),
+];
+
+/// `overturn scale`.
+pub const SCALE: &[Flag] = &[
+    flag("scale.n", "--scale"),
+    flag("scale.material", "--material"),
+    flag("scale.density", "--density"),
+    flag("scale.infill", "--infill"),
+    flag("scale.model_mass", "--model-mass-kg"),
+];
+
+/// `overturn handling`: the scenario's keys the flags set (after the flags
+/// are applied the scenario is validated as a whole).
+pub const HANDLING: &[Flag] = &[
+    flag("duration_s", "--duration"),
+    Flag {
+        key: "step_s",
+        flag: "--step-ms",
+        to_flag_unit: ms,
+        units: Some(("s", " ms")),
+    },
+    flag("gravity_m_s2", "--gravity"),
+    flag("soil.friction", "--friction"),
+    flag("soil.cone_index_kpa", "--cone-index"),
+];
+
+fn ms(v: f64) -> f64 {
+    v * 1e3
+}
+
+/// `overturn impact`.
+pub const IMPACT: &[Flag] = &[
+    flag("impact.step_before", "--step-before"),
+    flag("impact.step_after", "--step-after"),
+    flag("impact.duration", "--duration"),
+    flag("impact.restitution", "--restitution"),
+];
+
+/// A number for a message: as typed where short, else to six significant digits.
+fn short(v: f64) -> String {
+    let s = v.to_string();
+    if s.len() <= 12 || !v.is_finite() || v == 0.0 {
+        return s;
+    }
+    let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The constraint in the flags' words: the domain keys it names become their
+/// flags, and a number followed by the library's unit is converted to the
+/// flag's (`0.0873 rad` → `5°`).
+fn rename_constraint(text: &str, own: &Flag, table: &[Flag]) -> String {
+    let mut text = text.to_string();
+    for f in table {
+        text = text.replace(f.key, f.flag);
+    }
+    let Some((lib_unit, flag_unit)) = own.units else {
+        return text;
+    };
+    let words: Vec<&str> = text.split(' ').collect();
+    let mut out: Vec<String> = Vec::with_capacity(words.len());
+    let mut i = 0;
+    while i < words.len() {
+        let w = words[i];
+        let number = w
+            .find(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
+            .and_then(|s| w[s..].parse::<f64>().ok().map(|v| (s, v)));
+        let unit_rest = words
+            .get(i + 1)
+            .and_then(|n| n.strip_prefix(lib_unit))
+            .filter(|rest| !rest.starts_with(|c: char| c.is_alphanumeric() || c == '/' || c == '²'));
+        if let (Some((s, v)), Some(rest)) = (number, unit_rest) {
+            out.push(format!("{}{}{flag_unit}{rest}", &w[..s], short((own.to_flag_unit)(v))));
+            i += 2;
+        } else {
+            out.push(w.to_string());
+            i += 1;
+        }
+    }
+    out.join(" ")
+}
+
 /// The problem as the command line's user sees it: the flag for the domain
-/// key, and the value in the flag's unit. Keys without a flag are kept.
+/// key, and the value and the constraint in the flag's unit. Keys without a
+/// flag are kept.
 pub fn rename_problem(p: Problem, table: &[Flag]) -> Problem {
     let Some(f) = table.iter().find(|f| f.key == p.key) else {
         return p;
     };
     let value = match p.value.parse::<f64>() {
-        Ok(v) => (f.to_flag_unit)(v).to_string(),
+        Ok(v) => short((f.to_flag_unit)(v)),
         Err(_) => p.value,
     };
     Problem {
         key: f.flag.into(),
         value,
-        constraint: p.constraint,
+        constraint: rename_constraint(&p.constraint, f, table),
     }
 }
 
@@ -83,13 +218,57 @@ pub fn rename(e: Rigid3dError, table: &[Flag]) -> Rigid3dError {
     }
 }
 
-/// An analysis error whose rigid3d error has its keys renamed by `table`.
-pub fn rename_analysis(e: overturn_analysis::AnalysisError, table: &[Flag]) -> anyhow::Error {
+/// An analysis error whose library error (rigid3d, stability, roll-plane) or
+/// validation problems have their keys renamed by `table`.
+pub fn rename_analysis(e: AnalysisError, table: &[Flag]) -> anyhow::Error {
     match e {
-        overturn_analysis::AnalysisError::Failed(b) => match b.downcast::<Rigid3dError>() {
-            Ok(r) => rename(*r, table).into(),
-            Err(b) => anyhow::Error::from(overturn_analysis::AnalysisError::Failed(b)),
-        },
+        AnalysisError::Failed(b) => {
+            let b = match b.downcast::<Rigid3dError>() {
+                Ok(r) => return rename(*r, table).into(),
+                Err(b) => b,
+            };
+            let b = match b.downcast::<StabilityError>() {
+                Ok(s) => {
+                    return match *s {
+                        StabilityError::InvalidOption {
+                            option,
+                            value,
+                            constraint,
+                        } => {
+                            let p = rename_problem(Problem::new(option, value, constraint), table);
+                            StabilityError::InvalidOption {
+                                option: p.key,
+                                value: p.value,
+                                constraint: p.constraint,
+                            }
+                            .into()
+                        }
+                        other => other.into(),
+                    }
+                }
+                Err(b) => b,
+            };
+            match b.downcast::<RollPlaneError>() {
+                Ok(r) => match *r {
+                    RollPlaneError::Invalid { key, value, constraint } => {
+                        let p = rename_problem(Problem::new(key, value, constraint), table);
+                        RollPlaneError::Invalid {
+                            key: p.key,
+                            value: p.value,
+                            constraint: p.constraint,
+                        }
+                        .into()
+                    }
+                    other => other.into(),
+                },
+                Err(b) => anyhow::Error::from(AnalysisError::Failed(b)),
+            }
+        }
+        AnalysisError::Problems { context, problems } => AnalysisError::Problems {
+            context,
+            problems: problems.into_iter().map(|p| rename_problem(p, table)).collect(),
+        }
+        .into(),
         e => e.into(),
     }
 }
@@ -106,5 +285,30 @@ mod tests {
         assert_eq!(q.value, "90");
         let p = Problem::new("tilt.sides", "[]", "name at least one side");
         assert_eq!(rename_problem(p.clone(), TILT), p);
+    }
+
+    #[test]
+    fn a_constraint_in_rad_reads_in_degrees_and_names_the_flags() {
+        let c = format!(
+            "must lie between tilt.increment = {} rad and {} rad",
+            0.01f64.to_radians(),
+            10f64.to_radians()
+        );
+        let q = rename_problem(Problem::new("tilt.coarse_increment", 20f64.to_radians(), c), TILT);
+        assert_eq!(q.key, "--coarse");
+        assert_eq!(q.value, "20");
+        assert_eq!(q.constraint, "must lie between --increment = 0.01° and 10°");
+        let c = format!("must lie in [0 rad, {} rad)", std::f64::consts::FRAC_PI_2);
+        let q = rename_problem(Problem::new("turn.slope", 1.7, c), TURN);
+        assert_eq!(q.constraint, "must lie in [0°, 90°)");
+        // A speed: m/s to km/h, and a unit that only starts like the library's is kept.
+        let q = rename_problem(
+            Problem::new("drive.speed", 30.0, "must be at most 20 m/s (not 3 m/s²)"),
+            DRIVE,
+        );
+        assert_eq!(
+            (q.value.as_str(), q.constraint.as_str()),
+            ("108", "must be at most 72 km/h (not 3 m/s²)")
+        );
     }
 }

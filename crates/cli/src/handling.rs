@@ -176,7 +176,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         step_ms: a.step_ms,
         gravity_m_s2: a.gravity,
     };
-    let r = handling::run(&t, &options, file)?;
+    let r = handling::run(&t, &options, file).map_err(|e| crate::flags::rename_analysis(e, crate::flags::HANDLING))?;
     emit_document(
         &r.doc,
         overturn_report::handling::SCHEMA,

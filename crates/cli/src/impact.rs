@@ -165,7 +165,8 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         compare_impulse: a.compare_impulse,
         restitution: a.restitution,
     };
-    let r = impact::run(&tractor, &options, file)?;
+    let r =
+        impact::run(&tractor, &options, file).map_err(|e| crate::flags::rename_analysis(e, crate::flags::IMPACT))?;
     let input = r.input(&tractor);
     emit_document(
         &r.doc,

@@ -59,7 +59,9 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         infill: Some(a.infill),
         model_mass_kg: a.model_mass_kg,
     };
-    let doc = scale::run(&t, &options, measured.as_ref())?.doc;
+    let doc = scale::run(&t, &options, measured.as_ref())
+        .map_err(|e| crate::flags::rename_analysis(e, crate::flags::SCALE))?
+        .doc;
     emit_document(
         &doc,
         overturn_report::scale::SCHEMA,

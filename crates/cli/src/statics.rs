@@ -42,7 +42,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         max_slope_deg: a.max_slope,
         gravity_m_s2: a.gravity,
     };
-    let r = statics::run(&t, &options)?;
+    let r = statics::run(&t, &options).map_err(|e| crate::flags::rename_analysis(e, crate::flags::STATIC))?;
     emit_document(
         &r.doc,
         overturn_report::statics::SCHEMA,

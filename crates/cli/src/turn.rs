@@ -56,7 +56,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         radii_m,
         gravity_m_s2: a.gravity,
     };
-    let r = turn::run(&t, &options)?;
+    let r = turn::run(&t, &options).map_err(|e| crate::flags::rename_analysis(e, crate::flags::TURN))?;
     emit_document(
         &r.doc,
         overturn_report::turn::SCHEMA,

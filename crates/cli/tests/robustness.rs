@@ -246,3 +246,90 @@ fn out_writes_the_whole_set_or_nothing() {
         "no temporaries left: {names:?}"
     );
 }
+
+/// Every command family: a bad flag's message names the flag the user typed,
+/// with the value and the constraint in the flag's unit, and never the
+/// library's domain key.
+#[test]
+fn a_bad_flag_is_named_in_every_command_family() {
+    let wheeled = example("reference_4wd.toml");
+    let rops = example("reference_4wd_rops.toml");
+    let fiat = example("fiat_666dt.toml");
+    let w = wheeled.as_str();
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (
+            vec!["tilt", w, "--coarse", "20"],
+            &["`--coarse` = 20", "--increment = 0.01°", "10°"],
+        ),
+        (
+            vec!["drive", w, "--test", "min-turning-radius", "--slope", "70"],
+            &["`--slope` = 70", "60°"],
+        ),
+        (
+            vec!["static", w, "--heading-step", "0"],
+            &["`--heading-step` = 0", "[0.01°, 180°]"],
+        ),
+        (
+            vec!["static", w, "--max-slope", "95"],
+            &["`--max-slope` = 95", "(0°, 90°)"],
+        ),
+        (
+            vec!["turn", w, "--slope", "95", "--heading", "0"],
+            &["`--slope` = 95", "[0°, 90°)"],
+        ),
+        (vec!["scale", w, "--scale", "1e9"], &["`--scale` = 1000000000"]),
+        (
+            vec!["backward", w, "--slope", "10", "--pitch", "5", "--drawbar-height", "-1"],
+            &["`--drawbar-height` = -1"],
+        ),
+        (
+            vec!["handling", &fiat, "--scenario", "j-turn", "--step-ms", "100"],
+            &["`--step-ms` = 100", "5 ms"],
+        ),
+        (
+            vec!["handling", &fiat, "--scenario", "j-turn", "--duration", "700"],
+            &["`--duration` = 700"],
+        ),
+        (
+            vec!["impact", &rops, "--scenario", "bank", "--step-before", "0"],
+            &["`--step-before` = 0"],
+        ),
+        (
+            vec!["impact", &rops, "--scenario", "bank", "--step-after", "1"],
+            &["`--step-after` = 1"],
+        ),
+        (
+            vec![
+                "impact",
+                &rops,
+                "--scenario",
+                "bank",
+                "--compare-impulse",
+                "--restitution",
+                "2",
+            ],
+            &["`--restitution` = 2"],
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = run(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for e in expected {
+            assert!(err.contains(e), "{args:?}: expected {e:?} in {err}");
+        }
+        for key in [
+            "tilt.",
+            "drive.",
+            "static.",
+            "general.",
+            "turn.",
+            "scale.",
+            "backward.",
+            "impact.",
+            " rad",
+        ] {
+            assert!(!err.contains(key), "{args:?}: a domain key or radians in {err}");
+        }
+    }
+}

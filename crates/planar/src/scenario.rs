@@ -156,7 +156,7 @@ impl Scenario {
             );
         }
         if c.positive("step_s", self.step) && !(1e-5..=MAX_STEP).contains(&self.step) {
-            c.push("step_s", self.step, format!("must lie between 1e-5 and {MAX_STEP} s"));
+            c.push("step_s", self.step, format!("must lie between 1e-5 s and {MAX_STEP} s"));
         }
         if c.positive("output_interval_s", self.output_interval) {
             if self.output_interval < self.step {

@@ -339,7 +339,7 @@ impl DrivingTest {
             return Err(Rigid3dError::invalid(
                 "drive.slope",
                 o.slope,
-                "must lie in [0, 60°) ([0, 1.0472) rad)",
+                format!("must be at least 0 rad and below {} rad", 60f64.to_radians()),
             ));
         }
         if !o.heading.is_finite() {
@@ -391,8 +391,7 @@ impl DrivingTest {
                         "drive.steer",
                         steer_rad,
                         format!(
-                            "must not exceed the steering lock wheels.max_steer_angle_deg = {:.2}° ({:.4} rad)",
-                            w.max_steer.to_degrees(),
+                            "must not exceed the steering lock (wheels.max_steer_angle_deg) of {} rad",
                             w.max_steer
                         ),
                     ));

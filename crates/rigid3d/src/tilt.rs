@@ -246,6 +246,12 @@ pub fn tilt_table_test(t: &Tractor, contacts: &ContactModel, opts: &TiltOptions)
     TiltTableTest::new(t, contacts, opts)?.run()
 }
 
+// The limits of the options, as the round degree values they are; the
+// messages state them in rad (the options' unit).
+const MAX_INCREMENT_DEG: f64 = 5.0;
+const MAX_COARSE_INCREMENT_DEG: f64 = 10.0;
+const MAX_ANGLE_DEG: f64 = 89.0;
+
 fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
     let pos = |k: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
@@ -255,33 +261,34 @@ fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
         }
     };
     pos("tilt.increment", o.increment)?;
-    if o.increment > 5f64.to_radians() {
+    if o.increment > MAX_INCREMENT_DEG.to_radians() {
         return Err(Rigid3dError::invalid(
             "tilt.increment",
             o.increment,
-            "must be at most 5° (0.0873 rad)",
+            format!("must be at most {} rad", MAX_INCREMENT_DEG.to_radians()),
         ));
     }
     if let Some(c) = o.coarse_increment {
         pos("tilt.coarse_increment", c)?;
-        if c < o.increment || c > 10f64.to_radians() {
+        if c < o.increment || c > MAX_COARSE_INCREMENT_DEG.to_radians() {
             return Err(Rigid3dError::invalid(
                 "tilt.coarse_increment",
                 c,
                 format!(
-                    "must lie between tilt.increment = {} rad and 10° (0.1745 rad)",
-                    o.increment
+                    "must lie between tilt.increment = {} rad and {} rad",
+                    o.increment,
+                    MAX_COARSE_INCREMENT_DEG.to_radians()
                 ),
             ));
         }
     }
     pos("tilt.ramp_rate", o.ramp_rate)?;
     pos("tilt.max_angle", o.max_angle)?;
-    if o.max_angle > 89f64.to_radians() {
+    if o.max_angle > MAX_ANGLE_DEG.to_radians() {
         return Err(Rigid3dError::invalid(
             "tilt.max_angle",
             o.max_angle,
-            "must be below 89° (1.5533 rad)",
+            format!("must be below {} rad", MAX_ANGLE_DEG.to_radians()),
         ));
     }
     pos("tilt.settle_tolerance", o.settle_tolerance)?;

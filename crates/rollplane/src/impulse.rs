@@ -28,9 +28,11 @@ use super::{body_axes, point_velocity, roll_moment, RollPlaneError, RollPlaneMod
 /// Settings of the impulse model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImpulseSettings {
-    /// Coefficient of restitution of the normal velocity at an impact. Default 0 (plastic).
+    /// `impact.restitution`: coefficient of restitution of the normal velocity
+    /// at an impact, in [0, 1]. Default 0 (plastic).
     pub restitution: f64,
-    /// Runge–Kutta step between impacts, s. Default 0.5 ms.
+    /// `impact.impulse_step`: Runge–Kutta step between impacts, s, in (0, 0.01].
+    /// Default 0.5 ms.
     pub step: f64,
     /// Longest simulated time, s. Default 8.
     pub duration: f64,
@@ -450,14 +452,14 @@ pub fn simulate(
 fn check_settings(settings: &ImpulseSettings) -> Result<(), RollPlaneError> {
     if !(settings.step > 0.0 && settings.step <= 0.01) {
         return Err(RollPlaneError::Invalid {
-            key: "impulse_model.step_s".into(),
+            key: "impact.impulse_step".into(),
             value: settings.step.to_string(),
             constraint: "must lie in (0, 0.01] s".into(),
         });
     }
     if !(0.0..=1.0).contains(&settings.restitution) {
         return Err(RollPlaneError::Invalid {
-            key: "impulse_model.restitution".into(),
+            key: "impact.restitution".into(),
             value: settings.restitution.to_string(),
             constraint: "must lie between 0 and 1".into(),
         });

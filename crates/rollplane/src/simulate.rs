@@ -27,13 +27,16 @@ use super::{body_axes, point_velocity, roll_moment, ContactPointModel, RollPlane
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationSettings {
-    /// Step before the first impact, s. Default 1 ms (Chisholm 1979, §5.3).
+    /// `impact.step_before`: step before the first impact, s, in (0, 0.01].
+    /// Default 1 ms (Chisholm 1979, §5.3).
     pub step_before_impact: f64,
-    /// Step from the approach of the first impact on, s. Default 0.5 ms (Chisholm 1979, §5.3).
+    /// `impact.step_after`: step from the approach of the first impact on, s,
+    /// in (0, 0.01]. Default 0.5 ms (Chisholm 1979, §5.3).
     pub step_after_impact: f64,
-    /// Longest simulated time, s. Default 8.
+    /// `impact.duration`: longest simulated time, s, in (0, 600]. Default 8.
     pub duration: f64,
-    /// Interval of the recorded time series, s; `None` records none (fastest). Default 0.01.
+    /// `impact.output_interval`: interval of the recorded time series, s,
+    /// positive; `None` records none (fastest). Default 0.01.
     pub output_interval: Option<f64>,
     /// The tractor is at rest when its CoG moves slower than this, m/s. Default 0.05.
     pub rest_speed: f64,
@@ -41,7 +44,7 @@ pub struct SimulationSettings {
     pub rest_roll_rate: f64,
     /// … for this long, s. Default 0.3.
     pub rest_time: f64,
-    /// Gravity, m/s². Default 9.80665.
+    /// `impact.gravity`: gravity, m/s², positive. Default 9.80665.
     pub gravity: f64,
 }
 
@@ -964,23 +967,23 @@ fn check_settings(s: &SimulationSettings) -> Result<(), RollPlaneError> {
         })
     };
     for (k, v) in [
-        ("integration.step_before_impact_s", s.step_before_impact),
-        ("integration.step_after_impact_s", s.step_after_impact),
+        ("impact.step_before", s.step_before_impact),
+        ("impact.step_after", s.step_after_impact),
     ] {
         if !(v > 0.0 && v <= 0.01) {
             return bad(k, v, "must lie in (0, 0.01] s");
         }
     }
     if !(s.duration > 0.0 && s.duration <= 600.0) {
-        return bad("duration_s", s.duration, "must lie in (0, 600] s");
+        return bad("impact.duration", s.duration, "must lie in (0, 600] s");
     }
     if let Some(o) = s.output_interval {
         if !(o > 0.0 && o.is_finite()) {
-            return bad("output_interval_s", o, "must be greater than zero");
+            return bad("impact.output_interval", o, "must be greater than zero");
         }
     }
     if !(s.gravity > 0.0 && s.gravity.is_finite()) {
-        return bad("gravity_m_s2", s.gravity, "must be greater than zero");
+        return bad("impact.gravity", s.gravity, "must be greater than zero");
     }
     Ok(())
 }

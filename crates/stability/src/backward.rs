@@ -44,6 +44,7 @@ pub struct BackwardOptions {
     pub gravity: f64,
     /// Height of the drawbar (line of pull, horizontal) above the ground, m.
     /// Default: the rear axle height.
+    /// Domain key `backward.drawbar_height`.
     pub drawbar_height: Option<f64>,
 }
 
@@ -154,7 +155,7 @@ pub fn analyse(t: &Tractor, options: &BackwardOptions) -> Result<BackwardAnalysi
     let hd = options.drawbar_height.unwrap_or(body.axle_height);
     if !(hd > 0.0 && hd.is_finite()) {
         return Err(StabilityError::InvalidOption {
-            option: "--drawbar-height".into(),
+            option: "backward.drawbar_height".into(),
             value: format!("{hd}"),
             constraint: "must be a positive height in metres".into(),
         });

@@ -58,10 +58,12 @@ pub struct GeneralOptions {
     /// Needs the stiffness keys in the tractor file. Default `false` (rigid).
     pub compliance: bool,
     /// Largest slope searched, rad. Default 89°.
+    /// Domain key `general.max_slope`.
     pub max_slope: f64,
     /// Gravity, m/s²: sets the contact loads, hence the deflections under
     /// compliance (rigid angles do not depend on it), and turns tilts into
     /// accelerations in a turn. Default 9.80665.
+    /// Domain key `general.gravity`.
     pub gravity: f64,
 }
 

@@ -27,16 +27,17 @@ pub mod turn;
 
 use overturn_model::ModelError;
 
-/// Check a gravity option: a positive, finite number of m/s².
+/// Check a gravity option (domain key `general.gravity`): a positive, finite
+/// number of m/s².
 pub fn check_gravity(g: f64) -> Result<(), StabilityError> {
     if g > 0.0 && g.is_finite() {
         Ok(())
     } else {
-        Err(StabilityError::InvalidOption {
-            option: "--gravity".into(),
-            value: format!("{g}"),
-            constraint: "must be a positive number of m/s²".into(),
-        })
+        Err(StabilityError::option(
+            "general.gravity",
+            g,
+            "must be a positive number of m/s²",
+        ))
     }
 }
 
@@ -57,7 +58,8 @@ pub enum StabilityError {
     /// An option has an impossible value.
     #[error("`{option}` = {value}: {constraint}")]
     InvalidOption {
-        /// Option name.
+        /// The option's domain key (`static.heading_step`), its value and
+        /// the constraint in the option's unit (SI, rad).
         option: String,
         /// Its value.
         value: String,
@@ -67,4 +69,15 @@ pub enum StabilityError {
     /// The numerics failed (with the numbers that show why).
     #[error("numerical failure: {0}")]
     Numerical(String),
+}
+
+impl StabilityError {
+    /// An invalid option: its domain key, value and constraint.
+    pub fn option(key: &str, value: impl std::fmt::Display, constraint: impl Into<String>) -> Self {
+        StabilityError::InvalidOption {
+            option: key.into(),
+            value: value.to_string(),
+            constraint: constraint.into(),
+        }
+    }
 }

@@ -27,7 +27,7 @@ impl ModelMaterial {
     /// A named material (see `overturn_model::mass::MATERIALS`) with an infill.
     pub fn named(name: &str, infill: f64) -> Result<ModelMaterial, StabilityError> {
         let density = material_density(name).ok_or_else(|| StabilityError::InvalidOption {
-            option: "--material".into(),
+            option: "scale.material".into(),
             value: name.into(),
             constraint: format!(
                 "must be one of {}",
@@ -45,14 +45,14 @@ impl ModelMaterial {
     pub fn new(density: f64, infill: f64) -> Result<ModelMaterial, StabilityError> {
         if !(density > 0.0 && density.is_finite()) {
             return Err(StabilityError::InvalidOption {
-                option: "--density".into(),
+                option: "scale.density".into(),
                 value: format!("{density}"),
                 constraint: "must be a positive density in kg/m³".into(),
             });
         }
         if !(infill > 0.0 && infill <= 1.0) {
             return Err(StabilityError::InvalidOption {
-                option: "--infill".into(),
+                option: "scale.infill".into(),
                 value: format!("{infill}"),
                 constraint: "must lie in (0, 1]".into(),
             });
@@ -65,10 +65,12 @@ impl ModelMaterial {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScaleOptions {
     /// Scale denominator n (the model is 1:n).
+    /// Domain key `scale.n`.
     pub n: f64,
     /// Printing material; `None` keeps the full-size materials (masses ÷ n³).
     pub material: Option<ModelMaterial>,
     /// Target mass of the finished miniature, kg. Default: the full-size mass ÷ n³.
+    /// Domain key `scale.model_mass`.
     pub model_mass: Option<f64>,
 }
 
@@ -172,7 +174,7 @@ pub fn analyse(
     let n = options.n;
     if !(1e-3..=1e3).contains(&n) {
         return Err(StabilityError::InvalidOption {
-            option: "--scale".into(),
+            option: "scale.n".into(),
             value: format!("{n}"),
             constraint: "must be a scale denominator between 0.001 and 1000 (the model is 1:n)".into(),
         });
@@ -180,7 +182,7 @@ pub fn analyse(
     if let Some(m) = options.model_mass {
         if !(m > 0.0 && m.is_finite()) {
             return Err(StabilityError::InvalidOption {
-                option: "--model-mass-kg".into(),
+                option: "scale.model_mass".into(),
                 value: format!("{m}"),
                 constraint: "must be a positive mass in kg".into(),
             });

@@ -16,8 +16,10 @@ pub struct StaticOptions {
     /// Options of the general method (compliance, maximum slope).
     pub general: GeneralOptions,
     /// Heading step of the critical-slope sweep, rad. Default 1°.
+    /// Domain key `static.heading_step`.
     pub heading_step: f64,
     /// Slope step of the contact-force curves, rad. Default 0.25°.
+    /// Domain key `static.curve_step`.
     pub curve_step: f64,
 }
 
@@ -34,26 +36,28 @@ impl Default for StaticOptions {
 impl StaticOptions {
     /// Check the options.
     pub fn validate(&self) -> Result<(), StabilityError> {
-        let bad = |option: &str, value: f64, constraint: &str| StabilityError::InvalidOption {
-            option: option.into(),
-            value: format!("{}", value.to_degrees()),
-            constraint: constraint.into(),
-        };
-        if !(self.heading_step >= 0.01f64.to_radians() && self.heading_step <= PI) {
+        let bad = StabilityError::option;
+        let (min_heading_step, min_curve_step, max_curve_step) =
+            (0.01f64.to_radians(), 0.001f64.to_radians(), 10f64.to_radians());
+        if !(self.heading_step >= min_heading_step && self.heading_step <= PI) {
             return Err(bad(
-                "--heading-step",
+                "static.heading_step",
                 self.heading_step,
-                "must lie in [0.01, 180] degrees",
+                format!("must lie in [{min_heading_step} rad, {PI} rad]"),
             ));
         }
-        if !(self.curve_step >= 0.001f64.to_radians() && self.curve_step <= 10f64.to_radians()) {
-            return Err(bad("--curve-step", self.curve_step, "must lie in [0.001, 10] degrees"));
+        if !(self.curve_step >= min_curve_step && self.curve_step <= max_curve_step) {
+            return Err(bad(
+                "static.curve_step",
+                self.curve_step,
+                format!("must lie in [{min_curve_step} rad, {max_curve_step} rad]"),
+            ));
         }
         if !(self.general.max_slope > 0.0 && self.general.max_slope < FRAC_PI_2) {
             return Err(bad(
-                "--max-slope",
+                "general.max_slope",
                 self.general.max_slope,
-                "must lie in (0, 90) degrees",
+                format!("must lie in (0 rad, {FRAC_PI_2} rad)"),
             ));
         }
         crate::check_gravity(self.general.gravity)

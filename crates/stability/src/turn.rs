@@ -58,8 +58,10 @@ impl TurnDirection {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlopeState {
     /// Inclination θ, rad.
+    /// Domain key `turn.slope`.
     pub slope: f64,
     /// Heading β, rad (docs/conventions.md).
+    /// Domain key `turn.heading`.
     pub heading: f64,
 }
 
@@ -121,18 +123,18 @@ pub fn analyse(
     crate::check_gravity(gravity)?;
     if let Some(s) = slope {
         if !(s.slope >= 0.0 && s.slope < std::f64::consts::FRAC_PI_2) {
-            return Err(StabilityError::InvalidOption {
-                option: "--slope".into(),
-                value: format!("{}", s.slope.to_degrees()),
-                constraint: "must lie in [0, 90) degrees".into(),
-            });
+            return Err(StabilityError::option(
+                "turn.slope",
+                s.slope,
+                format!("must lie in [0 rad, {} rad)", std::f64::consts::FRAC_PI_2),
+            ));
         }
         if !s.heading.is_finite() {
-            return Err(StabilityError::InvalidOption {
-                option: "--heading".into(),
-                value: format!("{}", s.heading.to_degrees()),
-                constraint: "must be a finite angle in degrees".into(),
-            });
+            return Err(StabilityError::option(
+                "turn.heading",
+                s.heading,
+                "must be a finite angle",
+            ));
         }
     }
     let model = GeneralModel::new(t, *options)?;

@@ -94,7 +94,7 @@ fn non_finite_heading_is_refused() {
     let e = turn::analyse(&t, TurnDirection::Left, s, &GeneralOptions::default())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("--heading"), "{e}");
+    assert!(e.contains("turn.heading"), "{e}");
 }
 
 #[test]
