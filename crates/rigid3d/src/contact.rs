@@ -329,23 +329,23 @@ struct ValueChoice<'a> {
 impl ValueChoice<'_> {
     /// A stiffness or length from the file, if file values are used.
     fn file(&self, v: Option<f64>) -> Option<Sourced> {
-        self.from_file(v, true)
+        self.read(v, true)
     }
 
     /// A damping value from the file, if file dampings are used.
     fn damping(&self, v: Option<f64>) -> Option<Sourced> {
-        self.from_file(v, self.model.file_damping)
+        self.read(v, self.model.file_damping)
     }
 
     /// The friction: the option, else the file's (if file frictions are
     /// used), else the preset's.
     fn friction(&self, v: Option<f64>, preset: f64) -> Sourced {
         self.friction_override
-            .or(self.from_file(v, self.model.file_friction))
+            .or(self.read(v, self.model.file_friction))
             .unwrap_or(Sourced::preset(preset))
     }
 
-    fn from_file(&self, v: Option<f64>, kind_used: bool) -> Option<Sourced> {
+    fn read(&self, v: Option<f64>, kind_used: bool) -> Option<Sourced> {
         if self.model.use_file_values && kind_used {
             v.map(|value| Sourced {
                 value,

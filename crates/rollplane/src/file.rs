@@ -398,7 +398,7 @@ fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
             "applies only to attitude = \"state\"",
         );
     }
-    let start = match attitude {
+    match attitude {
         Attitude::Tipping => Start::Tipping {
             edge_distance,
             roll_rate,
@@ -429,8 +429,7 @@ fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
                 roll_rate,
             }
         }
-    };
-    start
+    }
 }
 
 /// `duration_s`, `[integration]` and `[impulse_model]`.
