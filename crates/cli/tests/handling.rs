@@ -234,7 +234,7 @@ fn bad_input_is_named() {
     );
     fails(
         &["handling", &tractor, "--scenario", "j-turn", "--step-ms", "20"],
-        &["step_s", "0.005"],
+        &["`--step-ms` = 20", "5 ms"],
     );
     fails(
         &[

@@ -156,7 +156,7 @@ fn bad_input_exits_with_2_and_names_the_key() {
         (vec!["impact", &t, "--soil", "mud"], "--soil"),
         (
             vec!["impact", &t, "--step-after", "0.5"],
-            "integration.step_after_impact_s",
+            "`--step-after` = 0.5",
         ),
         (
             vec!["impact", &t, "--scenario", "no_such_file.toml"],
