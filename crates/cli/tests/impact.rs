@@ -154,10 +154,7 @@ fn bad_input_exits_with_2_and_names_the_key() {
             "apply to --scenario bank",
         ),
         (vec!["impact", &t, "--soil", "mud"], "--soil"),
-        (
-            vec!["impact", &t, "--step-after", "0.5"],
-            "`--step-after` = 0.5",
-        ),
+        (vec!["impact", &t, "--step-after", "0.5"], "`--step-after` = 0.5"),
         (
             vec!["impact", &t, "--scenario", "no_such_file.toml"],
             "no_such_file.toml",
