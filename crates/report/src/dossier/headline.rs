@@ -268,6 +268,14 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
                 verdict: h.min_turning_radius_source.clone().unwrap_or_default(),
                 within: None,
             },
+            (_, None) if h.critical_lateral_accel_m_s2.is_some() => StandardDoc {
+                quantity: q.into(),
+                value: "not computed".into(),
+                source: "turn".into(),
+                standard: None,
+                verdict: "no minimum turning radius: the drive test did not run (see its entry)".into(),
+                within: None,
+            },
             _ => missing(q, "turn"),
         },
     );
