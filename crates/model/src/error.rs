@@ -25,11 +25,19 @@ impl Problem {
     }
 }
 
-/// A number whose plain decimal form is long (1e308 prints 309 digits, 1e-300
-/// three hundred zeros) in scientific notation; anything else as it is.
+/// A number whose plain decimal form is mostly zeros (1e308 prints 309 digits,
+/// 1e-300 three hundred zeros) in scientific notation; anything else, every
+/// significant digit included, as it is.
 fn compact_number(text: String) -> String {
     match text.parse::<f64>() {
-        Ok(v) if text.len() > 20 && v.is_finite() => format!("{v:e}"),
+        Ok(v) if v.is_finite() => {
+            let scientific = format!("{v:e}");
+            if scientific.len() + 4 < text.len() {
+                scientific
+            } else {
+                text
+            }
+        }
         _ => text,
     }
 }
@@ -262,6 +270,10 @@ mod tests {
         assert_eq!(Problem::new("k", 1e-300, "c").value, "1e-300");
         assert_eq!(Problem::new("k", 0.1 + 0.2, "c").value, "0.30000000000000004");
         assert_eq!(Problem::new("k", "(missing)", "c").value, "(missing)");
+        // Every digit of a plain number stays (messages quote the value given).
+        let radians = (-1f64).to_radians();
+        assert_eq!(Problem::new("k", radians, "c").value, radians.to_string());
+        assert_eq!(Problem::new("k", 0.0005, "c").value, "0.0005");
     }
 
     #[derive(serde::Deserialize, Debug)]
