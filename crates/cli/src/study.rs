@@ -2,8 +2,8 @@
 //!
 //! The study directory: `study.json` (the study and its base files' texts, so
 //! that a merge or a resume needs nothing else), `chunks/` (one JSON file per
-//! finished chunk, written whole or not at all), and the outputs `cases.csv`
-//! and `summary.json`, written once every case of the study is there.
+//! finished chunk, written whole or not at all), and the outputs `cases.csv`,
+//! `cases.parquet` and `summary.json`, written once every case of the study is there.
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -26,8 +26,8 @@ use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, Format
 /// Run a study: one analysis over a grid, samples or a Sobol design of its
 /// inputs (schema `overturn.study.v1`, see docs/studies.md). Cases run in
 /// parallel and are written as they finish to DIR/chunks; `--resume` computes
-/// only what is missing. Writes DIR/cases.csv and DIR/summary.json and prints
-/// the summary.
+/// only what is missing. Writes DIR/cases.csv, DIR/cases.parquet and
+/// DIR/summary.json and prints the summary.
 #[derive(Debug, clap::Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
@@ -380,6 +380,8 @@ fn write_outputs(dir: &Path, m: &Manifest, study: &Study, rows: &[Row]) -> anyho
             &dir.join("cases.csv"),
             overturn_study::table::csv(study, rows).as_bytes(),
         )?;
+        let parquet = overturn_study::table::parquet(study, rows).map_err(|e| anyhow!("{e}"))?;
+        write_atomic(&dir.join("cases.parquet"), &parquet)?;
         write_atomic(&dir.join("summary.json"), json.as_bytes())?;
         Ok(())
     };
@@ -503,7 +505,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         &summary,
         a.format,
         &format!(
-            "\n{done}\nwrote study.json, cases.csv and summary.json to {}\n",
+            "\n{done}\nwrote study.json, cases.csv, cases.parquet and summary.json to {}\n",
             dir.display()
         ),
     )
@@ -541,7 +543,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
         &summary,
         a.format,
         &format!(
-            "\nmerged {} cases from {} directories; wrote study.json, cases.csv and summary.json to {}\n",
+            "\nmerged {} cases from {} directories; wrote study.json, cases.csv, cases.parquet and summary.json to {}\n",
             rows.len(),
             a.dirs.len(),
             a.out.display()

@@ -264,7 +264,7 @@ fn mc_study(dir: &Path) -> PathBuf {
     )
 }
 
-const OUTPUTS: [&str; 2] = ["cases.csv", "summary.json"];
+const OUTPUTS: [&str; 3] = ["cases.csv", "cases.parquet", "summary.json"];
 
 fn same_outputs(a: &Path, b: &Path) {
     for f in OUTPUTS {
@@ -287,6 +287,7 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     run_ok(&["study", s, "--out", &d("s0"), "--shard", "0/2", "--quiet"]);
     run_ok(&["study", s, "--out", &d("s1"), "--shard", "1/2", "--quiet"]);
     assert!(!dir.join("s0/cases.csv").exists(), "a shard alone writes no tables");
+    assert!(!dir.join("s0/cases.parquet").exists(), "a shard alone writes no tables");
     run_ok(&["study", "merge", &d("s0"), &d("s1"), "--out", &d("merged")]);
     same_outputs(&dir.join("t1"), &dir.join("merged"));
     // A merge with a shard missing names the missing cases.
@@ -296,6 +297,7 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     // Kill + resume: a run that lost its middle chunk recomputes only that one.
     std::fs::remove_file(dir.join("t2/chunks/shard-0-of-1-chunk-00000001.json")).unwrap();
     std::fs::remove_file(dir.join("t2/cases.csv")).unwrap();
+    std::fs::remove_file(dir.join("t2/cases.parquet")).unwrap();
     let text = run_ok(&["study", s, "--out", &d("t2"), "--resume", "--quiet"]);
     assert!(text.contains("computed 1024 cases"), "{text}");
     same_outputs(&dir.join("t1"), &dir.join("t2"));

@@ -270,9 +270,83 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     let resumed = merge_chunks(&s, &sink.chunks).unwrap();
     assert_eq!(resumed, rows);
     assert_eq!(summarize(&s, &resumed).unwrap().to_string(), summary.to_string());
+    let table = overturn_study::table::parquet(&s, &rows).unwrap();
+    assert_eq!(overturn_study::table::parquet(&s, &merged).unwrap(), table);
+    assert_eq!(overturn_study::table::parquet(&s, &resumed).unwrap(), table);
     // Nothing left to do.
     let report = run(&s, ShardSpec::ALL, lever_with_failures, &mut sink, &NoProgress).unwrap();
     assert_eq!(report.computed, 0);
+}
+
+/// The Parquet table read back with parquet's own reader: the CSV's columns,
+/// the types of docs/studies.md and, row by row, the CSV's values.
+#[test]
+fn parquet_table_reads_back_as_the_csv() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let body = format!(
+        "{}[[vary]]\nkey = \"option:side\"\nvalues = [\"left\", \"right\"]\n\
+         [[vary]]\nkey = \"option:compliance\"\nvalues = [true, false]\n",
+        mixed_body()
+    );
+    let s = study(&body);
+    let (rows, _) = run_all(&s, lever_with_failures);
+    let bytes = overturn_study::table::parquet(&s, &rows).unwrap();
+    let csv = overturn_study::table::csv(&s, &rows);
+    let path = std::env::temp_dir().join(format!("overturn-study-{}.parquet", std::process::id()));
+    std::fs::write(&path, &bytes).unwrap();
+    let reader = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let meta = reader.metadata().file_metadata();
+    assert_eq!(meta.num_rows(), rows.len() as i64);
+    let kv = meta.key_value_metadata().unwrap();
+    assert!(kv.iter().any(|k| k.key == "overturn.study_hash" && k.value.as_deref() == Some(s.hash())));
+    let mut lines = csv.lines();
+    let header: Vec<String> = meta
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    assert_eq!(header.join(","), lines.next().unwrap());
+    assert_eq!(
+        header,
+        [
+            "case",
+            "tractor:mass.cog_m[2] (m)",
+            "tractor:wheels.rear_track_m (m)",
+            "tractor:mass.cog_m[1] (m)",
+            "option:side",
+            "option:compliance",
+            "angle (deg)",
+            "nothing",
+            "h",
+            "status",
+            "message"
+        ]
+    );
+    let mut n = 0;
+    for (row, line) in reader.get_row_iter(None).unwrap().zip(lines) {
+        let row = row.unwrap();
+        let fields: Vec<String> = row
+            .get_column_iter()
+            .enumerate()
+            .map(|(j, (_, f))| match (j, f) {
+                (0, Field::Long(i)) => i.to_string(),
+                (1..=3 | 6..=8, Field::Double(x)) => x.to_string(),
+                (6..=8, Field::Null) => String::new(),
+                (4 | 9 | 10, Field::Str(t)) => t.clone(),
+                (5, Field::Bool(b)) => b.to_string(),
+                (j, f) => panic!("column {j}: unexpected {f:?}"),
+            })
+            .collect();
+        assert_eq!(fields.join(","), line);
+        n += 1;
+    }
+    assert_eq!(n, rows.len());
+    assert!(csv.contains(",failed,case 5 fails on purpose\n") && csv.contains(",,"));
+    // The same rows give the same bytes.
+    assert_eq!(overturn_study::table::parquet(&s, &rows).unwrap(), bytes);
 }
 
 #[test]

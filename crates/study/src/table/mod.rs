@@ -1,8 +1,14 @@
-//! The rows as tables: CSV text (units in the header) and, in the command
-//! line's hands, files. No I/O here.
+//! The rows as tables: CSV text and Parquet bytes, with the same columns and
+//! the unit of each in its name (`cog_m (m)`). No I/O here: the command line
+//! writes the bytes to files.
 
-use crate::design::{InputValue, Study};
-use crate::run::Row;
+use crate::design::Study;
+
+mod csv;
+mod parquet;
+
+pub use self::csv::csv;
+pub use self::parquet::{column_types, parquet, ParquetColumnType, ROW_GROUP_CASES};
 
 /// Unit suffixes of the file and document keys, longest first, with the unit
 /// they stand for.
@@ -80,50 +86,14 @@ pub fn columns(study: &Study) -> Vec<Column> {
     c
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// The rows as CSV: a header of `name (unit)` (just `name` without a unit),
-/// one line per row in the given order; numbers in the shortest form that
-/// reads back to the same value, a missing output empty.
-pub fn csv(study: &Study, rows: &[Row]) -> String {
-    let header: Vec<String> = columns(study)
-        .iter()
-        .map(|c| match c.unit {
-            Some(u) => csv_field(&format!("{} ({u})", c.name)),
-            None => csv_field(&c.name),
-        })
-        .collect();
-    let mut out = header.join(",");
-    out.push('\n');
-    for r in rows {
-        out.push_str(&r.case.to_string());
-        for v in &r.inputs {
-            out.push(',');
-            match v {
-                InputValue::Number(x) => out.push_str(&x.to_string()),
-                InputValue::Text(s) => out.push_str(&csv_field(s)),
-                InputValue::Bool(b) => out.push_str(&b.to_string()),
-            }
+impl Column {
+    /// The column's header: `name (unit)`, or `name` without a unit.
+    pub fn header(&self) -> String {
+        match self.unit {
+            Some(u) => format!("{} ({u})", self.name),
+            None => self.name.clone(),
         }
-        for v in &r.outputs {
-            out.push(',');
-            if let Some(x) = v {
-                out.push_str(&x.to_string());
-            }
-        }
-        out.push(',');
-        out.push_str(r.status.name());
-        out.push(',');
-        out.push_str(&csv_field(&r.message));
-        out.push('\n');
     }
-    out
 }
 
 #[cfg(test)]
@@ -138,12 +108,5 @@ mod tests {
         assert_eq!(unit_of_path("tractor:mass.inertia_kg_m2[0]"), Some("kg·m²"));
         assert_eq!(unit_of_path("option:side"), None);
         assert_eq!(unit_of_path("stops"), None);
-    }
-
-    #[test]
-    fn fields_are_quoted_when_needed() {
-        assert_eq!(csv_field("a,b"), "\"a,b\"");
-        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
-        assert_eq!(csv_field("plain"), "plain");
     }
 }

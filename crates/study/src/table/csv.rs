@@ -1,0 +1,57 @@
+//! The rows as CSV text.
+
+use super::columns;
+use crate::design::{InputValue, Study};
+use crate::run::Row;
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The rows as CSV: a header of `name (unit)` (just `name` without a unit),
+/// one line per row in the given order; numbers in the shortest form that
+/// reads back to the same value, a missing output empty.
+pub fn csv(study: &Study, rows: &[Row]) -> String {
+    let header: Vec<String> = columns(study).iter().map(|c| csv_field(&c.header())).collect();
+    let mut out = header.join(",");
+    out.push('\n');
+    for r in rows {
+        out.push_str(&r.case.to_string());
+        for v in &r.inputs {
+            out.push(',');
+            match v {
+                InputValue::Number(x) => out.push_str(&x.to_string()),
+                InputValue::Text(s) => out.push_str(&csv_field(s)),
+                InputValue::Bool(b) => out.push_str(&b.to_string()),
+            }
+        }
+        for v in &r.outputs {
+            out.push(',');
+            if let Some(x) = v {
+                out.push_str(&x.to_string());
+            }
+        }
+        out.push(',');
+        out.push_str(r.status.name());
+        out.push(',');
+        out.push_str(&csv_field(&r.message));
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_are_quoted_when_needed() {
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(csv_field("plain"), "plain");
+    }
+}
