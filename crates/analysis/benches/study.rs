@@ -70,7 +70,11 @@ fn bench(c: &mut Criterion) {
             overturn_model::Tractor::from_file(&f).unwrap()
         })
         .collect();
-    let options = statics::Options::default();
+    let paths = s.output_paths();
+    let options = statics::Options {
+        parts: statics::parts_for_paths(&paths),
+        ..Default::default()
+    };
     let mut g = c.benchmark_group("static_cases");
     g.throughput(Throughput::Elements(CASES));
     g.sample_size(10);
@@ -95,8 +99,15 @@ fn bench(c: &mut Criterion) {
                         &s,
                         ShardSpec::ALL,
                         |c| {
-                            overturn_analysis::document_from_trees(Analysis::Static, c.tractor, None, "", &c.options)
-                                .map_err(|e| overturn_study::CaseFailure::failed(e.to_string()))
+                            overturn_analysis::document_from_trees(
+                                Analysis::Static,
+                                c.tractor,
+                                None,
+                                "",
+                                &c.options,
+                                overturn_analysis::Reads::Paths(&paths),
+                            )
+                            .map_err(|e| overturn_study::CaseFailure::failed(e.to_string()))
                         },
                         &mut sink,
                         &NoProgress,

@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use crate::tilt::ContactChoice;
 use crate::{heading_needs_slope, AnalysisError};
+use crate::{option_key, same, OptionKey};
 
 /// Named driving tests (`--test`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -16,6 +17,24 @@ pub enum DriveTest {
     /// Minimum turning radius (tracks counter-rotating at 0.04 km/h, or full lock at 2 km/h).
     MinTurningRadius,
 }
+
+fn km_h(v: f64) -> f64 {
+    v / KMH
+}
+
+/// The test's domain keys (`overturn_rigid3d::DriveOptions`) and the options that set them.
+pub const OPTION_KEYS: &[OptionKey] = &[
+    option_key("drive.slope", "slope_deg", f64::to_degrees),
+    option_key("drive.heading", "heading_deg", f64::to_degrees),
+    option_key("drive.steer", "steer_deg", f64::to_degrees),
+    option_key("drive.speed", "speed_kmh", km_h),
+    option_key("drive.left_track", "left_track_kmh", km_h),
+    option_key("drive.right_track", "right_track_kmh", km_h),
+    option_key("drive.duration_s", "duration_s", same),
+    option_key("drive.ramp_s", "ramp_s", same),
+    option_key("drive.fit_after_s", "fit_after_s", same),
+    option_key("drive.step_s", "step_s", same),
+];
 
 /// Options of `overturn drive`, with the flags' names, units and defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize)]

@@ -197,22 +197,55 @@ pub fn document(
     scenario: Option<ScenarioText<'_>>,
     options: &toml::Table,
 ) -> Result<serde_json::Value, AnalysisError> {
+    document_reading(analysis, tractor, scenario, options, Reads::All)
+}
+
+/// What a caller reads from a document.
+#[derive(Debug, Clone, Copy)]
+pub enum Reads<'a> {
+    /// The whole document ([`document`]).
+    All,
+    /// Only these dotted paths (a study's outputs): the analysis may leave out
+    /// what no path reaches (the static analysis's heading sweep,
+    /// [`statics::parts_for_paths`]); the values at the paths are the same,
+    /// bit for bit.
+    Paths(&'a [String]),
+}
+
+/// [`document`] for a caller that reads only `reads` of it.
+pub fn document_reading(
+    analysis: Analysis,
+    tractor: &Tractor,
+    scenario: Option<ScenarioText<'_>>,
+    options: &toml::Table,
+    reads: Reads<'_>,
+) -> Result<serde_json::Value, AnalysisError> {
     Ok(match analysis {
-        Analysis::Static => statics::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
+        Analysis::Static => {
+            let mut o: statics::Options = options_from_table(analysis, options)?;
+            if let Reads::Paths(p) = reads {
+                o.parts = statics::parts_for_paths(p);
+            }
+            statics::run(tractor, &o)?.to_value()
+        }
         Analysis::Turn => turn::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
         Analysis::Backward => backward::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
         Analysis::Scale => scale::run(tractor, &options_from_table(analysis, options)?, None)?.to_value(),
-        Analysis::Tilt => tilt::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
-        Analysis::Drive => drive::run(tractor, &options_from_table(analysis, options)?, false)?.to_value(),
+        Analysis::Tilt => tilt::run(tractor, &options_from_table(analysis, options)?)
+            .map_err(|e| rename_rigid3d(e, tilt::OPTION_KEYS))?
+            .to_value(),
+        Analysis::Drive => drive::run(tractor, &options_from_table(analysis, options)?, false)
+            .map_err(|e| rename_rigid3d(e, drive::OPTION_KEYS))?
+            .to_value(),
         Analysis::Handling => handling::run(tractor, &options_from_table(analysis, options)?, scenario)?.to_value(),
         Analysis::Impact => impact::run(tractor, &options_from_table(analysis, options)?, scenario)?.to_value(),
     })
 }
 
-/// [`document`] from the TOML trees of the files (as a study edits them): the
-/// tractor tree goes through the normal parse and validation of a tractor
-/// file, the scenario tree is written back to TOML for the scenario's parser
-/// (`scenario_name` names it in messages). An invalid tree is
+/// [`document_reading`] from the TOML trees of the files (as a study edits
+/// them): the tractor tree goes through the normal parse and validation of a
+/// tractor file, the scenario tree is written back to TOML for the scenario's
+/// parser (`scenario_name` names it in messages). An invalid tree is
 /// [`AnalysisError::Invalid`].
 pub fn document_from_trees(
     analysis: Analysis,
@@ -220,6 +253,7 @@ pub fn document_from_trees(
     scenario: Option<&toml::Value>,
     scenario_name: &str,
     options: &toml::Table,
+    reads: Reads<'_>,
 ) -> Result<serde_json::Value, AnalysisError> {
     let file: overturn_model::TractorFile = tractor
         .try_into()
@@ -233,7 +267,63 @@ pub fn document_from_trees(
         text,
         name: scenario_name,
     });
-    document(analysis, &t, scenario, options)
+    document_reading(analysis, &t, scenario, options, reads)
+}
+
+/// A domain key of a library's options (`tilt.increment`, in the library's
+/// unit), the option that sets it (`increment_deg`) and the conversion from
+/// the library's unit to the option's.
+#[derive(Debug, Clone, Copy)]
+pub struct OptionKey {
+    /// Domain key, e.g. `tilt.increment`.
+    pub domain: &'static str,
+    /// Option key, e.g. `increment_deg`.
+    pub option: &'static str,
+    /// Library unit to option unit.
+    pub to_option_unit: fn(f64) -> f64,
+}
+
+pub(crate) const fn option_key(
+    domain: &'static str,
+    option: &'static str,
+    to_option_unit: fn(f64) -> f64,
+) -> OptionKey {
+    OptionKey {
+        domain,
+        option,
+        to_option_unit,
+    }
+}
+
+pub(crate) fn same(v: f64) -> f64 {
+    v
+}
+
+/// A rigid3d problem with a domain key that an option sets becomes an invalid
+/// option with that option's key and unit (`tilt.increment` = 0.0873 rad →
+/// `increment_deg` = 5); other errors are kept. [`document`] does this for the
+/// options tables of front ends and studies; the subcommands map the same
+/// domain keys to their flags.
+pub fn rename_rigid3d(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
+    let AnalysisError::Failed(b) = e else {
+        return e;
+    };
+    match b.downcast::<overturn_rigid3d::Rigid3dError>() {
+        Ok(r) => match *r {
+            overturn_rigid3d::Rigid3dError::Invalid(p) => match keys.iter().find(|k| k.domain == p.key) {
+                Some(k) => {
+                    let value = match p.value.parse::<f64>() {
+                        Ok(v) => (k.to_option_unit)(v).to_string(),
+                        Err(_) => p.value,
+                    };
+                    AnalysisError::option(k.option, value, p.constraint)
+                }
+                None => AnalysisError::failed(overturn_rigid3d::Rigid3dError::Invalid(p)),
+            },
+            other => AnalysisError::failed(other),
+        },
+        Err(b) => AnalysisError::Failed(b),
+    }
 }
 
 /// `Ok` for a finite number, else an option error.
@@ -263,4 +353,71 @@ pub(crate) fn heading_needs_slope(slope_deg: f64, heading_deg: f64) -> Result<()
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tractor(name: &str) -> Tractor {
+        Tractor::from_toml_str(&overturn_testkit::example_text(name), name).unwrap()
+    }
+
+    /// A reader of only the sides gets the same values there as the whole
+    /// document has, bit for bit, without the heading sweep; one that reads a
+    /// heading gets the sweep.
+    #[test]
+    fn static_parts_leave_the_read_values_unchanged() {
+        let paths = [
+            "sides.right.general.overturn_deg".to_string(),
+            "sides.left.classical.falling_angle_deg".to_string(),
+            "longitudinal.facing_uphill_deg".to_string(),
+        ];
+        for name in [
+            "rigid_box.toml",
+            "reference_4wd.toml",
+            "narrow_track_4wd.toml",
+            "daeho_rt135.toml",
+            "fiat_666dt.toml",
+            "tracked_miniature_1to11.toml",
+        ] {
+            let t = tractor(name);
+            for options in ["", "compliance = true"] {
+                let options: toml::Table = toml::from_str(options).unwrap();
+                let Ok(full) = document(Analysis::Static, &t, None, &options) else {
+                    continue;
+                };
+                let part = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&paths)).unwrap();
+                assert_eq!(part["by_heading"], serde_json::json!([]), "{name}");
+                for key in [
+                    "sides",
+                    "static_sidelong_falling_angle_deg",
+                    "longitudinal",
+                    "measured_comparison",
+                ] {
+                    assert_eq!(part[key].to_string(), full[key].to_string(), "{name}: {key}");
+                }
+                let heading = ["by_heading[90].critical_slope_deg".to_string()];
+                let swept = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&heading)).unwrap();
+                assert_eq!(swept.to_string(), full.to_string(), "{name}");
+            }
+        }
+    }
+
+    /// The test's own checks name the option that the table set, in its unit.
+    #[test]
+    fn tilt_and_drive_errors_name_the_option_keys() {
+        let t = tractor("rigid_box.toml");
+        let options: toml::Table = toml::from_str("increment_deg = 10.0").unwrap();
+        let e = document(Analysis::Tilt, &t, None, &options).unwrap_err();
+        assert!(e.is_invalid_input(), "{e}");
+        let text = e.to_string();
+        assert!(text.starts_with("`increment_deg` = 10"), "{text}");
+        assert!(!text.contains("tilt."), "{text}");
+        let options: toml::Table = toml::from_str("speed_kmh = 2.0\nsteer_deg = 10.0\nduration_s = -1.0").unwrap();
+        let e = document(Analysis::Drive, &t, None, &options).unwrap_err();
+        let text = e.to_string();
+        assert!(text.starts_with("`duration_s` = -1"), "{text}");
+        assert!(e.is_invalid_input(), "{text}");
+    }
 }

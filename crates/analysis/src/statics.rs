@@ -3,7 +3,7 @@
 use overturn_model::Tractor;
 use overturn_report::statics::{self as report, StaticDoc};
 use overturn_stability::general::GeneralOptions;
-use overturn_stability::statics::{self, StaticAnalysis, StaticOptions};
+use overturn_stability::statics::{self, Parts, StaticAnalysis, StaticOptions};
 use serde::Deserialize;
 
 use crate::{finite, AnalysisError};
@@ -22,6 +22,21 @@ pub struct Options {
     pub max_slope_deg: f64,
     /// `--gravity`, m/s².
     pub gravity_m_s2: f64,
+    /// What to compute besides the sides and the longitudinal tipping (not a
+    /// key of the table: everything unless a caller that reads only some of the
+    /// document's paths says otherwise, see [`parts_for_paths`]).
+    #[serde(skip)]
+    pub parts: Parts,
+}
+
+/// The parts of the analysis that a reader of only these document paths
+/// needs: the heading sweep only for a `by_heading` path; the contact-force
+/// curves never (they are not in the document, only in the command's files).
+pub fn parts_for_paths<S: AsRef<str>>(paths: &[S]) -> Parts {
+    Parts {
+        heading_sweep: paths.iter().any(|p| p.as_ref().starts_with("by_heading")),
+        contact_curves: false,
+    }
 }
 
 impl Default for Options {
@@ -32,6 +47,7 @@ impl Default for Options {
             curve_step_deg: 0.25,
             max_slope_deg: 89.0,
             gravity_m_s2: overturn_model::STANDARD_GRAVITY,
+            parts: Parts::ALL,
         }
     }
 }
@@ -74,7 +90,7 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
         heading_step: o.heading_step_deg.to_radians(),
         curve_step: o.curve_step_deg.to_radians(),
     };
-    let analysis = statics::analyse(t, &options)?;
+    let analysis = statics::analyse_parts(t, &options, o.parts)?;
     let doc = report::document(t, &analysis);
     Ok(Run { analysis, doc })
 }

@@ -5,7 +5,17 @@ use overturn_report::tilt::{self as report, TiltDoc};
 use overturn_rigid3d::{tilt, ContactModel, ContactPreset, TiltMode, TiltOptions, TiltResult};
 use serde::Deserialize;
 
-use crate::AnalysisError;
+use crate::{option_key, same, AnalysisError, OptionKey};
+
+/// The test's domain keys (`overturn_rigid3d::TiltOptions`) and the options that set them.
+pub const OPTION_KEYS: &[OptionKey] = &[
+    option_key("tilt.increment", "increment_deg", f64::to_degrees),
+    option_key("tilt.coarse_increment", "coarse_deg", f64::to_degrees),
+    option_key("tilt.ramp_rate", "ramp_deg_s", f64::to_degrees),
+    option_key("tilt.max_angle", "max_angle_deg", f64::to_degrees),
+    option_key("tilt.settle_tolerance", "settle_tolerance", same),
+    option_key("tilt.step_s", "step_s", same),
+];
 
 /// Which contact values a test uses (`--contact`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]

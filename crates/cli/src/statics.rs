@@ -41,6 +41,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         curve_step_deg: a.curve_step,
         max_slope_deg: a.max_slope,
         gravity_m_s2: a.gravity,
+        ..Options::default()
     };
     let r = statics::run(&t, &options).map_err(|e| crate::flags::rename_analysis(e, crate::flags::STATIC))?;
     emit_document(

@@ -158,16 +158,27 @@ fn read_manifest(dir: &Path) -> anyhow::Result<Option<Manifest>> {
 struct CaseRunner {
     analysis: Analysis,
     scenario_name: String,
+    /// The study's output paths: the analysis may skip what none of them reads.
+    outputs: Vec<String>,
 }
 
 impl CaseRunner {
     fn document(&self, c: CaseInputs) -> Result<serde_json::Value, CaseFailure> {
+        self.document_reading(c, overturn_analysis::Reads::Paths(&self.outputs))
+    }
+
+    fn document_reading(
+        &self,
+        c: CaseInputs,
+        reads: overturn_analysis::Reads<'_>,
+    ) -> Result<serde_json::Value, CaseFailure> {
         overturn_analysis::document_from_trees(
             self.analysis,
             c.tractor,
             c.scenario.as_ref(),
             &self.scenario_name,
             &c.options,
+            reads,
         )
         .map_err(|e| {
             if e.is_invalid_input() {
@@ -187,23 +198,28 @@ fn runner(study: &Study, m: &Manifest) -> anyhow::Result<CaseRunner> {
     Ok(CaseRunner {
         analysis,
         scenario_name: m.scenario_name.clone().unwrap_or_default(),
+        outputs: study.output_paths(),
     })
 }
 
 /// Run the base files once: the options and every output path are checked
-/// before any case runs.
+/// before any case runs (against the whole document, so that a wrong path is
+/// told the nearest of all the paths the document has).
 fn check_base(study: &Study, runner: &CaseRunner, m: &Manifest) -> anyhow::Result<()> {
     let base = overturn_study::Case {
         index: 0,
         values: Vec::new(),
     };
     let doc = runner
-        .document(CaseInputs {
-            case: &base,
-            tractor: study.base_tractor().clone(),
-            scenario: study.base_scenario().cloned(),
-            options: study.base_options().clone(),
-        })
+        .document_reading(
+            CaseInputs {
+                case: &base,
+                tractor: study.base_tractor().clone(),
+                scenario: study.base_scenario().cloned(),
+                options: study.base_options().clone(),
+            },
+            overturn_analysis::Reads::All,
+        )
         .map_err(|f| anyhow!("{}: the base files (no value varied): {}", m.study_file, f.message))?;
     study.check_outputs(&doc).map_err(|e| anyhow!("{}: {e}", m.study_file))
 }

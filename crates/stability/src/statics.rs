@@ -136,8 +136,41 @@ impl StaticAnalysis {
     }
 }
 
+/// Which parts of the static analysis to compute. The sides' results and the
+/// longitudinal tipping are always computed; a part left out is empty in the
+/// result (no heading points, no curve points), and everything else is the
+/// same, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Parts {
+    /// The critical slope at every heading (`by_heading`).
+    pub heading_sweep: bool,
+    /// The contact forces against slope (`SideAnalysis::curves`).
+    pub contact_curves: bool,
+}
+
+impl Parts {
+    /// Everything (`overturn static`).
+    pub const ALL: Parts = Parts {
+        heading_sweep: true,
+        contact_curves: true,
+    };
+}
+
+impl Default for Parts {
+    fn default() -> Self {
+        Parts::ALL
+    }
+}
+
 /// Run the complete static analysis.
 pub fn analyse(t: &Tractor, options: &StaticOptions) -> Result<StaticAnalysis, StabilityError> {
+    analyse_parts(t, options, Parts::ALL)
+}
+
+/// Run the static analysis, computing only `parts` besides the sides and the
+/// longitudinal tipping (a study that reads neither the heading sweep nor the
+/// curves skips them: most of the analysis's time).
+pub fn analyse_parts(t: &Tractor, options: &StaticOptions, parts: Parts) -> Result<StaticAnalysis, StabilityError> {
     options.validate()?;
     let model = GeneralModel::new(t, options.general)?;
     let mut sides = Vec::with_capacity(2);
@@ -149,7 +182,16 @@ pub fn analyse(t: &Tractor, options: &StaticOptions) -> Result<StaticAnalysis, S
             model.lateral(side)
         };
         let classical = classical::lateral(t, side)?;
-        let curves = contact_curves(t, &model, side, &general, options);
+        let curves = if parts.contact_curves {
+            contact_curves(t, &model, side, &general, options)
+        } else {
+            ContactCurves {
+                labels: model.group_labels().to_vec(),
+                slope: Vec::new(),
+                normal: vec![Vec::new(); model.group_labels().len()],
+                classical: None,
+            }
+        };
         sides.push(SideAnalysis {
             side,
             general,
@@ -157,7 +199,9 @@ pub fn analyse(t: &Tractor, options: &StaticOptions) -> Result<StaticAnalysis, S
             curves,
         });
     }
-    let by_heading = if options.general.compliance {
+    let by_heading = if !parts.heading_sweep {
+        Vec::new()
+    } else if options.general.compliance {
         heading_angles(options.heading_step)
             .map(|beta| {
                 let (critical_slope, first_lift) = model.compliant_heading(beta);
