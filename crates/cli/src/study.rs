@@ -3,7 +3,8 @@
 //! The study directory: `study.json` (the study and its base files' texts, so
 //! that a merge or a resume needs nothing else), `chunks/` (one JSON file per
 //! finished chunk, written whole or not at all), and the outputs `cases.csv`,
-//! `cases.parquet` and `summary.json`, written once every case of the study is there.
+//! `cases.parquet`, `summary.json` and the plots (`*.svg`), written once every
+//! case of the study is there.
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -15,9 +16,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context};
 use overturn_analysis::Analysis;
+use overturn_report::study::PlotColumn;
 use overturn_study::{
-    merge_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, ChunkSink, Progress, Row, ShardSpec, Status,
-    Study, StudyError, StudyFile,
+    merge_owned_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, ChunkSink, InputValue, Progress, Row,
+    ShardSpec, Status, Study, StudyError, StudyFile,
 };
 use serde::{Deserialize, Serialize};
 
@@ -26,8 +28,8 @@ use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, Format
 /// Run a study: one analysis over a grid, samples or a Sobol design of its
 /// inputs (schema `overturn.study.v1`, see docs/studies.md). Cases run in
 /// parallel and are written as they finish to DIR/chunks; `--resume` computes
-/// only what is missing. Writes DIR/cases.csv, DIR/cases.parquet and
-/// DIR/summary.json and prints the summary.
+/// only what is missing. Writes DIR/cases.csv, DIR/cases.parquet,
+/// DIR/summary.json and the plots (DIR/*.svg) and prints the summary.
 #[derive(Debug, clap::Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
@@ -399,10 +401,65 @@ fn write_outputs(dir: &Path, m: &Manifest, study: &Study, rows: &[Row]) -> anyho
         let parquet = overturn_study::table::parquet(study, rows).map_err(|e| anyhow!("{e}"))?;
         write_atomic(&dir.join("cases.parquet"), &parquet)?;
         write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+        let (inputs, outputs) = plot_columns(study, rows);
+        for a in overturn_report::study::plots(&summary, &inputs, &outputs) {
+            write_atomic(&dir.join(&a.path), a.contents.as_bytes())?;
+        }
         Ok(())
     };
     write().context(OutputError)?;
     Ok(summary)
+}
+
+/// The table's inputs and outputs as plot columns (an output NaN where the case is not ok).
+fn plot_columns(study: &Study, rows: &[Row]) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
+    let cols = overturn_study::table::columns(study);
+    let n_in = study.inputs().len();
+    let unit = |k: usize| cols[k].unit.map(str::to_string);
+    let inputs = (0..n_in)
+        .map(|j| {
+            let mut c = PlotColumn {
+                name: cols[1 + j].name.clone(),
+                unit: unit(1 + j),
+                ..Default::default()
+            };
+            let numeric = rows.iter().all(|r| matches!(r.inputs[j], InputValue::Number(_)));
+            c.values = rows
+                .iter()
+                .map(|r| match &r.inputs[j] {
+                    InputValue::Number(x) if numeric => *x,
+                    v => {
+                        let t = match v {
+                            InputValue::Number(x) => x.to_string(),
+                            InputValue::Text(t) => t.clone(),
+                            InputValue::Bool(b) => b.to_string(),
+                        };
+                        let k = c.categories.iter().position(|x| *x == t).unwrap_or_else(|| {
+                            c.categories.push(t);
+                            c.categories.len() - 1
+                        });
+                        k as f64
+                    }
+                })
+                .collect();
+            c
+        })
+        .collect();
+    let outputs = (0..study.output_names().len())
+        .map(|k| PlotColumn {
+            name: cols[1 + n_in + k].name.clone(),
+            unit: unit(1 + n_in + k),
+            values: rows
+                .iter()
+                .map(|r| match r.status {
+                    Status::Ok => r.outputs[k].unwrap_or(f64::NAN),
+                    _ => f64::NAN,
+                })
+                .collect(),
+            categories: Vec::new(),
+        })
+        .collect();
+    (inputs, outputs)
 }
 
 fn write_manifest(dir: &Path, m: &Manifest) -> anyhow::Result<()> {
@@ -515,13 +572,13 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         return print_stdout(&line);
     }
     let chunks = store.chunks(Some(ShardSpec::ALL))?;
-    let rows = merge_chunks(&study, &chunks).map_err(|e| anyhow!("{e}"))?;
+    let rows = merge_owned_chunks(&study, chunks).map_err(|e| anyhow!("{e}"))?;
     let summary = write_outputs(&dir, &m, &study, &rows)?;
     print_summary(
         &summary,
         a.format,
         &format!(
-            "\n{done}\nwrote study.json, cases.csv, cases.parquet and summary.json to {}\n",
+            "\n{done}\nwrote study.json, cases.csv, cases.parquet, summary.json and the plots (*.svg) to {}\n",
             dir.display()
         ),
     )
@@ -550,7 +607,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
     }
     let m = manifest.ok_or_else(|| anyhow!("give at least one study directory"))?;
     let study = m.study()?;
-    let rows = merge_chunks(&study, &chunks).map_err(|e| anyhow!("{e}"))?;
+    let rows = merge_owned_chunks(&study, chunks).map_err(|e| anyhow!("{e}"))?;
     fs::create_dir_all(&a.out)
         .with_context(|| format!("creating {}", a.out.display()))
         .context(OutputError)?;
@@ -559,7 +616,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
         &summary,
         a.format,
         &format!(
-            "\nmerged {} cases from {} directories; wrote study.json, cases.csv, cases.parquet and summary.json to {}\n",
+            "\nmerged {} cases from {} directories; wrote study.json, cases.csv, cases.parquet, summary.json and the plots (*.svg) to {}\n",
             rows.len(),
             a.dirs.len(),
             a.out.display()

@@ -252,6 +252,52 @@ fn cog_height_grid_gives_the_rigid_formula_row_by_row() {
         }
         assert_eq!(r[4], "ok");
     }
+    for plot in ["right_deg-histogram.svg", "right_deg-vs-h_m.svg", "left_deg-vs-h_m.svg"] {
+        let svg = std::fs::read_to_string(out.join(plot)).unwrap();
+        assert!(svg.starts_with("<?xml") && svg.ends_with("</svg>\n"), "{plot}");
+        assert!(
+            (plot.contains("-histogram") || svg.contains("h_m (m)")) && svg.contains("(deg)"),
+            "{plot}: axes with units"
+        );
+    }
+}
+
+/// A two-parameter grid gets a heat map and lines per value of the other
+/// input; a Monte Carlo study gets points and a tornado.
+#[test]
+fn plots_of_grids_and_samples() {
+    let dir = temp_dir("study-plots");
+    let s = write(
+        &dir,
+        "grid2.toml",
+        &study_text(
+            "options = { heading_step_deg = 30.0 }\n[[vary]]\nname = \"h_m\"\nkey = \"tractor:mass.cog_m[2]\"\nlinspace = [0.6, 1.2, 4]\n[[vary]]\nname = \"t_m\"\nkey = \"tractor:wheels.rear_track_m\"\nvalues = [1.4, 1.6, 1.8]\n[[output]]\nname = \"right_deg\"\npath = \"sides.right.general.overturn_deg\"\nthresholds = { below = 45.0 }\n",
+        ),
+    );
+    let out = dir.join("grid2");
+    run_ok(&["study", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let heat = std::fs::read_to_string(out.join("right_deg-heatmap.svg")).unwrap();
+    assert_eq!(heat.matches("<rect x=").count() - 50 - 2, 12, "one cell per grid point");
+    let lines = std::fs::read_to_string(out.join("right_deg-vs-h_m.svg")).unwrap();
+    assert_eq!(
+        lines.matches("<path d=").count(),
+        3 + 1,
+        "one line per track, one threshold"
+    );
+    assert!(lines.contains("t_m = 1.4") && lines.contains("t_m = 1.8"));
+    let hist = std::fs::read_to_string(out.join("right_deg-histogram.svg")).unwrap();
+    assert!(hist.contains("P(&lt; 45) = "), "threshold in the legend");
+    let mc = mc_study(&dir);
+    let out = dir.join("mc");
+    run_ok(&["study", mc.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let points = std::fs::read_to_string(out.join("right_deg-vs-h_m.svg")).unwrap();
+    assert_eq!(
+        points.matches("<circle").count(),
+        2500 + 1,
+        "a point per case and the legend's"
+    );
+    let tornado = std::fs::read_to_string(out.join("right_deg-sensitivity.svg")).unwrap();
+    assert!(tornado.contains("SRC β (R² "), "{tornado}");
 }
 
 fn mc_study(dir: &Path) -> PathBuf {
@@ -264,7 +310,14 @@ fn mc_study(dir: &Path) -> PathBuf {
     )
 }
 
-const OUTPUTS: [&str; 3] = ["cases.csv", "cases.parquet", "summary.json"];
+const OUTPUTS: [&str; 6] = [
+    "cases.csv",
+    "cases.parquet",
+    "summary.json",
+    "right_deg-histogram.svg",
+    "right_deg-vs-h_m.svg",
+    "right_deg-sensitivity.svg",
+];
 
 fn same_outputs(a: &Path, b: &Path) {
     for f in OUTPUTS {

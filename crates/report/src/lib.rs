@@ -34,7 +34,7 @@ pub mod turn;
 
 pub use csv::Table;
 pub use json::{document, document_value};
-pub use svg::{LinePlot, PolarPlot, Series, Svg};
+pub use svg::{BarChart, Bars, HeatMap, Histogram, LinePlot, PolarPlot, Series, Svg};
 
 /// A file an analysis wants written under the `--out` directory.
 #[derive(Debug, Clone, PartialEq)]

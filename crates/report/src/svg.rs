@@ -93,6 +93,20 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
+/// Font size of a bold title that fits in `width` px (16 px, smaller for a long one).
+pub fn title_size(title: &str, width: f64) -> f64 {
+    let n = title.chars().count().max(1) as f64;
+    // Bold sans-serif averages about 0.6 em per character.
+    (width / (0.6 * n)).clamp(9.0, 16.0).floor()
+}
+
+/// Right margin that holds a legend of these names beside a plot: `pad` px
+/// before the text, about 6.8 px per character of 12 px sans-serif.
+fn legend_margin<'a>(names: impl Iterator<Item = &'a str>, pad: f64) -> f64 {
+    let n = names.map(|t| t.chars().count()).max().unwrap_or(0) as f64;
+    pad + 12.0 + 6.8 * n + 12.0
+}
+
 /// A vertical marker line with a label (an event such as a lift-off).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Marker {
@@ -152,7 +166,10 @@ impl LinePlot {
     /// Render as an SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = self.size;
-        let (ml, mr, mt, mb) = (72.0, 230.0, 40.0, 56.0);
+        // The legend sits in the right margin; a long name widens the plot rather than being cut.
+        let mr = legend_margin(self.series.iter().map(|s| s.name.as_str()), 34.0).max(230.0);
+        let w = w + mr - 230.0;
+        let (ml, mt, mb) = (72.0, 40.0, 56.0);
         let pts = self
             .series
             .iter()
@@ -283,7 +300,10 @@ impl LinePlot {
                 ));
             }
             let ly = mt + 12.0 + 18.0 * i as f64;
-            match dash.filter(|_| !ser.markers) {
+            if ser.markers {
+                s.circle(ml + pw + 23.0, ly - 4.0, 3.0, color);
+            } else {
+                match dash {
                 Some(d) => s.raw(&format!(
                     "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"{color}\" stroke-width=\"2.5\" stroke-dasharray=\"{d}\"/>",
                     ml + pw + 12.0,
@@ -292,6 +312,7 @@ impl LinePlot {
                     ly - 4.0
                 )),
                 None => s.line(ml + pw + 12.0, ly - 4.0, ml + pw + 34.0, ly - 4.0, color, 2.5),
+                }
             }
             s.text(ml + pw + 40.0, ly, &ser.name, "start", 12.0, "normal");
         }
@@ -421,6 +442,492 @@ impl PolarPlot {
             12.0,
             "normal",
         );
+        s.finish()
+    }
+}
+
+/// A plotting area with linear axes: the scales, grid, ticks and axis labels
+/// shared by the histogram, the heat map and the bar chart.
+struct Frame {
+    ml: f64,
+    mt: f64,
+    pw: f64,
+    ph: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Frame {
+    /// Axis ranges widened to nice ticks; returns the frame and the ticks.
+    fn new(
+        size: (f64, f64),
+        margins: (f64, f64, f64, f64),
+        x: (f64, f64),
+        y: (f64, f64),
+    ) -> (Frame, Vec<f64>, Vec<f64>) {
+        let widen = |(a, b): (f64, f64)| {
+            if !(a.is_finite() && b.is_finite()) {
+                (0.0, 1.0)
+            } else if b - a < 1e-12 * (1.0 + a.abs()) {
+                let d = 0.5 * a.abs().max(1.0) * 0.01;
+                (a - d, b + d)
+            } else {
+                (a, b)
+            }
+        };
+        let (x, y) = (widen(x), widen(y));
+        let xt = nice_ticks(x.0, x.1, 8);
+        let yt = nice_ticks(y.0, y.1, 6);
+        let (ml, mr, mt, mb) = margins;
+        let f = Frame {
+            ml,
+            mt,
+            pw: size.0 - ml - mr,
+            ph: size.1 - mt - mb,
+            x: (xt[0].min(x.0), xt.last().copied().unwrap_or(x.1).max(x.1)),
+            y: (yt[0].min(y.0), yt.last().copied().unwrap_or(y.1).max(y.1)),
+        };
+        (f, xt, yt)
+    }
+
+    fn sx(&self, x: f64) -> f64 {
+        self.ml + (x - self.x.0) / (self.x.1 - self.x.0) * self.pw
+    }
+
+    fn sy(&self, y: f64) -> f64 {
+        self.mt + self.ph - (y - self.y.0) / (self.y.1 - self.y.0) * self.ph
+    }
+
+    /// Box, grid lines, tick labels and the axis labels (y label rotated at the left edge).
+    fn axes(&self, s: &mut Svg, xt: &[f64], yt: &[f64], x_label: &str, y_label: &str, grid: bool) {
+        let (ml, mt, pw, ph) = (self.ml, self.mt, self.pw, self.ph);
+        for &t in xt {
+            let x = self.sx(t);
+            if grid {
+                s.line(x, mt, x, mt + ph, "#e0e0e0", 1.0);
+            }
+            s.text(x, mt + ph + 18.0, &fmt_tick(t), "middle", 12.0, "normal");
+        }
+        for &t in yt {
+            let y = self.sy(t);
+            if grid {
+                s.line(ml, y, ml + pw, y, if t == 0.0 { "#999" } else { "#e0e0e0" }, 1.0);
+            }
+            s.text(ml - 6.0, y + 4.0, &fmt_tick(t), "end", 12.0, "normal");
+        }
+        s.raw(&format!(
+            "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"#444\"/>"
+        ));
+        s.text(ml + pw / 2.0, mt + ph + 44.0, x_label, "middle", 13.0, "normal");
+        let cy = mt + ph / 2.0;
+        s.raw(&format!(
+            "<text x=\"16\" y=\"{cy}\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(-90 16 {cy})\" font-family=\"sans-serif\">{}</text>",
+            escape(y_label)
+        ));
+    }
+}
+
+/// A legend entry in the right margin: a swatch (a line, a dashed line or a
+/// box) and its text, the `i`-th from the top.
+fn legend(s: &mut Svg, x: f64, top: f64, i: usize, color: &str, kind: &str, text: &str) {
+    let y = top + 12.0 + 18.0 * i as f64;
+    match kind {
+        "box" => s.raw(&format!(
+            "<rect x=\"{x:.2}\" y=\"{:.2}\" width=\"22\" height=\"10\" fill=\"{color}\" fill-opacity=\"0.6\" stroke=\"{color}\"/>",
+            y - 9.0
+        )),
+        "dashed" => s.raw(&format!(
+            "<line x1=\"{x:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"{color}\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>",
+            y - 4.0,
+            x + 22.0,
+            y - 4.0
+        )),
+        _ => s.line(x, y - 4.0, x + 22.0, y - 4.0, color, 2.5),
+    }
+    s.text(x + 28.0, y, text, "start", 12.0, "normal");
+}
+
+/// A histogram of values with their empirical cumulative distribution (right
+/// axis, 0 to 1) and labelled threshold lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// The values (non-finite ones are left out).
+    pub values: Vec<f64>,
+    /// Vertical lines `(x, label)`, e.g. a threshold.
+    pub thresholds: Vec<(f64, String)>,
+}
+
+impl Histogram {
+    /// Render as SVG: bins by the Freedman–Diaconis rule (5 to 60 of them).
+    pub fn to_svg(&self) -> String {
+        let labels: Vec<&str> = ["histogram", "cumulative fraction"]
+            .into_iter()
+            .chain(self.thresholds.iter().take(4).map(|t| t.1.as_str()))
+            .collect();
+        // Right margin: the CDF axis (64 px), then the legend.
+        let mr = 64.0 + legend_margin(labels.iter().copied(), 28.0);
+        let (w, h) = (620.0 + mr, 480.0);
+        let mut v: Vec<f64> = self.values.iter().copied().filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let mut s = Svg::new(w, h);
+        s.text(
+            w / 2.0,
+            24.0,
+            &self.title,
+            "middle",
+            title_size(&self.title, w - 20.0),
+            "bold",
+        );
+        let (lo, hi) = match (v.first(), v.last()) {
+            (Some(&a), Some(&b)) => (a, b),
+            _ => (0.0, 1.0),
+        };
+        let mut x0 = lo;
+        let mut x1 = hi;
+        for (t, _) in &self.thresholds {
+            x0 = x0.min(*t);
+            x1 = x1.max(*t);
+        }
+        let q = |p: f64| v[((p * (n.max(1) - 1) as f64).round() as usize).min(n.saturating_sub(1))];
+        let bins = if n < 2 || hi <= lo {
+            1
+        } else {
+            let iqr = q(0.75) - q(0.25);
+            let width = 2.0 * iqr / (n as f64).cbrt();
+            if width > 0.0 {
+                (((hi - lo) / width).ceil() as usize).clamp(5, 60)
+            } else {
+                ((n as f64).sqrt().ceil() as usize).clamp(5, 60)
+            }
+        };
+        let bw = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
+        let mut counts = vec![0usize; bins];
+        for &x in &v {
+            let k = if hi > lo { ((x - lo) / bw).floor() as usize } else { 0 };
+            counts[k.min(bins - 1)] += 1;
+        }
+        let (bin_lo, bin_hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+        let cmax = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
+        let (f, xt, yt) = Frame::new(
+            (w, h),
+            (72.0, mr, 40.0, 62.0),
+            (x0.min(bin_lo), x1.max(bin_hi)),
+            (0.0, cmax * 1.05),
+        );
+        f.axes(&mut s, &xt, &yt, &self.x_label, "cases per bin", true);
+        let bwp = if hi > lo { bw } else { bin_hi - bin_lo };
+        for (k, &c) in counts.iter().enumerate() {
+            let a = bin_lo + k as f64 * bwp;
+            let (xa, xb) = (f.sx(a), f.sx(a + bwp));
+            let (ya, yb) = (f.sy(c as f64), f.sy(0.0));
+            s.raw(&format!(
+                "<rect x=\"{xa:.2}\" y=\"{ya:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\" fill-opacity=\"0.55\" stroke=\"{}\" stroke-width=\"0.8\"/>",
+                (xb - xa).max(0.5),
+                yb - ya,
+                PALETTE[0],
+                PALETTE[0]
+            ));
+        }
+        // The empirical CDF on the right axis (a step per distinct value, thinned to ≤ 2000 points).
+        let right = f.ml + f.pw;
+        for k in 0..=4 {
+            let p = k as f64 / 4.0;
+            let y = f.mt + f.ph - p * f.ph;
+            s.line(right, y, right + 5.0, y, "#444", 1.0);
+            s.text(right + 8.0, y + 4.0, &fmt_tick(p), "start", 12.0, "normal");
+        }
+        let cy = f.mt + f.ph / 2.0;
+        let rx = right + 44.0;
+        s.raw(&format!(
+            "<text x=\"{rx}\" y=\"{cy}\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(90 {rx} {cy})\" font-family=\"sans-serif\">cumulative fraction</text>"
+        ));
+        if n > 0 {
+            let step = n.div_ceil(2000).max(1);
+            let mut d = format!("M{:.2},{:.2} ", f.sx(v[0]), f.mt + f.ph);
+            let mut i = 0;
+            while i < n {
+                let p = (i + 1) as f64 / n as f64;
+                let _ = write!(d, "L{:.2},{:.2} ", f.sx(v[i]), f.mt + f.ph - p * f.ph);
+                i += step;
+            }
+            let _ = write!(d, "L{:.2},{:.2}", f.sx(v[n - 1]), f.mt);
+            s.raw(&format!(
+                "<path d=\"{d}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>",
+                PALETTE[1]
+            ));
+        }
+        let lx = right + 64.0;
+        legend(&mut s, lx, f.mt, 0, PALETTE[0], "box", "histogram");
+        legend(&mut s, lx, f.mt, 1, PALETTE[1], "line", "cumulative fraction");
+        for (i, (t, label)) in self.thresholds.iter().enumerate().take(4) {
+            let x = f.sx(*t);
+            let color = PALETTE[2 + i];
+            s.raw(&format!(
+                "<line x1=\"{x:.2}\" y1=\"{}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"{color}\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>",
+                f.mt,
+                f.mt + f.ph
+            ));
+            legend(&mut s, lx, f.mt, 2 + i, color, "dashed", label);
+        }
+        s.finish()
+    }
+}
+
+/// Sequential colour scale (viridis, five stops, linear between them) for `t` in [0, 1].
+fn viridis(t: f64) -> String {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let x = t * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let u = x - k as f64;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    let c = |p: f64, q: f64| (p + (q - p) * u).round() as u8;
+    format!("#{:02x}{:02x}{:02x}", c(a.0, b.0), c(a.1, b.1), c(a.2, b.2))
+}
+
+/// A heat map of a value over a two-parameter grid, with a colour bar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatMap {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Label of the colour bar with unit.
+    pub value_label: String,
+    /// Grid values along x, ascending.
+    pub xs: Vec<f64>,
+    /// Grid values along y, ascending.
+    pub ys: Vec<f64>,
+    /// `z[iy][ix]`; non-finite: no value (drawn hatched grey).
+    pub z: Vec<Vec<f64>>,
+}
+
+impl HeatMap {
+    /// Render as SVG: one cell per grid point, cell edges midway between grid values.
+    pub fn to_svg(&self) -> String {
+        let (w, h) = (820.0, 560.0);
+        let mut s = Svg::new(w, h);
+        s.text(
+            w / 2.0 - 70.0,
+            24.0,
+            &self.title,
+            "middle",
+            title_size(&self.title, w - 20.0),
+            "bold",
+        );
+        let edges = |g: &[f64]| -> Vec<f64> {
+            match g.len() {
+                0 => vec![0.0, 1.0],
+                1 => vec![g[0] - 0.5 * g[0].abs().max(1e-3), g[0] + 0.5 * g[0].abs().max(1e-3)],
+                n => {
+                    let mut e = vec![g[0] - 0.5 * (g[1] - g[0])];
+                    e.extend((1..n).map(|i| 0.5 * (g[i - 1] + g[i])));
+                    e.push(g[n - 1] + 0.5 * (g[n - 1] - g[n - 2]));
+                    e
+                }
+            }
+        };
+        let (ex, ey) = (edges(&self.xs), edges(&self.ys));
+        let (f, _, _) = Frame::new(
+            (w, h),
+            (80.0, 200.0, 40.0, 62.0),
+            (ex[0], *ex.last().unwrap_or(&1.0)),
+            (ey[0], *ey.last().unwrap_or(&1.0)),
+        );
+        // Exact extent: the cells fill the box.
+        let f = Frame {
+            x: (ex[0], *ex.last().unwrap_or(&1.0)),
+            y: (ey[0], *ey.last().unwrap_or(&1.0)),
+            ..f
+        };
+        let finite = self.z.iter().flatten().copied().filter(|v| v.is_finite());
+        let (zmin, zmax) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let span = if zmax > zmin { zmax - zmin } else { 1.0 };
+        for (iy, row) in self.z.iter().enumerate().take(self.ys.len()) {
+            for (ix, &v) in row.iter().enumerate().take(self.xs.len()) {
+                let (xa, xb) = (f.sx(ex[ix]), f.sx(ex[ix + 1]));
+                let (ya, yb) = (f.sy(ey[iy + 1]), f.sy(ey[iy]));
+                let fill = if v.is_finite() {
+                    viridis((v - zmin) / span)
+                } else {
+                    "#cccccc".into()
+                };
+                s.raw(&format!(
+                    "<rect x=\"{xa:.2}\" y=\"{ya:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{fill}\"/>",
+                    xb - xa,
+                    yb - ya
+                ));
+            }
+        }
+        // Ticks at the grid values (at most ~10 labels per axis).
+        let pick = |g: &[f64]| -> Vec<f64> {
+            let step = g.len().div_ceil(10).max(1);
+            g.iter().copied().step_by(step).collect()
+        };
+        f.axes(
+            &mut s,
+            &pick(&self.xs),
+            &pick(&self.ys),
+            &self.x_label,
+            &self.y_label,
+            false,
+        );
+        // Colour bar.
+        let (bx, bw) = (f.ml + f.pw + 24.0, 18.0);
+        for k in 0..50 {
+            let t0 = k as f64 / 50.0;
+            let y = f.mt + f.ph * (1.0 - t0 - 0.02);
+            s.raw(&format!(
+                "<rect x=\"{bx:.2}\" y=\"{y:.2}\" width=\"{bw}\" height=\"{:.2}\" fill=\"{}\"/>",
+                f.ph / 50.0 + 0.5,
+                viridis(t0 + 0.01)
+            ));
+        }
+        s.raw(&format!(
+            "<rect x=\"{bx:.2}\" y=\"{:.2}\" width=\"{bw}\" height=\"{:.2}\" fill=\"none\" stroke=\"#444\"/>",
+            f.mt, f.ph
+        ));
+        if zmax >= zmin {
+            for &t in &nice_ticks(zmin, zmax.max(zmin + 1e-12), 5) {
+                let y = f.mt + f.ph * (1.0 - (t - zmin) / span);
+                s.line(bx + bw, y, bx + bw + 4.0, y, "#444", 1.0);
+                s.text(bx + bw + 7.0, y + 4.0, &fmt_tick(t), "start", 12.0, "normal");
+            }
+        }
+        let cx = bx + bw + 76.0;
+        let cy = f.mt + f.ph / 2.0;
+        s.raw(&format!(
+            "<text x=\"{cx}\" y=\"{cy}\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(90 {cx} {cy})\" font-family=\"sans-serif\">{}</text>",
+            escape(&self.value_label)
+        ));
+        s.finish()
+    }
+}
+
+/// Horizontal bars, one group per category (a tornado chart when sorted by size).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BarChart {
+    /// Title.
+    pub title: String,
+    /// Label of the value axis with unit.
+    pub x_label: String,
+    /// Category names, top to bottom.
+    pub categories: Vec<String>,
+    /// The series (at most six are drawn).
+    pub series: Vec<Bars>,
+}
+
+/// One series of a [`BarChart`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bars {
+    /// Legend name.
+    pub name: String,
+    /// One value per category (non-finite: no bar).
+    pub values: Vec<f64>,
+    /// An interval per category, drawn as a whisker.
+    pub intervals: Option<Vec<(f64, f64)>>,
+}
+
+impl BarChart {
+    /// Render as SVG (at most six series are drawn).
+    pub fn to_svg(&self) -> String {
+        let label_w = self.categories.iter().map(|c| c.chars().count()).max().unwrap_or(4) as f64 * 7.0 + 16.0;
+        let ml = label_w.clamp(80.0, 320.0);
+        let series: Vec<_> = self.series.iter().take(6).collect();
+        let ns = series.len().max(1) as f64;
+        let group_h = (14.0 * ns + 12.0).max(26.0);
+        let mr = legend_margin(series.iter().map(|s| s.name.as_str()), 14.0);
+        let w = (ml + 360.0 + mr).max(860.0);
+        let h = (40.0 + 62.0 + group_h * self.categories.len().max(1) as f64).max(240.0);
+        let mut s = Svg::new(w, h);
+        s.text(
+            w / 2.0,
+            24.0,
+            &self.title,
+            "middle",
+            title_size(&self.title, w - 20.0),
+            "bold",
+        );
+        let (mut lo, mut hi) = (0.0f64, 0.0f64);
+        for b in &series {
+            for x in b
+                .values
+                .iter()
+                .chain(b.intervals.iter().flatten().flat_map(|(a, b)| [a, b]))
+            {
+                if x.is_finite() {
+                    lo = lo.min(*x);
+                    hi = hi.max(*x);
+                }
+            }
+        }
+        // Coefficients and indices within [−1, 1] share that scale (plots comparable
+        // at a glance); beyond it, the data's range.
+        if lo >= -1.0 && hi <= 1.0 {
+            (lo, hi) = (
+                if lo < 0.0 { -1.0 } else { 0.0 },
+                if hi > 0.0 || lo >= 0.0 { 1.0 } else { 0.0 },
+            );
+        } else {
+            let pad = 0.05 * (hi - lo);
+            (lo, hi) = (lo - pad * f64::from(u8::from(lo < 0.0)), hi + pad);
+        }
+        let (f, xt, _) = Frame::new((w, h), (ml, mr, 40.0, 62.0), (lo, hi), (0.0, 1.0));
+        let f = Frame { y: (0.0, 1.0), ..f };
+        f.axes(&mut s, &xt, &[], &self.x_label, "", true);
+        let x0 = f.sx(0.0);
+        s.line(x0, f.mt, x0, f.mt + f.ph, "#444", 1.0);
+        let cat_h = f.ph / self.categories.len().max(1) as f64;
+        let bar_h = ((cat_h - 10.0) / ns).clamp(3.0, 16.0);
+        for (c, name) in self.categories.iter().enumerate() {
+            let top = f.mt + c as f64 * cat_h + 0.5 * (cat_h - bar_h * ns);
+            s.text(
+                f.ml - 8.0,
+                f.mt + (c as f64 + 0.5) * cat_h + 4.0,
+                name,
+                "end",
+                12.0,
+                "normal",
+            );
+            for (k, b) in series.iter().enumerate() {
+                let (v, ci) = (&b.values, &b.intervals);
+                let color = PALETTE[k];
+                let y = top + k as f64 * bar_h;
+                let Some(&x) = v.get(c).filter(|x| x.is_finite()) else {
+                    continue;
+                };
+                let (xa, xb) = (f.sx(x.min(0.0)), f.sx(x.max(0.0)));
+                s.raw(&format!(
+                    "<rect x=\"{xa:.2}\" y=\"{y:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{color}\" fill-opacity=\"0.75\"/>",
+                    (xb - xa).max(0.5),
+                    bar_h - 1.0
+                ));
+                if let Some(&(a, b)) = ci.as_ref().and_then(|ci| ci.get(c)) {
+                    if a.is_finite() && b.is_finite() {
+                        let ym = y + 0.5 * (bar_h - 1.0);
+                        s.line(f.sx(a), ym, f.sx(b), ym, "#222", 1.2);
+                        s.line(f.sx(a), ym - 3.0, f.sx(a), ym + 3.0, "#222", 1.2);
+                        s.line(f.sx(b), ym - 3.0, f.sx(b), ym + 3.0, "#222", 1.2);
+                    }
+                }
+            }
+        }
+        for (k, b) in series.iter().enumerate() {
+            legend(&mut s, f.ml + f.pw + 14.0, f.mt, k, PALETTE[k], "box", &b.name);
+        }
         s.finish()
     }
 }

@@ -77,8 +77,8 @@ pub use file::{
     Sampling, Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
 };
 pub use run::{
-    merge_chunks, run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress, Progress, Row,
-    RunReport, ShardSpec, Status, CHUNK_CASES,
+    merge_chunks, merge_owned_chunks, run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,
+    Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES,
 };
 pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, BOOTSTRAP_RESAMPLES,

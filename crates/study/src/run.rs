@@ -355,6 +355,12 @@ where
 /// in case order. Checks that every chunk comes from this study and that every
 /// case is present exactly once; the error says which are missing or repeated.
 pub fn merge_chunks<'a>(study: &Study, chunks: impl IntoIterator<Item = &'a Chunk>) -> Result<Vec<Row>, StudyError> {
+    merge_owned_chunks(study, chunks.into_iter().cloned())
+}
+
+/// [`merge_chunks`] taking the chunks by value: their rows are moved, not
+/// copied (a large study's rows are in memory once).
+pub fn merge_owned_chunks(study: &Study, chunks: impl IntoIterator<Item = Chunk>) -> Result<Vec<Row>, StudyError> {
     let total = study.case_count();
     let mut rows: Vec<Row> = Vec::new();
     for c in chunks {
@@ -365,7 +371,7 @@ pub fn merge_chunks<'a>(study: &Study, chunks: impl IntoIterator<Item = &'a Chun
                 format!("comes from another study (this study's hash is {})", study.hash()),
             ));
         }
-        rows.extend(c.rows.iter().cloned());
+        rows.extend(c.rows);
     }
     rows.sort_by_key(|r| r.case);
     let mut missing: Vec<(u64, u64)> = Vec::new();

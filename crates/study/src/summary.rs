@@ -233,16 +233,20 @@ fn src_section(study: &Study, rows: &[Row]) -> Value {
 
 /// Sobol indices from Saltelli's design: `fa`, `fb` the outputs at A and B, `fab[j]`
 /// at A with column j from B. First order by Saltelli et al. (2010), Table 2 (b):
-/// Vⱼ = (1/N) Σ f(B)(f(A_Bʲ) − f(A)); total by Jansen (1999), Table 2 (f):
-/// Eⱼ = (1/2N) Σ (f(A) − f(A_Bʲ))²; both divided by the variance of f over A and B.
+/// Vⱼ = (1/N) Σ (f(B) − f̄)(f(A_Bʲ) − f(A)), with f̄ the mean over A and B; total
+/// by Jansen (1999), Table 2 (f): Eⱼ = (1/2N) Σ (f(A) − f(A_Bʲ))²; both divided
+/// by the variance of f over A and B.
 pub fn sobol_indices(fa: &[f64], fb: &[f64], fab: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
     let n = fa.len() as f64;
     let all: Vec<f64> = fa.iter().chain(fb).copied().collect();
-    let (_, sd) = mean_std(&all);
+    let (mean, sd) = mean_std(&all);
     let var = sd * sd;
+    // f(B) centred on the mean: the same expectation (E[f(A_B) − f(A)] = 0), but
+    // without the mean² term in its variance that swamps an output like an
+    // angle of 40° ± 1°.
     let first = fab
         .iter()
-        .map(|f| (0..fa.len()).map(|i| fb[i] * (f[i] - fa[i])).sum::<f64>() / n / var)
+        .map(|f| (0..fa.len()).map(|i| (fb[i] - mean) * (f[i] - fa[i])).sum::<f64>() / n / var)
         .collect();
     let total = fab
         .iter()

@@ -300,7 +300,9 @@ fn parquet_table_reads_back_as_the_csv() {
     let meta = reader.metadata().file_metadata();
     assert_eq!(meta.num_rows(), rows.len() as i64);
     let kv = meta.key_value_metadata().unwrap();
-    assert!(kv.iter().any(|k| k.key == "overturn.study_hash" && k.value.as_deref() == Some(s.hash())));
+    assert!(kv
+        .iter()
+        .any(|k| k.key == "overturn.study_hash" && k.value.as_deref() == Some(s.hash())));
     let mut lines = csv.lines();
     let header: Vec<String> = meta
         .schema_descr()

@@ -128,7 +128,10 @@ pub fn parquet(study: &Study, rows: &[Row]) -> Result<Vec<u8>, StudyError> {
                     col.typed::<Int64Type>().write_batch(&v, None, None)
                 }
                 ParquetColumnType::Double => {
-                    let v: Vec<f64> = group.iter().map(|r| r.inputs[j - 1].as_f64().unwrap_or(f64::NAN)).collect();
+                    let v: Vec<f64> = group
+                        .iter()
+                        .map(|r| r.inputs[j - 1].as_f64().unwrap_or(f64::NAN))
+                        .collect();
                     col.typed::<DoubleType>().write_batch(&v, None, None)
                 }
                 ParquetColumnType::Boolean => {
