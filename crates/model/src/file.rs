@@ -54,6 +54,138 @@ pub struct TractorFile {
     /// Roll-plane contact points and their force–deflection characteristics.
     #[serde(default)]
     pub rollplane: Option<crate::rollplane::RollPlaneBlock>,
+    /// Implements, ballast and payloads carried (`[[load]]`); absent: the bare tractor.
+    #[serde(default, rename = "load")]
+    pub loads: Vec<LoadBlock>,
+    /// Vertical loads on the hitch or drawbar (`[[hitch_load]]`), e.g. a trailer's.
+    #[serde(default, rename = "hitch_load")]
+    pub hitch_loads: Vec<HitchLoadBlock>,
+}
+
+/// The schema tag of a configuration file.
+pub const CONFIGURATION_SCHEMA: &str = "overturn.configuration.v1";
+
+/// A whole configuration file (`overturn.configuration.v1`): a tractor file
+/// and the loads it carries.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigurationFile {
+    /// Must be `overturn.configuration.v1`.
+    pub schema: String,
+    /// Name shown in every output.
+    pub name: String,
+    /// The tractor file, relative to the configuration file.
+    pub tractor: String,
+    /// Free text.
+    #[serde(default)]
+    pub source: Option<String>,
+    /// The loads (`[[load]]`), added to any the tractor file has.
+    #[serde(default, rename = "load")]
+    pub loads: Vec<LoadBlock>,
+    /// Vertical hitch loads (`[[hitch_load]]`).
+    #[serde(default, rename = "hitch_load")]
+    pub hitch_loads: Vec<HitchLoadBlock>,
+}
+
+/// What a load is (the ballast rules tell front from rear implements and ballast).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadKind {
+    /// On the rear three-point hitch (mower, plough, sprayer).
+    RearImplement,
+    /// On the front hitch or a front loader.
+    FrontImplement,
+    /// Front weights.
+    FrontBallast,
+    /// Rear weights (on the hitch or the chassis).
+    RearBallast,
+    /// Wheel weights or liquid ballast in the tyres.
+    WheelBallast,
+    /// Tank contents, a load on the tractor.
+    Payload,
+    /// The driver.
+    Operator,
+}
+
+impl LoadKind {
+    /// The name in files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadKind::RearImplement => "rear_implement",
+            LoadKind::FrontImplement => "front_implement",
+            LoadKind::FrontBallast => "front_ballast",
+            LoadKind::RearBallast => "rear_ballast",
+            LoadKind::WheelBallast => "wheel_ballast",
+            LoadKind::Payload => "payload",
+            LoadKind::Operator => "operator",
+        }
+    }
+}
+
+/// Which body of the model carries a load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Carrier {
+    /// The chassis (the whole tractor when the front axle is rigid).
+    RearBody,
+    /// The pivoting front axle (the chassis when the front axle is rigid).
+    FrontAxle,
+    /// The rear wheels: turns with them (wheel weights, liquid ballast).
+    RearWheels,
+}
+
+impl Carrier {
+    /// The name in files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Carrier::RearBody => "rear_body",
+            Carrier::FrontAxle => "front_axle",
+            Carrier::RearWheels => "rear_wheels",
+        }
+    }
+}
+
+/// One `[[load]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadBlock {
+    /// Name, unique in the configuration (`--position NAME=POSITION` uses it).
+    pub name: String,
+    /// What the load is.
+    pub kind: LoadKind,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Centre of gravity in tractor axes, m (used when no position is chosen).
+    pub cog_m: [f64; 3],
+    /// Principal moments `[Ixx, Iyy, Izz]` about the load's own CoG, along the
+    /// tractor axes, kg·m². Absent: a box of `size_m`, or a point mass.
+    #[serde(default)]
+    pub inertia_kg_m2: Option<[f64; 3]>,
+    /// Overall size `[x, y, z]`, m: the envelope check's allowance and, without
+    /// `inertia_kg_m2`, the inertia of a uniform box.
+    #[serde(default)]
+    pub size_m: Option<[f64; 3]>,
+    /// The body that carries it.
+    pub carried_by: Carrier,
+    /// Named positions, each with its own CoG, m (a loader's `lowered` and
+    /// `raised`, a hitch's `work` and `transport`).
+    #[serde(default)]
+    pub positions: std::collections::BTreeMap<String, [f64; 3]>,
+    /// The position used unless the command line chooses another. Default: `cog_m`.
+    #[serde(default)]
+    pub position: Option<String>,
+}
+
+/// One `[[hitch_load]]` entry: a vertical force on the tractor at a point.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HitchLoadBlock {
+    /// Name, unique in the configuration.
+    pub name: String,
+    /// Where the force acts (hitch or drawbar point), tractor axes, m.
+    pub point_m: [f64; 3],
+    /// The vertical force, downwards, N.
+    pub force_n: f64,
 }
 
 /// `[mass]`.
@@ -63,7 +195,31 @@ pub struct MassBlock {
     /// Total mass, kg.
     pub total_kg: f64,
     /// Centre of gravity `[x forward, y left, z up]` in vehicle axes, m.
-    pub cog_m: [f64; 3],
+    /// May be left out when the axle loads and `cog_height_m` are given.
+    #[serde(default)]
+    pub cog_m: Option<[f64; 3]>,
+    /// Static front axle load on level ground, kg (as published); with
+    /// `rear_axle_load_kg` it gives the CoG's x.
+    #[serde(default)]
+    pub front_axle_load_kg: Option<f64>,
+    /// Static rear axle load on level ground, kg (as published).
+    #[serde(default)]
+    pub rear_axle_load_kg: Option<f64>,
+    /// CoG height, m, when `cog_m` is left out.
+    #[serde(default)]
+    pub cog_height_m: Option<f64>,
+    /// CoG lateral offset (y, left positive), m, when `cog_m` is left out. Default 0.
+    #[serde(default)]
+    pub cog_lateral_m: Option<f64>,
+    /// Permissible total mass, kg (a configuration above it is flagged).
+    #[serde(default)]
+    pub permissible_total_kg: Option<f64>,
+    /// Permissible front axle load, kg.
+    #[serde(default)]
+    pub permissible_front_axle_load_kg: Option<f64>,
+    /// Permissible rear axle load, kg.
+    #[serde(default)]
+    pub permissible_rear_axle_load_kg: Option<f64>,
     /// Principal moments `[Ixx, Iyy, Izz]` about the CoG, kg·m². Absent: estimated.
     #[serde(default)]
     pub inertia_kg_m2: Option<[f64; 3]>,
@@ -140,6 +296,12 @@ pub struct TyreBlock {
     /// Rolling radius, m (default: the unloaded radius).
     #[serde(default)]
     pub rolling_radius_m: Option<f64>,
+    /// Load capacity of one tyre, kg (at `load_capacity_speed_km_h`).
+    #[serde(default)]
+    pub load_capacity_kg: Option<f64>,
+    /// The speed the load capacity is rated at, km/h.
+    #[serde(default)]
+    pub load_capacity_speed_km_h: Option<f64>,
 }
 
 /// `[tracks]`.

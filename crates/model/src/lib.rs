@@ -15,6 +15,7 @@
 //! tractor's is midway between the tracks at the rear end of their ground
 //! contact.
 
+pub mod configuration;
 pub mod error;
 pub mod file;
 pub mod geometry;
@@ -23,13 +24,15 @@ pub mod mass;
 pub mod rollplane;
 mod tip_over;
 pub mod tractor;
+mod validate;
 pub mod weighing;
 
+pub use configuration::{AppliedLoad, Configuration, Load, Positions};
 pub use error::{ModelError, Problem};
-pub use file::{Side, TractorFile, TractorKind};
+pub use file::{Carrier, ConfigurationFile, LoadKind, Side, TractorFile, TractorKind};
 pub use geometry::{Body, ContactGroup, End, GroundContact, SupportPolygon, STANDARD_GRAVITY};
 pub use layout::{track_label, Corner, TrackEdge, TrackRow};
 pub use mass::MassProperties;
 pub use tip_over::{OverturnLimit, TiltVector, TipOverCriterion};
-pub use tractor::{InertiaSource, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, Wheels};
+pub use tractor::{InertiaSource, Limits, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, Wheels};
 pub use weighing::WeighingRecord;

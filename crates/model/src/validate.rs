@@ -1,0 +1,1055 @@
+//! Validation of a tractor file, one function per table: each checks its
+//! keys (key, value, constraint) and converts to SI once. [`tractor`] runs
+//! them in order and stops where later checks would need what is broken.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+use crate::error::{Checker, ModelError};
+use crate::file::*;
+use crate::geometry::SupportPolygon;
+use crate::mass::{self, BallastSolution, MassProperties, Part, Solid};
+use crate::tractor::{
+    Envelope, InertiaSource, Limits, Measured, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, Wheels,
+    DEFAULT_MAX_STEER,
+};
+
+fn deg(v: f64) -> f64 {
+    v.to_radians()
+}
+
+/// Size-relative tolerance for "inside the envelope": 0.1 % of the length.
+pub(crate) fn envelope_tolerance(envelope: &Envelope) -> f64 {
+    1e-3 * envelope.length
+}
+
+/// The bare tractor of a file (its `[[load]]` entries are not applied here).
+pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
+    let mut c = Checker::new();
+    let mut assumptions = Vec::new();
+    header(&mut c, f);
+    mass_block(&mut c, &f.mass);
+    envelope_block(&mut c, &f.envelope);
+    let gear = running_gear(&mut c, f, &mut assumptions);
+    // Stop here if the basics are broken: later checks need them.
+    c.checkpoint()?;
+    let gear = gear.expect("checked above");
+    let envelope = resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions)?;
+    let cog = resolve_cog(&mut c, &f.mass, &gear, &mut assumptions);
+    c.checkpoint()?;
+    let cog = cog.expect("checked above");
+    cog_inside_envelope(&mut c, &cog, &envelope);
+    gear_inside_envelope(&mut c, &gear, &envelope);
+    let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
+    steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
+    let limits = limits(&mut c, &f.mass);
+    c.checkpoint()?;
+
+    let measured = measured_block(&mut c, f.measured.as_ref());
+    let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+    let (parts, ballast, parts_props) = parts_list(&mut c, &f.parts, f.mass.total_kg, &cog, &envelope);
+    let (inertia, inertia_source) = inertia(&f.mass, parts_props, &envelope, &mut assumptions);
+    c.checkpoint()?;
+
+    let tractor = Tractor {
+        name: f.name.clone(),
+        source: f.source.clone(),
+        mass: f.mass.total_kg,
+        cog,
+        inertia,
+        inertia_source,
+        envelope,
+        gear,
+        front_axle,
+        parts,
+        ballast,
+        measured,
+        assumptions,
+        rollplane,
+        limits,
+        loads: Vec::new(),
+        configuration: None,
+    };
+    standing(&mut c, &tractor, "mass.cog_m", &format!("{:?}", cog_array(&cog)));
+    c.finish()?;
+    Ok(tractor)
+}
+
+fn cog_array(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// `schema` and `name`.
+fn header(c: &mut Checker, f: &TractorFile) {
+    c.schema(&f.schema, TRACTOR_SCHEMA);
+    if f.name.trim().is_empty() {
+        c.push("name", "\"\"", "must not be empty");
+    }
+}
+
+/// `[mass]`: total, CoG entries, inertia (the CoG itself needs the wheelbase: [`resolve_cog`]).
+fn mass_block(c: &mut Checker, m: &MassBlock) {
+    c.positive("mass.total_kg", m.total_kg);
+    if let Some(cog) = m.cog_m {
+        c.finite_vec("mass.cog_m", &cog);
+    }
+    if let Some(i) = m.inertia_kg_m2 {
+        for (k, v) in ["Ixx", "Iyy", "Izz"].iter().zip(i) {
+            c.positive(&format!("mass.inertia_kg_m2 ({k})"), v);
+        }
+        let (a, b, cc) = (i[0], i[1], i[2]);
+        if a + b < cc || a + cc < b || b + cc < a {
+            c.push(
+                "mass.inertia_kg_m2",
+                format!("{i:?}"),
+                "principal moments must satisfy the triangle inequality (each at most the sum of the other two)",
+            );
+        }
+    }
+    if let Some(p) = m.inertia_products_kg_m2 {
+        c.finite_vec("mass.inertia_products_kg_m2", &p);
+        if m.inertia_kg_m2.is_none() {
+            c.push(
+                "mass.inertia_products_kg_m2",
+                format!("{p:?}"),
+                "needs mass.inertia_kg_m2: products of inertia without the moments cannot be used",
+            );
+        } else if let Some(i) = m.inertia_kg_m2 {
+            let t = Matrix3::new(i[0], -p[0], -p[1], -p[0], i[1], -p[2], -p[1], -p[2], i[2]);
+            if i.iter().chain(p.iter()).all(|v| v.is_finite()) && !mass::is_positive_definite(&t) {
+                c.push(
+                    "mass.inertia_products_kg_m2",
+                    format!("{p:?}"),
+                    format!("with mass.inertia_kg_m2 = {i:?} the inertia tensor must be positive definite"),
+                );
+            }
+        }
+    }
+}
+
+/// `[envelope]`.
+fn envelope_block(c: &mut Checker, e: &EnvelopeBlock) {
+    c.positive("envelope.length_m", e.length_m);
+    c.positive("envelope.width_m", e.width_m);
+    c.positive("envelope.height_m", e.height_m);
+    if let Some(o) = e.rear_overhang_m {
+        if c.non_negative("envelope.rear_overhang_m", o) && o >= e.length_m {
+            c.push("envelope.rear_overhang_m", o, "must be less than envelope.length_m");
+        }
+    }
+}
+
+/// `[wheels]` or `[tracks]`, as `kind` says.
+fn running_gear(c: &mut Checker, f: &TractorFile, assumptions: &mut Vec<String>) -> Option<RunningGear> {
+    let e = &f.envelope;
+    match f.kind {
+        TractorKind::Wheeled => {
+            if f.tracks.is_some() {
+                c.push(
+                    "tracks",
+                    "(present)",
+                    "a wheeled tractor must not have a [tracks] block",
+                );
+            }
+            match &f.wheels {
+                None => {
+                    c.push("wheels", "(missing)", "kind = \"wheeled\" requires a [wheels] block");
+                    None
+                }
+                Some(w) => wheels_block(c, w, assumptions).map(RunningGear::Wheeled),
+            }
+        }
+        TractorKind::Tracked => {
+            if f.wheels.is_some() {
+                c.push(
+                    "wheels",
+                    "(present)",
+                    "a tracked tractor must not have a [wheels] block",
+                );
+            }
+            if f.front_axle.is_some() {
+                c.push(
+                    "front_axle",
+                    "(present)",
+                    "a tracked tractor has no pivoting front axle",
+                );
+            }
+            match &f.tracks {
+                None => {
+                    c.push("tracks", "(missing)", "kind = \"tracked\" requires a [tracks] block");
+                    None
+                }
+                Some(t) => tracks_block(c, t, e).map(RunningGear::Tracked),
+            }
+        }
+    }
+}
+
+/// The envelope with its default rear overhang.
+fn resolve_envelope(
+    c: &mut Checker,
+    e: &EnvelopeBlock,
+    gear: &RunningGear,
+    assumptions: &mut Vec<String>,
+) -> Result<Envelope, ModelError> {
+    let rear_overhang = e.rear_overhang_m.unwrap_or_else(|| {
+        let o = match gear {
+            RunningGear::Wheeled(w) => w.rear_tyre.radius,
+            RunningGear::Tracked(t) => 0.5 * (e.length_m - t.contact_length).max(0.0),
+        };
+        assumptions.push(format!(
+            "envelope.rear_overhang_m not given: {o:.4} m assumed ({})",
+            match gear {
+                RunningGear::Wheeled(_) => "the rear tyre radius",
+                RunningGear::Tracked(_) => "half the length beyond the track contact",
+            }
+        ));
+        o
+    });
+    if e.rear_overhang_m.is_none() && rear_overhang >= e.length_m {
+        c.push(
+            "envelope.rear_overhang_m",
+            format!("(default {rear_overhang})"),
+            format!(
+                "the default (the rear tyre radius) is not less than envelope.length_m = {}: give the rear overhang",
+                e.length_m
+            ),
+        );
+        c.checkpoint()?;
+    }
+    Ok(Envelope {
+        length: e.length_m,
+        width: e.width_m,
+        height: e.height_m,
+        rear_overhang,
+    })
+}
+
+/// The CoG: `mass.cog_m`, or its x from the published axle loads (then said
+/// among the assumptions); both given must agree within 0.5 % of the total.
+fn resolve_cog(
+    c: &mut Checker,
+    m: &MassBlock,
+    gear: &RunningGear,
+    assumptions: &mut Vec<String>,
+) -> Option<Vector3<f64>> {
+    // Axle loads as published are rounded: 0.5 % of the total mass.
+    const AXLE_LOAD_TOLERANCE: f64 = 0.005;
+    let given = m.cog_m.map(Vector3::from);
+    if given.is_some() {
+        for (key, v) in [
+            ("mass.cog_height_m", m.cog_height_m),
+            ("mass.cog_lateral_m", m.cog_lateral_m),
+        ] {
+            if let Some(v) = v {
+                c.push(
+                    key,
+                    v,
+                    "give either mass.cog_m or the axle loads with mass.cog_height_m, not both",
+                );
+            }
+        }
+    }
+    let axle_loads = match (m.front_axle_load_kg, m.rear_axle_load_kg) {
+        (None, None) => None,
+        (Some(f), Some(r)) => {
+            let ok = c.non_negative("mass.front_axle_load_kg", f) & c.non_negative("mass.rear_axle_load_kg", r);
+            ok.then_some((f, r))
+        }
+        (Some(_), None) => {
+            c.push(
+                "mass.rear_axle_load_kg",
+                "(missing)",
+                "required with mass.front_axle_load_kg (the two axle loads give the CoG's x)",
+            );
+            None
+        }
+        (None, Some(_)) => {
+            c.push(
+                "mass.front_axle_load_kg",
+                "(missing)",
+                "required with mass.rear_axle_load_kg (the two axle loads give the CoG's x)",
+            );
+            None
+        }
+    };
+    let Some((front, rear)) = axle_loads else {
+        if given.is_none() {
+            c.push(
+                "mass.cog_m",
+                "(missing)",
+                "give mass.cog_m, or mass.front_axle_load_kg and mass.rear_axle_load_kg with mass.cog_height_m",
+            );
+        }
+        return given;
+    };
+    let RunningGear::Wheeled(w) = gear else {
+        c.push(
+            "mass.front_axle_load_kg",
+            front,
+            "axle loads describe a wheeled tractor: give mass.cog_m for a tracked one",
+        );
+        return given;
+    };
+    let total = m.total_kg;
+    let sum = front + rear;
+    if (sum - total).abs() > AXLE_LOAD_TOLERANCE * total {
+        c.push(
+            "mass.front_axle_load_kg + mass.rear_axle_load_kg",
+            format!("{front} + {rear} = {sum} kg"),
+            format!("must equal mass.total_kg = {total} within 0.5 %"),
+        );
+        return given;
+    }
+    if sum <= 0.0 {
+        return given;
+    }
+    let x = w.wheelbase * front / sum;
+    match given {
+        Some(cog) => {
+            let implied = total * cog.x / w.wheelbase;
+            if (implied - front).abs() > AXLE_LOAD_TOLERANCE * total {
+                c.push(
+                    "mass.front_axle_load_kg, mass.cog_m",
+                    format!(
+                        "{front} kg, cog_m[0] = {} m (which puts {implied:.1} kg on the front axle)",
+                        cog.x
+                    ),
+                    format!(
+                        "the axle loads and the CoG's x must agree within 0.5 % of mass.total_kg (x = {x:.4} m from the axle loads)"
+                    ),
+                );
+            }
+            Some(cog)
+        }
+        None => {
+            let z = match m.cog_height_m {
+                Some(z) => {
+                    c.positive("mass.cog_height_m", z);
+                    z
+                }
+                None => {
+                    c.push(
+                        "mass.cog_height_m",
+                        "(missing)",
+                        "required when mass.cog_m is left out (the axle loads give only the CoG's x)",
+                    );
+                    return None;
+                }
+            };
+            let y = match m.cog_lateral_m {
+                Some(y) => {
+                    c.finite("mass.cog_lateral_m", y);
+                    y
+                }
+                None => {
+                    assumptions.push("mass.cog_lateral_m not given: the CoG on the centre line (y = 0)".into());
+                    0.0
+                }
+            };
+            assumptions.push(format!(
+                "mass.cog_m not given: x = wheelbase × front / (front + rear) = {x:.4} m from the axle loads ({front} kg front, {rear} kg rear)"
+            ));
+            Some(Vector3::new(x, y, z))
+        }
+    }
+}
+
+fn cog_inside_envelope(c: &mut Checker, cog: &Vector3<f64>, envelope: &Envelope) {
+    let arr = cog_array(cog);
+    if !envelope.contains(cog, envelope_tolerance(envelope)) {
+        c.push(
+            "mass.cog_m",
+            format!("{arr:?}"),
+            format!(
+                "must lie inside the envelope: x in [{:.4}, {:.4}], |y| <= {:.4}, z in (0, {:.4}] m",
+                envelope.x_min(),
+                envelope.x_max(),
+                0.5 * envelope.width,
+                envelope.height
+            ),
+        );
+    } else if cog.z <= 0.0 {
+        c.push(
+            "mass.cog_m",
+            format!("{arr:?}"),
+            "the CoG height (z) must be above the ground",
+        );
+    }
+}
+
+fn gear_inside_envelope(c: &mut Checker, gear: &RunningGear, envelope: &Envelope) {
+    match gear {
+        RunningGear::Wheeled(w) => {
+            if w.wheelbase > envelope.length {
+                c.push(
+                    "wheels.wheelbase_m",
+                    w.wheelbase,
+                    format!("must not exceed envelope.length_m = {}", envelope.length),
+                );
+            }
+            for (k, v) in [
+                ("wheels.front_track_m", w.front_track),
+                ("wheels.rear_track_m", w.rear_track),
+            ] {
+                if v > envelope.width {
+                    c.push(k, v, format!("must not exceed envelope.width_m = {}", envelope.width));
+                }
+            }
+        }
+        RunningGear::Tracked(t) => {
+            if t.gauge + t.shoe_width > envelope.width * (1.0 + 1e-9) {
+                c.push(
+                    "tracks.gauge_m",
+                    t.gauge,
+                    format!(
+                        "gauge + shoe width must not exceed envelope.width_m = {}",
+                        envelope.width
+                    ),
+                );
+            }
+            if t.contact_length > envelope.length {
+                c.push(
+                    "tracks.contact_length_m",
+                    t.contact_length,
+                    format!("must not exceed envelope.length_m = {}", envelope.length),
+                );
+            }
+        }
+    }
+}
+
+/// `[front_axle]`.
+fn front_axle_block(c: &mut Checker, f: &TractorFile, gear: &RunningGear, envelope: &Envelope) -> Option<PivotingAxle> {
+    let (Some(a), RunningGear::Wheeled(w)) = (&f.front_axle, gear) else {
+        return None;
+    };
+    let total = f.mass.total_kg;
+    c.positive("front_axle.pivot_height_m", a.pivot_height_m);
+    if a.pivot_height_m > envelope.height {
+        c.push(
+            "front_axle.pivot_height_m",
+            a.pivot_height_m,
+            "must be below envelope.height_m",
+        );
+    }
+    c.in_range("front_axle.oscillation_limit_deg", a.oscillation_limit_deg, 0.0, 45.0);
+    if c.positive("front_axle.mass_kg", a.mass_kg) && a.mass_kg >= total {
+        c.push(
+            "front_axle.mass_kg",
+            a.mass_kg,
+            format!("the front axle assembly must be lighter than the tractor (mass.total_kg = {total})"),
+        );
+    }
+    c.finite_vec("front_axle.cog_m", &a.cog_m);
+    let pivot_x = a.pivot_x_m.unwrap_or(w.wheelbase);
+    if let Some(px) = a.pivot_x_m {
+        if c.finite("front_axle.pivot_x_m", px) && !(px > 0.0 && px <= envelope.x_max()) {
+            c.push(
+                "front_axle.pivot_x_m",
+                px,
+                format!(
+                    "must lie ahead of the rear axle and inside the envelope: (0, {:.4}] m",
+                    envelope.x_max()
+                ),
+            );
+        }
+    }
+    let fcog = Vector3::from(a.cog_m);
+    if !envelope.contains(&fcog, envelope_tolerance(envelope)) {
+        c.push(
+            "front_axle.cog_m",
+            format!("{:?}", a.cog_m),
+            "must lie inside the envelope",
+        );
+    }
+    Some(PivotingAxle {
+        pivot: Vector3::new(pivot_x, 0.0, a.pivot_height_m),
+        limit: deg(a.oscillation_limit_deg),
+        mass: a.mass_kg,
+        cog: fcog,
+    })
+}
+
+/// The steering-lock default and the rear wheels' mass against the rear body's.
+fn steering_and_rear_wheels(c: &mut Checker, f: &TractorFile, gear: &RunningGear, assumptions: &mut Vec<String>) {
+    let (Some(w), RunningGear::Wheeled(_)) = (f.wheels.as_ref(), gear) else {
+        return;
+    };
+    if w.max_steer_angle_deg.is_none() {
+        assumptions.push(format!(
+            "wheels.max_steer_angle_deg not given: steering lock {:.0} deg assumed (full-lock turning tests depend on it)",
+            DEFAULT_MAX_STEER.to_degrees()
+        ));
+    }
+    let body = f.mass.total_kg - f.front_axle.as_ref().map_or(0.0, |a| a.mass_kg);
+    if let Some(mw) = w.rear_wheels_mass_kg {
+        if mw >= body {
+            c.push(
+                "wheels.rear_wheels_mass_kg",
+                mw,
+                format!("must be less than the rear body's mass ({body} kg: mass.total_kg less front_axle.mass_kg)"),
+            );
+        }
+    }
+}
+
+/// The permissible total and axle loads of `[mass]`.
+fn limits(c: &mut Checker, m: &MassBlock) -> Limits {
+    let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
+        v.inspect(|&v| {
+            c.positive(&format!("mass.{key}"), v);
+        })
+    };
+    Limits {
+        total: pos(c, "permissible_total_kg", m.permissible_total_kg),
+        front_axle: pos(c, "permissible_front_axle_load_kg", m.permissible_front_axle_load_kg),
+        rear_axle: pos(c, "permissible_rear_axle_load_kg", m.permissible_rear_axle_load_kg),
+    }
+}
+
+/// The inertia tensor: given, from the parts, or the envelope box.
+fn inertia(
+    m: &MassBlock,
+    parts: Option<MassProperties>,
+    envelope: &Envelope,
+    assumptions: &mut Vec<String>,
+) -> (Matrix3<f64>, InertiaSource) {
+    let mut products = Matrix3::zeros();
+    if let Some(p) = m.inertia_products_kg_m2 {
+        products[(0, 1)] = -p[0];
+        products[(1, 0)] = -p[0];
+        products[(0, 2)] = -p[1];
+        products[(2, 0)] = -p[1];
+        products[(1, 2)] = -p[2];
+        products[(2, 1)] = -p[2];
+    }
+    match (m.inertia_kg_m2, parts) {
+        (Some(i), _) => (
+            Matrix3::from_diagonal(&Vector3::from(i)) + products,
+            InertiaSource::Given,
+        ),
+        (None, Some(p)) => {
+            assumptions.push("inertia not given: computed from the parts".into());
+            (p.inertia, InertiaSource::Parts)
+        }
+        (None, None) => {
+            assumptions.push("inertia not given: estimated as a uniform box of the envelope".into());
+            (
+                mass::envelope_box_inertia(m.total_kg, envelope.length, envelope.width, envelope.height),
+                InertiaSource::EnvelopeBox,
+            )
+        }
+    }
+}
+
+/// The tractor can stand on level ground: the rear body's CoG inside the
+/// envelope and inside the triangle of the rear contacts and the pivot, the
+/// whole CoG inside the support polygon. `key` and `value` name the CoG in messages.
+pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: &str) {
+    let envelope = &tractor.envelope;
+    if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
+        let rb = tractor.rear_body();
+        if !envelope.contains(&rb.cog, envelope_tolerance(envelope)) {
+            c.push(
+                "front_axle",
+                format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z),
+                "mass.total_kg, mass.cog_m and the front axle's mass_kg and cog_m together put the rear body's CoG outside the envelope",
+            );
+        } else if a.limit > 0.0 {
+            // On level ground the rear body stands on its two rear wheels and the pivot.
+            let tri = SupportPolygon::from_points(&[
+                Vector2::new(0.0, -0.5 * w.rear_track),
+                Vector2::new(0.0, 0.5 * w.rear_track),
+                Vector2::new(a.pivot.x, a.pivot.y),
+            ]);
+            let margin = tri.signed_distance(&Vector2::new(rb.cog.x, rb.cog.y));
+            if margin <= 0.0 {
+                c.push(
+                    key,
+                    format!(
+                        "{value} (rear body CoG [{:.4}, {:.4}], {:.4} m outside)",
+                        rb.cog.x, rb.cog.y, -margin
+                    ),
+                    "with front_axle.mass_kg and front_axle.cog_m, the rear body's CoG lies outside the triangle of the rear contacts and the pivot: the tractor cannot stand on level ground",
+                );
+            }
+        }
+    }
+    let poly = tractor.support_polygon();
+    let p = Vector2::new(tractor.cog.x, tractor.cog.y);
+    if poly.signed_distance(&p) <= 0.0 {
+        c.push(
+            key,
+            value,
+            "the CoG lies outside the support polygon on level ground: the tractor cannot stand",
+        );
+    }
+}
+
+/// A tyre (inline table of `[wheels]`).
+fn tyre_block(c: &mut Checker, key: &str, t: &TyreBlock, assumptions: &mut Vec<String>) -> Tyre {
+    c.positive(&format!("{key}.radius_m"), t.radius_m);
+    c.positive(&format!("{key}.width_m"), t.width_m);
+    let opt_pos = |c: &mut Checker, name: &str, v: Option<f64>| {
+        if let Some(v) = v {
+            c.positive(&format!("{key}.{name}"), v);
+        }
+    };
+    opt_pos(c, "vertical_stiffness_n_per_m", t.vertical_stiffness_n_per_m);
+    opt_pos(c, "lateral_stiffness_n_per_m", t.lateral_stiffness_n_per_m);
+    opt_pos(c, "cornering_stiffness_per_rad", t.cornering_stiffness_per_rad);
+    if let Some(d) = t.vertical_damping_n_s_per_m {
+        c.non_negative(&format!("{key}.vertical_damping_n_s_per_m"), d);
+    }
+    if let Some(mu) = t.friction {
+        if c.positive(&format!("{key}.friction"), mu) && mu > 3.0 {
+            c.push(
+                format!("{key}.friction"),
+                mu,
+                "must be at most 3 (no tyre–ground pair has more)",
+            );
+        }
+    }
+    let rolling = match t.rolling_radius_m {
+        Some(r) => {
+            if c.positive(&format!("{key}.rolling_radius_m"), r) && r > t.radius_m {
+                c.push(
+                    format!("{key}.rolling_radius_m"),
+                    r,
+                    format!("must not exceed {key}.radius_m = {}", t.radius_m),
+                );
+            }
+            r
+        }
+        None => {
+            let _ = assumptions;
+            t.radius_m
+        }
+    };
+    if let Some(cap) = t.load_capacity_kg {
+        c.positive(&format!("{key}.load_capacity_kg"), cap);
+    }
+    let capacity_speed = t.load_capacity_speed_km_h.map(|v| {
+        if c.positive(&format!("{key}.load_capacity_speed_km_h"), v) && t.load_capacity_kg.is_none() {
+            c.push(
+                format!("{key}.load_capacity_speed_km_h"),
+                v,
+                format!("needs {key}.load_capacity_kg (the capacity it is rated at)"),
+            );
+        }
+        v / 3.6
+    });
+    Tyre {
+        load_capacity: t.load_capacity_kg,
+        load_capacity_speed: capacity_speed,
+        radius: t.radius_m,
+        width: t.width_m,
+        vertical_stiffness: t.vertical_stiffness_n_per_m,
+        vertical_damping: t.vertical_damping_n_s_per_m,
+        lateral_stiffness: t.lateral_stiffness_n_per_m,
+        friction: t.friction,
+        cornering_stiffness: t.cornering_stiffness_per_rad,
+        rolling_radius: rolling,
+    }
+}
+
+/// `[wheels]` with its two tyres.
+fn wheels_block(c: &mut Checker, w: &WheelsBlock, assumptions: &mut Vec<String>) -> Option<Wheels> {
+    let ok = c.positive("wheels.wheelbase_m", w.wheelbase_m)
+        & c.positive("wheels.front_track_m", w.front_track_m)
+        & c.positive("wheels.rear_track_m", w.rear_track_m);
+    let front_tyre = tyre_block(c, "wheels.front_tyre", &w.front_tyre, assumptions);
+    let rear_tyre = tyre_block(c, "wheels.rear_tyre", &w.rear_tyre, assumptions);
+    if let Some(m) = w.rear_wheels_mass_kg {
+        c.non_negative("wheels.rear_wheels_mass_kg", m);
+    }
+    let max_steer = match w.max_steer_angle_deg {
+        Some(a) => {
+            if c.finite("wheels.max_steer_angle_deg", a) && !(a > 0.0 && a < 90.0) {
+                c.push("wheels.max_steer_angle_deg", a, "must lie between 0 and 90 (exclusive)");
+            }
+            deg(a)
+        }
+        None => DEFAULT_MAX_STEER,
+    };
+    ok.then_some(Wheels {
+        wheelbase: w.wheelbase_m,
+        front_track: w.front_track_m,
+        rear_track: w.rear_track_m,
+        front_tyre,
+        rear_tyre,
+        rear_wheels_mass: w.rear_wheels_mass_kg,
+        max_steer,
+    })
+}
+
+/// `[tracks]`.
+fn tracks_block(c: &mut Checker, t: &TracksBlock, e: &EnvelopeBlock) -> Option<Tracks> {
+    let ok = c.positive("tracks.gauge_m", t.gauge_m)
+        & c.positive("tracks.contact_length_m", t.contact_length_m)
+        & c.positive("tracks.shoe_width_m", t.shoe_width_m)
+        & c.positive("tracks.sprocket_height_m", t.sprocket_height_m)
+        & c.positive("tracks.idler_height_m", t.idler_height_m);
+    if ok && t.shoe_width_m >= t.gauge_m {
+        c.push(
+            "tracks.shoe_width_m",
+            t.shoe_width_m,
+            format!(
+                "must be less than tracks.gauge_m = {} (the tracks would overlap)",
+                t.gauge_m
+            ),
+        );
+    }
+    for (k, v) in [
+        ("tracks.sprocket_height_m", t.sprocket_height_m),
+        ("tracks.idler_height_m", t.idler_height_m),
+    ] {
+        if v > e.height_m {
+            c.push(k, v, "must be below envelope.height_m");
+        }
+    }
+    if let Some(k) = t.stiffness_n_per_m2 {
+        c.positive("tracks.stiffness_n_per_m2", k);
+    }
+    if let Some(d) = t.damping_n_s_per_m2 {
+        c.non_negative("tracks.damping_n_s_per_m2", d);
+    }
+    if let Some(mu) = t.friction {
+        if c.positive("tracks.friction", mu) && mu > 3.0 {
+            c.push("tracks.friction", mu, "must be at most 3");
+        }
+    }
+    ok.then_some(Tracks {
+        gauge: t.gauge_m,
+        contact_length: t.contact_length_m,
+        shoe_width: t.shoe_width_m,
+        sprocket_height: t.sprocket_height_m,
+        idler_height: t.idler_height_m,
+        stiffness_per_length: t.stiffness_n_per_m2,
+        damping_per_length: t.damping_n_s_per_m2,
+        friction: t.friction,
+    })
+}
+
+/// `[measured]`.
+fn measured_block(c: &mut Checker, m: Option<&MeasuredBlock>) -> Measured {
+    let Some(m) = m else {
+        return Measured::default();
+    };
+    let angle = |c: &mut Checker, key: &str, v: Option<f64>| {
+        v.map(|v| {
+            c.in_range(&format!("measured.{key}"), v, 0.0, 90.0);
+            deg(v)
+        })
+    };
+    let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
+        v.inspect(|&v| {
+            c.positive(&format!("measured.{key}"), v);
+        })
+    };
+    let fraction = m.front_axle_load_fraction.inspect(|&v| {
+        if c.finite("measured.front_axle_load_fraction", v) && !(v > 0.0 && v < 1.0) {
+            c.push(
+                "measured.front_axle_load_fraction",
+                v,
+                "must lie between 0 and 1 (exclusive)",
+            );
+        }
+    });
+    Measured {
+        falling_angle: angle(
+            c,
+            "static_sidelong_falling_angle_deg",
+            m.static_sidelong_falling_angle_deg,
+        ),
+        falling_angle_std: angle(
+            c,
+            "static_sidelong_falling_angle_std_deg",
+            m.static_sidelong_falling_angle_std_deg,
+        ),
+        falling_side: m.falling_side,
+        rear_lift_angle: angle(c, "upslope_rear_lift_angle_deg", m.upslope_rear_lift_angle_deg),
+        front_lift_angle: angle(c, "upslope_front_lift_angle_deg", m.upslope_front_lift_angle_deg),
+        front_axle_load_fraction: fraction,
+        front_axle_load: pos(c, "front_axle_load_n", m.front_axle_load_n),
+        rear_axle_load: pos(c, "rear_axle_load_n", m.rear_axle_load_n),
+        minimum_turning_radius: pos(c, "minimum_turning_radius_m", m.minimum_turning_radius_m),
+        reference_simulation_falling_angle: angle(
+            c,
+            "reference_simulation_falling_angle_deg",
+            m.reference_simulation_falling_angle_deg,
+        ),
+        reference_simulation_turning_radius: pos(
+            c,
+            "reference_simulation_turning_radius_m",
+            m.reference_simulation_turning_radius_m,
+        ),
+        note: m.note.clone(),
+    }
+}
+
+/// `[[parts]]`: validate each part, solve the ballast, and check the totals
+/// against `[mass]`. Returns the parts, the ballast solution and the total
+/// mass properties of the parts (with the ballast), if any parts were given.
+fn parts_list(
+    c: &mut Checker,
+    parts: &[PartBlock],
+    total: f64,
+    cog: &Vector3<f64>,
+    env: &Envelope,
+) -> (Vec<Part>, Option<BallastSolution>, Option<MassProperties>) {
+    if parts.is_empty() {
+        return (Vec::new(), None, None);
+    }
+    let mut out = Vec::new();
+    let mut ballast_index = None;
+    for (i, p) in parts.iter().enumerate() {
+        if p.ballast {
+            if ballast_index.is_some() {
+                c.push(
+                    format!("parts[{i}].ballast"),
+                    "true",
+                    "only one part may be the ballast",
+                );
+            }
+            ballast_index = Some(i);
+        }
+        out.push(part(c, &format!("parts[{i}]"), p));
+    }
+    if !c.is_ok() {
+        return (out, None, None);
+    }
+    let fixed: Vec<MassProperties> = out.iter().filter(|p| !p.ballast).map(|p| p.mass_properties()).collect();
+    let fixed_total = MassProperties::sum(fixed.iter());
+    let ballast = match ballast_index {
+        Some(bi) => solved_ballast(c, bi, &mut out, &fixed_total, total, cog, env),
+        None => {
+            parts_match_mass(c, &fixed_total, total, cog, env);
+            None
+        }
+    };
+    let all: Vec<MassProperties> = out.iter().map(|p| p.mass_properties()).collect();
+    let props = MassProperties::sum(all.iter());
+    (out, ballast, Some(props))
+}
+
+/// One part: its solid, infill, density, mass and centre.
+fn part(c: &mut Checker, key: &str, p: &PartBlock) -> Part {
+    let solid = part_solid(c, key, p);
+    let infill = match p.infill {
+        Some(f) => {
+            if c.finite(&format!("{key}.infill"), f) && !(f > 0.0 && f <= 1.0) {
+                c.push(format!("{key}.infill"), f, "must lie in (0, 1]");
+            }
+            f
+        }
+        None => 1.0,
+    };
+    let density = part_density(c, key, p);
+    let mass = part_mass(c, key, p, &solid, density, infill);
+    let centre = match p.centre_m {
+        Some(cm) => {
+            c.finite_vec(&format!("{key}.centre_m"), &cm);
+            Vector3::from(cm)
+        }
+        None => {
+            if !p.ballast {
+                c.push(
+                    format!("{key}.centre_m"),
+                    "(missing)",
+                    "required for every part except the ballast",
+                );
+            }
+            Vector3::zeros()
+        }
+    };
+    Part {
+        name: p.name.clone(),
+        solid,
+        centre,
+        mass,
+        density,
+        infill,
+        ballast: p.ballast,
+    }
+}
+
+/// The part's shape and the dimensions it requires.
+fn part_solid(c: &mut Checker, key: &str, p: &PartBlock) -> Solid {
+    let dim = |c: &mut Checker, name: &str, v: Option<f64>| -> f64 {
+        match v {
+            Some(v) => {
+                c.positive(&format!("{key}.{name}"), v);
+                v
+            }
+            None => {
+                c.push(
+                    format!("{key}.{name}"),
+                    "(missing)",
+                    format!("required for shape = \"{:?}\"", p.shape).to_lowercase(),
+                );
+                1.0
+            }
+        }
+    };
+    match p.shape {
+        PartShape::Box => match p.size_m {
+            Some(s) => {
+                for (j, v) in s.iter().enumerate() {
+                    c.positive(&format!("{key}.size_m[{j}]"), *v);
+                }
+                Solid::Box(Vector3::from(s))
+            }
+            None => {
+                c.push(format!("{key}.size_m"), "(missing)", "required for shape = \"box\"");
+                Solid::Point
+            }
+        },
+        PartShape::Cylinder => {
+            let radius = dim(c, "radius_m", p.radius_m);
+            let length = dim(c, "length_m", p.length_m);
+            let axis = match p.axis {
+                Some(PartAxis::X) => 0,
+                Some(PartAxis::Y) => 1,
+                Some(PartAxis::Z) => 2,
+                None => {
+                    c.push(
+                        format!("{key}.axis"),
+                        "(missing)",
+                        "required for shape = \"cylinder\" (x, y or z)",
+                    );
+                    0
+                }
+            };
+            Solid::Cylinder { radius, length, axis }
+        }
+        PartShape::Sphere => Solid::Sphere(dim(c, "radius_m", p.radius_m)),
+        PartShape::Point => Solid::Point,
+    }
+}
+
+/// The density of a named material or `density_kg_m3`, if either is given.
+fn part_density(c: &mut Checker, key: &str, p: &PartBlock) -> Option<f64> {
+    match (&p.material, p.density_kg_m3) {
+        (Some(_), Some(_)) => {
+            c.push(
+                format!("{key}.density_kg_m3"),
+                "(given with material)",
+                "give either material or density_kg_m3, not both",
+            );
+            None
+        }
+        (Some(name), None) => match mass::material_density(name) {
+            Some(d) => Some(d),
+            None => {
+                let names: Vec<&str> = mass::MATERIALS.iter().map(|(n, _)| *n).collect();
+                c.push(
+                    format!("{key}.material"),
+                    format!("{name:?}"),
+                    format!("must be one of {}", names.join(", ")),
+                );
+                None
+            }
+        },
+        (None, Some(d)) => {
+            c.positive(&format!("{key}.density_kg_m3"), d);
+            Some(d)
+        }
+        (None, None) => None,
+    }
+}
+
+/// The part's mass: given, or density × infill × volume.
+fn part_mass(c: &mut Checker, key: &str, p: &PartBlock, solid: &Solid, density: Option<f64>, infill: f64) -> f64 {
+    match (p.mass_kg, density) {
+        (Some(m), None) => {
+            c.positive(&format!("{key}.mass_kg"), m);
+            m
+        }
+        (Some(_), Some(_)) => {
+            c.push(
+                format!("{key}.mass_kg"),
+                "(given with a material or density)",
+                "give either mass_kg or a material/density, not both",
+            );
+            0.0
+        }
+        (None, Some(d)) => {
+            if matches!(solid, Solid::Point) {
+                c.push(
+                    format!("{key}.material"),
+                    "(point)",
+                    "a point part needs mass_kg, not a density",
+                );
+            }
+            d * infill * solid.volume()
+        }
+        (None, None) => {
+            if !p.ballast {
+                c.push(
+                    format!("{key}.mass_kg"),
+                    "(missing)",
+                    "give mass_kg, material or density_kg_m3",
+                );
+            }
+            0.0
+        }
+    }
+}
+
+/// Solve the ballast part `bi` so that the parts give `[mass]`; it must lie inside the envelope.
+fn solved_ballast(
+    c: &mut Checker,
+    bi: usize,
+    parts: &mut [Part],
+    fixed_total: &MassProperties,
+    total: f64,
+    cog: &Vector3<f64>,
+    env: &Envelope,
+) -> Option<BallastSolution> {
+    match mass::solve_ballast(fixed_total, total, cog) {
+        Some(b) => {
+            if !env.contains(&b.centre, envelope_tolerance(env)) {
+                c.push(
+                    format!("parts[{bi}]"),
+                    format!(
+                        "solved ballast centre [{:.4}, {:.4}, {:.4}] m",
+                        b.centre.x, b.centre.y, b.centre.z
+                    ),
+                    "the ballast needed to match mass.cog_m lies outside the envelope: the parts cannot give this CoG",
+                );
+            }
+            parts[bi].mass = b.mass;
+            parts[bi].centre = b.centre;
+            Some(b)
+        }
+        None => {
+            c.push(
+                format!("parts[{bi}]"),
+                format!("parts without ballast weigh {:.6} kg", fixed_total.mass),
+                format!("the other parts must weigh less than mass.total_kg = {total} so that a ballast can be solved"),
+            );
+            None
+        }
+    }
+}
+
+/// Without a ballast the parts must reproduce `[mass]`: 1 % of the mass, 1 % of the length for the CoG.
+fn parts_match_mass(c: &mut Checker, fixed_total: &MassProperties, total: f64, cog: &Vector3<f64>, env: &Envelope) {
+    if (fixed_total.mass - total).abs() > 0.01 * total {
+        c.push(
+            "parts",
+            format!("total {:.6} kg", fixed_total.mass),
+            format!("the parts must add up to mass.total_kg = {total} within 1 % (or mark one part ballast = true)"),
+        );
+    } else if (fixed_total.cog - cog).norm() > 0.01 * env.length {
+        c.push(
+            "parts",
+            format!(
+                "CoG [{:.4}, {:.4}, {:.4}] m",
+                fixed_total.cog.x, fixed_total.cog.y, fixed_total.cog.z
+            ),
+            "the parts' CoG must match mass.cog_m within 1 % of the length (or mark one part ballast = true)",
+        );
+    }
+}
