@@ -11,8 +11,10 @@ use crate::output::{emit_document, OutputArgs};
 /// overturn; front-axle unloading under forward acceleration and drawbar pull.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Slope, facing uphill, degrees.
     #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
     pub slope: f64,
@@ -30,7 +32,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     for (name, v) in [("--slope", a.slope), ("--pitch", a.pitch)] {
         if !(v.is_finite() && (-89.0..=89.0).contains(&v)) {
             anyhow::bail!("{name} = {v}: must lie between -89 and 89 degrees");

@@ -9,14 +9,16 @@ use crate::output::{emit_document, OutputArgs};
 /// inertia (and whether estimated), the support polygon.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     let doc = overturn_report::check::document(&t);
     emit_document(
         &doc,

@@ -24,8 +24,10 @@ pub enum DriveTest {
 /// the start-up transient, the contact forces and the energy balance.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// A named test instead of explicit speeds.
     #[arg(long, value_enum)]
     pub test: Option<DriveTest>,
@@ -108,7 +110,7 @@ fn check(a: &Args) -> anyhow::Result<()> {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     crate::input::heading_needs_slope(a.slope, a.heading)?;
     check(a)?;
     let options = drive::Options {

@@ -24,8 +24,10 @@ use crate::output::{emit_document, OutputArgs};
 /// and re-simulate each run.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`, wheeled).
+    /// Tractor file (`overturn.tractor.v1`) or configuration (`overturn.configuration.v1`, wheeled).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// A preset (straight-acceleration, braking, step-steer, j-turn, steady-circle)
     /// or a scenario file (`overturn.handling-scenario.v1`).
     #[arg(long, value_name = "PRESET|FILE", required_unless_present = "fit_braking")]
@@ -116,7 +118,7 @@ fn check(a: &Args) -> anyhow::Result<()> {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     positive("--gravity", a.gravity)?;
     if let Some(file) = &a.fit_braking {
         let g = a.gravity.unwrap_or(overturn_model::STANDARD_GRAVITY);

@@ -38,9 +38,11 @@ pub enum StartKind {
 /// of half-rolls; and the energy balance error.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`); its optional `[rollplane]` block
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`); its optional `[rollplane]` block
     /// gives the contact points, else defaults from the main dimensions.
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// `bank` (tipping off a bank at its edge), `slope` (thrown into a roll on
     /// a long uniform slope: the multiple-roll case), or a scenario file
     /// (`overturn.impact-scenario.v1`).
@@ -98,7 +100,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let tractor = crate::input::tractor(&a.tractor)?;
+    let tractor = crate::input::tractor(&a.tractor, &a.positions)?;
     let bank_opts =
         a.bank_height.is_some() || a.face_angle.is_some() || a.top_slope.is_some() || a.lower_slope.is_some();
     if let Some(n) = &a.soil {

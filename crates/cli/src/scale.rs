@@ -12,8 +12,10 @@ use crate::output::{emit_document, OutputArgs};
 /// distribution, and, with a measured miniature, the differences.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Full-size tractor file (`overturn.tractor.v1`).
+    /// Full-size tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Scale denominator n: the model is 1:n.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub scale: f64,
@@ -38,7 +40,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     if a.material.is_none() && a.density.is_none() && (a.model_mass_kg.is_some() || a.infill != 1.0) {
         bail!("--model-mass-kg and --infill describe the printed model: give --material or --density with them");
     }
@@ -46,7 +48,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         bail!("give --material or --density, not both");
     }
     let measured = match &a.measured {
-        Some(p) => match scale::measurements(&crate::input::tractor(p)?) {
+        Some(p) => match scale::measurements(&crate::input::tractor(p, &Default::default())?) {
             Some(m) => Some(m),
             None => bail!("{}: has no [measured] block to compare with", p.display()),
         },

@@ -12,8 +12,10 @@ use crate::output::{emit_document, OutputArgs};
 /// heading (polar plot with --out); longitudinal tipping.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Include tyre (track) vertical and lateral compliance; needs the stiffness keys.
     #[arg(long)]
     pub compliance: bool,
@@ -34,7 +36,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     let options = Options {
         compliance: a.compliance,
         heading_step_deg: a.heading_step,

@@ -49,8 +49,10 @@ pub enum SideChoice {
 /// the tractor on the table at lift-off and at overturn.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Side the table falls to.
     #[arg(long, value_enum, default_value_t = SideChoice::Both)]
     pub side: SideChoice,
@@ -95,7 +97,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     let options = tilt::Options {
         side: match a.side {
             SideChoice::Both => tilt::SideChoice::Both,

@@ -12,8 +12,10 @@ use crate::output::{emit_document, OutputArgs};
 /// and at --radius; on a slope (--slope, --heading) for turns uphill and downhill.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Turning radius of the CoG for the critical speed, m.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub radius: Option<f64>,
@@ -34,7 +36,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     crate::input::heading_needs_slope(a.slope, a.heading)?;
     if let Some(r) = a.radius {
         if !(r > 0.0 && r <= 1e5) {

@@ -338,6 +338,36 @@ impl Configuration {
     /// their file positions). Errors: a position that is not the load's, or
     /// a combination that cannot stand on level ground.
     pub fn tractor(&self, positions: &Positions) -> Result<Tractor, ModelError> {
+        let t = self.loaded(positions)?;
+        if self.is_bare() {
+            return Ok(t);
+        }
+        let mut c = Checker::new();
+        let names: Vec<&str> = self
+            .loads
+            .iter()
+            .map(|l| l.name.as_str())
+            .chain(self.hitch_loads.iter().map(|h| h.name.as_str()))
+            .collect();
+        validate::standing(
+            &mut c,
+            &t,
+            "load",
+            &format!(
+                "{} (the loaded tractor's CoG [{:.4}, {:.4}, {:.4}] m)",
+                names.join(", "),
+                t.cog.x,
+                t.cog.y,
+                t.cog.z
+            ),
+        );
+        c.finish()?;
+        Ok(t)
+    }
+
+    /// [`Configuration::tractor`] without the check that it can stand: the
+    /// mass properties of any combination, for the axle-load arithmetic.
+    pub fn loaded(&self, positions: &Positions) -> Result<Tractor, ModelError> {
         let mut c = Checker::new();
         for (load, position) in positions {
             match self.load(load) {
@@ -490,24 +520,6 @@ impl Configuration {
             t.assumptions
                 .push("the tractor file's measured values describe it without these loads: not compared".into());
         }
-        validate::standing(
-            &mut c,
-            &t,
-            "load",
-            &format!(
-                "{} (the loaded tractor's CoG [{:.4}, {:.4}, {:.4}] m)",
-                self.loads
-                    .iter()
-                    .map(|l| l.name.as_str())
-                    .chain(self.hitch_loads.iter().map(|h| h.name.as_str()))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                t.cog.x,
-                t.cog.y,
-                t.cog.z
-            ),
-        );
-        c.finish()?;
         Ok(t)
     }
 }
