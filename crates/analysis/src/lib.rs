@@ -30,6 +30,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 pub mod backward;
+pub mod ballast;
 pub mod drive;
 pub mod handling;
 pub mod impact;

@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod backward;
+mod ballast;
 mod check;
 mod cog;
 mod drive;
@@ -27,7 +28,9 @@ mod turn;
 
 /// Predict when and how agricultural and forestry tractors overturn.
 ///
-/// Every analysis reads one tractor file (schema `overturn.tractor.v1`).
+/// Every analysis reads one tractor file (schema `overturn.tractor.v1`) or a
+/// configuration file (`overturn.configuration.v1`: a tractor file and the
+/// implements, ballast and loads it carries; `--position LOAD=POS`).
 /// Angles are in degrees, lengths in metres, speeds in m/s unless an option
 /// says otherwise.
 #[derive(Debug, Parser)]
@@ -49,6 +52,8 @@ enum Command {
     Turn(turn::Args),
     /// Backward rollover: critical pitch rate; front-axle unloading.
     Backward(backward::Args),
+    /// Ballast and axle loads of a configuration: the 20 %/45 % rules, limits, stability against the bare tractor.
+    Ballast(ballast::Args),
     /// Scale models: miniature mass properties, ballast, expected and measured results.
     Scale(scale::Args),
     /// Dynamic tilt-table test: lift-off, axle stop and overturn angles per side.
@@ -73,6 +78,7 @@ fn main() -> ExitCode {
         Command::Static(a) => statics::run(a),
         Command::Turn(a) => turn::run(a),
         Command::Backward(a) => backward::run(a),
+        Command::Ballast(a) => ballast::run(a),
         Command::Scale(a) => scale::run(a),
         Command::Tilt(a) => tilt::run(a),
         Command::Drive(a) => drive::run(a),

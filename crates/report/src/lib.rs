@@ -16,6 +16,7 @@
 //! ```
 
 pub mod backward;
+pub mod ballast;
 pub mod check;
 pub mod cog;
 pub mod csv;

@@ -16,6 +16,7 @@
 //! ```
 
 pub mod backward;
+pub mod ballast;
 pub mod classical;
 pub mod cog;
 pub mod general;
