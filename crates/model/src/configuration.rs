@@ -680,3 +680,171 @@ fn hitch_load_block(
         from_configuration,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tractor::tests::BASE;
+
+    const MOWER: &str = r#"
+[[load]]
+name = "mower"
+kind = "rear_implement"
+mass_kg = 200.0
+carried_by = "rear_body"
+cog_m = [-0.8, 0.0, 0.5]
+positions = { work = [-0.8, 0.0, 0.3], transport = [-0.9, 0.0, 0.8] }
+"#;
+
+    fn conf(text: &str) -> Result<Configuration, ModelError> {
+        Configuration::from_tractor_file(&parse_toml(text, "t.toml")?)
+    }
+
+    fn err(text: &str) -> String {
+        match conf(text) {
+            Ok(c) => c.tractor(&Positions::new()).unwrap_err().to_string(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    fn config_file(loads: &str) -> ConfigurationFile {
+        let text = format!("schema = \"overturn.configuration.v1\"\nname = \"c\"\ntractor = \"t.toml\"\n{loads}");
+        Configuration::parse(&text, "c.toml").unwrap()
+    }
+
+    #[test]
+    fn no_loads_is_the_bare_tractor_exactly() {
+        let bare = Tractor::from_toml_str(BASE, "t.toml").unwrap();
+        let c = conf(BASE).unwrap();
+        assert!(c.is_bare());
+        assert_eq!(c.tractor(&Positions::new()).unwrap(), bare);
+        // Adding the mower and taking it away again (a configuration without it).
+        let with = conf(&format!("{BASE}{MOWER}")).unwrap();
+        assert_ne!(with.tractor(&Positions::new()).unwrap().mass, bare.mass);
+        let without = conf(BASE).unwrap().with_file(&config_file("")).unwrap();
+        let t = without.tractor(&Positions::new()).unwrap();
+        assert_eq!((t.mass, t.cog, t.inertia), (bare.mass, bare.cog, bare.inertia));
+        assert_eq!(t.front_axle, bare.front_axle);
+    }
+
+    #[test]
+    fn a_load_joins_the_mass_properties_at_its_position() {
+        let c = conf(&format!("{BASE}{MOWER}")).unwrap();
+        let p = c.choose(&["transport".to_string()]).unwrap();
+        assert_eq!(p.get("mower").map(String::as_str), Some("transport"));
+        let t = c.tractor(&p).unwrap();
+        assert_eq!(t.mass, 1200.0);
+        // (1000·0.8 − 200·0.9)/1200 and (1000·0.7 + 200·0.8)/1200, to rounding.
+        assert!((t.cog.x - 620.0 / 1200.0).abs() < 1e-12, "{}", t.cog.x);
+        assert!((t.cog.z - 860.0 / 1200.0).abs() < 1e-12, "{}", t.cog.z);
+        assert_eq!(c.combinations().len(), 2);
+        assert!(t
+            .assumptions
+            .iter()
+            .any(|a| a.contains("\"mower\"") && a.contains("transport")));
+    }
+
+    #[test]
+    fn front_axle_and_wheel_loads_join_their_bodies() {
+        let text = format!(
+            "{}[front_axle]\npivot_height_m = 0.5\noscillation_limit_deg = 10.0\nmass_kg = 200.0\ncog_m = [2.0, 0.0, 0.4]\n[[load]]\nname = \"front wheel weights\"\nkind = \"wheel_ballast\"\nmass_kg = 100.0\ncarried_by = \"front_axle\"\ncog_m = [2.0, 0.0, 0.4]\n[[load]]\nname = \"rear wheel weights\"\nkind = \"wheel_ballast\"\nmass_kg = 150.0\ncarried_by = \"rear_wheels\"\ncog_m = [0.0, 0.0, 0.5]\n",
+            BASE.replace(
+                "rear_tyre = { radius_m = 0.5, width_m = 0.3 }",
+                "rear_tyre = { radius_m = 0.5, width_m = 0.3 }\nrear_wheels_mass_kg = 100.0"
+            )
+        );
+        let t = conf(&text).unwrap().tractor(&Positions::new()).unwrap();
+        let a = t.front_axle.unwrap();
+        assert_eq!(a.mass, 300.0);
+        assert_eq!(t.wheels().unwrap().rear_wheels_mass, Some(250.0));
+        assert_eq!(t.mass, 1250.0);
+    }
+
+    #[test]
+    fn a_load_at_the_cog_changes_only_the_mass() {
+        let text = format!(
+            "{BASE}[[load]]\nname = \"p\"\nkind = \"payload\"\nmass_kg = 300.0\ncarried_by = \"rear_body\"\ncog_m = [0.8, 0.0, 0.7]\n"
+        );
+        let t = conf(&text).unwrap().tractor(&Positions::new()).unwrap();
+        assert!((t.cog - Vector3::new(0.8, 0.0, 0.7)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn bad_loads_are_named() {
+        let e = err(&format!("{BASE}{}", MOWER.replace("mass_kg = 200.0", "mass_kg = -1.0")));
+        assert!(
+            e.contains("load[0].mass_kg") && e.contains("-1") && e.contains("negative"),
+            "{e}"
+        );
+        // 200 kg at 250 kg/m³ is a 0.93 m cube: 1.5 m behind the envelope is too far.
+        let e = err(&format!(
+            "{BASE}{}",
+            MOWER.replace("cog_m = [-0.8, 0.0, 0.5]", "cog_m = [-2.0, 0.0, 0.5]")
+        ));
+        assert!(
+            e.contains("load[0].cog_m") && e.contains("-2.0") && e.contains("own size"),
+            "{e}"
+        );
+        let e = err(&format!("{BASE}{MOWER}position = \"flying\"\n"));
+        assert!(
+            e.contains("load[0].position") && e.contains("flying") && e.contains("transport, work"),
+            "{e}"
+        );
+        let e = err(&format!("{BASE}{MOWER}{MOWER}"));
+        assert!(e.contains("load[1].name") && e.contains("unique"), "{e}");
+        let e = err(&format!(
+            "{BASE}{}",
+            MOWER.replace("cog_m = [-0.8, 0.0, 0.5]", "cog_m = [-0.8, 0.0]")
+        ));
+        assert!(e.contains("cog_m") && e.contains("length 3"), "{e}");
+        let e = err(&format!("{BASE}{MOWER}colour = \"red\"\n"));
+        assert!(e.contains("colour"), "{e}");
+        let e = err(&format!(
+            "{BASE}[[hitch_load]]\nname = \"trailer\"\npoint_m = [-0.6, 0.0, 0.5]\nforce_n = -100.0\n"
+        ));
+        assert!(e.contains("hitch_load[0].force_n") && e.contains("negative"), "{e}");
+    }
+
+    #[test]
+    fn unknown_positions_are_named() {
+        let c = conf(&format!("{BASE}{MOWER}")).unwrap();
+        let e = c.choose(&["flying".into()]).unwrap_err().to_string();
+        assert!(
+            e.contains("`position`") && e.contains("flying") && e.contains("mower: transport, work"),
+            "{e}"
+        );
+        let e = c.choose(&["mower=flying".into()]).unwrap_err().to_string();
+        assert!(e.contains("mower=flying") && e.contains("transport, work"), "{e}");
+        let e = c.choose(&["plough=work".into()]).unwrap_err().to_string();
+        assert!(e.contains("names no load"), "{e}");
+        let two = format!("{BASE}{MOWER}{}", MOWER.replace("\"mower\"", "\"rake\""));
+        let e = conf(&two).unwrap().choose(&["work".into()]).unwrap_err().to_string();
+        assert!(e.contains("ambiguous") && e.contains("LOAD=POSITION"), "{e}");
+    }
+
+    #[test]
+    fn a_load_that_tips_the_tractor_is_named() {
+        let heavy = MOWER.replace("mass_kg = 200.0", "mass_kg = 3000.0");
+        let e = err(&format!("{BASE}{heavy}"));
+        assert!(
+            e.contains("`load`") && e.contains("mower") && e.contains("support polygon"),
+            "{e}"
+        );
+        // ... but its mass properties are there for the ballast arithmetic.
+        let c = conf(&format!("{BASE}{heavy}")).unwrap();
+        assert_eq!(c.loaded(&Positions::new()).unwrap().mass, 4000.0);
+    }
+
+    #[test]
+    fn configuration_files_are_checked() {
+        let mut f = config_file(MOWER);
+        f.schema = "overturn.configuration.v2".into();
+        let e = conf(BASE).unwrap().with_file(&f).unwrap_err().to_string();
+        assert!(e.contains("schema") && e.contains("overturn.configuration.v1"), "{e}");
+        let c = conf(&format!("{BASE}{MOWER}")).unwrap();
+        let e = c.with_file(&config_file(MOWER)).unwrap_err().to_string();
+        assert!(e.contains("load[0].name") && e.contains("unique"), "{e}");
+        assert!(is_configuration("schema = \"overturn.configuration.v1\"\n"));
+        assert!(!is_configuration(BASE));
+    }
+}

@@ -34,5 +34,5 @@ pub use geometry::{Body, ContactGroup, End, GroundContact, SupportPolygon, STAND
 pub use layout::{track_label, Corner, TrackEdge, TrackRow};
 pub use mass::MassProperties;
 pub use tip_over::{OverturnLimit, TiltVector, TipOverCriterion};
-pub use tractor::{InertiaSource, Limits, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, Wheels};
+pub use tractor::{InertiaSource, Limits, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, TyreCapacity, Wheels};
 pub use weighing::WeighingRecord;

@@ -96,10 +96,15 @@ pub struct Tyre {
     pub cornering_stiffness: Option<f64>,
     /// Rolling radius, m.
     pub rolling_radius: f64,
+}
+
+/// The load capacity of one tyre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TyreCapacity {
     /// Load capacity of one tyre, kg.
-    pub load_capacity: Option<f64>,
-    /// The speed the capacity is rated at, m/s.
-    pub load_capacity_speed: Option<f64>,
+    pub load: f64,
+    /// The speed it is rated at, m/s.
+    pub speed: Option<f64>,
 }
 
 /// Permissible masses (`[mass]`), kg; `None` where the file gives none.
@@ -111,6 +116,10 @@ pub struct Limits {
     pub front_axle: Option<f64>,
     /// Permissible rear axle load, kg.
     pub rear_axle: Option<f64>,
+    /// Load capacity of one front tyre.
+    pub front_tyre: Option<TyreCapacity>,
+    /// Load capacity of one rear tyre.
+    pub rear_tyre: Option<TyreCapacity>,
 }
 
 /// Four-wheel running gear.
@@ -500,8 +509,6 @@ impl Tractor {
             friction: t.friction,
             cornering_stiffness: t.cornering_stiffness,
             rolling_radius: t.rolling_radius * l,
-            load_capacity: t.load_capacity.map(|m| m * mscale),
-            load_capacity_speed: t.load_capacity_speed.map(|v| v * l.sqrt()),
         };
         let gear = match self.gear {
             RunningGear::Wheeled(w) => RunningGear::Wheeled(Wheels {
@@ -569,6 +576,14 @@ impl Tractor {
                 total: self.limits.total.map(|m| m * mscale),
                 front_axle: self.limits.front_axle.map(|m| m * mscale),
                 rear_axle: self.limits.rear_axle.map(|m| m * mscale),
+                front_tyre: self.limits.front_tyre.map(|c| TyreCapacity {
+                    load: c.load * mscale,
+                    speed: c.speed.map(|v| v * l.sqrt()),
+                }),
+                rear_tyre: self.limits.rear_tyre.map(|c| TyreCapacity {
+                    load: c.load * mscale,
+                    speed: c.speed.map(|v| v * l.sqrt()),
+                }),
             },
             loads: self.loads.iter().map(|a| a.scaled(l)).collect(),
             configuration: self.configuration.clone(),
@@ -726,6 +741,91 @@ rear_tyre = { radius_m = 0.5, width_m = 0.3 }
         let b = t.ballast.as_ref().unwrap();
         assert!((b.mass - (1000.0 - 248.0)).abs() < 1e-9);
         assert_eq!(t.inertia_source, InertiaSource::Parts);
+    }
+
+    #[test]
+    fn axle_loads_give_the_cogs_x() {
+        let text = BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "front_axle_load_kg = 400.0\nrear_axle_load_kg = 600.0\ncog_height_m = 0.7",
+        );
+        let t = Tractor::from_toml_str(&text, "t.toml").unwrap();
+        // x = 2.0 m × 400 / 1000, the CoG of BASE.
+        assert!((t.cog - Vector3::new(0.8, 0.0, 0.7)).norm() < 1e-12, "{}", t.cog);
+        assert!(t.assumptions.iter().any(|a| a.contains("from the axle loads")));
+        // Both given and agreeing within 0.5 % of the mass (4 kg of 1000 kg) is fine.
+        let both = BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "cog_m = [0.8, 0.0, 0.7]\nfront_axle_load_kg = 404.0\nrear_axle_load_kg = 596.0",
+        );
+        assert!(Tractor::from_toml_str(&both, "t.toml").is_ok());
+    }
+
+    #[test]
+    fn inconsistent_axle_loads_are_named() {
+        // 410 kg against the 400 kg of cog_m: 1 % of the total.
+        let e = err(&BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "cog_m = [0.8, 0.0, 0.7]\nfront_axle_load_kg = 410.0\nrear_axle_load_kg = 590.0",
+        ));
+        assert!(
+            e.contains("mass.front_axle_load_kg, mass.cog_m") && e.contains("410") && e.contains("0.5 %"),
+            "{e}"
+        );
+        let e = err(&BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "front_axle_load_kg = 400.0\nrear_axle_load_kg = 700.0\ncog_height_m = 0.7",
+        ));
+        assert!(
+            e.contains("mass.front_axle_load_kg + mass.rear_axle_load_kg")
+                && e.contains("1100")
+                && e.contains("mass.total_kg"),
+            "{e}"
+        );
+        let e = err(&BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "front_axle_load_kg = 400.0\ncog_height_m = 0.7",
+        ));
+        assert!(e.contains("mass.rear_axle_load_kg") && e.contains("missing"), "{e}");
+        let e = err(&BASE.replace(
+            "cog_m = [0.8, 0.0, 0.7]",
+            "front_axle_load_kg = 400.0\nrear_axle_load_kg = 600.0",
+        ));
+        assert!(e.contains("mass.cog_height_m") && e.contains("missing"), "{e}");
+        let e = err(&BASE.replace("cog_m = [0.8, 0.0, 0.7]", ""));
+        assert!(e.contains("mass.cog_m") && e.contains("missing"), "{e}");
+    }
+
+    #[test]
+    fn limits_and_tyre_capacities() {
+        let text = BASE
+            .replace(
+                "total_kg = 1000.0",
+                "total_kg = 1000.0\npermissible_total_kg = 1500.0\npermissible_front_axle_load_kg = 700.0",
+            )
+            .replace(
+                "front_tyre = { radius_m = 0.4, width_m = 0.2 }",
+                "front_tyre = { radius_m = 0.4, width_m = 0.2, load_capacity_kg = 450.0, load_capacity_speed_km_h = 40.0 }",
+            );
+        let t = Tractor::from_toml_str(&text, "t.toml").unwrap();
+        assert_eq!(t.limits.total, Some(1500.0));
+        assert_eq!(t.limits.rear_axle, None);
+        let front = t.limits.front_tyre.unwrap();
+        assert_eq!(front.load, 450.0);
+        assert!((front.speed.unwrap() - 40.0 / 3.6).abs() < 1e-12);
+        let e = err(&BASE.replace(
+            "front_tyre = { radius_m = 0.4, width_m = 0.2 }",
+            "front_tyre = { radius_m = 0.4, width_m = 0.2, load_capacity_speed_km_h = 40.0 }",
+        ));
+        assert!(
+            e.contains("wheels.front_tyre.load_capacity_speed_km_h") && e.contains("load_capacity_kg"),
+            "{e}"
+        );
+        let e = err(&BASE.replace("total_kg = 1000.0", "total_kg = 1000.0\npermissible_total_kg = -1.0"));
+        assert!(
+            e.contains("mass.permissible_total_kg") && e.contains("greater than zero"),
+            "{e}"
+        );
     }
 
     #[test]

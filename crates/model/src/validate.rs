@@ -9,7 +9,7 @@ use crate::file::*;
 use crate::geometry::SupportPolygon;
 use crate::mass::{self, BallastSolution, MassProperties, Part, Solid};
 use crate::tractor::{
-    Envelope, InertiaSource, Limits, Measured, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, Wheels,
+    Envelope, InertiaSource, Limits, Measured, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, TyreCapacity, Wheels,
     DEFAULT_MAX_STEER,
 };
 
@@ -41,7 +41,7 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
     gear_inside_envelope(&mut c, &gear, &envelope);
     let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
     steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
-    let limits = limits(&mut c, &f.mass);
+    let limits = limits(&mut c, &f.mass, f.wheels.as_ref());
     c.checkpoint()?;
 
     let measured = measured_block(&mut c, f.measured.as_ref());
@@ -493,8 +493,26 @@ fn steering_and_rear_wheels(c: &mut Checker, f: &TractorFile, gear: &RunningGear
     }
 }
 
-/// The permissible total and axle loads of `[mass]`.
-fn limits(c: &mut Checker, m: &MassBlock) -> Limits {
+/// A tyre's load capacity and its speed.
+fn tyre_capacity(c: &mut Checker, key: &str, t: &TyreBlock) -> Option<TyreCapacity> {
+    let speed = t.load_capacity_speed_km_h.map(|v| {
+        if c.positive(&format!("{key}.load_capacity_speed_km_h"), v) && t.load_capacity_kg.is_none() {
+            c.push(
+                format!("{key}.load_capacity_speed_km_h"),
+                v,
+                format!("needs {key}.load_capacity_kg (the capacity it is rated at)"),
+            );
+        }
+        v / 3.6
+    });
+    t.load_capacity_kg.map(|load| {
+        c.positive(&format!("{key}.load_capacity_kg"), load);
+        TyreCapacity { load, speed }
+    })
+}
+
+/// The permissible total and axle loads of `[mass]`, the tyres' capacities.
+fn limits(c: &mut Checker, m: &MassBlock, wheels: Option<&WheelsBlock>) -> Limits {
     let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
         v.inspect(|&v| {
             c.positive(&format!("mass.{key}"), v);
@@ -504,6 +522,8 @@ fn limits(c: &mut Checker, m: &MassBlock) -> Limits {
         total: pos(c, "permissible_total_kg", m.permissible_total_kg),
         front_axle: pos(c, "permissible_front_axle_load_kg", m.permissible_front_axle_load_kg),
         rear_axle: pos(c, "permissible_rear_axle_load_kg", m.permissible_rear_axle_load_kg),
+        front_tyre: wheels.and_then(|w| tyre_capacity(c, "wheels.front_tyre", &w.front_tyre)),
+        rear_tyre: wheels.and_then(|w| tyre_capacity(c, "wheels.rear_tyre", &w.rear_tyre)),
     }
 }
 
@@ -626,22 +646,7 @@ fn tyre_block(c: &mut Checker, key: &str, t: &TyreBlock, assumptions: &mut Vec<S
             t.radius_m
         }
     };
-    if let Some(cap) = t.load_capacity_kg {
-        c.positive(&format!("{key}.load_capacity_kg"), cap);
-    }
-    let capacity_speed = t.load_capacity_speed_km_h.map(|v| {
-        if c.positive(&format!("{key}.load_capacity_speed_km_h"), v) && t.load_capacity_kg.is_none() {
-            c.push(
-                format!("{key}.load_capacity_speed_km_h"),
-                v,
-                format!("needs {key}.load_capacity_kg (the capacity it is rated at)"),
-            );
-        }
-        v / 3.6
-    });
     Tyre {
-        load_capacity: t.load_capacity_kg,
-        load_capacity_speed: capacity_speed,
         radius: t.radius_m,
         width: t.width_m,
         vertical_stiffness: t.vertical_stiffness_n_per_m,

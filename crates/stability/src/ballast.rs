@@ -243,18 +243,19 @@ pub fn analyse(conf: &Configuration, options: &BallastOptions) -> Result<Ballast
         let t = conf.loaded(&positions)?;
         let m = t.mass_properties();
         let front_load = m.mass * m.cog.x / b;
-        let capacity = |tyre: &overturn_model::Tyre| tyre.load_capacity.map(|c| 2.0 * c);
+        // An axle's two tyres.
+        let (fc, rc) = (t.limits.front_tyre, t.limits.rear_tyre);
         let front = AxleLoad {
             load: front_load,
             permissible: t.limits.front_axle,
-            tyre_capacity: capacity(&w.front_tyre),
-            tyre_capacity_speed: w.front_tyre.load_capacity_speed,
+            tyre_capacity: fc.map(|c| 2.0 * c.load),
+            tyre_capacity_speed: fc.and_then(|c| c.speed),
         };
         let rear = AxleLoad {
             load: m.mass - front_load,
             permissible: t.limits.rear_axle,
-            tyre_capacity: capacity(&w.rear_tyre),
-            tyre_capacity_speed: w.rear_tyre.load_capacity_speed,
+            tyre_capacity: rc.map(|c| 2.0 * c.load),
+            tyre_capacity_speed: rc.and_then(|c| c.speed),
         };
         // Groups of the manual formulas: moments about the rear axle, kg·m.
         let (mut tl, mut tl_x) = (bare.mass, bare.mass * bare.cog.x);
