@@ -30,8 +30,10 @@ pub enum ReportFormat {
 /// tractor cannot take is listed as skipped, with the reason.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Tractor file (`overturn.tractor.v1`).
+    /// Tractor file (`overturn.tractor.v1`) or configuration file (`overturn.configuration.v1`).
     pub tractor: PathBuf,
+    #[command(flatten)]
+    pub positions: crate::input::PositionArgs,
     /// Folder whose scenario files are run: every `*.toml` whose schema is
     /// `overturn.handling-scenario.v1` or `overturn.impact-scenario.v1`.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["handling", "impact"])]
@@ -114,7 +116,7 @@ fn texts(files: &[File]) -> Vec<ScenarioText<'_>> {
 }
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
-    let t = crate::input::tractor(&a.tractor)?;
+    let t = crate::input::tractor(&a.tractor, &a.positions)?;
     let (handling, impact) = match &a.scenario_dir {
         Some(dir) => scenario_dir(dir)?,
         None => (
