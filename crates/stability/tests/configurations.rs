@@ -1,5 +1,5 @@
 //! Configurations: loads in the mass properties and what they do to the
-//! statics, and the ballast rules (docs/methods.md §12, docs/validation.md §14).
+//! statics, and the ballast rules (docs/methods.md §12, docs/validation.md §15).
 
 use overturn_model::error::parse_toml;
 use overturn_model::{Configuration, Positions, TractorFile};
