@@ -141,14 +141,30 @@ impl Options {
                 ))
             }
         }
-        if let Some(r) = self.roll_rate_deg_s {
-            if !(r.is_finite() && r.abs() <= 3600.0) {
-                return Err(option("roll_rate_deg_s", r, "must lie between -3600 and 3600 deg/s"));
-            }
-        }
-        if let Some(v) = self.forward_speed_m_s {
-            if !(v.is_finite() && (0.0..=30.0).contains(&v)) {
-                return Err(option("forward_speed_m_s", v, "must lie between 0 and 30 m/s"));
+        // The same ranges as the scenario file's keys that these options override.
+        use overturn_rollplane::ranges::*;
+        for (key, value, (lo, hi), unit) in [
+            ("bank_height_m", self.bank_height_m, BANK_HEIGHT_M, "m"),
+            ("face_angle_deg", self.face_angle_deg, FACE_FROM_VERTICAL_DEG, "deg"),
+            ("top_slope_deg", self.top_slope_deg, BANK_SLOPES_DEG, "deg"),
+            ("lower_slope_deg", self.lower_slope_deg, BANK_SLOPES_DEG, "deg"),
+            ("slope_deg", self.slope_deg, SLOPE_DEG, "deg"),
+            ("roll_rate_deg_s", self.roll_rate_deg_s, ROLL_RATE_DEG_S, "deg/s"),
+            ("forward_speed_m_s", self.forward_speed_m_s, FORWARD_SPEED_M_S, "m/s"),
+            ("duration_s", self.duration_s, DURATION_S, "s"),
+            ("step_before_s", self.step_before_s, STEP_S, "s"),
+            ("step_after_s", self.step_after_s, STEP_S, "s"),
+            ("restitution", self.restitution, RESTITUTION, ""),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                    let unit = if unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {unit}")
+                    };
+                    return Err(option(key, v, format!("must lie between {lo} and {hi}{unit}")));
+                }
             }
         }
         if self.restitution.is_some() && !self.compare_impulse {

@@ -102,6 +102,11 @@ pub enum AnalysisError {
     /// message names the key, the value and the constraint.
     #[error("{0}")]
     Invalid(String),
+    /// One option out of its range or inconsistent with another: its key (the
+    /// option's name, `bank_height_m`), the value and the constraint, so that
+    /// a front end can name its own spelling of the option (`--bank-height`).
+    #[error("{0}")]
+    Option(Problem),
     /// The same, as the validation problems (each naming its key, value and
     /// constraint) after a line saying what was invalid; a front end can
     /// rename the keys (the command line to its flags).
@@ -120,7 +125,7 @@ pub enum AnalysisError {
 impl AnalysisError {
     /// An invalid option value.
     pub fn option(key: &str, value: impl std::fmt::Display, constraint: impl Into<String>) -> Self {
-        AnalysisError::Invalid(Problem::new(key, value, constraint).to_string())
+        AnalysisError::Option(Problem::new(key, value, constraint))
     }
 
     /// A failure of the analysis.
@@ -130,7 +135,10 @@ impl AnalysisError {
 
     /// Whether the input (options, scenario) is at fault rather than the analysis.
     pub fn is_invalid_input(&self) -> bool {
-        matches!(self, AnalysisError::Invalid(_) | AnalysisError::Problems { .. })
+        matches!(
+            self,
+            AnalysisError::Invalid(_) | AnalysisError::Option(_) | AnalysisError::Problems { .. }
+        )
     }
 }
 

@@ -66,10 +66,16 @@ fn km_h(v: f64) -> f64 {
 pub const TILT: &[Flag] = &[
     angle("tilt.increment", "--increment"),
     angle("tilt.coarse_increment", "--coarse"),
-    angle("tilt.ramp_rate", "--ramp"),
+    Flag {
+        key: "tilt.ramp_rate",
+        flag: "--ramp",
+        to_flag_unit: f64::to_degrees,
+        units: Some(("rad/s", "°/s")),
+    },
     angle("tilt.max_angle", "--max-angle"),
     flag("tilt.settle_tolerance", "--settle-tolerance"),
     flag("tilt.step_s", "--step"),
+    flag("step_s", "--step"),
 ];
 
 /// `overturn drive`.
@@ -84,6 +90,7 @@ pub const DRIVE: &[Flag] = &[
     flag("drive.ramp_s", "--ramp"),
     flag("drive.fit_after_s", "--fit-after"),
     flag("drive.step_s", "--step"),
+    flag("step_s", "--step"),
 ];
 
 /// `overturn static`.
@@ -135,12 +142,26 @@ fn ms(v: f64) -> f64 {
     v * 1e3
 }
 
-/// `overturn impact`.
+/// `overturn impact`: the library's domain keys and the analysis's option keys.
 pub const IMPACT: &[Flag] = &[
     flag("impact.step_before", "--step-before"),
     flag("impact.step_after", "--step-after"),
     flag("impact.duration", "--duration"),
     flag("impact.restitution", "--restitution"),
+    flag("bank_height_m", "--bank-height"),
+    flag("face_angle_deg", "--face-angle"),
+    flag("top_slope_deg", "--top-slope"),
+    flag("lower_slope_deg", "--lower-slope"),
+    flag("slope_deg", "--slope"),
+    flag("roll_rate_deg_s", "--roll-rate"),
+    flag("forward_speed_m_s", "--forward-speed"),
+    flag("duration_s", "--duration"),
+    flag("step_before_s", "--step-before"),
+    flag("step_after_s", "--step-after"),
+    flag("restitution", "--restitution"),
+    flag("compare_impulse", "--compare-impulse"),
+    flag("soil", "--soil"),
+    flag("scenario", "--scenario"),
 ];
 
 /// A number for a message: as typed where short, else to six significant digits.
@@ -148,6 +169,11 @@ fn short(v: f64) -> String {
     let s = v.to_string();
     if s.len() <= 12 || !v.is_finite() || v == 0.0 {
         return s;
+    }
+    // Mostly zeros (1e-12 prints fourteen characters): scientific.
+    let scientific = format!("{v:e}");
+    if scientific.len() + 4 < s.len() {
+        return scientific;
     }
     let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.digits$}");
@@ -264,6 +290,7 @@ pub fn rename_analysis(e: AnalysisError, table: &[Flag]) -> anyhow::Error {
                 Err(b) => anyhow::Error::from(AnalysisError::Failed(b)),
             }
         }
+        AnalysisError::Option(p) => AnalysisError::Option(rename_problem(p, table)).into(),
         AnalysisError::Problems { context, problems } => AnalysisError::Problems {
             context,
             problems: problems.into_iter().map(|p| rename_problem(p, table)).collect(),

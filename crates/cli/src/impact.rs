@@ -119,16 +119,6 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         }
         _ => {}
     }
-    if let Some(r) = a.roll_rate {
-        if !(r.is_finite() && r.abs() <= 3600.0) {
-            bail!("--roll-rate {r}: must lie between -3600 and 3600 deg/s");
-        }
-    }
-    if let Some(v) = a.forward_speed {
-        if !(v.is_finite() && (0.0..=30.0).contains(&v)) {
-            bail!("--forward-speed {v}: must lie between 0 and 30 m/s");
-        }
-    }
     let text = if preset {
         None
     } else {

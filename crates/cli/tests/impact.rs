@@ -144,10 +144,14 @@ fn slope_preset_rolls_several_times() {
 fn bad_input_exits_with_2_and_names_the_key() {
     let t = example("reference_4wd.toml");
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["impact", &t, "--bank-height", "-2"], "terrain.bank_height_m"),
+        // The flag the user typed, with the scenario file's range for the key it sets.
+        (
+            vec!["impact", &t, "--bank-height", "-2"],
+            "`--bank-height` = -2: must lie between 0.05 and 50 m",
+        ),
         (
             vec!["impact", &t, "--face-angle", "95"],
-            "terrain.face_from_vertical_deg",
+            "`--face-angle` = 95: must lie between 0 and 80 deg",
         ),
         (
             vec!["impact", &t, "--scenario", "slope", "--bank-height", "3"],

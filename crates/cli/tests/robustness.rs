@@ -139,11 +139,26 @@ idler_height_m = 0.0096
         "--scenario",
         "bank",
         "--step-before",
-        "0.001",
+        "0.0001",
         "--step-after",
-        "0.0005",
+        "0.00005",
     ]);
-    assert_eq!(d["step_after_impact_s"].as_f64(), Some(5e-4));
+    assert_eq!(d["step_after_impact_s"].as_f64(), Some(5e-5));
+    // Chisholm's steps given by hand are too long for this model: the run
+    // diverges (73 J of kinetic energy from 8 J available) and says so.
+    refused(
+        &[
+            "impact",
+            &t,
+            "--scenario",
+            "bank",
+            "--step-before",
+            "0.001",
+            "--step-after",
+            "0.0005",
+        ],
+        &["numerical failure", "the state diverges"],
+    );
 }
 
 /// An output directory that cannot be created is exit code 1 (the README's),
@@ -332,4 +347,218 @@ fn a_bad_flag_is_named_in_every_command_family() {
             assert!(!err.contains(key), "{args:?}: a domain key or radians in {err}");
         }
     }
+}
+
+/// Exit code 2 and a message that contains every one of `needles`.
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: no {n:?} in {err}");
+    }
+}
+
+/// A reference-4WD file with `from` replaced by `to`.
+fn reference_with(name: &str, from: &str, to: &str) -> String {
+    let text = example_text("reference_4wd.toml");
+    assert!(text.contains(from), "{from}");
+    tractor_file(name, &text.replacen(from, to, 1))
+}
+
+/// Mass properties that are no tractor's, each of which made a simulation
+/// run for hours or eat memory without bound, are refused by `check` (and so
+/// by every command) with the key, the value and the plausible range.
+#[test]
+fn implausible_mass_properties_are_refused_at_validation() {
+    let inertia = "inertia_kg_m2 = [2400.0, 6900.0, 6300.0]";
+    for (name, from, to, needles) in [
+        (
+            "inertia-tiny",
+            inertia,
+            "inertia_kg_m2 = [1e-9, 1e-9, 1e-9]",
+            &["mass.inertia_kg_m2 (Ixx)", "radius of gyration"][..],
+        ),
+        (
+            "inertia-huge",
+            inertia,
+            "inertia_kg_m2 = [1e12, 1e12, 1e12]",
+            &["mass.inertia_kg_m2 (Izz)", "outside the envelope"][..],
+        ),
+        (
+            "mass-tiny",
+            "total_kg = 4720.0",
+            "total_kg = 1e-12",
+            &["mass.total_kg", "between 0.005 and 60000 kg"][..],
+        ),
+        (
+            "mass-huge",
+            "total_kg = 4720.0",
+            "total_kg = 1e15",
+            &["mass.total_kg", "between 0.005 and 60000 kg"][..],
+        ),
+        (
+            "axle-light",
+            "mass_kg = 620.0",
+            "mass_kg = 1e-300",
+            &["front_axle.mass_kg", "between 0.5 and 50 %"][..],
+        ),
+        (
+            "axle-behind",
+            "cog_m = [2.30, 0.0, 0.60]",
+            "cog_m = [-0.5, 0.0, 0.60]",
+            &["front_axle.cog_m", "wheelbase's midpoint"][..],
+        ),
+        (
+            "axle-ground",
+            "cog_m = [2.30, 0.0, 0.60]",
+            "cog_m = [2.30, 0.0, 0.0]",
+            &["front_axle.cog_m", "above the ground"][..],
+        ),
+        (
+            "tyre-tiny",
+            "rear_tyre = { radius_m = 0.82",
+            "rear_tyre = { radius_m = 5e-324",
+            &["wheels.rear_tyre.radius_m", "largest dimension"][..],
+        ),
+        (
+            "tyre-micro",
+            "front_tyre = { radius_m = 0.60, width_m = 0.42",
+            "front_tyre = { radius_m = 0.60, width_m = 1e-6",
+            &["wheels.front_tyre.width_m"][..],
+        ),
+        (
+            "tyre-wide",
+            "front_tyre = { radius_m = 0.60, width_m = 0.42",
+            "front_tyre = { radius_m = 0.60, width_m = 2.2",
+            &["wheels.front_tyre.width_m", "would overlap"][..],
+        ),
+        (
+            "tyres-outside",
+            "rear_track_m = 1.90",
+            "rear_track_m = 2.30",
+            &["wheels.rear_tyre.width_m", "beyond envelope.width_m"][..],
+        ),
+        (
+            "six-inertia",
+            inertia,
+            "inertia_kg_m2 = [2400, 6900, 6300, 1500, 900, 0]",
+            &["mass.inertia_kg_m2", "invalid length 6", "inertia_products_kg_m2"][..],
+        ),
+        (
+            "cog-extra",
+            "cog_m = [0.98, 0.0, 0.95]",
+            "cog_m = [0.98, 0.0, 0.95, 12345.0]",
+            &["mass.cog_m", "invalid length 4"][..],
+        ),
+    ] {
+        let t = reference_with(name, from, to);
+        refused(&["check", &t], needles);
+    }
+    let miniature = example_text("tracked_miniature_1to11.toml");
+    let thin = tractor_file(
+        "shoe-thin",
+        &miniature.replacen("shoe_width_m = 0.05", "shoe_width_m = 1e-300", 1),
+    );
+    refused(&["check", &thin], &["tracks.shoe_width_m", "largest dimension"]);
+    // A thousandth of the model's mass: lighter than air over its envelope.
+    let tiny = tractor_file(
+        "tiny-tractor",
+        &miniature.replace("total_kg = 6.0", "total_kg = 6.0e-3"),
+    );
+    refused(&["check", &tiny], &["mass.total_kg"]);
+}
+
+/// The options of a run whose work has no bound are refused before it starts,
+/// naming the flag and the bound (each of these ran for minutes or hours).
+#[test]
+fn runs_without_a_bound_on_their_work_are_refused_before_they_start() {
+    let reference = example("reference_4wd.toml");
+    let rops = example("reference_4wd_rops.toml");
+    let t = reference.as_str();
+    refused(
+        &["tilt", t, "--increment", "1e-9", "--side", "right"],
+        &["--increment", "increments per side"],
+    );
+    refused(&["tilt", t, "--ramp", "1e-9"], &["--ramp", "3600 s"]);
+    refused(&["tilt", t, "--ramp", "100"], &["--ramp", "static falling angle"]);
+    refused(
+        &["tilt", t, "--step", "1e-12"],
+        &["`--step` = 1e-12", "times below the default"],
+    );
+    refused(
+        &[
+            "drive",
+            &example("tracked_miniature_1to11.toml"),
+            "--left-track",
+            "-0.04",
+            "--right-track",
+            "0.04",
+            "--step",
+            "1e-12",
+        ],
+        &["--step", "times below the default"],
+    );
+    refused(
+        &["impact", &rops, "--step-before", "1e-12"],
+        &["--step-before", "between 0.000001 and 0.01 s"],
+    );
+    refused(
+        &["impact", &rops, "--bank-height", "1e9"],
+        &["--bank-height", "between 0.05 and 50 m"],
+    );
+    refused(&["impact", &rops, "--bank-height", "-2"], &["--bank-height"]);
+}
+
+/// A braking run that ends with the forward speed at zero while the tractor
+/// still slides sideways and spins is a spin-out, not a standstill, and
+/// reports no braking distance (it reported "at rest" with a mean
+/// deceleration above μg).
+#[test]
+fn a_spin_out_under_braking_is_not_a_standstill() {
+    // The braking-in-turn example at 8 m/s with 40 kN on the rear brakes.
+    let spun = example_text("handling_braking_in_turn.toml")
+        .replace("initial_speed_m_s = 5.0", "initial_speed_m_s = 8.0")
+        .replace(
+            "[[0.0, 5.0], [4.0, 5.0], [4.0, 0.0]]",
+            "[[0.0, 8.0], [4.0, 8.0], [4.0, 0.0]]",
+        )
+        .replace("[4.2, 12000.0]", "[4.2, 40000.0]");
+    assert!(spun.contains("40000.0") && spun.contains("[4.0, 8.0]"));
+    let path = temp_dir("spin-out").join("spin.toml");
+    std::fs::write(&path, spun).unwrap();
+    let d = json(&[
+        "handling",
+        &example("reference_4wd.toml"),
+        "--scenario",
+        path.to_str().unwrap(),
+    ]);
+    let events: Vec<&str> = d["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(d["end"], "spin_out", "{events:?}");
+    assert!(
+        !events.contains(&"stopped") && events.contains(&"spin_out"),
+        "{events:?}"
+    );
+    assert!(d["braking_distance_m"].is_null());
+}
+
+/// The braking preset lasts until standstill whatever the brake force (with
+/// 200 kN it used to end before the tractor stopped, with no braking distance).
+#[test]
+fn the_braking_preset_lasts_until_standstill() {
+    let d = json(&[
+        "handling",
+        &example("reference_4wd.toml"),
+        "--scenario",
+        "braking",
+        "--brake-force",
+        "200000",
+    ]);
+    assert_eq!(d["end"], "stopped");
+    assert!(d["braking_distance_m"].as_f64().unwrap() > 0.0);
 }

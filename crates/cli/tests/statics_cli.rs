@@ -177,7 +177,7 @@ fn broken_cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
         (
             "heavy front axle",
             base.replace("mass_kg = 620.0", "mass_kg = 5000.0"),
-            vec!["front_axle.mass_kg", "lighter than the tractor"],
+            vec!["front_axle.mass_kg", "between 0.5 and 50 % of mass.total_kg"],
         ),
         (
             "missing block",

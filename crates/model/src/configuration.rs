@@ -796,7 +796,10 @@ positions = { work = [-0.8, 0.0, 0.3], transport = [-0.9, 0.0, 0.8] }
             "{BASE}{}",
             MOWER.replace("cog_m = [-0.8, 0.0, 0.5]", "cog_m = [-0.8, 0.0]")
         ));
-        assert!(e.contains("cog_m") && e.contains("length 3"), "{e}");
+        assert!(
+            e.contains("cog_m") && e.contains("invalid length 2") && e.contains("exactly 3 numbers"),
+            "{e}"
+        );
         let e = err(&format!("{BASE}{MOWER}colour = \"red\"\n"));
         assert!(e.contains("colour"), "{e}");
         let e = err(&format!(

@@ -164,6 +164,19 @@ impl Checker {
         }
     }
 
+    /// Inside a [`plausible`](crate::plausible) range (and finite).
+    pub fn plausible(&mut self, key: &str, v: f64, range: &crate::plausible::Range) -> bool {
+        if !self.finite(key, v) {
+            return false;
+        }
+        if range.contains(v) {
+            true
+        } else {
+            self.push(key, v, range.constraint());
+            false
+        }
+    }
+
     /// Every component finite.
     pub fn finite_vec(&mut self, key: &str, v: &[f64]) -> bool {
         let mut ok = true;

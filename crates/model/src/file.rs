@@ -156,20 +156,21 @@ pub struct LoadBlock {
     /// Mass, kg.
     pub mass_kg: f64,
     /// Centre of gravity in tractor axes, m (used when no position is chosen).
+    #[serde(deserialize_with = "crate::exact::array")]
     pub cog_m: [f64; 3],
     /// Principal moments `[Ixx, Iyy, Izz]` about the load's own CoG, along the
     /// tractor axes, kg·m². Absent: a box of `size_m`, or a point mass.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::moments")]
     pub inertia_kg_m2: Option<[f64; 3]>,
     /// Overall size `[x, y, z]`, m: the envelope check's allowance and, without
     /// `inertia_kg_m2`, the inertia of a uniform box.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub size_m: Option<[f64; 3]>,
     /// The body that carries it.
     pub carried_by: Carrier,
     /// Named positions, each with its own CoG, m (a loader's `lowered` and
     /// `raised`, a hitch's `work` and `transport`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::map")]
     pub positions: std::collections::BTreeMap<String, [f64; 3]>,
     /// The position used unless the command line chooses another. Default: `cog_m`.
     #[serde(default)]
@@ -183,6 +184,7 @@ pub struct HitchLoadBlock {
     /// Name, unique in the configuration.
     pub name: String,
     /// Where the force acts (hitch or drawbar point), tractor axes, m.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub point_m: [f64; 3],
     /// The vertical force, downwards, N.
     pub force_n: f64,
@@ -196,7 +198,7 @@ pub struct MassBlock {
     pub total_kg: f64,
     /// Centre of gravity `[x forward, y left, z up]` in vehicle axes, m.
     /// May be left out when the axle loads and `cog_height_m` are given.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub cog_m: Option<[f64; 3]>,
     /// Static front axle load on level ground, kg (as published); with
     /// `rear_axle_load_kg` it gives the CoG's x.
@@ -221,11 +223,11 @@ pub struct MassBlock {
     #[serde(default)]
     pub permissible_rear_axle_load_kg: Option<f64>,
     /// Principal moments `[Ixx, Iyy, Izz]` about the CoG, kg·m². Absent: estimated.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::moments")]
     pub inertia_kg_m2: Option<[f64; 3]>,
     /// Products of inertia `[Ixy, Ixz, Iyz] = [∫xy dm, ∫xz dm, ∫yz dm]` about the
     /// CoG, kg·m² (the inertia tensor holds their negatives off the diagonal). Default 0.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub inertia_products_kg_m2: Option<[f64; 3]>,
 }
 
@@ -340,6 +342,7 @@ pub struct FrontAxleBlock {
     /// Mass of the axle with its wheels (the front body), kg.
     pub mass_kg: f64,
     /// Centre of gravity of the front body, m.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub cog_m: [f64; 3],
     /// Longitudinal position of the pivot, m. Default: the wheelbase.
     #[serde(default)]
@@ -382,10 +385,10 @@ pub struct PartBlock {
     pub shape: PartShape,
     /// Centre of the part in vehicle axes, m. For the solved ballast part this is
     /// an output and may be omitted.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub centre_m: Option<[f64; 3]>,
     /// Box edge lengths `[x, y, z]`, m.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub size_m: Option<[f64; 3]>,
     /// Cylinder or sphere radius, m.
     #[serde(default)]

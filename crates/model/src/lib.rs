@@ -17,10 +17,12 @@
 
 pub mod configuration;
 pub mod error;
+pub mod exact;
 pub mod file;
 pub mod geometry;
 mod layout;
 pub mod mass;
+pub mod plausible;
 pub mod rollplane;
 mod tip_over;
 pub mod tractor;

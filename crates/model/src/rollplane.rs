@@ -91,7 +91,7 @@ pub struct CharacteristicBlock {
     pub rigid: Option<bool>,
     /// Breakpoints of the loading curve after the origin, `[deflection_m, force_n]`,
     /// compression positive, deflection strictly increasing, force increasing.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option_rows")]
     pub deflection_m_force_n: Option<Vec<[f64; 2]>>,
     /// Per segment (origin to the first breakpoint, then between breakpoints):
     /// `true` for a plastic line. Default: the first elastic, the others plastic.
@@ -118,6 +118,7 @@ pub struct PointBlock {
     /// `rops`, `tyre`, `tyre_side`, `rim` or `structure`.
     pub kind: PointKind,
     /// Position `[y, z]` in vehicle axes (y left, z up from the ground), m.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub position_m: [f64; 2],
     /// Tyre points only: the tread edges are at `y ± tyre_half_width_m`, m;
     /// each edge becomes a point carrying half the characteristics (0: a

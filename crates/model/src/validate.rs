@@ -8,6 +8,7 @@ use crate::error::{Checker, ModelError};
 use crate::file::*;
 use crate::geometry::SupportPolygon;
 use crate::mass::{self, BallastSolution, MassProperties, Part, Solid};
+use crate::plausible;
 use crate::tractor::{
     Envelope, InertiaSource, Limits, Measured, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, TyreCapacity, Wheels,
     DEFAULT_MAX_STEER,
@@ -28,7 +29,7 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
     let mut assumptions = Vec::new();
     header(&mut c, f);
     mass_block(&mut c, &f.mass);
-    envelope_block(&mut c, &f.envelope);
+    envelope_block(&mut c, &f.envelope, f.mass.total_kg);
     let gear = running_gear(&mut c, f, &mut assumptions);
     // Stop here if the basics are broken: later checks need them.
     c.checkpoint()?;
@@ -39,6 +40,8 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
     let cog = cog.expect("checked above");
     cog_inside_envelope(&mut c, &cog, &envelope);
     gear_inside_envelope(&mut c, &gear, &envelope);
+    gear_proportions(&mut c, &gear, &envelope);
+    gyration(&mut c, &f.mass, &envelope);
     let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
     steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
     let limits = limits(&mut c, &f.mass, f.wheels.as_ref());
@@ -88,7 +91,9 @@ fn header(c: &mut Checker, f: &TractorFile) {
 
 /// `[mass]`: total, CoG entries, inertia (the CoG itself needs the wheelbase: [`resolve_cog`]).
 fn mass_block(c: &mut Checker, m: &MassBlock) {
-    c.positive("mass.total_kg", m.total_kg);
+    if c.positive("mass.total_kg", m.total_kg) {
+        c.plausible("mass.total_kg", m.total_kg, &plausible::MASS);
+    }
     if let Some(cog) = m.cog_m {
         c.finite_vec("mass.cog_m", &cog);
     }
@@ -127,10 +132,28 @@ fn mass_block(c: &mut Checker, m: &MassBlock) {
 }
 
 /// `[envelope]`.
-fn envelope_block(c: &mut Checker, e: &EnvelopeBlock) {
-    c.positive("envelope.length_m", e.length_m);
-    c.positive("envelope.width_m", e.width_m);
-    c.positive("envelope.height_m", e.height_m);
+fn envelope_block(c: &mut Checker, e: &EnvelopeBlock, total_kg: f64) {
+    let mut sized = true;
+    for (key, v) in [
+        ("envelope.length_m", e.length_m),
+        ("envelope.width_m", e.width_m),
+        ("envelope.height_m", e.height_m),
+    ] {
+        sized &= c.positive(key, v) && c.plausible(key, v, &plausible::ENVELOPE);
+    }
+    let density = total_kg / (e.length_m * e.width_m * e.height_m);
+    if sized && total_kg > 0.0 && !plausible::MEAN_DENSITY.contains(density) {
+        c.push(
+            "mass.total_kg",
+            total_kg,
+            format!(
+                "over the envelope's {:.4} m³ gives a mean density of {} kg/m³, which {}",
+                e.length_m * e.width_m * e.height_m,
+                crate::tractor::fmt_num(density),
+                plausible::MEAN_DENSITY.constraint()
+            ),
+        );
+    }
     if let Some(o) = e.rear_overhang_m {
         if c.non_negative("envelope.rear_overhang_m", o) && o >= e.length_m {
             c.push("envelope.rear_overhang_m", o, "must be less than envelope.length_m");
@@ -387,12 +410,34 @@ fn gear_inside_envelope(c: &mut Checker, gear: &RunningGear, envelope: &Envelope
                     format!("must not exceed envelope.length_m = {}", envelope.length),
                 );
             }
-            for (k, v) in [
-                ("wheels.front_track_m", w.front_track),
-                ("wheels.rear_track_m", w.rear_track),
+            for (end, track, tyre) in [
+                ("front", w.front_track, &w.front_tyre),
+                ("rear", w.rear_track, &w.rear_tyre),
             ] {
-                if v > envelope.width {
-                    c.push(k, v, format!("must not exceed envelope.width_m = {}", envelope.width));
+                let key = format!("wheels.{end}_track_m");
+                if track > envelope.width {
+                    c.push(
+                        &key,
+                        track,
+                        format!("must not exceed envelope.width_m = {}", envelope.width),
+                    );
+                } else if tyre.width >= track {
+                    c.push(
+                        format!("wheels.{end}_tyre.width_m"),
+                        tyre.width,
+                        format!("must be less than {key} = {track} (the {end} tyres would overlap)"),
+                    );
+                } else if track + tyre.width > envelope.width * (1.0 + TYRE_OUTSIDE_ENVELOPE) {
+                    c.push(
+                        format!("wheels.{end}_tyre.width_m"),
+                        tyre.width,
+                        format!(
+                            "with {key} = {track} puts the tyres' outer edges {} m apart, more than {} % beyond envelope.width_m = {}",
+                            crate::tractor::fmt_num(track + tyre.width),
+                            100.0 * TYRE_OUTSIDE_ENVELOPE,
+                            envelope.width
+                        ),
+                    );
                 }
             }
         }
@@ -418,6 +463,85 @@ fn gear_inside_envelope(c: &mut Checker, gear: &RunningGear, envelope: &Envelope
     }
 }
 
+/// How far the tyres' outer edges may lie beyond the envelope's width:
+/// published widths are often measured over the mudguards or at the narrowest
+/// wheel setting, up to 7 % inside the tyres' outer edges among the examples
+/// (Fiat 666 DT); a wider gap is a wrong track or tyre width.
+const TYRE_OUTSIDE_ENVELOPE: f64 = 0.15;
+
+/// Every running-gear length a plausible share of the envelope's size.
+fn gear_proportions(c: &mut Checker, gear: &RunningGear, envelope: &Envelope) {
+    let size = envelope.length.max(envelope.width).max(envelope.height);
+    let share = plausible::GEAR_SHARE_OF_SIZE;
+    let range = share.of(size, "m");
+    let lengths: Vec<(&str, f64)> = match gear {
+        RunningGear::Wheeled(w) => vec![
+            ("wheels.wheelbase_m", w.wheelbase),
+            ("wheels.front_track_m", w.front_track),
+            ("wheels.rear_track_m", w.rear_track),
+            ("wheels.front_tyre.radius_m", w.front_tyre.radius),
+            ("wheels.front_tyre.width_m", w.front_tyre.width),
+            ("wheels.rear_tyre.radius_m", w.rear_tyre.radius),
+            ("wheels.rear_tyre.width_m", w.rear_tyre.width),
+        ],
+        RunningGear::Tracked(t) => vec![
+            ("tracks.gauge_m", t.gauge),
+            ("tracks.contact_length_m", t.contact_length),
+            ("tracks.shoe_width_m", t.shoe_width),
+            ("tracks.sprocket_height_m", t.sprocket_height),
+            ("tracks.idler_height_m", t.idler_height),
+        ],
+    };
+    for (key, v) in lengths {
+        if !range.contains(v) {
+            c.push(
+                key,
+                v,
+                format!(
+                    "must lie between {} and {} m, {} to {} % of the envelope's largest dimension ({size} m): {}",
+                    crate::tractor::fmt_num(range.lo),
+                    crate::tractor::fmt_num(range.hi),
+                    100.0 * share.lo,
+                    100.0 * share.hi,
+                    share.why
+                ),
+            );
+        }
+    }
+}
+
+/// A given inertia's radii of gyration against the envelope
+/// ([`plausible::GYRATION_SHARE_OF_DIAGONAL`]).
+fn gyration(c: &mut Checker, m: &MassBlock, envelope: &Envelope) {
+    let Some(i) = m.inertia_kg_m2 else {
+        return;
+    };
+    let (l, w, h) = (envelope.length, envelope.width, envelope.height);
+    for (axis, moment, diagonal) in [
+        ("Ixx", i[0], w.hypot(h)),
+        ("Iyy", i[1], l.hypot(h)),
+        ("Izz", i[2], l.hypot(w)),
+    ] {
+        let k = (moment / m.total_kg).sqrt();
+        let r = plausible::GYRATION_SHARE_OF_DIAGONAL;
+        if !r.contains(k / diagonal) {
+            c.push(
+                format!("mass.inertia_kg_m2 ({axis})"),
+                moment,
+                format!(
+                    "gives a radius of gyration sqrt(I/m) = {} m, {} % of the envelope's diagonal across the axis ({} m); it must lie between {} and {} % ({})",
+                    crate::tractor::fmt_num(k),
+                    crate::tractor::fmt_num(100.0 * k / diagonal),
+                    crate::tractor::fmt_num(diagonal),
+                    100.0 * r.lo,
+                    100.0 * r.hi,
+                    r.why
+                ),
+            );
+        }
+    }
+}
+
 /// `[front_axle]`.
 fn front_axle_block(c: &mut Checker, f: &TractorFile, gear: &RunningGear, envelope: &Envelope) -> Option<PivotingAxle> {
     let (Some(a), RunningGear::Wheeled(w)) = (&f.front_axle, gear) else {
@@ -433,14 +557,40 @@ fn front_axle_block(c: &mut Checker, f: &TractorFile, gear: &RunningGear, envelo
         );
     }
     c.in_range("front_axle.oscillation_limit_deg", a.oscillation_limit_deg, 0.0, 45.0);
-    if c.positive("front_axle.mass_kg", a.mass_kg) && a.mass_kg >= total {
-        c.push(
-            "front_axle.mass_kg",
-            a.mass_kg,
-            format!("the front axle assembly must be lighter than the tractor (mass.total_kg = {total})"),
-        );
+    if c.positive("front_axle.mass_kg", a.mass_kg) {
+        let share = plausible::FRONT_AXLE_SHARE;
+        if !share.contains(a.mass_kg / total) {
+            c.push(
+                "front_axle.mass_kg",
+                a.mass_kg,
+                format!(
+                    "must lie between {} and {} % of mass.total_kg = {total} ({})",
+                    100.0 * share.lo,
+                    100.0 * share.hi,
+                    share.why
+                ),
+            );
+        }
     }
-    c.finite_vec("front_axle.cog_m", &a.cog_m);
+    if c.finite_vec("front_axle.cog_m", &a.cog_m) {
+        let [x, _, z] = a.cog_m;
+        if x < 0.5 * w.wheelbase {
+            c.push(
+                "front_axle.cog_m",
+                format!("{:?}", a.cog_m),
+                format!(
+                    "x must lie ahead of the wheelbase's midpoint ({} m): the front axle assembly's CoG is near the front wheels",
+                    0.5 * w.wheelbase
+                ),
+            );
+        } else if z <= 0.0 {
+            c.push(
+                "front_axle.cog_m",
+                format!("{:?}", a.cog_m),
+                "z must be above the ground",
+            );
+        }
+    }
     let pivot_x = a.pivot_x_m.unwrap_or(w.wheelbase);
     if let Some(px) = a.pivot_x_m {
         if c.finite("front_axle.pivot_x_m", px) && !(px > 0.0 && px <= envelope.x_max()) {

@@ -154,11 +154,11 @@ pub struct LiftedBlock {
     pub support_tare_n: f64,
     /// Support point `[x, z]` in vehicle axes, m. Default (wheeled): the axle centre
     /// of the axle on the scale. Required for a tracked tractor (the knife edge).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub support_point_m: Option<[f64; 2]>,
     /// Point where the lifting force acts `[x, z]`, m. Default (wheeled): the other
     /// axle centre. Required for a tracked tractor unless `horizontal_distance_m` is given.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact::option")]
     pub lift_point_m: Option<[f64; 2]>,
     /// Measured horizontal distance between the lifting point and the support, m
     /// (the d₁, d₂ of Yang et al. 2024). Default: computed from the two points and the angle.

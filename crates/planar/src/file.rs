@@ -78,14 +78,18 @@ enum SteeringMode {
 #[serde(deny_unknown_fields)]
 struct SteeringBlock {
     mode: Option<SteeringMode>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     angle_deg: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     left_deg: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     right_deg: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BrakingBlock {
+    #[serde(deserialize_with = "overturn_model::exact::rows")]
     force_n: Vec<[f64; 2]>,
     axles: Option<Axles>,
 }
@@ -95,8 +99,11 @@ struct BrakingBlock {
 struct DriveBlock {
     axles: Option<Axles>,
     differential: Option<Differential>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     wheel_speed_m_s: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     slip: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     torque_n_m: Option<Vec<[f64; 2]>>,
 }
 
@@ -112,6 +119,7 @@ enum LateralKind {
 struct LateralBlock {
     model: Option<LateralKind>,
     cornering_stiffness_per_rad: Option<f64>,
+    #[serde(default, deserialize_with = "overturn_model::exact::option")]
     coefficients: Option<[f64; 4]>,
     valid_to_deg: Option<f64>,
 }
@@ -348,6 +356,7 @@ struct SurfaceBlock {
     soil_preset: Option<String>,
     cone_index_kpa: Option<f64>,
     braked_axles: Option<Axles>,
+    #[serde(deserialize_with = "overturn_model::exact::rows")]
     runs: Vec<[f64; 2]>,
 }
 

@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use super::lateral::LateralForceModel;
 use super::table::PiecewiseLinear;
-use super::terramechanics::TractionSoil;
+use super::terramechanics::{TractionSoil, DEFAULT_FRICTION};
 
 /// The schema tag every handling scenario file must carry.
 pub const HANDLING_SCENARIO_SCHEMA: &str = "overturn.handling-scenario.v1";
@@ -334,8 +334,12 @@ impl Scenario {
             Preset::Braking => {
                 let u0 = o.speed.unwrap_or(5.0);
                 let f = o.brake_force.unwrap_or(0.35 * weight);
-                // Long enough to stop on the brake force alone; the run ends at standstill.
-                let t_stop = if f > 0.0 { u0 * tractor.mass / f } else { 10.0 };
+                // Long enough to stop: the deceleration is at most the brake
+                // force over the mass, and no more than the ground gives (μg
+                // times the braked axle's share of the weight, taken as half).
+                // The run ends at standstill.
+                let deceleration = (f / tractor.mass).min(0.5 * DEFAULT_FRICTION * STANDARD_GRAVITY);
+                let t_stop = if f > 0.0 { u0 / deceleration } else { 10.0 };
                 let mut s = base(
                     format!("braking from {u0} m/s with {f:.0} N applied at 0.5 s"),
                     (0.5 + 1.5 * t_stop + 1.0).min(120.0),

@@ -81,9 +81,22 @@ pub enum HandlingEventKind {
         /// What decided it.
         cause: TipOverCause,
     },
-    /// The forward speed reached zero.
+    /// At rest: the forward speed reached zero with the sideways speed and
+    /// the yaw rate at rest too ([`REST_LATERAL_SPEED`], [`REST_YAW_RATE`]).
     Stopped,
+    /// The forward speed reached zero while the tractor still slid sideways
+    /// or spun: a spin-out. The planar model, whose tyre slips are taken
+    /// along the forward motion, ends here; no braking distance is given.
+    SpinOut,
 }
+
+/// Sideways speed below which a tractor whose forward speed reached zero is
+/// at rest, m/s.
+pub const REST_LATERAL_SPEED: f64 = 0.05;
+
+/// Yaw rate below which a tractor whose forward speed reached zero is at
+/// rest, rad/s (about 3°/s).
+pub const REST_YAW_RATE: f64 = 0.05;
 
 /// What decided a tip-over.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -143,6 +156,9 @@ impl HandlingEvent {
             HandlingEventKind::WheelLanding { wheel } => format!("{} wheel back on the ground", labels[wheel]),
             HandlingEventKind::TipOver { cause } => format!("tip-over begins: {}", cause.describe()),
             HandlingEventKind::Stopped => "standstill".into(),
+            HandlingEventKind::SpinOut => {
+                "spin-out: the forward speed is zero while the tractor still slides or spins".into()
+            }
         }
     }
 }
@@ -154,6 +170,8 @@ pub enum HandlingEndReason {
     Completed,
     /// The tractor came to rest.
     Stopped,
+    /// The forward speed reached zero while the tractor slid sideways or spun.
+    SpinOut,
     /// The tractor began to tip over (the planar model cannot follow it further).
     TipOver,
 }
@@ -164,6 +182,7 @@ impl HandlingEndReason {
         match self {
             HandlingEndReason::Completed => "completed",
             HandlingEndReason::Stopped => "stopped",
+            HandlingEndReason::SpinOut => "spin_out",
             HandlingEndReason::TipOver => "tip_over",
         }
     }
@@ -412,6 +431,10 @@ fn run(
 /// rate of the tyre dynamics (see the model): RK4 is stable on the negative
 /// real axis up to 2.785; 2.5 leaves room for the change of `λ` within the step.
 pub const STABLE_DECAY_STEP: f64 = 2.5;
+
+/// The most steps a run may take, shortened ones included (600 s at the
+/// default 1 ms step are 600,000; each step costs a few microseconds).
+pub const MAX_STEPS: f64 = 1e7;
 
 /// Event location: the bracket of an event in time, s.
 const EVENT_RESOLUTION: f64 = 1e-10;
@@ -743,6 +766,14 @@ impl Integrator<'_> {
                       y: &State,
                       e: &Evaluation|
          -> Option<HandlingEndReason> {
+            // The forward speed's zero is a standstill only with the rest of
+            // the motion at rest too.
+            let kind = match kind {
+                HandlingEventKind::Stopped if y[1].abs() > REST_LATERAL_SPEED || y[2].abs() > REST_YAW_RATE => {
+                    HandlingEventKind::SpinOut
+                }
+                k => k,
+            };
             events.push(HandlingEvent {
                 time: t,
                 kind,
@@ -776,6 +807,7 @@ impl Integrator<'_> {
                     Some(HandlingEndReason::TipOver)
                 }
                 HandlingEventKind::Stopped => Some(HandlingEndReason::Stopped),
+                HandlingEventKind::SpinOut => Some(HandlingEndReason::SpinOut),
                 _ => None,
             }
         };
@@ -853,6 +885,15 @@ impl Integrator<'_> {
             let reached = next.t >= t1;
             at_breakpoint = at_breakpoint && reached;
             steps += 1;
+            if steps as f64 > MAX_STEPS {
+                return Err(PlanarError::Numerical {
+                    time: t,
+                    what: format!(
+                        "the run needs more than {MAX_STEPS} steps ({shortened_steps} of them shortened for tyre dynamics too stiff for the {} s step): the tractor's mass and tyres do not suit the planar model at this step",
+                        h_nom
+                    ),
+                });
+            }
             if !shortened && reached {
                 k_steps += 1;
             }

@@ -35,7 +35,7 @@ pub struct WheelDoc {
 pub struct EventDoc {
     /// Time, s.
     pub time_s: f64,
-    /// `braking_start`, `wheel_lift`, `wheel_landing`, `tip_over` or `stopped`.
+    /// `braking_start`, `wheel_lift`, `wheel_landing`, `tip_over`, `stopped` or `spin_out`.
     pub event: String,
     /// The wheel, for lifts and landings.
     pub wheel: Option<String>,
@@ -165,6 +165,7 @@ fn event_name(k: HandlingEventKind, labels: &[String; 4]) -> (&'static str, Opti
         HandlingEventKind::WheelLanding { wheel } => ("wheel_landing", Some(labels[wheel].clone())),
         HandlingEventKind::TipOver { .. } => ("tip_over", None),
         HandlingEventKind::Stopped => ("stopped", None),
+        HandlingEventKind::SpinOut => ("spin_out", None),
     }
 }
 
@@ -272,6 +273,9 @@ pub fn text(d: &HandlingDoc) -> String {
     );
     let end = match d.end.as_str() {
         "stopped" => "at rest",
+        "spin_out" => {
+            "spin-out: the forward speed is zero while the tractor still slides or spins (the planar model ends here)"
+        }
         "tip_over" => "tip-over begins (the planar model ends here)",
         _ => "end of the manoeuvre",
     };
@@ -352,7 +356,9 @@ pub fn text(d: &HandlingDoc) -> String {
             fo(d.braking_time_s, 3),
             fo(d.braking_mean_deceleration_m_s2, 3)
         );
-        if d.braking_distance_m.is_none() {
+        if d.end == "spin_out" {
+            s += "                         (no braking distance: the tractor spun out before it came to rest)\n";
+        } else if d.braking_distance_m.is_none() {
             s += "                         (not at rest by the end of the run)\n";
         }
     }
@@ -477,6 +483,7 @@ fn with_events(mut plot: LinePlot, run: &HandlingRun) -> LinePlot {
             HandlingEventKind::WheelLanding { wheel } => format!("{} lands", run.wheel_labels[wheel]),
             HandlingEventKind::TipOver { .. } => "tip-over".into(),
             HandlingEventKind::Stopped => "at rest".into(),
+            HandlingEventKind::SpinOut => "spin-out".into(),
             HandlingEventKind::BrakingStart => "brakes on".into(),
         };
         plot = plot.with_marker(e.time, label);
@@ -595,6 +602,7 @@ pub fn path_svg(t: &Tractor, run: &HandlingRun) -> String {
             HandlingEventKind::WheelLanding { wheel } => ("#2ca02c", format!("{} lands", run.wheel_labels[wheel])),
             HandlingEventKind::TipOver { .. } => ("#d62728", "tip-over".to_string()),
             HandlingEventKind::Stopped => ("#000000", "at rest".to_string()),
+            HandlingEventKind::SpinOut => ("#d62728", "spin-out".to_string()),
             HandlingEventKind::BrakingStart => ("#ff7f0e", "brakes on".to_string()),
         };
         let text = format!("{label} ({:.2} s)", e.time);

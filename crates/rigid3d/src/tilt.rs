@@ -28,6 +28,7 @@ use super::model::{Model, WheelDrive};
 use super::sim::{Configuration, ContactEvent, Simulation};
 use super::terrain::TiltTable;
 use super::Rigid3dError;
+use overturn_model::tractor::fmt_num;
 
 /// How the table is turned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -252,6 +253,18 @@ const MAX_INCREMENT_DEG: f64 = 5.0;
 const MAX_COARSE_INCREMENT_DEG: f64 = 10.0;
 const MAX_ANGLE_DEG: f64 = 89.0;
 
+/// The most table increments per side (75° at 0.01° is 7,500).
+pub const MAX_INCREMENTS: f64 = 100_000.0;
+
+/// The fastest ramp, °/s: at 5°/s (0.087 rad/s) the table's rotation gives a
+/// centripetal acceleration ω²r of 0.09 % of g at 1.2 m from the hinge, a
+/// force error that moves the angles by about 180·ω²r/g ≈ 0.17° (see
+/// `settle_tolerance`); at 100°/s the reference 4WD overturned at 11°.
+pub const MAX_RAMP_RATE_DEG_S: f64 = 5.0;
+
+/// The longest ramp, s of table motion (75° at the slowest rate, 0.02°/s).
+pub const MAX_RAMP_S: f64 = 3600.0;
+
 fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
     let pos = |k: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
@@ -284,6 +297,45 @@ fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
     }
     pos("tilt.ramp_rate", o.ramp_rate)?;
     pos("tilt.max_angle", o.max_angle)?;
+    match o.mode {
+        TiltMode::Increments => {
+            let increments = o.max_angle / o.coarse_increment.unwrap_or(o.increment);
+            if increments > MAX_INCREMENTS {
+                return Err(Rigid3dError::invalid(
+                    "tilt.increment",
+                    o.increment,
+                    format!(
+                        "with tilt.max_angle = {} rad makes {} increments per side, more than the {MAX_INCREMENTS} a test may take (each settles for up to tilt.max_settle_s): give a larger increment or a coarse increment",
+                        o.max_angle,
+                        fmt_num(increments.ceil())
+                    ),
+                ));
+            }
+        }
+        TiltMode::Ramp => {
+            if o.ramp_rate > MAX_RAMP_RATE_DEG_S.to_radians() {
+                return Err(Rigid3dError::invalid(
+                    "tilt.ramp_rate",
+                    o.ramp_rate,
+                    format!(
+                        "must be at most {} rad/s: faster, the table's own rotation moves the tractor (ω²r beyond 0.09 % of g at 1.2 m from the hinge, some 0.2° on the angles) and the answer is no longer the static falling angle",
+                        MAX_RAMP_RATE_DEG_S.to_radians()
+                    ),
+                ));
+            }
+            if o.max_angle / o.ramp_rate > MAX_RAMP_S {
+                return Err(Rigid3dError::invalid(
+                    "tilt.ramp_rate",
+                    o.ramp_rate,
+                    format!(
+                        "must be at least {} rad/s: slower, the table takes {} s to reach tilt.max_angle, more than the {MAX_RAMP_S} s a test may take",
+                        o.max_angle / MAX_RAMP_S,
+                        fmt_num(o.max_angle / o.ramp_rate)
+                    ),
+                ));
+            }
+        }
+    }
     if o.max_angle > MAX_ANGLE_DEG.to_radians() {
         return Err(Rigid3dError::invalid(
             "tilt.max_angle",

@@ -48,6 +48,31 @@ use crate::scenario::{
 };
 use crate::{BankProfile, DeformableSoil, ImpulseSettings, RollPlaneError, SimulationSettings, TerrainProfile};
 
+/// The ranges of a scenario's quantities, `(lowest, highest)` in the file's
+/// units: the file's keys and the command-line options that override them
+/// (`overturn impact --bank-height`) are checked against the same numbers.
+pub mod ranges {
+    /// `terrain.bank_height_m`, m.
+    pub const BANK_HEIGHT_M: (f64, f64) = (0.05, 50.0);
+    /// `terrain.face_from_vertical_deg`, degrees.
+    pub const FACE_FROM_VERTICAL_DEG: (f64, f64) = (0.0, 80.0);
+    /// `terrain.top_slope_deg` and `lower_slope_deg`, degrees.
+    pub const BANK_SLOPES_DEG: (f64, f64) = (-45.0, 45.0);
+    /// `terrain.slope_deg`, degrees.
+    pub const SLOPE_DEG: (f64, f64) = (0.0, 60.0);
+    /// `start.roll_rate_deg_s`, degrees per second.
+    pub const ROLL_RATE_DEG_S: (f64, f64) = (-3600.0, 3600.0);
+    /// `forward_speed_m_s`, m/s.
+    pub const FORWARD_SPEED_M_S: (f64, f64) = (0.0, 30.0);
+    /// `duration_s`, s.
+    pub const DURATION_S: (f64, f64) = (0.001, 600.0);
+    /// `integration.step_before_impact_s`, `step_after_impact_s` and `impulse_model.step_s`, s.
+    pub const STEP_S: (f64, f64) = (1e-6, 0.01);
+    /// `impulse_model.restitution`.
+    pub const RESTITUTION: (f64, f64) = (0.0, 1.0);
+}
+use ranges::*;
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
@@ -93,7 +118,7 @@ struct TerrainBlock {
     lower_slope_deg: Option<f64>,
     #[serde(default)]
     slope_deg: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     points_m: Option<Vec<[f64; 2]>>,
     #[serde(default)]
     segment_soils: Option<Vec<String>>,
@@ -104,6 +129,7 @@ struct TerrainBlock {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SoilBlock {
+    #[serde(deserialize_with = "overturn_model::exact::rows")]
     deflection_m_force_n: Vec<[f64; 2]>,
     #[serde(default)]
     plastic: Option<Vec<bool>>,
@@ -138,7 +164,7 @@ struct StartBlock {
     lateral_velocity_m_s: Option<f64>,
     #[serde(default)]
     vertical_velocity_m_s: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "overturn_model::exact::option")]
     cog_m: Option<[f64; 2]>,
     #[serde(default)]
     roll_deg: Option<f64>,
@@ -177,7 +203,12 @@ impl ImpactScenario {
         let start = start(&mut c, f.start.as_ref(), tb.kind);
         let (settings, imp) = settings(&mut c, &f);
         let forward_speed = f.forward_speed_m_s.unwrap_or(DEFAULT_FORWARD_SPEED);
-        c.in_range("forward_speed_m_s", forward_speed, 0.0, 30.0);
+        c.in_range(
+            "forward_speed_m_s",
+            forward_speed,
+            FORWARD_SPEED_M_S.0,
+            FORWARD_SPEED_M_S.1,
+        );
         c.finish()?;
         let name = f.name.unwrap_or_else(|| default_name(&terrain));
         Ok(ImpactScenario {
@@ -296,17 +327,45 @@ fn terrain(
     let terrain = match tb.kind {
         TerrainKind::Bank => {
             let height = tb.bank_height_m.unwrap_or(3.0);
-            c.in_range("terrain.bank_height_m", height, 0.05, 50.0);
+            c.in_range("terrain.bank_height_m", height, BANK_HEIGHT_M.0, BANK_HEIGHT_M.1);
             let mut p = BankProfile::new(
                 height,
-                rad(c, "face_from_vertical_deg", tb.face_from_vertical_deg, 20.0, 0.0, 80.0),
+                rad(
+                    c,
+                    "face_from_vertical_deg",
+                    tb.face_from_vertical_deg,
+                    20.0,
+                    FACE_FROM_VERTICAL_DEG.0,
+                    FACE_FROM_VERTICAL_DEG.1,
+                ),
             );
-            p.top_slope = rad(c, "top_slope_deg", tb.top_slope_deg, 0.0, -45.0, 45.0);
-            p.lower_slope = rad(c, "lower_slope_deg", tb.lower_slope_deg, 0.0, -45.0, 45.0);
+            p.top_slope = rad(
+                c,
+                "top_slope_deg",
+                tb.top_slope_deg,
+                0.0,
+                BANK_SLOPES_DEG.0,
+                BANK_SLOPES_DEG.1,
+            );
+            p.lower_slope = rad(
+                c,
+                "lower_slope_deg",
+                tb.lower_slope_deg,
+                0.0,
+                BANK_SLOPES_DEG.0,
+                BANK_SLOPES_DEG.1,
+            );
             TerrainSpec::Bank { profile: p, soil }
         }
         TerrainKind::Slope => TerrainSpec::Slope {
-            slope: rad(c, "slope_deg", tb.slope_deg, DEFAULT_SLOPE.to_degrees(), 0.0, 60.0),
+            slope: rad(
+                c,
+                "slope_deg",
+                tb.slope_deg,
+                DEFAULT_SLOPE.to_degrees(),
+                SLOPE_DEG.0,
+                SLOPE_DEG.1,
+            ),
             soil,
         },
         TerrainKind::Profile => match &tb.points_m {
@@ -365,7 +424,7 @@ fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
     let roll_rate = sb
         .and_then(|s| s.roll_rate_deg_s)
         .map(|v| {
-            c.in_range("start.roll_rate_deg_s", v, -3600.0, 3600.0);
+            c.in_range("start.roll_rate_deg_s", v, ROLL_RATE_DEG_S.0, ROLL_RATE_DEG_S.1);
             v.to_radians()
         })
         .unwrap_or(DEFAULT_ROLL_RATE);
@@ -436,16 +495,16 @@ fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
 fn settings(c: &mut Checker, f: &ScenarioFile) -> (SimulationSettings, ImpulseSettings) {
     let mut settings = SimulationSettings::seed();
     if let Some(d) = f.duration_s {
-        c.in_range("duration_s", d, 0.001, 600.0);
+        c.in_range("duration_s", d, DURATION_S.0, DURATION_S.1);
         settings.duration = d;
     }
     if let Some(ib) = &f.integration {
         if let Some(h) = ib.step_before_impact_s {
-            c.in_range("integration.step_before_impact_s", h, 1e-6, 0.01);
+            c.in_range("integration.step_before_impact_s", h, STEP_S.0, STEP_S.1);
             settings.step_before_impact = h;
         }
         if let Some(h) = ib.step_after_impact_s {
-            c.in_range("integration.step_after_impact_s", h, 1e-6, 0.01);
+            c.in_range("integration.step_after_impact_s", h, STEP_S.0, STEP_S.1);
             settings.step_after_impact = h;
         }
         if let Some(o) = ib.output_interval_s {
@@ -456,11 +515,11 @@ fn settings(c: &mut Checker, f: &ScenarioFile) -> (SimulationSettings, ImpulseSe
     let mut imp = ImpulseSettings::default();
     if let Some(b) = &f.impulse_model {
         if let Some(e) = b.restitution {
-            c.in_range("impulse_model.restitution", e, 0.0, 1.0);
+            c.in_range("impulse_model.restitution", e, RESTITUTION.0, RESTITUTION.1);
             imp.restitution = e;
         }
         if let Some(h) = b.step_s {
-            c.in_range("impulse_model.step_s", h, 1e-6, 0.01);
+            c.in_range("impulse_model.step_s", h, STEP_S.0, STEP_S.1);
             imp.step = h;
         }
     }

@@ -49,6 +49,7 @@ use overturn_model::rollplane::{Compression, PointKind, RollPlaneData};
 use overturn_model::{ModelError, Side, Tractor};
 
 pub use characteristic::{Characteristic, CharacteristicState, Line};
+pub use file::ranges;
 pub use friction::{limited_cubic, FrictionLaw};
 pub use impulse::{ImpulseRun, ImpulseSettings};
 pub use scenario::{ImpactScenario, Start, TerrainSpec};

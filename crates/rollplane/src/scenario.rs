@@ -354,12 +354,40 @@ impl ImpactScenario {
         let seed = SimulationSettings::seed();
         let defaults = self.settings.step_before_impact == seed.step_before_impact
             && self.settings.step_after_impact == seed.step_after_impact;
-        let best = self.run(model)?;
+        let mut rescued = false;
+        let best = match self.run(model) {
+            Ok(r) => r,
+            // Diverged at the default steps (a light tractor whose contacts
+            // are stiffer than the step): halve until a run completes, then
+            // refine from there as below.
+            Err(e @ RollPlaneError::Numerical { .. }) if defaults => {
+                let mut settings = self.settings;
+                let mut found = None;
+                for _ in 0..MAX_STEP_HALVINGS {
+                    settings = settings.refined(2.0);
+                    let mut trial = self.clone();
+                    trial.settings = settings;
+                    if let Ok(r) = trial.run(model) {
+                        found = Some(r);
+                        break;
+                    }
+                }
+                match found {
+                    Some(r) => {
+                        self.settings = settings;
+                        rescued = true;
+                        r
+                    }
+                    None => return Err(e),
+                }
+            }
+            Err(e) => return Err(e),
+        };
         // A run that absorbed nothing or put energy in has no error fraction:
         // it counts as failing the balance.
         let error = |r: &RollPlaneRun| r.outcome.energy.error_fraction.unwrap_or(f64::INFINITY);
         let step_limited = |r: &RollPlaneRun| r.stiff_contact_steps + r.stiff_friction_steps > 0;
-        if !(defaults && step_limited(&best) && error(&best) > STEP_ENERGY_TOLERANCE) {
+        if !(defaults && (rescued || step_limited(&best)) && error(&best) > STEP_ENERGY_TOLERANCE) {
             return Ok(best);
         }
         // The stiffness counters can fall to zero one halving before the

@@ -866,6 +866,18 @@ impl<'a> ContactSolver<'a> {
 }
 
 /// Mechanical energy `(kinetic, potential)` of the body.
+/// The most kinetic energy a run that does not diverge can have: what it
+/// starts with (kinetic, potential above the lowest terrain point, elastic),
+/// doubled, plus the weight times the farthest contact point's distance from
+/// the CoG (a margin for sinking into soil and for a start at rest, whose
+/// available energy is zero). The contacts only take energy out, so a run
+/// beyond it is a numerical divergence (a step too long for the contacts'
+/// stiffness against the mass), and ends before its events grow without bound.
+fn kinetic_energy_bound(m: &RollPlaneModel, g: f64, start: (f64, f64), elastic: f64) -> f64 {
+    let reach = m.points.iter().map(|p| p.base.norm()).fold(0.0, f64::max);
+    2.0 * (start.0 + start.1.max(0.0) + elastic.abs()) + m.mass * g * reach
+}
+
 fn energies(m: &RollPlaneModel, g: f64, datum: f64, pose: &RollPose, v: &Vector2<f64>, omega: f64) -> (f64, f64) {
     (
         0.5 * m.mass * v.norm_squared() + 0.5 * m.roll_inertia * omega * omega,
@@ -985,8 +997,49 @@ fn check_settings(s: &SimulationSettings) -> Result<(), RollPlaneError> {
     if !(s.gravity > 0.0 && s.gravity.is_finite()) {
         return bad("impact.gravity", s.gravity, "must be greater than zero");
     }
+    // The work and the memory a run may take, known before it starts.
+    let (key, step) = if s.step_before_impact <= s.step_after_impact {
+        ("impact.step_before", s.step_before_impact)
+    } else {
+        ("impact.step_after", s.step_after_impact)
+    };
+    let steps = s.duration / step;
+    if steps > MAX_STEPS {
+        return bad(
+            key,
+            step,
+            &format!(
+                "with impact.duration = {} s needs up to {} steps, more than the {} a run may take (about half a minute of computing): give a longer step or a shorter duration",
+                s.duration,
+                overturn_model::tractor::fmt_num(steps.ceil()),
+                MAX_STEPS
+            ),
+        );
+    }
+    if let Some(o) = s.output_interval {
+        let samples = s.duration / o;
+        if samples > MAX_SAMPLES {
+            return bad(
+                "impact.output_interval",
+                o,
+                &format!(
+                    "with impact.duration = {} s records {} samples, more than the {} a run may keep: give a longer interval",
+                    s.duration,
+                    overturn_model::tractor::fmt_num(samples.ceil()),
+                    MAX_SAMPLES
+                ),
+            );
+        }
+    }
     Ok(())
 }
+
+/// The most steps a run may take: 20 million steps of about a microsecond
+/// (the 3 m bank of the examples takes 10,000 in 5 s at Chisholm's steps).
+pub const MAX_STEPS: f64 = 2e7;
+
+/// The most time-series samples a run may keep (about 200 bytes each).
+pub const MAX_SAMPLES: f64 = 1e6;
 
 /// Run the force–deflection model of `model` on `terrain` from `initial`.
 ///
@@ -1055,6 +1108,7 @@ pub fn simulate(
     let initially: Vec<bool> = run.points.iter().map(|s| s.fn_ > 0.0).collect();
     let e0 = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
     let e_initial = e0.0 + e0.1 + run.absorbed();
+    let kinetic_bound = kinetic_energy_bound(model, g, e0, run.absorbed());
     let mut f_prev = f;
     let mut h_prev = settings.step_before_impact;
     let mut impact = false;
@@ -1148,6 +1202,16 @@ pub fn simulate(
 
         // Energy balance.
         let e = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
+        if e.0 > kinetic_bound {
+            return Err(RollPlaneError::Numerical {
+                time: t,
+                what: format!(
+                    "the state diverges: the kinetic energy ({} J) exceeds twice the energy the run started with plus the weight times the reach of the contact points ({} J); the tractor's mass properties or the steps do not suit the model",
+                    overturn_model::tractor::fmt_num(e.0),
+                    overturn_model::tractor::fmt_num(kinetic_bound)
+                ),
+            });
+        }
         let absorbed = run.absorbed();
         let error = e.0 + e.1 + absorbed - e_initial;
         max_error = max_error.max(error.abs());

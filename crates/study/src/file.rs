@@ -161,6 +161,7 @@ pub struct MinModeMax {
 #[serde(deny_unknown_fields)]
 pub struct AddMassBlock {
     /// Where the mass is added, vehicle axes, m.
+    #[serde(deserialize_with = "overturn_model::exact::array")]
     pub at_m: [f64; 3],
     /// The mass is wheel ballast: also added to `wheels.rear_wheels_mass_kg`. Default false.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -202,7 +203,11 @@ pub struct VaryBlock {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lognormal: Option<MeanStd>,
     /// Truncate a distribution to `[lo, hi]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "overturn_model::exact::option"
+    )]
     pub truncate: Option<[f64; 2]>,
     /// The values are factors on the base file's value. Default false.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]

@@ -219,6 +219,12 @@ pub const STEP_FACTOR_STIFFNESS: f64 = 0.3;
 /// stability limit of 2.
 pub const MAX_STEP_OMEGA: f64 = 1.0;
 
+/// How far below the default step a given step may go: the default already
+/// resolves the stiffest contact mode, so a step 100 times shorter changes no
+/// answer and only multiplies the run's work (a step of 1e-12 s would take
+/// years).
+pub const MAX_STEP_REDUCTION: f64 = 100.0;
+
 /// Explicit (lagged) damping is used while `h·γ_max ≤ 0.8`; beyond it the
 /// dampers act implicitly (see [`Simulation::advance`]).
 pub const STEP_FACTOR_DAMPING: f64 = 0.8;
@@ -314,6 +320,17 @@ impl<T: Terrain> Simulation<T> {
                             "must not exceed {:.3e} s ({MAX_STEP_OMEGA}/ω_max, half the integrator's stability limit, with the stiffest contact mode ω_max = {omega:.1} rad/s; the default is {:.3e} s)",
                             MAX_STEP_OMEGA / omega,
                             sim.stable_step()?
+                        ),
+                    ));
+                }
+                let stable = sim.stable_step()?;
+                if h < stable / MAX_STEP_REDUCTION {
+                    return Err(Rigid3dError::invalid(
+                        "step_s",
+                        h,
+                        format!(
+                            "must be at least {:.3e} s: a step more than {MAX_STEP_REDUCTION} times below the default ({stable:.3e} s) changes no answer and multiplies the work",
+                            stable / MAX_STEP_REDUCTION
                         ),
                     ));
                 }

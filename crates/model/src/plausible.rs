@@ -1,0 +1,115 @@
+//! The physical ranges a tractor file must lie in, defined once.
+//!
+//! `overturn` is built for tractors from 1:50 scale models to the heaviest
+//! forestry machines. Values outside these ranges are not tractors: they are
+//! typing errors (a mass in tonnes, a length in millimetres) or probes, and a
+//! simulation of them would run for hours or diverge, so validation refuses
+//! them with the range and its reason. `docs/files.md` lists them.
+
+/// A closed range with its unit and the reason for its ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Smallest accepted value.
+    pub lo: f64,
+    /// Largest accepted value.
+    pub hi: f64,
+    /// Unit of `lo` and `hi` ("kg", "m", "" for a ratio).
+    pub unit: &'static str,
+    /// Why the ends are where they are.
+    pub why: &'static str,
+}
+
+impl Range {
+    /// Whether `v` lies inside (a NaN does not).
+    pub fn contains(&self, v: f64) -> bool {
+        (self.lo..=self.hi).contains(&v)
+    }
+
+    /// The range of a quantity that is this range's share of `base` (in `unit`).
+    pub fn of(&self, base: f64, unit: &'static str) -> Range {
+        Range {
+            lo: self.lo * base,
+            hi: self.hi * base,
+            unit,
+            why: self.why,
+        }
+    }
+
+    /// The constraint as a message says it.
+    pub fn constraint(&self) -> String {
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        format!("must lie between {} and {}{unit} ({})", self.lo, self.hi, self.why)
+    }
+}
+
+/// `mass.total_kg`.
+pub const MASS: Range = Range {
+    lo: 0.005,
+    hi: 60_000.0,
+    unit: "kg",
+    why: "a 1:50 model of a 1 t tractor weighs 8 g; no tractor or forestry machine with its ballast reaches 60 t",
+};
+
+/// `envelope.length_m`, `width_m`, `height_m`.
+pub const ENVELOPE: Range = Range {
+    lo: 0.01,
+    hi: 25.0,
+    unit: "m",
+    why: "from a 1:50 model of a compact tractor to the longest articulated machines",
+};
+
+/// The mass over the envelope's box volume.
+pub const MEAN_DENSITY: Range = Range {
+    lo: 1.0,
+    hi: 11_340.0,
+    unit: "kg/m³",
+    why: "the mass over the envelope's volume lies between the density of air and that of lead",
+};
+
+/// Each running-gear length (tyre radius and width, track, wheelbase, gauge,
+/// shoe width, contact length, sprocket and idler heights) as a share of the
+/// envelope's largest dimension.
+pub const GEAR_SHARE_OF_SIZE: Range = Range {
+    lo: 0.005,
+    hi: 1.0,
+    unit: "of the envelope's largest dimension",
+    why: "the narrowest tyre of a 1:50 model is 5 % of its length, ten times the lower end; smaller parts make contacts stiffer than any step resolves",
+};
+
+/// Each radius of gyration `sqrt(I/m)` of a given inertia as a share of the
+/// envelope's diagonal across that axis (`sqrt(W² + H²)` about x,
+/// `sqrt(L² + H²)` about y, `sqrt(L² + W²)` about z). The upper end is a
+/// bound of geometry: no mass inside the box lies farther than the diagonal
+/// from an axis through a CoG inside it. The lower end: a uniform box has
+/// 0.29, the example tractors 0.19 to 0.25, generated light models 0.04; a
+/// tenth of a tractor's is a point mass.
+pub const GYRATION_SHARE_OF_DIAGONAL: Range = Range {
+    lo: 0.02,
+    hi: 1.0,
+    unit: "of the envelope's diagonal across the axis",
+    why: "a radius of gyration beyond the diagonal needs mass outside the envelope; one below 2 % is a point mass",
+};
+
+/// `front_axle.mass_kg` as a share of `mass.total_kg`.
+pub const FRONT_AXLE_SHARE: Range = Range {
+    lo: 0.005,
+    hi: 0.5,
+    unit: "of mass.total_kg",
+    why: "a front axle assembly weighs 3 to 15 % of a tractor; a lighter one has a roll frequency no step resolves",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constraint_names_the_ends_the_unit_and_the_reason() {
+        let c = MASS.constraint();
+        assert!(c.starts_with("must lie between 0.005 and 60000 kg ("), "{c}");
+        assert!(MASS.contains(4700.0) && !MASS.contains(f64::NAN) && !MASS.contains(1e15));
+    }
+}
