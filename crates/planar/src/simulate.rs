@@ -82,7 +82,7 @@ pub enum HandlingEventKind {
         cause: TipOverCause,
     },
     /// At rest: the forward speed reached zero with the sideways speed and
-    /// the yaw rate at rest too ([`REST_LATERAL_SPEED`], [`REST_YAW_RATE`]).
+    /// the yaw rate at rest too (below 0.05 m/s and 0.05 rad/s).
     Stopped,
     /// The forward speed reached zero while the tractor still slid sideways
     /// or spun: a spin-out. The planar model, whose tyre slips are taken
