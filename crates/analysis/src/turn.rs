@@ -50,19 +50,21 @@ impl Options {
                 ));
             }
         }
-        if !(self.gravity_m_s2 > 0.0 && self.gravity_m_s2.is_finite()) {
+        let gravity = overturn_model::plausible::GRAVITY;
+        if !gravity.contains(self.gravity_m_s2) {
             return Err(AnalysisError::option(
                 "gravity_m_s2",
                 self.gravity_m_s2,
-                "must be a positive number of m/s²",
+                gravity.constraint(),
             ));
         }
         if let Some([lo, hi]) = self.radii_m {
-            if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+            // The same upper end as radius_m; a millimetre is a 1:50 model's smallest turn.
+            if !(lo >= 1e-3 && hi > lo && hi <= 1e5) {
                 return Err(AnalysisError::option(
                     "radii_m",
                     format!("[{lo}, {hi}]"),
-                    "must be [MIN_M, MAX_M] with 0 < MIN_M < MAX_M",
+                    "must be [MIN_M, MAX_M] with 0.001 <= MIN_M < MAX_M <= 100000 (100 km)",
                 ));
             }
         }

@@ -99,6 +99,7 @@ pub const STATIC: &[Flag] = &[
     angle("static.curve_step", "--curve-step"),
     angle("general.max_slope", "--max-slope"),
     flag("general.gravity", "--gravity"),
+    flag("gravity_m_s2", "--gravity"),
 ];
 
 /// `overturn turn`.
@@ -106,6 +107,9 @@ pub const TURN: &[Flag] = &[
     angle("turn.slope", "--slope"),
     angle("turn.heading", "--heading"),
     flag("general.gravity", "--gravity"),
+    flag("gravity_m_s2", "--gravity"),
+    flag("radius_m", "--radius"),
+    flag("radii_m", "--radii"),
 ];
 
 /// `overturn backward`.

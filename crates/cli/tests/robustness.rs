@@ -562,3 +562,44 @@ fn the_braking_preset_lasts_until_standstill() {
     assert_eq!(d["end"], "stopped");
     assert!(d["braking_distance_m"].as_f64().unwrap() > 0.0);
 }
+
+/// Gravity and the turn's radii have ranges too (`--gravity 1e308` wrote
+/// empty cells; `--radii 1e-300 1e308` passed).
+#[test]
+fn gravity_and_radii_have_ranges() {
+    let t = example("reference_4wd.toml");
+    refused(
+        &["static", &t, "--gravity", "1e308"],
+        &["--gravity", "between 0.1 and 30 m/s²"],
+    );
+    refused(&["turn", &t, "--radii", "1e-300", "1e308"], &["--radii", "100 km"]);
+}
+
+/// `static` and `tilt` label their angles with the contacts they assume, in
+/// text and JSON (both said "static sidelong falling angle" for 39.98° on
+/// rigid contacts and 38.12° on the file's tyres), and a rigid chassis says
+/// how its four wheels share the load (the first lift depends on it).
+#[test]
+fn every_falling_angle_names_its_contacts() {
+    let t = example("reference_4wd.toml");
+    let d = json(&["static", &t]);
+    assert_eq!(
+        d["method"]["contact_assumption"],
+        "rigid contacts (tyres and tracks do not deflect)"
+    );
+    let text = String::from_utf8(run(&["static", &t]).stdout).unwrap();
+    assert!(text.contains("deg, on rigid contacts"), "{text}");
+    let d = json(&["tilt", &t, "--side", "right", "--coarse", "1", "--increment", "0.05"]);
+    assert_eq!(
+        d["contact_assumption"],
+        "compliant contacts (the tractor file's stiffness)"
+    );
+    let d = json(&["static", &example("rigid_box.toml")]);
+    let notes = d["assumptions"].as_array().unwrap();
+    assert!(
+        notes
+            .iter()
+            .any(|a| a.as_str().unwrap().contains("share the load as equal elastic supports")),
+        "{notes:?}"
+    );
+}

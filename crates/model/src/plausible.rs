@@ -94,6 +94,14 @@ pub const GYRATION_SHARE_OF_DIAGONAL: Range = Range {
     why: "a radius of gyration beyond the diagonal needs mass outside the envelope; one below 2 % is a point mass",
 };
 
+/// Gravity, m/s², wherever an analysis takes it as an option.
+pub const GRAVITY: Range = Range {
+    lo: 0.1,
+    hi: 30.0,
+    unit: "m/s²",
+    why: "from a small moon to three times the Earth's",
+};
+
 /// `front_axle.mass_kg` as a share of `mass.total_kg`.
 pub const FRONT_AXLE_SHARE: Range = Range {
     lo: 0.005,

@@ -416,7 +416,12 @@ impl Tractor {
     /// across its width to first order.
     pub fn ground_contacts(&self) -> Vec<GroundContact> {
         if let Some(corners) = self.corners() {
-            // Relative stiffnesses share load between the four wheels.
+            // Relative stiffnesses share load between the four wheels: the
+            // tyres' where both axles give one, else equal (a ratio of one
+            // given stiffness to an assumed one would mean nothing).
+            let both = self
+                .wheels()
+                .is_some_and(|w| w.front_tyre.vertical_stiffness.is_some() && w.rear_tyre.vertical_stiffness.is_some());
             return corners
                 .iter()
                 .enumerate()
@@ -427,7 +432,11 @@ impl Tractor {
                     side: c.side,
                     end: c.end,
                     group,
-                    stiffness: c.tyre.vertical_stiffness.unwrap_or(1.0),
+                    stiffness: if both {
+                        c.tyre.vertical_stiffness.unwrap_or(1.0)
+                    } else {
+                        1.0
+                    },
                 })
                 .collect();
         }

@@ -177,9 +177,7 @@ impl Scenario {
                 );
             }
         }
-        if c.positive("gravity_m_s2", self.gravity) && self.gravity > 30.0 {
-            c.push("gravity_m_s2", self.gravity, "must be at most 30 m/s²");
-        }
+        c.plausible("gravity_m_s2", self.gravity, &overturn_model::plausible::GRAVITY);
         c.positive("soil.cone_index_kpa", self.soil.cone_index / 1e3);
         if let Some(mu) = self.soil.friction {
             if c.positive("soil.friction", mu) && mu > 3.0 {

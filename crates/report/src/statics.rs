@@ -152,6 +152,11 @@ pub struct ComparisonDoc {
 pub struct MethodDoc {
     /// Whether tyre/track compliance was included.
     pub compliance: bool,
+    /// The contacts under which every angle of this document was found, in
+    /// words: rigid (the default; `overturn tilt` simulates compliant
+    /// contacts and finds lower angles where tyres deflect) or compliant with
+    /// the tractor file's stiffness (`--compliance`).
+    pub contact_assumption: &'static str,
     /// Largest slope searched, degrees.
     pub max_slope_deg: f64,
     /// Gravity used for the forces (and the deflections under compliance), m/s².
@@ -283,9 +288,28 @@ fn comparisons(t: &Tractor, a: &StaticAnalysis) -> Vec<ComparisonDoc> {
     out
 }
 
+/// [`MethodDoc::contact_assumption`] without compliance.
+const RIGID: &str = "rigid contacts (tyres and tracks do not deflect)";
+
+/// [`MethodDoc::contact_assumption`] with compliance.
+const COMPLIANT: &str = "compliant contacts (the tractor file's tyre or track stiffness)";
+
 /// The tractor's assumptions and those of this analysis.
 fn assumptions(t: &Tractor, a: &StaticAnalysis) -> Vec<String> {
     let mut v = t.assumptions.clone();
+    if let Some(w) = t.wheels() {
+        // Four wheels under a rigid body share the load by their stiffness.
+        if t.front_axle.is_none_or(|p| p.limit == 0.0) {
+            v.push(match (w.front_tyre.vertical_stiffness, w.rear_tyre.vertical_stiffness) {
+                (Some(f), Some(r)) => format!(
+                    "the four wheels of the rigid chassis share the load as elastic supports of the tyres' vertical stiffness (front {} N/m, rear {} N/m)",
+                    overturn_model::tractor::fmt_num(f),
+                    overturn_model::tractor::fmt_num(r)
+                ),
+                _ => "the four wheels of the rigid chassis share the load as equal elastic supports (the tyres' vertical stiffness is not given for both axles; the first lift depends on it)".into(),
+            });
+        }
+    }
     if a.options.general.compliance {
         match (t.wheels(), t.tracks()) {
             (Some(w), _) => {
@@ -312,6 +336,11 @@ pub fn document(t: &Tractor, a: &StaticAnalysis) -> StaticDoc {
         tractor: t.name.clone(),
         method: MethodDoc {
             compliance: a.options.general.compliance,
+            contact_assumption: if a.options.general.compliance {
+                COMPLIANT
+            } else {
+                RIGID
+            },
             max_slope_deg: a.options.general.max_slope.to_degrees(),
             gravity_m_s2: a.options.general.gravity,
             heading_step_deg: a.options.heading_step.to_degrees(),
@@ -420,7 +449,11 @@ pub fn text(doc: &StaticDoc) -> String {
         s += &format!("  classical formulas not applied: {why}\n");
     }
     s += &match doc.static_sidelong_falling_angle_deg {
-        Some(a) => format!("\n  static sidelong falling angle: {} deg\n", f(a, 2)),
+        Some(a) => format!(
+            "\n  static sidelong falling angle: {} deg, on {}\n",
+            f(a, 2),
+            doc.method.contact_assumption
+        ),
         None => format!(
             "\n  static sidelong falling angle: stable up to {} deg on both sides (the largest slope searched)\n",
             f(doc.method.max_slope_deg, 2)

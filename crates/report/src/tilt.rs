@@ -277,6 +277,11 @@ pub struct TiltDoc {
     pub sides: TiltSidesDoc,
     /// The lower overturn angle of the two sides, degrees.
     pub static_sidelong_falling_angle_deg: Option<f64>,
+    /// The contacts under which every angle of this document was found, in
+    /// words (`overturn static` finds its angles on rigid contacts, lower
+    /// where tyres deflect): compliant, with the stiffness from the tractor
+    /// file or the preset.
+    pub contact_assumption: String,
     /// The contact properties used.
     pub contact_model: ContactModelDoc,
     /// Where the inertia came from.
@@ -390,12 +395,35 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
             left: find(Side::Left).map(side_doc),
         },
         static_sidelong_falling_angle_deg: falling,
+        contact_assumption: contact_assumption(&ContactModelDoc::of(&r.contacts)),
         contact_model: ContactModelDoc::of(&r.contacts),
         inertia_source: t.inertia_source.describe().into(),
         inertia_estimated: t.inertia_source.is_estimate(),
         measured_comparison: cmp,
         assumptions,
     }
+}
+
+/// The contacts of a test in words: where each normal stiffness came from.
+fn contact_assumption(c: &ContactModelDoc) -> String {
+    let points = [&c.front_tyre, &c.rear_tyre, &c.track_point];
+    let sources: Vec<&str> = points
+        .iter()
+        .filter_map(|p| p.as_ref().map(|p| p.normal_stiffness_n_per_m.source))
+        .chain(c.track_stiffness_n_per_m2.as_ref().map(|v| v.source))
+        .collect();
+    let from_file = sources.iter().filter(|s| **s == "tractor-file").count();
+    let stiffness = if from_file == 0 {
+        format!("the {} preset's stiffness", c.preset)
+    } else if from_file == sources.len() {
+        "the tractor file's stiffness".to_string()
+    } else {
+        format!(
+            "the tractor file's stiffness where given, the {} preset's for the rest",
+            c.preset
+        )
+    };
+    format!("compliant contacts ({stiffness})")
 }
 
 /// Text for people.
@@ -462,8 +490,9 @@ pub fn text(d: &TiltDoc) -> String {
         );
     }
     s += &format!(
-        "\n  static sidelong falling angle: {} deg\n",
-        fo(d.static_sidelong_falling_angle_deg, 2)
+        "\n  static sidelong falling angle: {} deg, on {}\n",
+        fo(d.static_sidelong_falling_angle_deg, 2),
+        d.contact_assumption
     );
     s += &contact_lines(&d.contact_model);
     s += &format!(

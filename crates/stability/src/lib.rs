@@ -28,17 +28,14 @@ pub mod turn;
 
 use overturn_model::ModelError;
 
-/// Check a gravity option (domain key `general.gravity`): a positive, finite
-/// number of m/s².
+/// Check a gravity option (domain key `general.gravity`): inside
+/// [`overturn_model::plausible::GRAVITY`], m/s².
 pub fn check_gravity(g: f64) -> Result<(), StabilityError> {
-    if g > 0.0 && g.is_finite() {
+    let range = overturn_model::plausible::GRAVITY;
+    if range.contains(g) {
         Ok(())
     } else {
-        Err(StabilityError::option(
-            "general.gravity",
-            g,
-            "must be a positive number of m/s²",
-        ))
+        Err(StabilityError::option("general.gravity", g, range.constraint()))
     }
 }
 
