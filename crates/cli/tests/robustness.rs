@@ -594,12 +594,18 @@ fn every_falling_angle_names_its_contacts() {
         d["contact_assumption"],
         "compliant contacts (the tractor file's stiffness)"
     );
-    let d = json(&["static", &example("rigid_box.toml")]);
-    let notes = d["assumptions"].as_array().unwrap();
-    assert!(
-        notes
-            .iter()
-            .any(|a| a.as_str().unwrap().contains("share the load as equal elastic supports")),
-        "{notes:?}"
-    );
+    for (name, says) in [
+        (
+            "rigid_box.toml",
+            "share the load as elastic supports of the tyres' vertical stiffness",
+        ),
+        ("fiat_666dt.toml", "share the load as equal elastic supports"),
+    ] {
+        let d = json(&["static", &example(name)]);
+        let notes = d["assumptions"].as_array().unwrap();
+        assert!(
+            notes.iter().any(|a| a.as_str().unwrap().contains(says)),
+            "{name}: {notes:?}"
+        );
+    }
 }
