@@ -44,26 +44,41 @@ use crate::terramechanics::TractionSoil;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
+    /// Must be `overturn.handling-scenario.v1`.
     schema: String,
+    /// Name shown in the outputs.
     name: String,
+    /// Simulated time, s (at most 600; the run ends earlier at standstill or tip-over).
     duration_s: f64,
+    /// Forward speed at the start, m/s. Default 0.
     #[serde(default)]
     initial_speed_m_s: f64,
+    /// Nominal RK4 step, s. Default 0.001 (shortened where the tyre dynamics need it).
     step_s: Option<f64>,
+    /// Interval of the recorded time series, s. Default 0.01.
     output_interval_s: Option<f64>,
+    /// Gravity, m/s². Default 9.80665 (0.1 to 30).
     gravity_m_s2: Option<f64>,
+    /// The ground: a preset or a cone index (Wismer–Luth traction), optional friction.
     soil: Option<SoilBlock>,
+    /// Steer angles against time; absent: straight ahead.
     steering: Option<SteeringBlock>,
+    /// Braking force against time; absent: no braking.
     braking: Option<BrakingBlock>,
+    /// The drive input against time; absent: declutched.
     drive: Option<DriveBlock>,
+    /// The tyres' lateral force law; absent: the limited cubic with the tyres' cornering stiffness.
     lateral_force: Option<LateralBlock>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SoilBlock {
+    /// A named soil: `tarmac`, `unpaved_road`, `firm_soil`, … (docs/methods.md §9). Default `firm_soil`.
     preset: Option<String>,
+    /// Cone index, kPa (instead of a preset).
     cone_index_kpa: Option<f64>,
+    /// Peak tyre–ground friction coefficient (at most 3). Default the preset's, else 0.8.
     friction: Option<f64>,
 }
 
@@ -77,11 +92,15 @@ enum SteeringMode {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SteeringBlock {
+    /// Ackermann (one reference angle) or individual (each front wheel). Default ackermann.
     mode: Option<SteeringMode>,
+    /// `[[time_s, angle_deg], …]`: the Ackermann reference steer angle, linear between rows (left positive).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     angle_deg: Option<Vec<[f64; 2]>>,
+    /// `[[time_s, angle_deg], …]`: the left front wheel's angle (individual mode).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     left_deg: Option<Vec<[f64; 2]>>,
+    /// `[[time_s, angle_deg], …]`: the right front wheel's angle (individual mode).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     right_deg: Option<Vec<[f64; 2]>>,
 }
@@ -89,20 +108,27 @@ struct SteeringBlock {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BrakingBlock {
+    /// `[[time_s, force_n], …]`: the total braking force demanded, N, linear between rows (a repeated time is a step).
     #[serde(deserialize_with = "overturn_model::exact::rows")]
     force_n: Vec<[f64; 2]>,
+    /// The braked wheels. Default rear.
     axles: Option<Axles>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DriveBlock {
+    /// The driven wheels. Default rear.
     axles: Option<Axles>,
+    /// Default open.
     differential: Option<Differential>,
+    /// `[[time_s, speed_m_s], …]`: the driven wheels' circumferential speed, m/s (one of the three inputs).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     wheel_speed_m_s: Option<Vec<[f64; 2]>>,
+    /// `[[time_s, slip], …]`: the driven wheels' longitudinal slip (one of the three inputs).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     slip: Option<Vec<[f64; 2]>>,
+    /// `[[time_s, torque_n_m], …]`: the total drive torque, N·m (one of the three inputs).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     torque_n_m: Option<Vec<[f64; 2]>>,
 }
@@ -117,10 +143,14 @@ enum LateralKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LateralBlock {
+    /// The lateral force law. Default limited_cubic.
     model: Option<LateralKind>,
+    /// Cornering stiffness per unit load, 1/rad (limited_cubic). Default the tyres', else 5.
     cornering_stiffness_per_rad: Option<f64>,
+    /// `[A, B, C, D]` of the fitted cubic F_y/F_z = A + B α + C α² + D α³ (seed_cubic, α in rad).
     #[serde(default, deserialize_with = "overturn_model::exact::option")]
     coefficients: Option<[f64; 4]>,
+    /// The largest slip angle of the seed_cubic fit, degrees; beyond it the force is held.
     valid_to_deg: Option<f64>,
 }
 
@@ -343,19 +373,28 @@ impl Scenario {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BrakingTestsFile {
+    /// Must be `overturn.braking-tests.v1`.
     schema: String,
+    /// Name shown in the outputs.
     name: String,
+    /// Where the measurements come from (free text).
     source: Option<String>,
+    /// One `[[surface]]` per surface tested (at least one).
     surface: Vec<SurfaceBlock>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SurfaceBlock {
+    /// The surface's name.
     name: String,
+    /// A named soil for the traction model (as `[soil] preset` of a scenario).
     soil_preset: Option<String>,
+    /// Cone index, kPa (instead of a preset).
     cone_index_kpa: Option<f64>,
+    /// The braked wheels. Default rear.
     braked_axles: Option<Axles>,
+    /// `[[distance_m, time_s], …]`: each run's measured braking distance, m, and braking time, s (at least two runs).
     #[serde(deserialize_with = "overturn_model::exact::rows")]
     runs: Vec<[f64; 2]>,
 }

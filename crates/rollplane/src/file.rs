@@ -76,22 +76,32 @@ use ranges::*;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
+    /// Must be `overturn.impact-scenario.v1`.
     schema: String,
+    /// Name shown in the outputs. Default from the terrain.
     #[serde(default)]
     name: Option<String>,
+    /// The side the tractor rolls to. Default right.
     #[serde(default)]
     roll_to: Option<Side>,
+    /// Forward speed, m/s, for the tyres' slip angle (0 to 30). Default 1.5.
     #[serde(default)]
     forward_speed_m_s: Option<f64>,
+    /// Longest simulated time, s (0.001 to 600); the run ends earlier at rest. Default 8.
     #[serde(default)]
     duration_s: Option<f64>,
+    /// The ground the tractor rolls onto.
     terrain: TerrainBlock,
+    /// Named soil characteristics (`[soils.NAME]`), used by `terrain.soil` and `segment_soils`; `firm`, `soft` and `hard` are built in.
     #[serde(default)]
     soils: BTreeMap<String, SoilBlock>,
+    /// How the overturn starts. Default tipping at the bank edge.
     #[serde(default)]
     start: Option<StartBlock>,
+    /// The steps. Default Chisholm (1979): 1 ms, then 0.5 ms once the first impact approaches.
     #[serde(default)]
     integration: Option<IntegrationBlock>,
+    /// Settings of the plastic-impulse model (`--compare-impulse`).
     #[serde(default)]
     impulse_model: Option<ImpulseBlock>,
 }
@@ -107,21 +117,30 @@ enum TerrainKind {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TerrainBlock {
+    /// A bank, a uniform slope or a profile of points.
     kind: TerrainKind,
+    /// Bank height, m (bank; 0.05 to 50). Default 3.
     #[serde(default)]
     bank_height_m: Option<f64>,
+    /// The bank face's angle from the vertical, degrees (bank; 0 to 80). Default 20.
     #[serde(default)]
     face_from_vertical_deg: Option<f64>,
+    /// The top surface falling towards the edge, degrees (bank; -45 to 45). Default 0.
     #[serde(default)]
     top_slope_deg: Option<f64>,
+    /// The lower ground falling away from the bank, degrees (bank; -45 to 45). Default 0.
     #[serde(default)]
     lower_slope_deg: Option<f64>,
+    /// The slope, degrees (slope; 0 to 60). Default 25.
     #[serde(default)]
     slope_deg: Option<f64>,
+    /// `[[y_m, z_m], …]`: the ground profile across the roll, m, in order (profile).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     points_m: Option<Vec<[f64; 2]>>,
+    /// One soil name per profile segment (profile). Default `soil` for all.
     #[serde(default)]
     segment_soils: Option<Vec<String>>,
+    /// The soil: `firm`, `soft`, `hard` or a `[soils.NAME]`. Default firm.
     #[serde(default)]
     soil: Option<String>,
 }
@@ -129,16 +148,23 @@ struct TerrainBlock {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SoilBlock {
+    /// `[[deflection_m, force_n], …]`: the soil's force against penetration, N, increasing.
     #[serde(deserialize_with = "overturn_model::exact::rows")]
     deflection_m_force_n: Vec<[f64; 2]>,
+    /// Per segment of the characteristic, whether unloading keeps the set (true) or returns along it. Default all plastic.
     #[serde(default)]
     plastic: Option<Vec<bool>>,
+    /// The unloading stiffness of a plastic segment, N/m.
     #[serde(default)]
     recovery_stiffness_n_per_m: Option<f64>,
+    /// Damping, N·s/m. Default 0.
     #[serde(default)]
     damping_n_s_per_m: Option<f64>,
+    /// Friction coefficient of the structure (ROPS, body) on this soil (0 to 3).
     friction: f64,
+    /// Friction coefficient of the tyres on this soil (0 to 3).
     tyre_friction: f64,
+    /// Sliding speed at which friction reaches its full value, m/s. Default 0.5.
     #[serde(default)]
     full_slip_velocity_m_s: Option<f64>,
 }
@@ -154,18 +180,25 @@ enum Attitude {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StartBlock {
+    /// `tipping`: balanced on the downhill tyre's outer tread edge; `upright`: on both tyres; `state`: a given position and roll. Default tipping.
     #[serde(default)]
     attitude: Option<Attitude>,
+    /// The pivot (tipping) or outer tread edge (upright) inboard of the bank edge, m. Default 0.05 on a bank, 0 elsewhere.
     #[serde(default)]
     edge_distance_m: Option<f64>,
+    /// Initial roll rate, degrees per second (-3600 to 3600). Default 5.
     #[serde(default)]
     roll_rate_deg_s: Option<f64>,
+    /// Initial lateral velocity, m/s (-50 to 50). Default 0.
     #[serde(default)]
     lateral_velocity_m_s: Option<f64>,
+    /// Initial vertical velocity, m/s (-50 to 50). Default 0.
     #[serde(default)]
     vertical_velocity_m_s: Option<f64>,
+    /// `[y_m, z_m]`: the CoG's position (state), m.
     #[serde(default, deserialize_with = "overturn_model::exact::option")]
     cog_m: Option<[f64; 2]>,
+    /// The roll angle (state), degrees (-360 to 720).
     #[serde(default)]
     roll_deg: Option<f64>,
 }
@@ -173,10 +206,13 @@ struct StartBlock {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct IntegrationBlock {
+    /// Step before the first impact, s (1e-6 to 0.01). Default 0.001.
     #[serde(default)]
     step_before_impact_s: Option<f64>,
+    /// Step once the first impact approaches, s (1e-6 to 0.01). Default 0.0005.
     #[serde(default)]
     step_after_impact_s: Option<f64>,
+    /// Interval of the recorded time series, s (1e-4 to 10). Default 0.01.
     #[serde(default)]
     output_interval_s: Option<f64>,
 }
@@ -184,8 +220,10 @@ struct IntegrationBlock {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImpulseBlock {
+    /// Coefficient of restitution of each impact (0 to 1). Default 0: plastic.
     #[serde(default)]
     restitution: Option<f64>,
+    /// The impulse model's step between impacts, s (1e-6 to 0.01).
     #[serde(default)]
     step_s: Option<f64>,
 }
