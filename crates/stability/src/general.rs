@@ -99,6 +99,15 @@ impl TiltPath {
         }
     }
 
+    /// [`TiltPath::slope`] with `s_max = tan(max_slope)` given (a sweep computes it once).
+    pub(crate) fn slope_to(beta: f64, s_max: f64) -> Self {
+        TiltPath {
+            tau0: Vector2::zeros(),
+            dir: -Vector2::new(beta.sin(), beta.cos()),
+            s_max,
+        }
+    }
+
     /// The tilt vector at `s`.
     pub fn tau(&self, s: f64) -> Vector2<f64> {
         self.tau0 + self.dir * s
@@ -145,9 +154,22 @@ impl PathEvents {
             first_lift: None,
             stop_contact: None,
             overturn: None,
-            tipping_edge: Vec::new(),
+            // At most one entry per group: never grown on the hot path.
+            tipping_edge: Vec::with_capacity(groups),
             phase: PivotPhase::None,
         }
+    }
+
+    /// Back to nothing happening, keeping the buffers.
+    fn reset(&mut self) {
+        self.contact_lift.fill(None);
+        self.group_lift.fill(None);
+        self.all_down_lift.fill(None);
+        self.first_lift = None;
+        self.stop_contact = None;
+        self.overturn = None;
+        self.tipping_edge.clear();
+        self.phase = PivotPhase::None;
     }
 
     /// Contact `i` (of `group`) unloads at `s`, unless it did before.
@@ -266,6 +288,34 @@ struct PivotModel {
     mech: Vec<Option<Mechanism>>,
 }
 
+/// Most active sets whose rigid inverse a [`Scratch`] keeps.
+const INVERSE_CACHE: usize = 32;
+
+/// Buffers reused from one path to the next (a heading sweep, the
+/// contact-force curves), so that following a path allocates nothing, and
+/// what does not depend on the path's direction, computed once: the rigid
+/// inverse of each active set, the settled start of a rigid tractor and the
+/// phase-0 reactions at the start of a pivoting one. Every value is the one
+/// computed without it, bit for bit (the same function of the same inputs).
+#[derive(Debug, Clone)]
+pub(crate) struct Scratch {
+    ev: PathEvents,
+    active: Vec<bool>,
+    flips: Vec<(usize, f64)>,
+    /// Rigid inverse by active set (bit `i`: contact `i` active).
+    inverses: Vec<(u64, Option<Matrix3<f64>>)>,
+    /// The settled active set and solution at a start point (its bits).
+    start: Option<([u64; 2], Vec<bool>, Option<[f64; 3]>)>,
+    /// The phase-0 solve at a start tilt (its bits).
+    phase0_start: Option<([u64; 2], ([f64; 4], f64))>,
+    loads: Vec<f64>,
+}
+
+/// The bits of a 2-vector, to recognise the same input exactly.
+fn bits(v: &Vector2<f64>) -> [u64; 2] {
+    [v.x.to_bits(), v.y.to_bits()]
+}
+
 /// The general method, prepared for one tractor (and one deflected geometry
 /// when compliance is on). Cheap to query for any path.
 #[derive(Debug, Clone)]
@@ -336,10 +386,34 @@ impl GeneralModel {
 
     /// Follow a path and find its events.
     pub fn events(&self, path: &TiltPath) -> PathEvents {
-        match &self.pivot {
-            Some(p) => self.pivot_events(p, path),
-            None => self.rigid_events(path),
+        let mut scratch = self.scratch();
+        self.events_in(path, &mut scratch);
+        scratch.ev
+    }
+
+    /// Buffers for [`GeneralModel::events_in`] and the loads, sized for this model.
+    pub(crate) fn scratch(&self) -> Scratch {
+        let n = self.geom.contacts.len();
+        Scratch {
+            ev: PathEvents::none(n, self.labels.len()),
+            active: vec![true; n],
+            flips: Vec::with_capacity(n),
+            inverses: Vec::with_capacity(INVERSE_CACHE),
+            start: None,
+            phase0_start: None,
+            loads: vec![0.0; n],
         }
+    }
+
+    /// [`GeneralModel::events`] into `scratch` (no allocation once its
+    /// buffers exist); the events are `scratch`'s until the next call.
+    pub(crate) fn events_in<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch) -> &'s PathEvents {
+        scratch.ev.reset();
+        match &self.pivot {
+            Some(p) => self.pivot_events(p, path, scratch),
+            None => self.rigid_events(path, scratch),
+        }
+        &scratch.ev
     }
 
     /// Reaction of each contact group as a fraction of the weight (along
@@ -347,42 +421,66 @@ impl GeneralModel {
     /// `W cos θ` for the force normal to the slope.
     pub fn group_loads(&self, path: &TiltPath, events: &PathEvents, s: f64) -> Vec<f64> {
         let mut out = vec![0.0; self.labels.len()];
-        for (c, v) in self.geom.contacts.iter().zip(self.contact_loads(path, events, s)) {
+        self.group_loads_in(path, events, s, &mut self.scratch(), &mut out);
+        out
+    }
+
+    /// [`GeneralModel::group_loads`] into `out` (one entry per group), with
+    /// `scratch`'s buffers: no allocation.
+    pub(crate) fn group_loads_in(
+        &self,
+        path: &TiltPath,
+        events: &PathEvents,
+        s: f64,
+        scratch: &mut Scratch,
+        out: &mut [f64],
+    ) {
+        out.fill(0.0);
+        let mut loads = std::mem::take(&mut scratch.loads);
+        self.contact_loads_in(path, events, s, scratch, &mut loads);
+        for (c, v) in self.geom.contacts.iter().zip(&loads) {
             out[c.group] += v / self.geom.w;
         }
-        out
+        scratch.loads = loads;
     }
 
     /// Reaction of each contact (along gravity, in the units of the mass: kg·g).
     fn contact_loads(&self, path: &TiltPath, events: &PathEvents, s: f64) -> Vec<f64> {
+        let mut r = vec![0.0; self.geom.contacts.len()];
+        self.contact_loads_in(path, events, s, &mut self.scratch(), &mut r);
+        r
+    }
+
+    /// [`GeneralModel::contact_loads`] into `r` (one entry per contact).
+    fn contact_loads_in(&self, path: &TiltPath, events: &PathEvents, s: f64, scratch: &mut Scratch, r: &mut [f64]) {
+        r.fill(0.0);
         if events.overturn.is_some_and(|so| s > so) {
-            return vec![0.0; self.geom.contacts.len()];
+            return;
         }
         let tau = path.tau(s);
-        let r = match (&self.pivot, events.phase) {
-            (Some(p), PivotPhase::None) => self.pivot_phase0(p, &tau).0.to_vec(),
-            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => self.pivot_phase0(p, &tau).0.to_vec(),
+        match (&self.pivot, events.phase) {
+            (Some(p), PivotPhase::None) => r.copy_from_slice(&self.pivot_phase0(p, &tau).0),
+            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => {
+                r.copy_from_slice(&self.pivot_phase0(p, &tau).0)
+            }
             (Some(p), PivotPhase::Lifted { wheel, s_stop, .. }) => {
                 let on_stop = s_stop.is_some_and(|ss| s >= ss);
                 let (cog, contacts, positions) = match p.mech[wheel].as_ref().and_then(|m| m.stop.as_ref()) {
                     Some(stop) if on_stop => (stop.cog, stop.contacts, stop.positions),
                     _ => {
                         // Standing on the three other contacts, level configuration.
-                        let o: Vec<usize> = (0..self.geom.contacts.len()).filter(|&i| i != wheel).collect();
+                        let o = others_of(wheel);
                         let c = &self.geom.contacts;
-                        (self.geom.g, [o[0], o[1], o[2]], [c[o[0]].p, c[o[1]].p, c[o[2]].p])
+                        (self.geom.g, o, [c[o[0]].p, c[o[1]].p, c[o[2]].p])
                     }
                 };
-                let mut r = vec![0.0; self.geom.contacts.len()];
                 let bc = barycentric(&positions, &project(&cog, &tau));
                 for (k, &ci) in contacts.iter().enumerate() {
                     r[ci] = bc[k].max(0.0) * self.geom.w;
                 }
-                r
             }
-            (None, _) => self.rigid_loads(&tau),
-        };
-        r
+            (None, _) => self.rigid_loads(&tau, scratch, r),
+        }
     }
 
     /// The lateral analysis for the slope falling to `side`.
@@ -477,17 +575,51 @@ impl GeneralModel {
         m.try_inverse()
     }
 
-    fn rigid_solve(&self, active: &[bool], p: &Vector2<f64>) -> Option<[f64; 3]> {
+    /// [`GeneralModel::rigid_inverse`], kept in `cache` by active set.
+    fn rigid_inverse_cached(
+        &self,
+        active: &[bool],
+        cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+    ) -> Option<Matrix3<f64>> {
+        if active.len() > 64 {
+            return self.rigid_inverse(active);
+        }
+        let mask = active
+            .iter()
+            .enumerate()
+            .fold(0u64, |m, (i, a)| m | (u64::from(*a) << i));
+        if let Some((_, inv)) = cache.iter().find(|(k, _)| *k == mask) {
+            return *inv;
+        }
+        let inv = self.rigid_inverse(active);
+        // A full cache is not grown (that would allocate on the hot path).
+        if cache.len() < cache.capacity() {
+            cache.push((mask, inv));
+        }
+        inv
+    }
+
+    fn rigid_solve(
+        &self,
+        active: &[bool],
+        p: &Vector2<f64>,
+        cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+    ) -> Option<[f64; 3]> {
         let w = self.geom.w;
-        let c = self.rigid_inverse(active)? * Vector3::new(w, w * p.x, w * p.y);
+        let c = self.rigid_inverse_cached(active, cache)? * Vector3::new(w, w * p.x, w * p.y);
         Some([c[0], c[1], c[2]])
     }
 
     /// Consistent active set at a projected CoG `p`, starting from `active`.
-    fn rigid_settle(&self, active: &mut [bool], p: &Vector2<f64>) -> Option<[f64; 3]> {
+    fn rigid_settle(
+        &self,
+        active: &mut [bool],
+        p: &Vector2<f64>,
+        cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+    ) -> Option<[f64; 3]> {
         let n = active.len();
         for _ in 0..4 * n {
-            let c = self.rigid_solve(active, p)?;
+            let c = self.rigid_solve(active, p, cache)?;
             let defl = |i: usize| {
                 let q = self.geom.contacts[i].p;
                 c[0] + c[1] * q.x + c[2] * q.y
@@ -517,34 +649,39 @@ impl GeneralModel {
         None
     }
 
-    fn rigid_loads(&self, tau: &Vector2<f64>) -> Vec<f64> {
+    /// The rigid loads at `tau` into `r` (zero where lifted).
+    fn rigid_loads(&self, tau: &Vector2<f64>, scratch: &mut Scratch, r: &mut [f64]) {
         let p = project(&self.geom.g, tau);
-        let mut active = vec![true; self.geom.contacts.len()];
-        match self.rigid_settle(&mut active, &p) {
-            Some(c) => self
-                .geom
-                .contacts
-                .iter()
-                .zip(&active)
-                .map(|(k, a)| {
-                    if *a {
+        let active = &mut scratch.active;
+        active.fill(true);
+        match self.rigid_settle(active, &p, &mut scratch.inverses) {
+            Some(c) => {
+                for ((k, a), ri) in self.geom.contacts.iter().zip(active.iter()).zip(r.iter_mut()) {
+                    *ri = if *a {
                         (k.k * (c[0] + c[1] * k.p.x + c[2] * k.p.y)).max(0.0)
                     } else {
                         0.0
-                    }
-                })
-                .collect(),
-            None => vec![0.0; self.geom.contacts.len()],
+                    };
+                }
+            }
+            None => r.fill(0.0),
         }
     }
 
-    fn rigid_events(&self, path: &TiltPath) -> PathEvents {
+    fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch) {
         let n = self.geom.contacts.len();
         let ng = self.labels.len();
         let g = self.geom.g;
         let p_at = |s: f64| project(&g, &path.tau(s));
         let dp = path.dir * g.z;
-        let mut ev = PathEvents::none(n, ng);
+        let Scratch {
+            ev,
+            active,
+            flips: events,
+            inverses,
+            start,
+            ..
+        } = scratch;
         // Overturn: the projected CoG leaves the hull of all contacts.
         let p0 = p_at(0.0);
         let exit = ray_exit_convex(&self.hull, &p0, &dp);
@@ -555,7 +692,7 @@ impl GeneralModel {
                 0.0
             }
         };
-        let mut active = vec![true; n];
+        active.fill(true);
         let mut s = 0.0;
         let record = |ev: &mut PathEvents, active: &[bool], s: f64| {
             for i in 0..n {
@@ -580,13 +717,27 @@ impl GeneralModel {
             }
         };
         let w = self.geom.w;
-        if ev.overturn.is_none() && self.rigid_settle(&mut active, &p0).is_some() {
-            record(&mut ev, &active, 0.0);
-            let mut events = Vec::with_capacity(n);
+        // The settled start is the same for every path from the same point.
+        let settled = ev.overturn.is_none() && {
+            let key = bits(&p0);
+            match start {
+                Some((k, a, c)) if *k == key => {
+                    active.copy_from_slice(a);
+                    c.is_some()
+                }
+                _ => {
+                    let c = self.rigid_settle(active, &p0, inverses);
+                    *start = Some((key, active.clone(), c));
+                    c.is_some()
+                }
+            }
+        };
+        if settled {
+            record(ev, active, 0.0);
             for _ in 0..4 * n + 8 {
                 // For a fixed active set the coefficients are linear in s:
                 // c(s) = M⁻¹ W [1, P(s)], one inverse per active set.
-                let Some(minv) = self.rigid_inverse(&active) else {
+                let Some(minv) = self.rigid_inverse_cached(active, inverses) else {
                     break;
                 };
                 let ps = p_at(s);
@@ -610,13 +761,13 @@ impl GeneralModel {
                 }
                 // Flip every contact whose event coincides (symmetric tractors).
                 let tol = 1e-12 * (1.0 + s_next);
-                for &(i, se) in &events {
+                for &(i, se) in events.iter() {
                     if se <= s_next + tol {
                         active[i] = !active[i];
                     }
                 }
                 s = s_next;
-                record(&mut ev, &active, s);
+                record(ev, active, s);
                 if !active.iter().any(|a| *a) {
                     break;
                 }
@@ -636,10 +787,9 @@ impl GeneralModel {
                     ev.tipping_edge.push(c.group);
                 }
             }
-            record(&mut ev, &active, so);
+            record(ev, active, so);
         }
         ev.all_down_lift.clone_from(&ev.group_lift);
-        ev
     }
 
     // ---------------------------------------------------------------- pivot
@@ -663,11 +813,11 @@ impl GeneralModel {
         solve4(a, b)
     }
 
-    fn pivot_events(&self, p: &PivotModel, path: &TiltPath) -> PathEvents {
-        let mut ev = PathEvents::none(self.geom.contacts.len(), self.labels.len());
-        let reactions = self.phase0_reactions(p, path);
-        let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, &mut ev) else {
-            return ev; // stable over the whole path
+    fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch) {
+        let reactions = self.phase0_reactions(p, path, &mut scratch.phase0_start);
+        let ev = &mut scratch.ev;
+        let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, ev) else {
+            return; // stable over the whole path
         };
         ev.mark_lift(wheel, self.geom.contacts[wheel].group, s_lift);
         ev.phase = PivotPhase::Lifted {
@@ -675,20 +825,20 @@ impl GeneralModel {
             s_lift,
             s_stop: None,
         };
-        if self.body_leaves_the_ground(wheel, s_lift, &roots, &mut ev) {
-            return ev;
+        if self.body_leaves_the_ground(wheel, s_lift, &roots, ev) {
+            return;
         }
         let Some(mech) = p.mech[wheel].as_ref() else {
             ev.overturn = Some(s_lift);
-            return ev;
+            return;
         };
         let Some(stop) = mech.stop.as_ref() else {
             // The stop is never reached: the lifted body falls over.
             ev.overturn = Some(s_lift);
-            return ev;
+            return;
         };
-        let Some(s_stop) = self.mechanism_to_stop(mech, wheel, s_lift, path, &mut ev) else {
-            return ev;
+        let Some(s_stop) = self.mechanism_to_stop(mech, wheel, s_lift, path, ev) else {
+            return;
         };
         ev.stop_contact = Some(s_stop);
         ev.phase = PivotPhase::Lifted {
@@ -696,16 +846,31 @@ impl GeneralModel {
             s_lift,
             s_stop: Some(s_stop),
         };
-        self.overturn_on_stop(stop, s_stop, path, &mut ev);
-        ev
+        self.overturn_on_stop(stop, s_stop, path, ev);
     }
 
     /// The phase-0 reactions along `path`: `q_i(s) = R_i(s)·D(s)` is
     /// quadratic and `D(s)` linear in s (row 4 of the system is linear in s),
     /// so three exact solves give every coefficient.
-    fn phase0_reactions(&self, p: &PivotModel, path: &TiltPath) -> Phase0Reactions {
+    /// The solve at the start is kept in `start` (the same for every path
+    /// from the same tilt: every slope path starts level).
+    fn phase0_reactions(
+        &self,
+        p: &PivotModel,
+        path: &TiltPath,
+        start: &mut Option<([u64; 2], ([f64; 4], f64))>,
+    ) -> Phase0Reactions {
+        let tau0 = path.tau(0.0);
+        let at_start = match start {
+            Some((k, r)) if *k == bits(&tau0) => *r,
+            _ => {
+                let r = self.pivot_phase0(p, &tau0);
+                *start = Some((bits(&tau0), r));
+                r
+            }
+        };
         let samples: [([f64; 4], f64); 3] = [
-            self.pivot_phase0(p, &path.tau(0.0)),
+            at_start,
             self.pivot_phase0(p, &path.tau(1.0)),
             self.pivot_phase0(p, &path.tau(2.0)),
         ];
@@ -771,18 +936,15 @@ impl GeneralModel {
     fn body_leaves_the_ground(&self, wheel: usize, s_lift: f64, roots: &[Option<f64>; 4], ev: &mut PathEvents) -> bool {
         let c = &self.geom.contacts;
         let n = c.len();
-        let same_time: Vec<usize> = (0..n)
-            .filter(|&i| i != wheel && roots[i].is_some_and(|s| (s - s_lift).abs() <= 1e-9 * (1.0 + s_lift)))
-            .collect();
-        let Some(&other) = same_time.iter().find(|&&i| c[i].body == c[wheel].body) else {
+        let same_time = |i: usize| i != wheel && roots[i].is_some_and(|s| (s - s_lift).abs() <= 1e-9 * (1.0 + s_lift));
+        let Some(other) = (0..n).find(|&i| same_time(i) && c[i].body == c[wheel].body) else {
             return false;
         };
         ev.mark_lift(other, c[other].group, s_lift);
         ev.overturn = Some(s_lift);
-        ev.tipping_edge = (0..n)
-            .filter(|&i| i != wheel && i != other)
-            .map(|i| c[i].group)
-            .collect();
+        ev.tipping_edge.clear();
+        ev.tipping_edge
+            .extend((0..n).filter(|&i| i != wheel && i != other).map(|i| c[i].group));
         true
     }
 
@@ -798,7 +960,6 @@ impl GeneralModel {
         path: &TiltPath,
         ev: &mut PathEvents,
     ) -> Option<f64> {
-        let n = self.geom.contacts.len();
         let tau_l = path.tau(s_lift);
         let du = |k: usize, tau: &Vector2<f64>| {
             let (dr, df) = mech.samples[k];
@@ -810,7 +971,7 @@ impl GeneralModel {
         // three remaining contacts; it overturns if its CoG leaves their triangle
         // first (positions and CoG of the level configuration: the mechanism angle
         // stays below the stop in this phase).
-        let others: Vec<usize> = (0..n).filter(|&i| i != wheel).collect();
+        let others = others_of(wheel);
         let level_tri = ccw(
             [
                 self.geom.contacts[others[0]].p,
@@ -841,10 +1002,11 @@ impl GeneralModel {
                     ev.overturn = Some(se);
                     let opposite = level_tri.1[(e + 2) % 3];
                     ev.mark_lift(opposite, self.geom.contacts[opposite].group, se);
-                    ev.tipping_edge = vec![
+                    ev.tipping_edge.clear();
+                    ev.tipping_edge.extend([
                         self.geom.contacts[level_tri.1[e]].group,
                         self.geom.contacts[level_tri.1[(e + 1) % 3]].group,
-                    ];
+                    ]);
                 }
                 None
             }
@@ -868,11 +1030,23 @@ impl GeneralModel {
         ev.overturn = Some(so);
         let opposite = tri.1[(e + 2) % 3];
         ev.mark_lift(opposite, self.geom.contacts[opposite].group, so);
-        ev.tipping_edge = vec![
+        ev.tipping_edge.clear();
+        ev.tipping_edge.extend([
             self.geom.contacts[tri.1[e]].group,
             self.geom.contacts[tri.1[(e + 1) % 3]].group,
-        ];
+        ]);
     }
+}
+
+/// The three contacts of a pivoting-axle tractor other than `wheel`, in order.
+fn others_of(wheel: usize) -> [usize; 3] {
+    let mut o = [0; 3];
+    let mut k = 0;
+    for i in (0..4).filter(|&i| i != wheel) {
+        o[k] = i;
+        k += 1;
+    }
+    o
 }
 
 /// Barycentric coordinates of `p` in a triangle.

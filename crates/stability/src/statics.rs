@@ -242,9 +242,12 @@ fn heading_angles(step: f64) -> impl Iterator<Item = f64> {
 
 /// Critical slope and first lift at headings `0, step, 2·step, … < 360°`.
 pub fn heading_sweep(model: &GeneralModel, step: f64, max_slope: f64) -> Vec<HeadingPoint> {
+    // One set of buffers for every heading: the sweep allocates only its result.
+    let mut scratch = model.scratch();
+    let s_max = max_slope.tan();
     heading_angles(step)
         .map(|beta| {
-            let ev = model.events(&TiltPath::slope(beta, max_slope));
+            let ev = model.events_in(&TiltPath::slope_to(beta, s_max), &mut scratch);
             HeadingPoint {
                 heading: beta,
                 critical_slope: ev.overturn.map(f64::atan),
@@ -270,7 +273,10 @@ fn contact_curves(
     slopes.push(end);
     let w = t.mass * options.general.gravity;
     let labels = model.group_labels().to_vec();
-    let mut normal = vec![Vec::with_capacity(slopes.len()); labels.len()];
+    // Each group's curve with its capacity (a cloned empty Vec would grow in the loop).
+    let mut normal: Vec<Vec<f64>> = labels.iter().map(|_| Vec::with_capacity(slopes.len())).collect();
+    let mut scratch = model.scratch();
+    let mut rigid = vec![0.0; labels.len()];
     for &theta in &slopes {
         // Just below the end point the loads are those of the standing tractor.
         let s = if theta >= end {
@@ -278,10 +284,13 @@ fn contact_curves(
         } else {
             theta.tan()
         };
+        let compliant;
         let loads = if options.general.compliance {
-            model.compliant_group_loads(&path, s)
+            compliant = model.compliant_group_loads(&path, s);
+            &compliant
         } else {
-            model.group_loads(&path, &ev, s)
+            model.group_loads_in(&path, &ev, s, &mut scratch, &mut rigid);
+            &rigid
         };
         for (g, l) in loads.iter().enumerate() {
             normal[g].push(l * w * theta.cos());

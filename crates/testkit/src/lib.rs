@@ -1,6 +1,8 @@
 //! Reference tractors, analytic cases and tolerance assertions shared by the
 //! tests and benchmarks of `overturn`.
 
+pub mod alloc_count;
+
 use std::path::{Path, PathBuf};
 
 /// The rigid symmetric box tractor of `examples/rigid_box.toml`.
