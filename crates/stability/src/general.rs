@@ -43,6 +43,8 @@
 //! level (its small pitch and yaw needed to follow the rear body are absorbed
 //! by the tyres); in the front-axle phase the kinematics are exact.
 
+use std::sync::{Arc, OnceLock};
+
 use nalgebra::{Matrix3, Vector2, Vector3};
 use overturn_model::geometry::{convex_hull, cross2, project_to_ground as project, ray_exit_convex, rotation_about};
 use overturn_model::{Body, End, GroundContact, Side, Tractor};
@@ -262,7 +264,7 @@ struct Geometry {
     gf: Vector3<f64>,
     /// Pivot point and oscillation limit (rad) of a pivoting front axle.
     pivot: Option<(Vector3<f64>, f64)>,
-    contacts: Vec<Contact>,
+    contacts: Arc<[Contact]>,
 }
 
 /// Configuration on the oscillation stop: rigid on three contacts.
@@ -285,7 +287,20 @@ struct Mechanism {
 #[derive(Debug, Clone)]
 struct PivotModel {
     q: Vector3<f64>,
-    mech: Vec<Option<Mechanism>>,
+    limit: f64,
+    /// The mechanism after each wheel's lift, built when a path first needs
+    /// it: a compliant fixed point rebuilds the model for every iterate and
+    /// follows one wheel, a study reading the two sides needs at most two.
+    mech: Vec<OnceLock<Option<Mechanism>>>,
+}
+
+impl PivotModel {
+    /// The mechanism after `wheel` lifts (see [`mechanism`]).
+    fn mechanism(&self, g: &Geometry, wheel: usize) -> Option<&Mechanism> {
+        self.mech[wheel]
+            .get_or_init(|| mechanism(g, self.q, self.limit, wheel))
+            .as_ref()
+    }
 }
 
 /// Most active sets whose rigid inverse a [`Scratch`] keeps.
@@ -305,11 +320,68 @@ pub(crate) struct Scratch {
     /// Rigid inverse by active set (bit `i`: contact `i` active).
     inverses: Vec<(u64, Option<Matrix3<f64>>)>,
     /// The settled active set and solution at a start point (its bits).
-    start: Option<([u64; 2], Vec<bool>, Option<[f64; 3]>)>,
+    start: Option<SettledStart>,
     /// The phase-0 solve at a start tilt (its bits).
-    phase0_start: Option<([u64; 2], ([f64; 4], f64))>,
+    phase0_start: Option<Phase0Start>,
     loads: Vec<f64>,
+    /// The model the cached values belong to (see [`Owner`]).
+    owner: Option<Owner>,
 }
+
+/// What a [`Scratch`]'s cached values depend on: the contacts (shared by a
+/// model and its deflected copies: the rigid inverses) and the bits of the
+/// weights, CoGs and pivot (the settled start, the phase-0 solve).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Owner {
+    contacts: usize,
+    bodies: [u64; 11],
+}
+
+impl Owner {
+    fn of(m: &GeneralModel) -> Owner {
+        let g = &m.geom;
+        let q = g.pivot.map_or(Vector3::zeros(), |(q, _)| q);
+        let v = [g.w, g.g.x, g.g.y, g.g.z, g.wf, g.gf.x, g.gf.y, g.gf.z, q.x, q.y, q.z];
+        Owner {
+            contacts: Arc::as_ptr(&g.contacts) as *const Contact as usize,
+            bodies: v.map(f64::to_bits),
+        }
+    }
+}
+
+impl Scratch {
+    /// Keep the cached values only if they are `m`'s.
+    fn serve(&mut self, m: &GeneralModel) {
+        let owner = Owner::of(m);
+        if let Some(o) = self.owner {
+            if o == owner {
+                return;
+            }
+            if o.contacts != owner.contacts {
+                self.inverses.clear();
+            }
+        }
+        self.start = None;
+        self.phase0_start = None;
+        self.owner = Some(owner);
+    }
+}
+
+/// How far [`GeneralModel::events_in`] follows a path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Extent {
+    /// Every event.
+    All,
+    /// A pivoting axle: to the first lift and every contact's phase-0 lift
+    /// (`first_lift`, `all_down_lift`), without the mechanism after it.
+    FirstLift,
+}
+
+/// A rigid tractor's settled state at a start point: the point's bits, the active set and the solution.
+type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>);
+
+/// The phase-0 solve at a start tilt: the tilt's bits, the reactions and the determinant.
+type Phase0Start = ([u64; 2], ([f64; 4], f64));
 
 /// The bits of a 2-vector, to recognise the same input exactly.
 fn bits(v: &Vector2<f64>) -> [u64; 2] {
@@ -321,10 +393,11 @@ fn bits(v: &Vector2<f64>) -> [u64; 2] {
 #[derive(Debug, Clone)]
 pub struct GeneralModel {
     geom: Geometry,
-    labels: Vec<String>,
-    group_end: Vec<Option<End>>,
-    group_side: Vec<Side>,
-    hull: Vec<Vector2<f64>>,
+    // Shared, not copied, by the deflected models of the compliant method.
+    labels: Arc<[String]>,
+    group_end: Arc<[Option<End>]>,
+    group_side: Arc<[Side]>,
+    hull: Arc<[Vector2<f64>]>,
     pivot: Option<PivotModel>,
     options: GeneralOptions,
 }
@@ -335,29 +408,33 @@ impl GeneralModel {
         let contacts = t.ground_contacts();
         let geom = geometry_of(t, &contacts);
         let groups = t.contact_groups();
+        let hull = convex_hull(&geom.contacts.iter().map(|c| c.p).collect::<Vec<_>>()).into();
         Ok(GeneralModel::from_geometry(
             geom,
             groups.iter().map(|g| g.label.clone()).collect(),
             groups.iter().map(|g| g.end).collect(),
             groups.iter().map(|g| g.side).collect(),
+            hull,
             options,
         ))
     }
 
     fn from_geometry(
         geom: Geometry,
-        labels: Vec<String>,
-        group_end: Vec<Option<End>>,
-        group_side: Vec<Side>,
+        labels: Arc<[String]>,
+        group_end: Arc<[Option<End>]>,
+        group_side: Arc<[Side]>,
+        hull: Arc<[Vector2<f64>]>,
         options: GeneralOptions,
     ) -> GeneralModel {
-        let hull = convex_hull(&geom.contacts.iter().map(|c| c.p).collect::<Vec<_>>());
-        let pivot = geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
-            let mech = (0..geom.contacts.len())
-                .map(|w| mechanism(&geom, q, limit, w))
-                .collect();
-            PivotModel { q, mech }
-        });
+        let pivot = geom
+            .pivot
+            .filter(|(_, limit)| *limit > 0.0)
+            .map(|(q, limit)| PivotModel {
+                q,
+                limit,
+                mech: (0..geom.contacts.len()).map(|_| OnceLock::new()).collect(),
+            });
         GeneralModel {
             labels,
             group_end,
@@ -369,12 +446,16 @@ impl GeneralModel {
         }
     }
 
+    /// The model of a deflected geometry: the contacts are those of this
+    /// model (only the bodies move), so is their hull.
     fn with_geometry(&self, geom: Geometry) -> GeneralModel {
+        debug_assert!(Arc::ptr_eq(&geom.contacts, &self.geom.contacts));
         GeneralModel::from_geometry(
             geom,
             self.labels.clone(),
             self.group_end.clone(),
             self.group_side.clone(),
+            self.hull.clone(),
             self.options,
         )
     }
@@ -402,15 +483,22 @@ impl GeneralModel {
             start: None,
             phase0_start: None,
             loads: vec![0.0; n],
+            owner: None,
         }
     }
 
     /// [`GeneralModel::events`] into `scratch` (no allocation once its
     /// buffers exist); the events are `scratch`'s until the next call.
     pub(crate) fn events_in<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch) -> &'s PathEvents {
+        self.events_to(path, scratch, Extent::All)
+    }
+
+    /// [`GeneralModel::events_in`] as far as `extent`.
+    fn events_to<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch, extent: Extent) -> &'s PathEvents {
+        scratch.serve(self);
         scratch.ev.reset();
         match &self.pivot {
-            Some(p) => self.pivot_events(p, path, scratch),
+            Some(p) => self.pivot_events(p, path, scratch, extent),
             None => self.rigid_events(path, scratch),
         }
         &scratch.ev
@@ -444,15 +532,9 @@ impl GeneralModel {
         scratch.loads = loads;
     }
 
-    /// Reaction of each contact (along gravity, in the units of the mass: kg·g).
-    fn contact_loads(&self, path: &TiltPath, events: &PathEvents, s: f64) -> Vec<f64> {
-        let mut r = vec![0.0; self.geom.contacts.len()];
-        self.contact_loads_in(path, events, s, &mut self.scratch(), &mut r);
-        r
-    }
-
-    /// [`GeneralModel::contact_loads`] into `r` (one entry per contact).
+    /// Reaction of each contact into `r` (along gravity, in the units of the mass: kg·g).
     fn contact_loads_in(&self, path: &TiltPath, events: &PathEvents, s: f64, scratch: &mut Scratch, r: &mut [f64]) {
+        scratch.serve(self);
         r.fill(0.0);
         if events.overturn.is_some_and(|so| s > so) {
             return;
@@ -465,7 +547,7 @@ impl GeneralModel {
             }
             (Some(p), PivotPhase::Lifted { wheel, s_stop, .. }) => {
                 let on_stop = s_stop.is_some_and(|ss| s >= ss);
-                let (cog, contacts, positions) = match p.mech[wheel].as_ref().and_then(|m| m.stop.as_ref()) {
+                let (cog, contacts, positions) = match p.mechanism(&self.geom, wheel).and_then(|m| m.stop.as_ref()) {
                     Some(stop) if on_stop => (stop.cog, stop.contacts, stop.positions),
                     _ => {
                         // Standing on the three other contacts, level configuration.
@@ -813,7 +895,7 @@ impl GeneralModel {
         solve4(a, b)
     }
 
-    fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch) {
+    fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch, extent: Extent) {
         let reactions = self.phase0_reactions(p, path, &mut scratch.phase0_start);
         let ev = &mut scratch.ev;
         let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, ev) else {
@@ -825,10 +907,13 @@ impl GeneralModel {
             s_lift,
             s_stop: None,
         };
+        if extent == Extent::FirstLift {
+            return;
+        }
         if self.body_leaves_the_ground(wheel, s_lift, &roots, ev) {
             return;
         }
-        let Some(mech) = p.mech[wheel].as_ref() else {
+        let Some(mech) = p.mechanism(&self.geom, wheel) else {
             ev.overturn = Some(s_lift);
             return;
         };
@@ -854,12 +939,7 @@ impl GeneralModel {
     /// so three exact solves give every coefficient.
     /// The solve at the start is kept in `start` (the same for every path
     /// from the same tilt: every slope path starts level).
-    fn phase0_reactions(
-        &self,
-        p: &PivotModel,
-        path: &TiltPath,
-        start: &mut Option<([u64; 2], ([f64; 4], f64))>,
-    ) -> Phase0Reactions {
+    fn phase0_reactions(&self, p: &PivotModel, path: &TiltPath, start: &mut Option<Phase0Start>) -> Phase0Reactions {
         let tau0 = path.tau(0.0);
         let at_start = match start {
             Some((k, r)) if *k == bits(&tau0) => *r,
@@ -1041,10 +1121,8 @@ impl GeneralModel {
 /// The three contacts of a pivoting-axle tractor other than `wheel`, in order.
 fn others_of(wheel: usize) -> [usize; 3] {
     let mut o = [0; 3];
-    let mut k = 0;
-    for i in (0..4).filter(|&i| i != wheel) {
+    for (k, i) in (0..4).filter(|&i| i != wheel).enumerate() {
         o[k] = i;
-        k += 1;
     }
     o
 }
@@ -1163,26 +1241,24 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                 let ry = rotation_about(&Vector3::y(), p);
                 (rx, ry, p)
             };
-            let front_point = |psi: f64, r: &Vector3<f64>| {
-                let (rx, ry, _) = config(psi);
-                ry * (q + rx * (r - q))
-            };
-            let rear_point = |psi: f64, r: &Vector3<f64>| {
-                let (_, ry, _) = config(psi);
-                ry * r
-            };
+            // A point of the front axle and of the rear body in the configuration `(rx, ry)`.
+            let front_point =
+                |(rx, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * (q + rx * (r - q));
+            let rear_point = |(_, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * r;
             let h = 1e-6;
             let samples = (1..=MECH_SAMPLES)
                 .map(|k| {
                     let psi = limit * k as f64 / MECH_SAMPLES as f64;
-                    let dr = (rear_point(psi + h, &g.gr) - rear_point(psi - h, &g.gr)) / (2.0 * h);
-                    let df = (front_point(psi + h, &g.gf) - front_point(psi - h, &g.gf)) / (2.0 * h);
+                    let (plus, minus) = (config(psi + h), config(psi - h));
+                    let dr = (rear_point(&plus, &g.gr) - rear_point(&minus, &g.gr)) / (2.0 * h);
+                    let df = (front_point(&plus, &g.gf) - front_point(&minus, &g.gf)) / (2.0 * h);
                     (dr, df)
                 })
                 .collect();
-            let gr = rear_point(limit, &g.gr);
-            let gf = front_point(limit, &g.gf);
-            let bpos = front_point(limit, &b3);
+            let at_stop = config(limit);
+            let gr = rear_point(&at_stop, &g.gr);
+            let gf = front_point(&at_stop, &g.gf);
+            let bpos = front_point(&at_stop, &b3);
             let rears: Vec<usize> = (0..c.len()).filter(|&i| c[i].body == Body::Rear).collect();
             let idx = [rears[0], rears[1], b_idx];
             Some(Mechanism {
@@ -1255,12 +1331,21 @@ impl GeneralModel {
     /// applied to its CoGs and pivot. Contacts that lifted earlier are free.
     /// With `all_down`, the loads are those with every wheel down (phase 0 of
     /// a pivoting axle) whatever the path's events.
-    fn deflected(&self, base: &Geometry, path: &TiltPath, ev: &PathEvents, s: f64, all_down: bool) -> Geometry {
+    fn deflected(
+        &self,
+        base: &Geometry,
+        path: &TiltPath,
+        ev: &PathEvents,
+        s: f64,
+        all_down: bool,
+        scratch: &mut Scratch,
+    ) -> Geometry {
         let n = base.contacts.len();
-        let loads = match (&self.pivot, all_down) {
-            (Some(p), true) => self.pivot_phase0(p, &path.tau(s)).0.to_vec(),
-            _ => self.contact_loads(path, ev, s),
-        };
+        let mut loads = std::mem::take(&mut scratch.loads);
+        match (&self.pivot, all_down) {
+            (Some(p), true) => loads.copy_from_slice(&self.pivot_phase0(p, &path.tau(s)).0),
+            _ => self.contact_loads_in(path, ev, s, scratch, &mut loads),
+        }
         let tau = path.tau(s);
         let norm = (1.0 + tau.norm_squared()).sqrt();
         let g0 = self.options.gravity;
@@ -1298,6 +1383,7 @@ impl GeneralModel {
                 bl[r] += wgt * ry[r] * dy;
             }
         }
+        scratch.loads = loads;
         let v = solve3(m, b).unwrap_or([0.0; 3]);
         let l = solve3(ml, bl).unwrap_or([0.0; 3]);
         let t = Vector3::new(l[0], l[1], v[0]);
@@ -1315,21 +1401,25 @@ impl GeneralModel {
     /// geometry by the loads just before the event, find the event again, until
     /// it moves less than 1e-10 (in the path parameter, relative). `pick`
     /// returns the event's path parameter from a model and its events.
+    /// `extent`: how far the events must be followed for `pick`.
     fn compliant_event(
         &self,
         path: &TiltPath,
         all_down: bool,
+        extent: Extent,
         pick: impl Fn(&GeneralModel, &PathEvents) -> Option<f64>,
     ) -> Option<f64> {
+        // One set of buffers for the events and one for the loads.
+        let (mut events, mut loads) = (self.scratch(), self.scratch());
         let mut model = self.clone();
-        let mut ev = model.events(path);
-        let mut s = pick(&model, &ev)?;
+        let mut ev = model.events_to(path, &mut events, extent);
+        let mut s = pick(&model, ev)?;
         for _ in 0..50 {
             // The state just before the event: the loads are continuous up to it.
             let at = s - 1e-9 * (1.0 + s);
-            model = self.with_geometry(model.deflected(&self.geom, path, &ev, at, all_down));
-            ev = model.events(path);
-            let next = pick(&model, &ev)?;
+            model = self.with_geometry(model.deflected(&self.geom, path, ev, at, all_down, &mut loads));
+            ev = model.events_to(path, &mut events, extent);
+            let next = pick(&model, ev)?;
             let done = (next - s).abs() < 1e-10 * (1.0 + s);
             s = next;
             if done {
@@ -1343,14 +1433,20 @@ impl GeneralModel {
     /// is the fixed point of its own deflected state.
     pub fn compliant_lateral(&self, side: Side) -> LateralResult {
         let path = self.side_path(side);
-        let angle = |all_down: bool, f: &dyn Fn(&LateralResult) -> Option<f64>| {
-            self.compliant_event(&path, all_down, |m, ev| f(&m.lateral_from(side, ev)).map(f64::tan))
-                .map(f64::atan)
+        let angle_to = |all_down: bool, extent: Extent, f: &dyn Fn(&LateralResult) -> Option<f64>| {
+            self.compliant_event(&path, all_down, extent, |m, ev| {
+                f(&m.lateral_from(side, ev)).map(f64::tan)
+            })
+            .map(f64::atan)
         };
+        let angle = |all_down: bool, f: &dyn Fn(&LateralResult) -> Option<f64>| angle_to(all_down, Extent::All, f);
+        // The first lift and the phase-0 lifts are known before the mechanism moves.
+        let early =
+            |all_down: bool, f: &dyn Fn(&LateralResult) -> Option<f64>| angle_to(all_down, Extent::FirstLift, f);
         let mut r = self.lateral(side);
         if let Some(e) = r.first_lift.as_mut() {
             let label = e.contact.clone();
-            if let Some(a) = angle(false, &|x| {
+            if let Some(a) = early(false, &|x| {
                 x.first_lift.as_ref().filter(|f| f.contact == label).map(|f| f.angle)
             }) {
                 e.angle = a;
@@ -1360,8 +1456,8 @@ impl GeneralModel {
         r.front_lift = angle(false, &|x| x.front_lift);
         r.stop_contact = angle(false, &|x| x.stop_contact);
         r.overturn = angle(false, &|x| x.overturn);
-        r.all_down_rear_lift = angle(true, &|x| x.all_down_rear_lift);
-        r.all_down_front_lift = angle(true, &|x| x.all_down_front_lift);
+        r.all_down_rear_lift = early(true, &|x| x.all_down_rear_lift);
+        r.all_down_front_lift = early(true, &|x| x.all_down_front_lift);
         for k in 0..r.group_lifts.len() {
             r.group_lifts[k].1 = angle(false, &|x| x.group_lifts[k].1);
         }
@@ -1393,26 +1489,40 @@ impl GeneralModel {
     /// with contact compliance: the geometry deflected by its own loads,
     /// iterated to a fixed point (CoG moving less than 1e-12 m).
     pub fn compliant_group_loads(&self, path: &TiltPath, s: f64) -> Vec<f64> {
+        let (mut events, mut loads) = (self.scratch(), self.scratch());
+        // Below the first lift the loads are those of phase 0 whatever
+        // follows it: the mechanism after the lift is followed only beyond it.
+        let events_at = |model: &GeneralModel, events: &mut Scratch| {
+            let lifted_by = |ev: &PathEvents| matches!(ev.phase, PivotPhase::Lifted { s_lift, .. } if s >= s_lift);
+            if lifted_by(model.events_to(path, events, Extent::FirstLift)) {
+                model.events_to(path, events, Extent::All);
+            }
+        };
         let mut model = self.clone();
         for _ in 0..50 {
-            let ev = model.events(path);
-            let geom = model.deflected(&self.geom, path, &ev, s, false);
+            events_at(&model, &mut events);
+            let geom = model.deflected(&self.geom, path, &events.ev, s, false, &mut loads);
             let moved = (geom.g - model.geom.g).norm();
             model = self.with_geometry(geom);
             if moved < 1e-12 {
                 break;
             }
         }
-        let ev = model.events(path);
-        model.group_loads(path, &ev, s)
+        events_at(&model, &mut events);
+        let ev = &events.ev;
+        let mut out = vec![0.0; self.labels.len()];
+        model.group_loads_in(path, ev, s, &mut loads, &mut out);
+        out
     }
 
     /// Critical slope and first lift at heading `beta` with contact compliance, rad.
     pub fn compliant_heading(&self, beta: f64) -> (Option<f64>, Option<f64>) {
         let path = TiltPath::slope(beta, self.options.max_slope);
-        let over = self.compliant_event(&path, false, |_, ev| ev.overturn).map(f64::atan);
+        let over = self
+            .compliant_event(&path, false, Extent::All, |_, ev| ev.overturn)
+            .map(f64::atan);
         let first = self
-            .compliant_event(&path, false, |_, ev| ev.first_lift.map(|(_, s)| s))
+            .compliant_event(&path, false, Extent::FirstLift, |_, ev| ev.first_lift.map(|(_, s)| s))
             .map(f64::atan);
         // Nothing lifts later than the overturn, and what is still down off
         // the tipping edge lifts at it (see `compliant_lateral`): a lift whose
