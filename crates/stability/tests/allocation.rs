@@ -27,6 +27,8 @@ fn the_heading_sweep_allocates_nothing_per_heading() {
     for name in TRACTORS {
         let model = GeneralModel::new(&example_tractor(name), GeneralOptions::default()).unwrap();
         let max = 89f64.to_radians();
+        // The model builds each wheel's mechanism when a path first needs it: once, before counting.
+        heading_sweep(&model, 1f64.to_radians(), max);
         let (a360, r360) = allocations_in(|| heading_sweep(&model, 1f64.to_radians(), max));
         let (a720, r720) = allocations_in(|| heading_sweep(&model, 0.5f64.to_radians(), max));
         assert_eq!((r360.len(), r720.len()), (360, 720));
