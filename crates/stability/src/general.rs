@@ -323,8 +323,10 @@ pub(crate) struct Scratch {
     start: Option<SettledStart>,
     /// The phase-0 solve at a start tilt (its bits).
     phase0_start: Option<Phase0Start>,
+    /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
+    hull_start: Option<HullStart>,
     loads: Vec<f64>,
-    /// The model the cached values belong to (see [`Owner`]).
+    /// The model the cached values belong to (see [`Owner`]), kept with debug assertions only.
     owner: Option<Owner>,
 }
 
@@ -350,20 +352,25 @@ impl Owner {
 }
 
 impl Scratch {
-    /// Keep the cached values only if they are `m`'s.
-    fn serve(&mut self, m: &GeneralModel) {
-        let owner = Owner::of(m);
-        if let Some(o) = self.owner {
-            if o == owner {
-                return;
-            }
-            if o.contacts != owner.contacts {
-                self.inverses.clear();
-            }
-        }
+    /// From now on for `m`, a model with the same contacts as the one
+    /// before (a deflected copy): forget what depended on the bodies.
+    fn moved_to(&mut self, m: &GeneralModel) {
+        debug_assert!(self.owner.is_none_or(|o| o.contacts == Owner::of(m).contacts));
         self.start = None;
         self.phase0_start = None;
-        self.owner = Some(owner);
+        self.hull_start = None;
+        if cfg!(debug_assertions) {
+            self.owner = Some(Owner::of(m));
+        }
+    }
+
+    /// Checked in tests (debug assertions): the cached values are `m`'s.
+    fn check_owner(&mut self, m: &GeneralModel) {
+        if cfg!(debug_assertions) {
+            let owner = Owner::of(m);
+            assert!(self.owner.is_none_or(|o| o == owner), "scratch used for another model");
+            self.owner = Some(owner);
+        }
     }
 }
 
@@ -382,6 +389,11 @@ type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>);
 
 /// The phase-0 solve at a start tilt: the tilt's bits, the reactions and the determinant.
 type Phase0Start = ([u64; 2], ([f64; 4], f64));
+
+/// The hull's edges seen from a start point: its bits, whether it lies
+/// outside, and each edge vector with the point's distance inside it (times
+/// the edge's length).
+type HullStart = ([u64; 2], bool, Vec<(Vector2<f64>, f64)>);
 
 /// The bits of a 2-vector, to recognise the same input exactly.
 fn bits(v: &Vector2<f64>) -> [u64; 2] {
@@ -482,6 +494,7 @@ impl GeneralModel {
             inverses: Vec::with_capacity(INVERSE_CACHE),
             start: None,
             phase0_start: None,
+            hull_start: None,
             loads: vec![0.0; n],
             owner: None,
         }
@@ -495,7 +508,7 @@ impl GeneralModel {
 
     /// [`GeneralModel::events_in`] as far as `extent`.
     fn events_to<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch, extent: Extent) -> &'s PathEvents {
-        scratch.serve(self);
+        scratch.check_owner(self);
         scratch.ev.reset();
         match &self.pivot {
             Some(p) => self.pivot_events(p, path, scratch, extent),
@@ -534,7 +547,7 @@ impl GeneralModel {
 
     /// Reaction of each contact into `r` (along gravity, in the units of the mass: kg·g).
     fn contact_loads_in(&self, path: &TiltPath, events: &PathEvents, s: f64, scratch: &mut Scratch, r: &mut [f64]) {
-        scratch.serve(self);
+        scratch.check_owner(self);
         r.fill(0.0);
         if events.overturn.is_some_and(|so| s > so) {
             return;
@@ -750,6 +763,47 @@ impl GeneralModel {
         }
     }
 
+    /// `ray_exit_convex(hull, p, d)`, with what depends on `p` alone (the
+    /// edges, the distances inside them) kept in `cache` for the next path
+    /// from the same point: the same operations, in the same order.
+    fn hull_exit(&self, p: &Vector2<f64>, d: &Vector2<f64>, cache: &mut Option<HullStart>) -> Option<(f64, usize)> {
+        let hull = &self.hull;
+        let n = hull.len();
+        if n < 3 {
+            return None;
+        }
+        let key = bits(p);
+        if cache.as_ref().is_none_or(|(k, _, _)| *k != key) {
+            let mut edges = cache.take().map(|c| c.2).unwrap_or_default();
+            edges.clear();
+            let mut outside = false;
+            for i in 0..n {
+                let a = hull[i];
+                let e = hull[(i + 1) % n] - a;
+                // Inward normal of a CCW edge is (−e.y, e.x); distance inside = cross(e, p − a)/|e|.
+                let inside = cross2(&e, &(p - a));
+                outside |= inside < -1e-12 * e.norm();
+                edges.push((e, inside));
+            }
+            *cache = Some((key, outside, edges));
+        }
+        let (_, outside, edges) = cache.as_ref()?;
+        if *outside {
+            return None;
+        }
+        let mut best: Option<(f64, usize)> = None;
+        for (i, (e, inside)) in edges.iter().enumerate() {
+            let rate = cross2(e, d); // d(inside)/ds
+            if rate < 0.0 {
+                let s = -inside / rate;
+                if best.is_none_or(|(bs, _)| s < bs) {
+                    best = Some((s, i));
+                }
+            }
+        }
+        best
+    }
+
     fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch) {
         let n = self.geom.contacts.len();
         let ng = self.labels.len();
@@ -762,11 +816,12 @@ impl GeneralModel {
             flips: events,
             inverses,
             start,
+            hull_start,
             ..
         } = scratch;
         // Overturn: the projected CoG leaves the hull of all contacts.
         let p0 = p_at(0.0);
-        let exit = ray_exit_convex(&self.hull, &p0, &dp);
+        let exit = self.hull_exit(&p0, &dp, hull_start);
         let s_over = match exit {
             Some((s, _)) => s,
             None => {
@@ -777,20 +832,28 @@ impl GeneralModel {
         active.fill(true);
         let mut s = 0.0;
         let record = |ev: &mut PathEvents, active: &[bool], s: f64| {
+            // Bit `g`: group `g` has a contact down (one pass; the groups
+            // one by one where there are more than 64).
+            let mut down = 0u64;
             for i in 0..n {
                 if !active[i] && ev.contact_lift[i].is_none() {
                     ev.contact_lift[i] = Some(s);
                 }
+                if active[i] && ng <= 64 {
+                    down |= 1 << self.geom.contacts[i].group;
+                }
             }
             for grp in 0..ng {
-                if ev.group_lift[grp].is_none()
-                    && self
-                        .geom
+                let all_up = if ng <= 64 {
+                    down & (1 << grp) == 0
+                } else {
+                    self.geom
                         .contacts
                         .iter()
                         .zip(active)
                         .all(|(c, a)| c.group != grp || !*a)
-                {
+                };
+                if ev.group_lift[grp].is_none() && all_up {
                     ev.group_lift[grp] = Some(s);
                     if ev.first_lift.is_none() {
                         ev.first_lift = Some((grp, s));
@@ -1418,6 +1481,8 @@ impl GeneralModel {
             // The state just before the event: the loads are continuous up to it.
             let at = s - 1e-9 * (1.0 + s);
             model = self.with_geometry(model.deflected(&self.geom, path, ev, at, all_down, &mut loads));
+            events.moved_to(&model);
+            loads.moved_to(&model);
             ev = model.events_to(path, &mut events, extent);
             let next = pick(&model, ev)?;
             let done = (next - s).abs() < 1e-10 * (1.0 + s);
@@ -1504,6 +1569,8 @@ impl GeneralModel {
             let geom = model.deflected(&self.geom, path, &events.ev, s, false, &mut loads);
             let moved = (geom.g - model.geom.g).norm();
             model = self.with_geometry(geom);
+            events.moved_to(&model);
+            loads.moved_to(&model);
             if moved < 1e-12 {
                 break;
             }
