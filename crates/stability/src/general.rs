@@ -325,6 +325,8 @@ pub(crate) struct Scratch {
     phase0_start: Option<Phase0Start>,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
+    /// Whether to keep the start's values for a next path (not for a single one).
+    keep: bool,
     loads: Vec<f64>,
     /// The model the cached values belong to (see [`Owner`]), kept with debug assertions only.
     owner: Option<Owner>,
@@ -479,23 +481,33 @@ impl GeneralModel {
 
     /// Follow a path and find its events.
     pub fn events(&self, path: &TiltPath) -> PathEvents {
-        let mut scratch = self.scratch();
+        // One path: nothing cached for a next one, no load buffer.
+        let mut scratch = self.scratch_with(0, 0);
+        scratch.keep = false;
         self.events_in(path, &mut scratch);
         scratch.ev
     }
 
     /// Buffers for [`GeneralModel::events_in`] and the loads, sized for this model.
     pub(crate) fn scratch(&self) -> Scratch {
+        self.scratch_with(INVERSE_CACHE, self.geom.contacts.len())
+    }
+
+    /// A scratch keeping up to `inverses` rigid inverses, with `loads` load entries.
+    fn scratch_with(&self, inverses: usize, loads: usize) -> Scratch {
         let n = self.geom.contacts.len();
+        // The active set and its flips serve the rigid method (and its loads) only.
+        let rigid = if self.pivot.is_none() || loads > 0 { n } else { 0 };
         Scratch {
             ev: PathEvents::none(n, self.labels.len()),
-            active: vec![true; n],
-            flips: Vec::with_capacity(n),
-            inverses: Vec::with_capacity(INVERSE_CACHE),
+            active: vec![true; rigid],
+            flips: Vec::with_capacity(rigid),
+            inverses: Vec::with_capacity(inverses),
             start: None,
             phase0_start: None,
             hull_start: None,
-            loads: vec![0.0; n],
+            keep: true,
+            loads: vec![0.0; loads],
             owner: None,
         }
     }
@@ -817,11 +829,16 @@ impl GeneralModel {
             inverses,
             start,
             hull_start,
+            keep,
             ..
         } = scratch;
         // Overturn: the projected CoG leaves the hull of all contacts.
         let p0 = p_at(0.0);
-        let exit = self.hull_exit(&p0, &dp, hull_start);
+        let exit = if *keep {
+            self.hull_exit(&p0, &dp, hull_start)
+        } else {
+            ray_exit_convex(&self.hull, &p0, &dp)
+        };
         let s_over = match exit {
             Some((s, _)) => s,
             None => {
@@ -866,6 +883,7 @@ impl GeneralModel {
         let settled = ev.overturn.is_none() && {
             let key = bits(&p0);
             match start {
+                _ if !*keep => self.rigid_settle(active, &p0, inverses).is_some(),
                 Some((k, a, c)) if *k == key => {
                     active.copy_from_slice(a);
                     c.is_some()
