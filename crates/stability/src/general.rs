@@ -49,7 +49,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use overturn_model::geometry::{convex_hull, cross2, project_to_ground as project, ray_exit_convex, rotation_about};
 use overturn_model::{Body, End, GroundContact, Side, Tractor};
 
-use crate::linalg::{quadratic_roots, solve3, solve4};
+use crate::linalg::{quadratic_roots, solve3, solve4, Solve4FixedTop};
 use crate::StabilityError;
 
 /// Options of the general method.
@@ -292,6 +292,9 @@ struct PivotModel {
     /// it: a compliant fixed point rebuilds the model for every iterate and
     /// follows one wheel, a study reading the two sides needs at most two.
     mech: Vec<OnceLock<Option<Mechanism>>>,
+    /// The phase-0 system's contact rows, eliminated once (`None`: the two
+    /// first contacts are not both on the rear body; then [`solve4`]).
+    phase0: Option<Solve4FixedTop>,
 }
 
 impl PivotModel {
@@ -441,14 +444,22 @@ impl GeneralModel {
         hull: Arc<[Vector2<f64>]>,
         options: GeneralOptions,
     ) -> GeneralModel {
-        let pivot = geom
-            .pivot
-            .filter(|(_, limit)| *limit > 0.0)
-            .map(|(q, limit)| PivotModel {
+        let pivot = geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
+            let c = &geom.contacts;
+            let phase0 = (c.len() == 4 && c[0].body != Body::Front && c[1].body != Body::Front).then(|| {
+                Solve4FixedTop::new([
+                    [1.0, 1.0, 1.0, 1.0],
+                    [c[0].p.x, c[1].p.x, c[2].p.x, c[3].p.x],
+                    [c[0].p.y, c[1].p.y, c[2].p.y, c[3].p.y],
+                ])
+            });
+            PivotModel {
                 q,
                 limit,
-                mech: (0..geom.contacts.len()).map(|_| OnceLock::new()).collect(),
-            });
+                mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
+                phase0,
+            }
+        });
         GeneralModel {
             labels,
             group_end,
@@ -966,13 +977,17 @@ impl GeneralModel {
         let qy = p.q.y + p.q.z * tau.y;
         let gfy = gm.gf.y + gm.gf.z * tau.y;
         let row4 = |i: usize| if c[i].body == Body::Front { c[i].p.y - qy } else { 0.0 };
+        let b = [gm.w, gm.w * pp.x, gm.w * pp.y, gm.wf * (gfy - qy)];
+        if let Some(s) = &p.phase0 {
+            // Rows 1–3 eliminated once; row 4 is zero on the two rear contacts.
+            return s.solve(row4(2), row4(3), b);
+        }
         let a = [
             [1.0, 1.0, 1.0, 1.0],
             [c[0].p.x, c[1].p.x, c[2].p.x, c[3].p.x],
             [c[0].p.y, c[1].p.y, c[2].p.y, c[3].p.y],
             [row4(0), row4(1), row4(2), row4(3)],
         ];
-        let b = [gm.w, gm.w * pp.x, gm.w * pp.y, gm.wf * (gfy - qy)];
         solve4(a, b)
     }
 
