@@ -264,200 +264,18 @@ impl WeighingRecord {
         c.positive("reference.support_spacing_m", r.support_spacing_m);
         c.finite("reference.rear_support_x_m", r.rear_support_x_m);
         let w = f.total_weight_n;
-        let l = &f.level;
-        let level_front = l.front_reaction_n.map(|v| {
-            c.finite("level.front_reaction_n", v);
-            c.finite("level.front_tare_n", l.front_tare_n);
-            let net = v - l.front_tare_n;
-            if !(net > 0.0 && net < w) {
-                c.push(
-                    "level.front_reaction_n",
-                    v,
-                    format!(
-                        "minus level.front_tare_n ({}) must lie between 0 and total_weight_n = {w}",
-                        l.front_tare_n
-                    ),
-                );
-            }
-            net
-        });
-        if l.front_reaction_n.is_some() && l.wheel_loads_n.is_some() {
-            c.push(
-                "level.front_reaction_n",
-                "(given with wheel_loads_n)",
-                "give the front reaction or the four wheel loads, not both (the wheel loads already give the front axle load)",
-            );
-        }
-        let lateral = match (l.right_reaction_n, &l.wheel_loads_n) {
-            (Some(_), Some(_)) => {
-                c.push(
-                    "level.wheel_loads_n",
-                    "(given with right_reaction_n)",
-                    "give either right_reaction_n or wheel_loads_n",
-                );
-                None
-            }
-            (Some(v), None) => {
-                let net = v - l.right_tare_n;
-                if c.finite("level.right_reaction_n", v) && !(net > 0.0 && net < w) {
-                    c.push(
-                        "level.right_reaction_n",
-                        v,
-                        format!("minus level.right_tare_n must lie between 0 and total_weight_n = {w}"),
-                    );
-                }
-                match r.lateral_spacing_m {
-                    Some(s) => {
-                        c.positive("reference.lateral_spacing_m", s);
-                        Some(LateralWeighing::RightReaction { right: net, spacing: s })
-                    }
-                    None => {
-                        c.push(
-                            "reference.lateral_spacing_m",
-                            "(missing)",
-                            "required with level.right_reaction_n",
-                        );
-                        None
-                    }
-                }
-            }
-            (None, Some(wl)) => {
-                if f.kind != TractorKind::Wheeled {
-                    c.push("level.wheel_loads_n", "(given)", "wheel loads need kind = \"wheeled\"");
-                }
-                let loads = [wl.front_left, wl.front_right, wl.rear_left, wl.rear_right];
-                for (k, v) in ["front_left", "front_right", "rear_left", "rear_right"]
-                    .iter()
-                    .zip(loads)
-                {
-                    c.positive(&format!("level.wheel_loads_n.{k}"), v);
-                }
-                let sum: f64 = loads.iter().sum();
-                // The four readings must add up to the total within 4 standard uncertainties (2 N floor).
-                let tol = (4.0 * 2.0 * f.scale_accuracy_n).max(2.0).max(1e-3 * w);
-                if (sum - w).abs() > tol {
-                    c.push(
-                        "level.wheel_loads_n",
-                        format!("sum {sum}"),
-                        format!("must add up to total_weight_n = {w} (within {tol:.3} N)"),
-                    );
-                }
-                match (r.front_track_m, r.rear_track_m) {
-                    (Some(ft), Some(rt)) => {
-                        c.positive("reference.front_track_m", ft);
-                        c.positive("reference.rear_track_m", rt);
-                        Some(LateralWeighing::WheelLoads {
-                            loads,
-                            front_track: ft,
-                            rear_track: rt,
-                        })
-                    }
-                    _ => {
-                        c.push(
-                            "reference.front_track_m",
-                            "(missing)",
-                            "reference.front_track_m and rear_track_m are required with wheel_loads_n",
-                        );
-                        None
-                    }
-                }
-            }
-            (None, None) => None,
-        };
+        let level_front = level_front(&mut c, f);
+        let lateral = lateral_weighing(&mut c, f);
         let level_front = match (level_front, &lateral) {
             (None, Some(LateralWeighing::WheelLoads { loads, .. })) => Some(loads[0] + loads[1]),
             (v, _) => v,
         };
-        let mut lifted = Vec::new();
-        for (i, b) in f.lifted.iter().enumerate() {
-            let key = format!("lifted[{i}]");
-            if c.finite(&format!("{key}.angle_deg"), b.angle_deg) && !(b.angle_deg > 1.0 && b.angle_deg < 80.0) {
-                c.push(
-                    format!("{key}.angle_deg"),
-                    b.angle_deg,
-                    "must lie between 1 and 80 degrees (the standard uses 20–25)",
-                );
-            }
-            let net = b.support_reaction_n - b.support_tare_n;
-            if c.finite(&format!("{key}.support_reaction_n"), b.support_reaction_n) && !(net > 0.0 && net < w) {
-                c.push(
-                    format!("{key}.support_reaction_n"),
-                    b.support_reaction_n,
-                    format!("minus support_tare_n must lie between 0 and total_weight_n = {w}"),
-                );
-            }
-            let (rear_x, front_x) = (r.rear_support_x_m, r.rear_support_x_m + r.support_spacing_m);
-            let radius = |c: &mut Checker, name: &str, v: Option<f64>| -> Option<f64> {
-                match v {
-                    Some(v) => c.positive(&format!("reference.{name}"), v).then_some(v),
-                    None => {
-                        c.push(
-                            format!("reference.{name}"),
-                            "(missing)",
-                            format!("required for {key} when its support or lifting point is not given"),
-                        );
-                        None
-                    }
-                }
-            };
-            let axle = |c: &mut Checker, end: LiftedEnd| -> Vector2<f64> {
-                match end {
-                    LiftedEnd::Front => Vector2::new(
-                        front_x,
-                        radius(c, "front_wheel_radius_m", r.front_wheel_radius_m).unwrap_or(0.0),
-                    ),
-                    LiftedEnd::Rear => Vector2::new(
-                        rear_x,
-                        radius(c, "rear_wheel_radius_m", r.rear_wheel_radius_m).unwrap_or(0.0),
-                    ),
-                }
-            };
-            let staying = match b.end {
-                LiftedEnd::Front => LiftedEnd::Rear,
-                LiftedEnd::Rear => LiftedEnd::Front,
-            };
-            let support_point = match (b.support_point_m, f.kind) {
-                (Some(p), _) => {
-                    c.finite_vec(&format!("{key}.support_point_m"), &p);
-                    Vector2::from(p)
-                }
-                (None, TractorKind::Wheeled) => axle(&mut c, staying),
-                (None, TractorKind::Tracked) => {
-                    c.push(
-                        format!("{key}.support_point_m"),
-                        "(missing)",
-                        "required for a tracked tractor (the knife edge position)",
-                    );
-                    Vector2::zeros()
-                }
-            };
-            let horizontal_distance = match (b.horizontal_distance_m, b.lift_point_m, f.kind) {
-                (Some(d), _, _) => {
-                    c.positive(&format!("{key}.horizontal_distance_m"), d);
-                    HorizontalDistance::Measured(d)
-                }
-                (None, Some(p), _) => {
-                    c.finite_vec(&format!("{key}.lift_point_m"), &p);
-                    HorizontalDistance::FromPoint(Vector2::from(p))
-                }
-                (None, None, TractorKind::Wheeled) => HorizontalDistance::FromPoint(axle(&mut c, b.end)),
-                (None, None, TractorKind::Tracked) => {
-                    c.push(
-                        format!("{key}.lift_point_m"),
-                        "(missing)",
-                        "give lift_point_m or horizontal_distance_m for a tracked tractor",
-                    );
-                    HorizontalDistance::Measured(1.0)
-                }
-            };
-            lifted.push(LiftedWeighing {
-                end: b.end,
-                angle: b.angle_deg.to_radians(),
-                support_reaction: net,
-                support_point,
-                horizontal_distance,
-            });
-        }
+        let lifted: Vec<LiftedWeighing> = f
+            .lifted
+            .iter()
+            .enumerate()
+            .map(|(i, b)| lifted_weighing(&mut c, f, i, b))
+            .collect();
         let lines = usize::from(level_front.is_some()) + lifted.len();
         if lines < 2 {
             c.push(
@@ -482,5 +300,211 @@ impl WeighingRecord {
                 angle: f.angle_accuracy_deg.to_radians(),
             },
         })
+    }
+}
+
+/// `[level]`: the front axle's net reaction, N.
+fn level_front(c: &mut Checker, f: &WeighingFile) -> Option<f64> {
+    let w = f.total_weight_n;
+    let l = &f.level;
+    let level_front = l.front_reaction_n.map(|v| {
+        c.finite("level.front_reaction_n", v);
+        c.finite("level.front_tare_n", l.front_tare_n);
+        let net = v - l.front_tare_n;
+        if !(net > 0.0 && net < w) {
+            c.push(
+                "level.front_reaction_n",
+                v,
+                format!(
+                    "minus level.front_tare_n ({}) must lie between 0 and total_weight_n = {w}",
+                    l.front_tare_n
+                ),
+            );
+        }
+        net
+    });
+    if l.front_reaction_n.is_some() && l.wheel_loads_n.is_some() {
+        c.push(
+            "level.front_reaction_n",
+            "(given with wheel_loads_n)",
+            "give the front reaction or the four wheel loads, not both (the wheel loads already give the front axle load)",
+        );
+    }
+    level_front
+}
+
+/// `[level]`: the lateral weighing (a right reaction or four wheel loads).
+fn lateral_weighing(c: &mut Checker, f: &WeighingFile) -> Option<LateralWeighing> {
+    let w = f.total_weight_n;
+    let l = &f.level;
+    let r = &f.reference;
+    match (l.right_reaction_n, &l.wheel_loads_n) {
+        (Some(_), Some(_)) => {
+            c.push(
+                "level.wheel_loads_n",
+                "(given with right_reaction_n)",
+                "give either right_reaction_n or wheel_loads_n",
+            );
+            None
+        }
+        (Some(v), None) => {
+            let net = v - l.right_tare_n;
+            if c.finite("level.right_reaction_n", v) && !(net > 0.0 && net < w) {
+                c.push(
+                    "level.right_reaction_n",
+                    v,
+                    format!("minus level.right_tare_n must lie between 0 and total_weight_n = {w}"),
+                );
+            }
+            match r.lateral_spacing_m {
+                Some(s) => {
+                    c.positive("reference.lateral_spacing_m", s);
+                    Some(LateralWeighing::RightReaction { right: net, spacing: s })
+                }
+                None => {
+                    c.push(
+                        "reference.lateral_spacing_m",
+                        "(missing)",
+                        "required with level.right_reaction_n",
+                    );
+                    None
+                }
+            }
+        }
+        (None, Some(wl)) => {
+            if f.kind != TractorKind::Wheeled {
+                c.push("level.wheel_loads_n", "(given)", "wheel loads need kind = \"wheeled\"");
+            }
+            let loads = [wl.front_left, wl.front_right, wl.rear_left, wl.rear_right];
+            for (k, v) in ["front_left", "front_right", "rear_left", "rear_right"]
+                .iter()
+                .zip(loads)
+            {
+                c.positive(&format!("level.wheel_loads_n.{k}"), v);
+            }
+            let sum: f64 = loads.iter().sum();
+            // The four readings must add up to the total within 4 standard uncertainties (2 N floor).
+            let tol = (4.0 * 2.0 * f.scale_accuracy_n).max(2.0).max(1e-3 * w);
+            if (sum - w).abs() > tol {
+                c.push(
+                    "level.wheel_loads_n",
+                    format!("sum {sum}"),
+                    format!("must add up to total_weight_n = {w} (within {tol:.3} N)"),
+                );
+            }
+            match (r.front_track_m, r.rear_track_m) {
+                (Some(ft), Some(rt)) => {
+                    c.positive("reference.front_track_m", ft);
+                    c.positive("reference.rear_track_m", rt);
+                    Some(LateralWeighing::WheelLoads {
+                        loads,
+                        front_track: ft,
+                        rear_track: rt,
+                    })
+                }
+                _ => {
+                    c.push(
+                        "reference.front_track_m",
+                        "(missing)",
+                        "reference.front_track_m and rear_track_m are required with wheel_loads_n",
+                    );
+                    None
+                }
+            }
+        }
+        (None, None) => None,
+    }
+}
+
+/// `[[lifted]]` entry `i`.
+fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock) -> LiftedWeighing {
+    let w = f.total_weight_n;
+    let r = &f.reference;
+    let key = format!("lifted[{i}]");
+    if c.finite(&format!("{key}.angle_deg"), b.angle_deg) && !(b.angle_deg > 1.0 && b.angle_deg < 80.0) {
+        c.push(
+            format!("{key}.angle_deg"),
+            b.angle_deg,
+            "must lie between 1 and 80 degrees (the standard uses 20–25)",
+        );
+    }
+    let net = b.support_reaction_n - b.support_tare_n;
+    if c.finite(&format!("{key}.support_reaction_n"), b.support_reaction_n) && !(net > 0.0 && net < w) {
+        c.push(
+            format!("{key}.support_reaction_n"),
+            b.support_reaction_n,
+            format!("minus support_tare_n must lie between 0 and total_weight_n = {w}"),
+        );
+    }
+    let (rear_x, front_x) = (r.rear_support_x_m, r.rear_support_x_m + r.support_spacing_m);
+    let radius = |c: &mut Checker, name: &str, v: Option<f64>| -> Option<f64> {
+        match v {
+            Some(v) => c.positive(&format!("reference.{name}"), v).then_some(v),
+            None => {
+                c.push(
+                    format!("reference.{name}"),
+                    "(missing)",
+                    format!("required for {key} when its support or lifting point is not given"),
+                );
+                None
+            }
+        }
+    };
+    let axle = |c: &mut Checker, end: LiftedEnd| -> Vector2<f64> {
+        match end {
+            LiftedEnd::Front => Vector2::new(
+                front_x,
+                radius(c, "front_wheel_radius_m", r.front_wheel_radius_m).unwrap_or(0.0),
+            ),
+            LiftedEnd::Rear => Vector2::new(
+                rear_x,
+                radius(c, "rear_wheel_radius_m", r.rear_wheel_radius_m).unwrap_or(0.0),
+            ),
+        }
+    };
+    let staying = match b.end {
+        LiftedEnd::Front => LiftedEnd::Rear,
+        LiftedEnd::Rear => LiftedEnd::Front,
+    };
+    let support_point = match (b.support_point_m, f.kind) {
+        (Some(p), _) => {
+            c.finite_vec(&format!("{key}.support_point_m"), &p);
+            Vector2::from(p)
+        }
+        (None, TractorKind::Wheeled) => axle(c, staying),
+        (None, TractorKind::Tracked) => {
+            c.push(
+                format!("{key}.support_point_m"),
+                "(missing)",
+                "required for a tracked tractor (the knife edge position)",
+            );
+            Vector2::zeros()
+        }
+    };
+    let horizontal_distance = match (b.horizontal_distance_m, b.lift_point_m, f.kind) {
+        (Some(d), _, _) => {
+            c.positive(&format!("{key}.horizontal_distance_m"), d);
+            HorizontalDistance::Measured(d)
+        }
+        (None, Some(p), _) => {
+            c.finite_vec(&format!("{key}.lift_point_m"), &p);
+            HorizontalDistance::FromPoint(Vector2::from(p))
+        }
+        (None, None, TractorKind::Wheeled) => HorizontalDistance::FromPoint(axle(c, b.end)),
+        (None, None, TractorKind::Tracked) => {
+            c.push(
+                format!("{key}.lift_point_m"),
+                "(missing)",
+                "give lift_point_m or horizontal_distance_m for a tracked tractor",
+            );
+            HorizontalDistance::Measured(1.0)
+        }
+    };
+    LiftedWeighing {
+        end: b.end,
+        angle: b.angle_deg.to_radians(),
+        support_reaction: net,
+        support_point,
+        horizontal_distance,
     }
 }

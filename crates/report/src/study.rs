@@ -188,9 +188,7 @@ pub const GRID_LINES: usize = 6;
 /// `summary` is the study's `overturn.study-summary.v1`; `inputs` and
 /// `outputs` are the table's columns in its order.
 pub fn plots(summary: &Value, inputs: &[PlotColumn], outputs: &[PlotColumn]) -> Vec<crate::Artifact> {
-    use crate::svg::{BarChart, Bars, HeatMap, Histogram, LinePlot, Series};
-    // A line of a grid plot: the other inputs' values (bits) and its points.
-    type Line = (Vec<u64>, Vec<(f64, f64)>);
+    use crate::svg::{Histogram, LinePlot, Series};
     let mut out = Vec::new();
     let info = summary["inputs"].as_array().cloned().unwrap_or_default();
     let is_grid = |j: usize| info.get(j).and_then(|i| i["kind"].as_str()) == Some("grid");
@@ -243,50 +241,7 @@ pub fn plots(summary: &Value, inputs: &[PlotColumn], outputs: &[PlotColumn]) -> 
             let finite_x = x.values.iter().copied().filter(|v| v.is_finite());
             let (x0, x1) = finite_x.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
             let mut plot = if pure_grid {
-                // One line per combination of the other grid inputs.
-                let others: Vec<usize> = (0..inputs.len()).filter(|&k| k != j && !zip).collect();
-                let mut groups: Vec<Line> = Vec::new();
-                for c in 0..n_cases {
-                    let key: Vec<u64> = others.iter().map(|&k| inputs[k].values[c].to_bits()).collect();
-                    let p = (x.values[c], o.values[c]);
-                    match groups.iter_mut().find(|g| g.0 == key) {
-                        Some(g) => g.1.push(p),
-                        None => groups.push((key, vec![p])),
-                    }
-                }
-                let total = groups.len();
-                // The thresholds' colours count towards the six.
-                let most = GRID_LINES.saturating_sub(thresholds.len()).max(2);
-                let shown: Vec<usize> = if total <= most {
-                    (0..total).collect()
-                } else {
-                    (0..most).map(|i| i * (total - 1) / (most - 1)).collect()
-                };
-                let title = if total > most {
-                    format!("{} against {} ({most} of {total} lines)", o.name, x.name)
-                } else {
-                    format!("{} against {}", o.name, x.name)
-                };
-                let mut plot = LinePlot::new(title, x.label(), o.label());
-                for &g in &shown {
-                    let (key, pts) = &groups[g];
-                    let mut pts = pts.clone();
-                    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    let name = if others.is_empty() {
-                        "cases".to_string()
-                    } else {
-                        others
-                            .iter()
-                            .zip(key)
-                            .map(|(&k, b)| format!("{} = {}", inputs[k].name, inputs[k].text(f64::from_bits(*b))))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    };
-                    let single = pts.len() == 1;
-                    let s = Series::new(name, pts);
-                    plot = plot.with_series(if single { s.markers() } else { s });
-                }
-                plot
+                grid_lines(o, x, j, inputs, zip, thresholds.len())
             } else {
                 let idx: Vec<usize> = (0..n_cases)
                     .filter(|&c| x.values[c].is_finite() && o.values[c].is_finite())
@@ -313,85 +268,162 @@ pub fn plots(summary: &Value, inputs: &[PlotColumn], outputs: &[PlotColumn]) -> 
             ));
         }
         if pure_grid && !zip && inputs.len() == 2 && inputs.iter().all(|i| i.numeric()) {
-            let distinct = |c: &PlotColumn| {
-                let mut v: Vec<f64> = c.values.clone();
-                v.sort_by(f64::total_cmp);
-                v.dedup();
-                v
-            };
-            let (ys, xs) = (distinct(&inputs[0]), distinct(&inputs[1]));
-            let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
-            for c in 0..n_cases {
-                let ix = xs.iter().position(|&v| v == inputs[1].values[c]);
-                let iy = ys.iter().position(|&v| v == inputs[0].values[c]);
-                if let (Some(ix), Some(iy)) = (ix, iy) {
-                    z[iy][ix] = o.values[c];
-                }
-            }
-            out.push(crate::Artifact::new(
-                format!("{stem}-heatmap.svg"),
-                HeatMap {
-                    title: format!("{} over {} and {}", o.name, inputs[1].name, inputs[0].name),
-                    x_label: inputs[1].label(),
-                    y_label: inputs[0].label(),
-                    value_label: o.label(),
-                    xs,
-                    ys,
-                    z,
-                }
-                .to_svg(),
-            ));
+            out.push(heat_map(&stem, o, inputs));
         }
-        // No fit (zip grids, a constant output): no tornado.
-        let src = summary["sensitivity"]["src"][&o.name]["coefficients"]
-            .as_object()
-            .filter(|m| m.values().any(|v| v.is_number()));
-        let sob = summary["sensitivity"]["sobol"][&o.name]["indices"].as_object();
-        if src.is_some() || sob.is_some() {
-            let mut names: Vec<String> = src.or(sob).into_iter().flatten().map(|(k, _)| k.clone()).collect();
-            let size = |n: &String| {
-                src.and_then(|m| m[n].as_f64())
-                    .or_else(|| sob.and_then(|m| m[n]["total"].as_f64()))
-                    .unwrap_or(0.0)
-                    .abs()
-            };
-            names.sort_by(|a, b| size(b).total_cmp(&size(a)));
-            let mut series = Vec::new();
-            if let Some(m) = src {
-                let r2 = summary["sensitivity"]["src"][&o.name]["r_squared"].as_f64();
-                series.push(Bars {
-                    name: format!("SRC β (R² {})", r2.map(|r| crate::text::f(r, 3)).unwrap_or("—".into())),
-                    values: names.iter().map(|n| m[n].as_f64().unwrap_or(f64::NAN)).collect(),
-                    intervals: None,
-                });
-            }
-            if let Some(m) = sob {
-                for (key, label) in [("first_order", "first-order S"), ("total", "total S_T")] {
-                    let ci = names
-                        .iter()
-                        .map(|n| {
-                            let c = &m[n][format!("{key}_ci95")];
-                            (c[0].as_f64().unwrap_or(f64::NAN), c[1].as_f64().unwrap_or(f64::NAN))
-                        })
-                        .collect();
-                    series.push(Bars {
-                        name: format!("{label} (95 % interval)"),
-                        values: names.iter().map(|n| m[n][key].as_f64().unwrap_or(f64::NAN)).collect(),
-                        intervals: Some(ci),
-                    });
-                }
-            }
-            out.push(crate::Artifact::new(
-                format!("{stem}-sensitivity.svg"),
-                BarChart {
-                    title: format!("Sensitivity of {}", o.name),
-                    x_label: "standardized coefficient or index (–)".into(),
-                    categories: names,
-                    series,
-                }
-                .to_svg(),
-            ));
-        }
+        out.extend(sensitivity(summary, &stem, o));
     }
     out
+}
+
+/// One line per combination of the other grid inputs (`zip`: one line),
+/// at most [`GRID_LINES`] less the thresholds' colours.
+fn grid_lines(
+    o: &PlotColumn,
+    x: &PlotColumn,
+    j: usize,
+    inputs: &[PlotColumn],
+    zip: bool,
+    thresholds: usize,
+) -> crate::svg::LinePlot {
+    use crate::svg::{LinePlot, Series};
+    // A line of a grid plot: the other inputs' values (bits) and its points.
+    type Line = (Vec<u64>, Vec<(f64, f64)>);
+    let n_cases = o.values.len();
+    // One line per combination of the other grid inputs.
+    let others: Vec<usize> = (0..inputs.len()).filter(|&k| k != j && !zip).collect();
+    let mut groups: Vec<Line> = Vec::new();
+    for c in 0..n_cases {
+        let key: Vec<u64> = others.iter().map(|&k| inputs[k].values[c].to_bits()).collect();
+        let p = (x.values[c], o.values[c]);
+        match groups.iter_mut().find(|g| g.0 == key) {
+            Some(g) => g.1.push(p),
+            None => groups.push((key, vec![p])),
+        }
+    }
+    let total = groups.len();
+    // The thresholds' colours count towards the six.
+    let most = GRID_LINES.saturating_sub(thresholds).max(2);
+    let shown: Vec<usize> = if total <= most {
+        (0..total).collect()
+    } else {
+        (0..most).map(|i| i * (total - 1) / (most - 1)).collect()
+    };
+    let title = if total > most {
+        format!("{} against {} ({most} of {total} lines)", o.name, x.name)
+    } else {
+        format!("{} against {}", o.name, x.name)
+    };
+    let mut plot = LinePlot::new(title, x.label(), o.label());
+    for &g in &shown {
+        let (key, pts) = &groups[g];
+        let mut pts = pts.clone();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let name = if others.is_empty() {
+            "cases".to_string()
+        } else {
+            others
+                .iter()
+                .zip(key)
+                .map(|(&k, b)| format!("{} = {}", inputs[k].name, inputs[k].text(f64::from_bits(*b))))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let single = pts.len() == 1;
+        let s = Series::new(name, pts);
+        plot = plot.with_series(if single { s.markers() } else { s });
+    }
+    plot
+}
+
+/// The output over the two inputs of a two-input grid.
+fn heat_map(stem: &str, o: &PlotColumn, inputs: &[PlotColumn]) -> crate::Artifact {
+    use crate::svg::HeatMap;
+    let n_cases = o.values.len();
+    let distinct = |c: &PlotColumn| {
+        let mut v: Vec<f64> = c.values.clone();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (ys, xs) = (distinct(&inputs[0]), distinct(&inputs[1]));
+    let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
+    for c in 0..n_cases {
+        let ix = xs.iter().position(|&v| v == inputs[1].values[c]);
+        let iy = ys.iter().position(|&v| v == inputs[0].values[c]);
+        if let (Some(ix), Some(iy)) = (ix, iy) {
+            z[iy][ix] = o.values[c];
+        }
+    }
+    crate::Artifact::new(
+        format!("{stem}-heatmap.svg"),
+        HeatMap {
+            title: format!("{} over {} and {}", o.name, inputs[1].name, inputs[0].name),
+            x_label: inputs[1].label(),
+            y_label: inputs[0].label(),
+            value_label: o.label(),
+            xs,
+            ys,
+            z,
+        }
+        .to_svg(),
+    )
+}
+
+/// The sensitivity coefficients and indices of one output as bars; none
+/// without a fit (zip grids, a constant output).
+fn sensitivity(summary: &Value, stem: &str, o: &PlotColumn) -> Option<crate::Artifact> {
+    use crate::svg::{BarChart, Bars};
+    // No fit (zip grids, a constant output): no tornado.
+    let src = summary["sensitivity"]["src"][&o.name]["coefficients"]
+        .as_object()
+        .filter(|m| m.values().any(|v| v.is_number()));
+    let sob = summary["sensitivity"]["sobol"][&o.name]["indices"].as_object();
+    if src.is_none() && sob.is_none() {
+        return None;
+    }
+    {
+        let mut names: Vec<String> = src.or(sob).into_iter().flatten().map(|(k, _)| k.clone()).collect();
+        let size = |n: &String| {
+            src.and_then(|m| m[n].as_f64())
+                .or_else(|| sob.and_then(|m| m[n]["total"].as_f64()))
+                .unwrap_or(0.0)
+                .abs()
+        };
+        names.sort_by(|a, b| size(b).total_cmp(&size(a)));
+        let mut series = Vec::new();
+        if let Some(m) = src {
+            let r2 = summary["sensitivity"]["src"][&o.name]["r_squared"].as_f64();
+            series.push(Bars {
+                name: format!("SRC β (R² {})", r2.map(|r| crate::text::f(r, 3)).unwrap_or("—".into())),
+                values: names.iter().map(|n| m[n].as_f64().unwrap_or(f64::NAN)).collect(),
+                intervals: None,
+            });
+        }
+        if let Some(m) = sob {
+            for (key, label) in [("first_order", "first-order S"), ("total", "total S_T")] {
+                let ci = names
+                    .iter()
+                    .map(|n| {
+                        let c = &m[n][format!("{key}_ci95")];
+                        (c[0].as_f64().unwrap_or(f64::NAN), c[1].as_f64().unwrap_or(f64::NAN))
+                    })
+                    .collect();
+                series.push(Bars {
+                    name: format!("{label} (95 % interval)"),
+                    values: names.iter().map(|n| m[n][key].as_f64().unwrap_or(f64::NAN)).collect(),
+                    intervals: Some(ci),
+                });
+            }
+        }
+        Some(crate::Artifact::new(
+            format!("{stem}-sensitivity.svg"),
+            BarChart {
+                title: format!("Sensitivity of {}", o.name),
+                x_label: "standardized coefficient or index (–)".into(),
+                categories: names,
+                series,
+            }
+            .to_svg(),
+        ))
+    }
 }

@@ -359,8 +359,8 @@ impl Study {
         }
     }
 
-    fn add_vary(&mut self, i: usize, v: &VaryBlock, seen: &mut HashSet<(Target, Vec<Segment>)>) -> Result<(), Problem> {
-        let at = format!("vary[{i}]");
+    /// Exactly one source of values, and `truncate` only on a distribution.
+    fn check_source(at: &str, v: &VaryBlock) -> Result<(), Problem> {
         let sources = [
             v.values.is_some(),
             v.linspace.is_some(),
@@ -373,7 +373,7 @@ impl Study {
         let given = sources.iter().filter(|&&x| x).count();
         if given != 1 {
             return Err(Problem::new(
-                at,
+                at.to_string(),
                 format!("{given} of them"),
                 "needs exactly one of values, linspace, logspace, normal, uniform, triangular, lognormal",
             ));
@@ -386,8 +386,19 @@ impl Study {
                 "applies to distributions, not to grids",
             ));
         }
-        // What the entry edits.
-        let (edit, key, base, default_name) = match (&v.key, &v.add_mass) {
+        Ok(())
+    }
+
+    /// What a `[[vary]]` entry edits: the edit, its key, the files' value
+    /// there and the input's default name.
+    fn vary_edit(
+        &self,
+        i: usize,
+        v: &VaryBlock,
+        seen: &mut HashSet<(Target, Vec<Segment>)>,
+    ) -> Result<(Edit, String, Option<toml::Value>, String), Problem> {
+        let at = format!("vary[{i}]");
+        match (&v.key, &v.add_mass) {
             (Some(key), None) => {
                 let (t, path, what) = self.target(i, key)?;
                 if !seen.insert((t, path.clone())) {
@@ -407,7 +418,7 @@ impl Study {
                         ));
                     }
                 }
-                (Edit::Set { target: t, path }, key.clone(), base, key.clone())
+                Ok((Edit::Set { target: t, path }, key.clone(), base, key.clone()))
             }
             (None, Some(m)) => {
                 self.check_add_mass(&at, m.at_m, m.rear_wheels)?;
@@ -421,7 +432,7 @@ impl Study {
                 } else {
                     format!("add_mass_kg_{}", n + 1)
                 };
-                (
+                Ok((
                     Edit::AddMass {
                         at: m.at_m,
                         rear_wheels: m.rear_wheels,
@@ -429,20 +440,76 @@ impl Study {
                     "add_mass".to_string(),
                     None,
                     name,
-                )
-            }
-            _ => {
-                return Err(Problem::new(
-                    at,
-                    if v.key.is_some() {
-                        "key and add_mass"
-                    } else {
-                        "neither key nor add_mass"
-                    },
-                    "needs exactly one of `key` and `add_mass`",
                 ))
             }
-        };
+            _ => Err(Problem::new(
+                at,
+                if v.key.is_some() {
+                    "key and add_mass"
+                } else {
+                    "neither key nor add_mass"
+                },
+                "needs exactly one of `key` and `add_mass`",
+            )),
+        }
+    }
+
+    /// The values of a `values` grid, checked against the files' value at `key`.
+    fn value_grid(
+        at: &str,
+        key: &str,
+        vals: &[toml::Value],
+        scale: f64,
+        factor_of: Option<f64>,
+        base: &Option<toml::Value>,
+        edit: &Edit,
+    ) -> Result<Vec<InputValue>, Problem> {
+        let mut out = Vec::with_capacity(vals.len());
+        for (j, x) in vals.iter().enumerate() {
+            let iv = match x {
+                toml::Value::Float(f) => InputValue::Number(*f * scale),
+                toml::Value::Integer(n) => InputValue::Number(*n as f64 * scale),
+                toml::Value::String(s) if factor_of.is_none() => InputValue::Text(s.clone()),
+                toml::Value::Boolean(b) if factor_of.is_none() => InputValue::Bool(*b),
+                other => {
+                    return Err(Problem::new(
+                        format!("{at}.values[{j}]"),
+                        other,
+                        if factor_of.is_some() {
+                            "must be a number (relative = true: a factor on the file's value)"
+                        } else {
+                            "must be a number, a string or a boolean"
+                        },
+                    ))
+                }
+            };
+            if let Some(b) = &base {
+                let want = kind_of(b);
+                if want != value_kind(&iv) {
+                    return Err(Problem::new(
+                        format!("{at}.values[{j}]"),
+                        x,
+                        format!("must be {want} like the file's value at `{key}`"),
+                    ));
+                }
+            }
+            if matches!(edit, Edit::AddMass { .. }) && iv.as_f64().is_none() {
+                return Err(Problem::new(format!("{at}.values[{j}]"), x, "must be a mass in kg"));
+            }
+            if let InputValue::Number(f) = iv {
+                if !f.is_finite() {
+                    return Err(Problem::new(format!("{at}.values[{j}]"), x, "must be a finite number"));
+                }
+            }
+            out.push(iv);
+        }
+        Ok(out)
+    }
+
+    fn add_vary(&mut self, i: usize, v: &VaryBlock, seen: &mut HashSet<(Target, Vec<Segment>)>) -> Result<(), Problem> {
+        let at = format!("vary[{i}]");
+        Self::check_source(&at, v)?;
+        let (edit, key, base, default_name) = self.vary_edit(i, v, seen)?;
         let factor_of = if v.relative {
             match &base {
                 Some(b) => Some(number(b).ok_or_else(|| {
@@ -483,45 +550,7 @@ impl Study {
                     "must list at least one value",
                 ));
             }
-            let mut out = Vec::with_capacity(vals.len());
-            for (j, x) in vals.iter().enumerate() {
-                let iv = match x {
-                    toml::Value::Float(f) => InputValue::Number(*f * scale),
-                    toml::Value::Integer(n) => InputValue::Number(*n as f64 * scale),
-                    toml::Value::String(s) if factor_of.is_none() => InputValue::Text(s.clone()),
-                    toml::Value::Boolean(b) if factor_of.is_none() => InputValue::Bool(*b),
-                    other => {
-                        return Err(Problem::new(
-                            format!("{at}.values[{j}]"),
-                            other,
-                            if factor_of.is_some() {
-                                "must be a number (relative = true: a factor on the file's value)"
-                            } else {
-                                "must be a number, a string or a boolean"
-                            },
-                        ))
-                    }
-                };
-                if let Some(b) = &base {
-                    let want = kind_of(b);
-                    if want != value_kind(&iv) {
-                        return Err(Problem::new(
-                            format!("{at}.values[{j}]"),
-                            x,
-                            format!("must be {want} like the file's value at `{key}`"),
-                        ));
-                    }
-                }
-                if matches!(edit, Edit::AddMass { .. }) && iv.as_f64().is_none() {
-                    return Err(Problem::new(format!("{at}.values[{j}]"), x, "must be a mass in kg"));
-                }
-                if let InputValue::Number(f) = iv {
-                    if !f.is_finite() {
-                        return Err(Problem::new(format!("{at}.values[{j}]"), x, "must be a finite number"));
-                    }
-                }
-                out.push(iv);
-            }
+            let out = Self::value_grid(&at, &key, vals, scale, factor_of, &base, &edit)?;
             self.axes.push(out);
             (
                 Source::Grid {

@@ -1,6 +1,6 @@
 //! The tractor drawn to scale: a side view and a rear view with the CoG marked.
 
-use overturn_model::{RunningGear, Tractor};
+use overturn_model::{RunningGear, Tracks, Tractor, Wheels};
 
 use crate::svg::Svg;
 
@@ -96,6 +96,106 @@ fn scale_bar(svg: &mut Svg, s: f64, height_px: f64) {
     svg.text(PAD + s + 8.0, y + 4.0, "1 m", "start", 12.0, "normal");
 }
 
+/// The wheels in both views, with the wheelbase and the rear track.
+fn draw_wheels(svg: &mut Svg, rsvg: &mut Svg, side: &Frame, rear: &Frame, ground: f64, w: &Wheels, rim: Option<f64>) {
+    let s = side.s;
+    for (x, tyre) in [(0.0, &w.rear_tyre), (w.wheelbase, &w.front_tyre)] {
+        let c = side.p(x, tyre.radius);
+        svg.raw(&format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#333\" stroke=\"#111\"/>",
+            c.0,
+            c.1,
+            tyre.radius * s
+        ));
+        let rr = rim.unwrap_or(0.55 * tyre.radius).min(0.9 * tyre.radius);
+        svg.raw(&format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#c8c8c8\" stroke=\"#111\"/>",
+            c.0,
+            c.1,
+            rr * s
+        ));
+    }
+    let (a, b) = (side.p(0.0, 0.0), side.p(w.wheelbase, 0.0));
+    dimension(
+        svg,
+        a.0,
+        b.0,
+        ground + 16.0,
+        &format!("wheelbase {}", m(w.wheelbase)),
+        false,
+    );
+    // Rear view: the front tyres behind the rear ones, dashed.
+    for (track, tyre, solid) in [
+        (w.front_track, &w.front_tyre, false),
+        (w.rear_track, &w.rear_tyre, true),
+    ] {
+        for sign in [-1.0, 1.0] {
+            let y = sign * 0.5 * track;
+            let a = rear.p(y - 0.5 * tyre.width, 0.0);
+            let b = rear.p(y + 0.5 * tyre.width, 2.0 * tyre.radius);
+            if solid {
+                rsvg.raw(&format!(
+                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" rx=\"4\" fill=\"#333\" stroke=\"#111\"/>",
+                    a.0.min(b.0),
+                    b.1,
+                    (b.0 - a.0).abs(),
+                    a.1 - b.1
+                ));
+            } else {
+                dashed_rect(rsvg, a, b);
+            }
+        }
+    }
+    let (a, b) = (rear.p(0.5 * w.rear_track, 0.0), rear.p(-0.5 * w.rear_track, 0.0));
+    dimension(
+        rsvg,
+        a.0,
+        b.0,
+        ground + 16.0,
+        &format!("rear track {}", m(w.rear_track)),
+        false,
+    );
+}
+
+/// The tracks in both views, with their ground length and the gauge.
+fn draw_tracks(svg: &mut Svg, rsvg: &mut Svg, side: &Frame, rear: &Frame, ground: f64, tr: &Tracks) {
+    let (hs, hi, lc) = (tr.sprocket_height, tr.idler_height, tr.contact_length);
+    let mut pts = Vec::new();
+    for k in 0..=12 {
+        let a = std::f64::consts::PI * (0.5 - k as f64 / 12.0);
+        pts.push(side.p(lc + hi * a.cos(), hi + hi * a.sin()));
+    }
+    for k in 0..=12 {
+        let a = std::f64::consts::PI * (1.5 - k as f64 / 12.0);
+        pts.push(side.p(hs * a.cos(), hs + hs * a.sin()));
+    }
+    svg.polygon(&pts, "#333", "#111");
+    let (a, b) = (side.p(0.0, 0.0), side.p(lc, 0.0));
+    dimension(
+        svg,
+        a.0,
+        b.0,
+        ground + 16.0,
+        &format!("track on the ground {}", m(lc)),
+        false,
+    );
+    let hgt = 2.0 * hs.max(hi);
+    for sign in [-1.0, 1.0] {
+        let y = sign * 0.5 * tr.gauge;
+        let a = rear.p(y - 0.5 * tr.shoe_width, 0.0);
+        let b = rear.p(y + 0.5 * tr.shoe_width, hgt);
+        rsvg.raw(&format!(
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#333\" stroke=\"#111\"/>",
+            a.0.min(b.0),
+            b.1,
+            (b.0 - a.0).abs(),
+            a.1 - b.1
+        ));
+    }
+    let (a, b) = (rear.p(0.5 * tr.gauge, 0.0), rear.p(-0.5 * tr.gauge, 0.0));
+    dimension(rsvg, a.0, b.0, ground + 16.0, &format!("gauge {}", m(tr.gauge)), false);
+}
+
 /// Side view (from the left, forward to the right) and rear view (from
 /// behind), each its own SVG, at one scale, with the CoG, the main dimensions
 /// and a 1 m scale bar.
@@ -152,108 +252,8 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
     dashed_rect(&mut rsvg, rear.p(-half_w, 0.0), rear.p(half_w, e.height));
     let rim = t.rollplane.as_ref().and_then(|r| r.rim_radius);
     match &t.gear {
-        RunningGear::Wheeled(w) => {
-            for (x, tyre) in [(0.0, &w.rear_tyre), (w.wheelbase, &w.front_tyre)] {
-                let c = side.p(x, tyre.radius);
-                svg.raw(&format!(
-                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#333\" stroke=\"#111\"/>",
-                    c.0,
-                    c.1,
-                    tyre.radius * s
-                ));
-                let rr = rim.unwrap_or(0.55 * tyre.radius).min(0.9 * tyre.radius);
-                svg.raw(&format!(
-                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#c8c8c8\" stroke=\"#111\"/>",
-                    c.0,
-                    c.1,
-                    rr * s
-                ));
-            }
-            let (a, b) = (side.p(0.0, 0.0), side.p(w.wheelbase, 0.0));
-            dimension(
-                &mut svg,
-                a.0,
-                b.0,
-                ground + 16.0,
-                &format!("wheelbase {}", m(w.wheelbase)),
-                false,
-            );
-            // Rear view: the front tyres behind the rear ones, dashed.
-            for (track, tyre, solid) in [
-                (w.front_track, &w.front_tyre, false),
-                (w.rear_track, &w.rear_tyre, true),
-            ] {
-                for sign in [-1.0, 1.0] {
-                    let y = sign * 0.5 * track;
-                    let a = rear.p(y - 0.5 * tyre.width, 0.0);
-                    let b = rear.p(y + 0.5 * tyre.width, 2.0 * tyre.radius);
-                    if solid {
-                        rsvg.raw(&format!(
-                            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" rx=\"4\" fill=\"#333\" stroke=\"#111\"/>",
-                            a.0.min(b.0),
-                            b.1,
-                            (b.0 - a.0).abs(),
-                            a.1 - b.1
-                        ));
-                    } else {
-                        dashed_rect(&mut rsvg, a, b);
-                    }
-                }
-            }
-            let (a, b) = (rear.p(0.5 * w.rear_track, 0.0), rear.p(-0.5 * w.rear_track, 0.0));
-            dimension(
-                &mut rsvg,
-                a.0,
-                b.0,
-                ground + 16.0,
-                &format!("rear track {}", m(w.rear_track)),
-                false,
-            );
-        }
-        RunningGear::Tracked(tr) => {
-            let (hs, hi, lc) = (tr.sprocket_height, tr.idler_height, tr.contact_length);
-            let mut pts = Vec::new();
-            for k in 0..=12 {
-                let a = std::f64::consts::PI * (0.5 - k as f64 / 12.0);
-                pts.push(side.p(lc + hi * a.cos(), hi + hi * a.sin()));
-            }
-            for k in 0..=12 {
-                let a = std::f64::consts::PI * (1.5 - k as f64 / 12.0);
-                pts.push(side.p(hs * a.cos(), hs + hs * a.sin()));
-            }
-            svg.polygon(&pts, "#333", "#111");
-            let (a, b) = (side.p(0.0, 0.0), side.p(lc, 0.0));
-            dimension(
-                &mut svg,
-                a.0,
-                b.0,
-                ground + 16.0,
-                &format!("track on the ground {}", m(lc)),
-                false,
-            );
-            let hgt = 2.0 * hs.max(hi);
-            for sign in [-1.0, 1.0] {
-                let y = sign * 0.5 * tr.gauge;
-                let a = rear.p(y - 0.5 * tr.shoe_width, 0.0);
-                let b = rear.p(y + 0.5 * tr.shoe_width, hgt);
-                rsvg.raw(&format!(
-                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#333\" stroke=\"#111\"/>",
-                    a.0.min(b.0),
-                    b.1,
-                    (b.0 - a.0).abs(),
-                    a.1 - b.1
-                ));
-            }
-            let (a, b) = (rear.p(0.5 * tr.gauge, 0.0), rear.p(-0.5 * tr.gauge, 0.0));
-            dimension(
-                &mut rsvg,
-                a.0,
-                b.0,
-                ground + 16.0,
-                &format!("gauge {}", m(tr.gauge)),
-                false,
-            );
-        }
+        RunningGear::Wheeled(w) => draw_wheels(&mut svg, &mut rsvg, &side, &rear, ground, w, rim),
+        RunningGear::Tracked(tr) => draw_tracks(&mut svg, &mut rsvg, &side, &rear, ground, tr),
     }
     if let Some(a) = &t.front_axle {
         let p = side.p(a.pivot.x, a.pivot.z);

@@ -140,309 +140,330 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
 pub(crate) fn analysis(out: &mut String, e: &Entry, doc: &AnalysisDoc) {
     let _ = e;
     match doc {
-        AnalysisDoc::Static(s) => {
-            let side = |sd: &crate::statics::SideDoc| {
-                let g = &sd.general;
-                vec![
-                    format!(
-                        "{} ({})",
-                        o(g.first_lift_deg, 2),
-                        g.first_lift_contact.as_deref().unwrap_or("—")
-                    ),
-                    o(g.rear_lift_deg, 2),
-                    o(g.front_lift_deg, 2),
-                    o(g.stop_contact_deg, 2),
-                    format!("<strong>{}</strong>", o(g.overturn_deg, 2)),
-                    o(sd.classical.as_ref().map(|c| c.falling_angle_deg), 2),
-                ]
-            };
-            let mut rows = Vec::new();
-            for (name, sd) in [("right", &s.sides.right), ("left", &s.sides.left)] {
-                let mut r = vec![name.to_string()];
-                r.extend(side(sd));
-                rows.push(r);
-            }
-            table(
-                out,
-                &[
-                    "slope falls to the",
-                    "first lift, ° (contact)",
-                    "rear lift, °",
-                    "front lift, °",
-                    "axle stop, °",
-                    "overturn, °",
-                    "classical falling angle, °",
-                ],
-                &rows,
-            );
-            let _ = writeln!(
-                out,
-                "<p>Longitudinal tipping: facing uphill at {}°, facing downhill at {}°. Tyre compliance: {}.</p>",
-                o(s.longitudinal.facing_uphill_deg, 1),
-                o(s.longitudinal.facing_downhill_deg, 1),
-                if s.method.compliance {
-                    "included"
-                } else {
-                    "not included (rigid)"
-                }
-            );
-            if let Some(na) = &s.classical_not_applicable {
-                let _ = writeln!(out, "<p class=\"muted\">Classical closed forms: {}</p>", escape(na));
-            }
+        AnalysisDoc::Static(s) => static_section(out, s),
+        AnalysisDoc::Turn(t) => turn_section(out, t),
+        AnalysisDoc::Backward(b) => backward_section(out, b),
+        AnalysisDoc::Tilt(t) => tilt_section(out, t),
+        AnalysisDoc::Drive(dr) => drive_section(out, dr),
+        AnalysisDoc::Handling(h) => handling_section(out, h),
+        AnalysisDoc::Impact(i) => impact_section(out, i),
+    }
+}
+
+/// The table of the static stability.
+fn static_section(out: &mut String, s: &crate::statics::StaticDoc) {
+    let side = |sd: &crate::statics::SideDoc| {
+        let g = &sd.general;
+        vec![
+            format!(
+                "{} ({})",
+                o(g.first_lift_deg, 2),
+                g.first_lift_contact.as_deref().unwrap_or("—")
+            ),
+            o(g.rear_lift_deg, 2),
+            o(g.front_lift_deg, 2),
+            o(g.stop_contact_deg, 2),
+            format!("<strong>{}</strong>", o(g.overturn_deg, 2)),
+            o(sd.classical.as_ref().map(|c| c.falling_angle_deg), 2),
+        ]
+    };
+    let mut rows = Vec::new();
+    for (name, sd) in [("right", &s.sides.right), ("left", &s.sides.left)] {
+        let mut r = vec![name.to_string()];
+        r.extend(side(sd));
+        rows.push(r);
+    }
+    table(
+        out,
+        &[
+            "slope falls to the",
+            "first lift, ° (contact)",
+            "rear lift, °",
+            "front lift, °",
+            "axle stop, °",
+            "overturn, °",
+            "classical falling angle, °",
+        ],
+        &rows,
+    );
+    let _ = writeln!(
+        out,
+        "<p>Longitudinal tipping: facing uphill at {}°, facing downhill at {}°. Tyre compliance: {}.</p>",
+        o(s.longitudinal.facing_uphill_deg, 1),
+        o(s.longitudinal.facing_downhill_deg, 1),
+        if s.method.compliance {
+            "included"
+        } else {
+            "not included (rigid)"
         }
-        AnalysisDoc::Turn(t) => {
-            let rows: Vec<Vec<String>> = [
-                ("left (overturns to the right)", &t.directions.left),
-                ("right (overturns to the left)", &t.directions.right),
+    );
+    if let Some(na) = &s.classical_not_applicable {
+        let _ = writeln!(out, "<p class=\"muted\">Classical closed forms: {}</p>", escape(na));
+    }
+}
+
+/// The table of the steady turn.
+fn turn_section(out: &mut String, t: &crate::turn::TurnDoc) {
+    let rows: Vec<Vec<String>> = [
+        ("left (overturns to the right)", &t.directions.left),
+        ("right (overturns to the left)", &t.directions.right),
+    ]
+    .into_iter()
+    .map(|(name, d)| {
+        vec![
+            escape(name),
+            o(d.critical_lateral_accel_m_s2, 2),
+            o(d.critical_lateral_accel_g, 3),
+            o(d.inner_lift_lateral_accel_m_s2, 2),
+            o(d.critical_speed_km_h, 1),
+        ]
+    })
+    .collect();
+    table(
+        out,
+        &[
+            "turn",
+            "critical lateral acceleration, m/s²",
+            "in g",
+            "inner wheel lifts, m/s²",
+            &format!(
+                "critical speed at R = {} m, km/h",
+                t.radius_m.map_or("—".into(), |r| n(r, 2))
+            ),
+        ],
+        &rows,
+    );
+}
+
+/// The table of backward rollover.
+fn backward_section(out: &mut String, b: &crate::backward::BackwardDoc) {
+    let mut rows = Vec::new();
+    kv(
+        &mut rows,
+        "critical pitch rate",
+        n(b.critical_pitch_rate_deg_s, 2),
+        "°/s",
+    );
+    kv(
+        &mut rows,
+        "balance slope (facing uphill)",
+        n(b.balance_slope_deg, 2),
+        "°",
+    );
+    kv(&mut rows, "static rear overturn", o(b.static_rear_overturn_deg, 2), "°");
+    kv(
+        &mut rows,
+        "forward acceleration that unloads the front axle",
+        n(b.front_unloading_accel_m_s2, 2),
+        "m/s²",
+    );
+    kv(
+        &mut rows,
+        &format!(
+            "drawbar pull that unloads the front axle (hitch {} m)",
+            n(b.drawbar_height_m, 2)
+        ),
+        n(b.front_unloading_pull_n, 0),
+        "N",
+    );
+    table(out, &["", "value", "unit"], &rows);
+}
+
+/// The table of the tilt-table test.
+fn tilt_section(out: &mut String, t: &crate::tilt::TiltDoc) {
+    let mut rows = Vec::new();
+    for (name, s) in [("right", &t.sides.right), ("left", &t.sides.left)] {
+        if let Some(s) = s {
+            rows.push(vec![
+                name.into(),
+                format!(
+                    "{} ({})",
+                    o(s.lift_off_deg, 2),
+                    escape(s.lift_off_contact.as_deref().unwrap_or("—"))
+                ),
+                o(s.rear_lift_deg, 2),
+                o(s.front_lift_deg, 2),
+                o(s.stop_contact_deg, 2),
+                format!("<strong>{}</strong>", o(s.overturn_deg, 2)),
+                o(s.sliding_deg, 2),
+                format!("{:.2e}", s.energy_error_fraction),
+            ]);
+        }
+    }
+    table(
+        out,
+        &[
+            "table falls to the",
+            "first lift-off, ° (group)",
+            "rear lift, °",
+            "front lift, °",
+            "axle stop, °",
+            "overturn, °",
+            "sliding, °",
+            "energy error",
+        ],
+        &rows,
+    );
+    let _ = writeln!(
+        out,
+        "<p class=\"muted\">{} of {}° ; step {} s; contacts: {} preset{}.</p>",
+        escape(t.mode),
+        n(t.increment_deg, 3),
+        format_args!("{:.3e}", t.step_s),
+        escape(&t.contact_model.preset),
+        if t.contact_model.file_values {
+            ", the file's stiffness where given"
+        } else {
+            ""
+        }
+    );
+}
+
+/// The table of the drive test.
+fn drive_section(out: &mut String, dr: &crate::drive::DriveDoc) {
+    let mut rows = Vec::new();
+    kv(
+        &mut rows,
+        "turning radius (outer track or outer front wheel)",
+        o(dr.turning_radius_m, 3),
+        "m",
+    );
+    kv(
+        &mut rows,
+        "CoG circle radius",
+        o(dr.cog_fit.as_ref().map(|f| f.radius_m), 3),
+        "m",
+    );
+    kv(&mut rows, "kinematic radius", o(dr.kinematic_radius_m, 3), "m");
+    kv(&mut rows, "yaw rate", n(dr.yaw_rate_deg_s, 2), "°/s");
+    kv(
+        &mut rows,
+        "overturned",
+        if dr.overturned { "yes" } else { "no" }.into(),
+        "",
+    );
+    kv(
+        &mut rows,
+        "energy balance error",
+        format!("{:.2e}", dr.energy_error_fraction),
+        "of the energy scale",
+    );
+    table(out, &["", "value", "unit"], &rows);
+    let _ = writeln!(out, "<p class=\"muted\">{}</p>", escape(&dr.fitted));
+}
+
+/// The table of one handling run.
+fn handling_section(out: &mut String, h: &crate::handling::HandlingDoc) {
+    let mut rows = Vec::new();
+    kv(&mut rows, "scenario", h.scenario.clone(), "");
+    kv(&mut rows, "end", format!("{} at {:.2} s", h.end, h.end_time_s), "");
+    kv(
+        &mut rows,
+        "largest lateral acceleration",
+        format!(
+            "{} ({} g) at {:.2} s",
+            n(h.max_lateral_accel_m_s2, 2),
+            n(h.max_lateral_accel_m_s2 / STANDARD_GRAVITY, 3),
+            h.max_lateral_accel_time_s
+        ),
+        "m/s²",
+    );
+    kv(
+        &mut rows,
+        "least overturn margin",
+        format!(
+            "{} at {:.2} s",
+            n(h.min_overturn_margin, 3),
+            h.min_overturn_margin_time_s
+        ),
+        "",
+    );
+    kv(
+        &mut rows,
+        "inner wheel lifts",
+        h.inner_wheel_lift_time_s.map_or("no".into(), |t| {
+            format!("{} at {t:.2} s", h.inner_wheel_lift_wheel.as_deref().unwrap_or(""))
+        }),
+        "",
+    );
+    kv(
+        &mut rows,
+        "tips over",
+        h.tip_over_time_s.map_or("no".into(), |t| {
+            format!("at {t:.2} s ({})", h.tip_over_cause.as_deref().unwrap_or(""))
+        }),
+        "",
+    );
+    if let Some(dist) = h.braking_distance_m {
+        kv(
+            &mut rows,
+            "braking distance, time",
+            format!("{} m, {} s", n(dist, 2), o(h.braking_time_s, 2)),
+            "",
+        );
+    }
+    kv(&mut rows, "largest speed", n(h.max_speed_m_s, 2), "m/s");
+    table(out, &["", "value", "unit"], &rows);
+}
+
+/// The table of one impact run.
+fn impact_section(out: &mut String, i: &crate::impact::ImpactDoc) {
+    let mut rows = Vec::new();
+    kv(&mut rows, "scenario", i.scenario.clone(), "");
+    kv(&mut rows, "rolls to the", i.roll_to.clone(), "");
+    kv(
+        &mut rows,
+        "ROPS energy",
+        format!(
+            "{} ({} × 1.75·M = {} J)",
+            n(i.rops_energy_j, 0),
+            n(i.rops_energy_over_oecd_side_load_energy, 2),
+            n(i.oecd_side_load_energy_j, 0)
+        ),
+        "J",
+    );
+    kv(&mut rows, "ROPS peak deflection", n(i.rops_peak_deflection_m, 3), "m");
+    kv(&mut rows, "half-rolls", i.half_rolls.to_string(), "");
+    kv(
+        &mut rows,
+        "stops after the first ROPS impact",
+        match i.stops_after_first_rops_impact {
+            Some(true) => "yes".into(),
+            Some(false) => "no".into(),
+            None => "no ROPS impact".into(),
+        },
+        "",
+    );
+    kv(&mut rows, "largest roll", n(i.max_roll_deg, 1), "°");
+    kv(
+        &mut rows,
+        "energy balance error",
+        i.energy_balance_error_fraction
+            .map_or("—".into(), |e| format!("{:.2e}", e)),
+        "of the initial energy",
+    );
+    table(out, &["", "value", "unit"], &rows);
+    let pts: Vec<Vec<String>> = i
+        .points
+        .iter()
+        .filter(|p| p.energy_total_j > 0.0 || p.peak_force_n > 0.0)
+        .map(|p| {
+            vec![
+                escape(&p.name),
+                escape(&p.kind),
+                n(p.peak_force_n, 0),
+                n(p.peak_deflection_m, 3),
+                n(p.energy_total_j, 0),
             ]
-            .into_iter()
-            .map(|(name, d)| {
-                vec![
-                    escape(name),
-                    o(d.critical_lateral_accel_m_s2, 2),
-                    o(d.critical_lateral_accel_g, 3),
-                    o(d.inner_lift_lateral_accel_m_s2, 2),
-                    o(d.critical_speed_km_h, 1),
-                ]
-            })
-            .collect();
-            table(
-                out,
-                &[
-                    "turn",
-                    "critical lateral acceleration, m/s²",
-                    "in g",
-                    "inner wheel lifts, m/s²",
-                    &format!(
-                        "critical speed at R = {} m, km/h",
-                        t.radius_m.map_or("—".into(), |r| n(r, 2))
-                    ),
-                ],
-                &rows,
-            );
-        }
-        AnalysisDoc::Backward(b) => {
-            let mut rows = Vec::new();
-            kv(
-                &mut rows,
-                "critical pitch rate",
-                n(b.critical_pitch_rate_deg_s, 2),
-                "°/s",
-            );
-            kv(
-                &mut rows,
-                "balance slope (facing uphill)",
-                n(b.balance_slope_deg, 2),
-                "°",
-            );
-            kv(&mut rows, "static rear overturn", o(b.static_rear_overturn_deg, 2), "°");
-            kv(
-                &mut rows,
-                "forward acceleration that unloads the front axle",
-                n(b.front_unloading_accel_m_s2, 2),
-                "m/s²",
-            );
-            kv(
-                &mut rows,
-                &format!(
-                    "drawbar pull that unloads the front axle (hitch {} m)",
-                    n(b.drawbar_height_m, 2)
-                ),
-                n(b.front_unloading_pull_n, 0),
-                "N",
-            );
-            table(out, &["", "value", "unit"], &rows);
-        }
-        AnalysisDoc::Tilt(t) => {
-            let mut rows = Vec::new();
-            for (name, s) in [("right", &t.sides.right), ("left", &t.sides.left)] {
-                if let Some(s) = s {
-                    rows.push(vec![
-                        name.into(),
-                        format!(
-                            "{} ({})",
-                            o(s.lift_off_deg, 2),
-                            escape(s.lift_off_contact.as_deref().unwrap_or("—"))
-                        ),
-                        o(s.rear_lift_deg, 2),
-                        o(s.front_lift_deg, 2),
-                        o(s.stop_contact_deg, 2),
-                        format!("<strong>{}</strong>", o(s.overturn_deg, 2)),
-                        o(s.sliding_deg, 2),
-                        format!("{:.2e}", s.energy_error_fraction),
-                    ]);
-                }
-            }
-            table(
-                out,
-                &[
-                    "table falls to the",
-                    "first lift-off, ° (group)",
-                    "rear lift, °",
-                    "front lift, °",
-                    "axle stop, °",
-                    "overturn, °",
-                    "sliding, °",
-                    "energy error",
-                ],
-                &rows,
-            );
-            let _ = writeln!(
-                out,
-                "<p class=\"muted\">{} of {}° ; step {} s; contacts: {} preset{}.</p>",
-                escape(t.mode),
-                n(t.increment_deg, 3),
-                format_args!("{:.3e}", t.step_s),
-                escape(&t.contact_model.preset),
-                if t.contact_model.file_values {
-                    ", the file's stiffness where given"
-                } else {
-                    ""
-                }
-            );
-        }
-        AnalysisDoc::Drive(dr) => {
-            let mut rows = Vec::new();
-            kv(
-                &mut rows,
-                "turning radius (outer track or outer front wheel)",
-                o(dr.turning_radius_m, 3),
-                "m",
-            );
-            kv(
-                &mut rows,
-                "CoG circle radius",
-                o(dr.cog_fit.as_ref().map(|f| f.radius_m), 3),
-                "m",
-            );
-            kv(&mut rows, "kinematic radius", o(dr.kinematic_radius_m, 3), "m");
-            kv(&mut rows, "yaw rate", n(dr.yaw_rate_deg_s, 2), "°/s");
-            kv(
-                &mut rows,
-                "overturned",
-                if dr.overturned { "yes" } else { "no" }.into(),
-                "",
-            );
-            kv(
-                &mut rows,
-                "energy balance error",
-                format!("{:.2e}", dr.energy_error_fraction),
-                "of the energy scale",
-            );
-            table(out, &["", "value", "unit"], &rows);
-            let _ = writeln!(out, "<p class=\"muted\">{}</p>", escape(&dr.fitted));
-        }
-        AnalysisDoc::Handling(h) => {
-            let mut rows = Vec::new();
-            kv(&mut rows, "scenario", h.scenario.clone(), "");
-            kv(&mut rows, "end", format!("{} at {:.2} s", h.end, h.end_time_s), "");
-            kv(
-                &mut rows,
-                "largest lateral acceleration",
-                format!(
-                    "{} ({} g) at {:.2} s",
-                    n(h.max_lateral_accel_m_s2, 2),
-                    n(h.max_lateral_accel_m_s2 / STANDARD_GRAVITY, 3),
-                    h.max_lateral_accel_time_s
-                ),
-                "m/s²",
-            );
-            kv(
-                &mut rows,
-                "least overturn margin",
-                format!(
-                    "{} at {:.2} s",
-                    n(h.min_overturn_margin, 3),
-                    h.min_overturn_margin_time_s
-                ),
-                "",
-            );
-            kv(
-                &mut rows,
-                "inner wheel lifts",
-                h.inner_wheel_lift_time_s.map_or("no".into(), |t| {
-                    format!("{} at {t:.2} s", h.inner_wheel_lift_wheel.as_deref().unwrap_or(""))
-                }),
-                "",
-            );
-            kv(
-                &mut rows,
-                "tips over",
-                h.tip_over_time_s.map_or("no".into(), |t| {
-                    format!("at {t:.2} s ({})", h.tip_over_cause.as_deref().unwrap_or(""))
-                }),
-                "",
-            );
-            if let Some(dist) = h.braking_distance_m {
-                kv(
-                    &mut rows,
-                    "braking distance, time",
-                    format!("{} m, {} s", n(dist, 2), o(h.braking_time_s, 2)),
-                    "",
-                );
-            }
-            kv(&mut rows, "largest speed", n(h.max_speed_m_s, 2), "m/s");
-            table(out, &["", "value", "unit"], &rows);
-        }
-        AnalysisDoc::Impact(i) => {
-            let mut rows = Vec::new();
-            kv(&mut rows, "scenario", i.scenario.clone(), "");
-            kv(&mut rows, "rolls to the", i.roll_to.clone(), "");
-            kv(
-                &mut rows,
-                "ROPS energy",
-                format!(
-                    "{} ({} × 1.75·M = {} J)",
-                    n(i.rops_energy_j, 0),
-                    n(i.rops_energy_over_oecd_side_load_energy, 2),
-                    n(i.oecd_side_load_energy_j, 0)
-                ),
-                "J",
-            );
-            kv(&mut rows, "ROPS peak deflection", n(i.rops_peak_deflection_m, 3), "m");
-            kv(&mut rows, "half-rolls", i.half_rolls.to_string(), "");
-            kv(
-                &mut rows,
-                "stops after the first ROPS impact",
-                match i.stops_after_first_rops_impact {
-                    Some(true) => "yes".into(),
-                    Some(false) => "no".into(),
-                    None => "no ROPS impact".into(),
-                },
-                "",
-            );
-            kv(&mut rows, "largest roll", n(i.max_roll_deg, 1), "°");
-            kv(
-                &mut rows,
-                "energy balance error",
-                i.energy_balance_error_fraction
-                    .map_or("—".into(), |e| format!("{:.2e}", e)),
-                "of the initial energy",
-            );
-            table(out, &["", "value", "unit"], &rows);
-            let pts: Vec<Vec<String>> = i
-                .points
-                .iter()
-                .filter(|p| p.energy_total_j > 0.0 || p.peak_force_n > 0.0)
-                .map(|p| {
-                    vec![
-                        escape(&p.name),
-                        escape(&p.kind),
-                        n(p.peak_force_n, 0),
-                        n(p.peak_deflection_m, 3),
-                        n(p.energy_total_j, 0),
-                    ]
-                })
-                .collect();
-            if !pts.is_empty() {
-                let _ = writeln!(out, "<h3>Contact points that touched</h3>");
-                table(
-                    out,
-                    &["point", "kind", "peak force, N", "peak deflection, m", "energy, J"],
-                    &pts,
-                );
-            }
-        }
+        })
+        .collect();
+    if !pts.is_empty() {
+        let _ = writeln!(out, "<h3>Contact points that touched</h3>");
+        table(
+            out,
+            &["point", "kind", "peak force, N", "peak deflection, m", "energy, J"],
+            &pts,
+        );
     }
 }
 
