@@ -311,14 +311,13 @@ impl Sim<'_> {
         self.model.mass * self.g * (b.g.y - self.datum)
     }
 
-    /// The vertices on the ground (within 1 µm), with where they touch.
-    fn touching(&self, b: &Body) -> Vec<(usize, Location)> {
-        (0..self.vertices.len())
-            .filter_map(|k| {
-                let loc = self.terrain.locate(&self.world(b, k));
-                (loc.distance <= 1e-6).then_some((k, loc))
-            })
-            .collect()
+    /// The vertices on the ground (within 1 µm), with where they touch, into `out`.
+    fn touching(&self, b: &Body, out: &mut Vec<(usize, Location)>) {
+        out.clear();
+        out.extend((0..self.vertices.len()).filter_map(|k| {
+            let loc = self.terrain.locate(&self.world(b, k));
+            (loc.distance <= 1e-6).then_some((k, loc))
+        }));
     }
 
     /// Power of the friction force of a sliding contact (positive when it
@@ -349,12 +348,20 @@ impl Sim<'_> {
 
     /// The motion that follows from rest or an impact with `touching` vertices on the ground:
     /// flight, one vertex (sticking or sliding), or `None` for rest on two or more.
-    fn choose_mode(&self, b: &Body, touching: &[(usize, Location)]) -> Option<Mode> {
+    /// `still` is a buffer (the vertices among them that do not separate).
+    fn choose_mode(
+        &self,
+        b: &Body,
+        touching: &[(usize, Location)],
+        still: &mut Vec<(usize, Location)>,
+    ) -> Option<Mode> {
         let sep = |k: usize, l: &Location| {
             let r = self.world(b, k) - b.g;
             point_velocity(&b.v, b.omega, &r).dot(&l.n)
         };
-        let still: Vec<(usize, Location)> = touching.iter().copied().filter(|(k, l)| sep(*k, l) <= 1e-6).collect();
+        still.clear();
+        still.extend(touching.iter().copied().filter(|(k, l)| sep(*k, l) <= 1e-6));
+        let still = &*still;
         if still.is_empty() {
             return Some(Mode::Flight);
         }
@@ -376,7 +383,7 @@ impl Sim<'_> {
         if ok_others(Mode::Flight, a, al) {
             return Some(Mode::Flight);
         }
-        for (k, l) in &still {
+        for (k, l) in still {
             let k = *k;
             let stick = Mode::Contact { v: k, slide: 0.0 };
             let (a, al, rn, rt) = self.accel(b, stick);
@@ -492,6 +499,11 @@ struct Run {
     rops_energy: f64,
     end: ImpactEndReason,
     slow_since: Option<f64>,
+    /// Buffers reused by every step: the touching vertices, those of them
+    /// that do not separate, the vertices in the ground at a step's start.
+    touching: Vec<(usize, Location)>,
+    still: Vec<(usize, Location)>,
+    ignore: Vec<bool>,
 }
 
 impl Run {
@@ -503,7 +515,11 @@ impl Run {
             omega: initial.roll_rate,
         };
         let mut anchor = Vector2::zeros();
-        let mode = sim.choose_mode(&b, &sim.touching(&b)).unwrap_or(Mode::Flight);
+        // Buffers of every step's touching vertices (sized for all of them: no allocation after this).
+        let n = sim.vertices.len();
+        let (mut touching, mut still) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        sim.touching(&b, &mut touching);
+        let mode = sim.choose_mode(&b, &touching, &mut still).unwrap_or(Mode::Flight);
         if let Mode::Contact { v, .. } = mode {
             anchor = sim.world(&b, v);
         }
@@ -528,6 +544,9 @@ impl Run {
             rops_energy: 0.0,
             end: ImpactEndReason::Duration,
             slow_since: None,
+            touching,
+            still,
+            ignore: vec![false; n],
         };
         if let Some(dt) = settings.output_interval {
             run.samples.push(sim.sample(0.0, &b, 0.0));
@@ -540,7 +559,7 @@ impl Run {
     /// contact, cut short at the first new contact (located by bisection).
     /// Returns the body, the step taken and the projection's work (the
     /// energy it took out).
-    fn step_to_first_contact(&self, sim: &Sim, h: f64) -> (Body, f64, f64) {
+    fn step_to_first_contact(&mut self, sim: &Sim, h: f64) -> (Body, f64, f64) {
         let (saved, mode, anchor) = (self.b, self.mode, &self.anchor);
         let projected = |step: f64| {
             let mut nb = sim.rk4(&saved, mode, step);
@@ -552,10 +571,11 @@ impl Run {
         let (nb, work) = projected(h);
         // Points already in the ground at the start of the step (within the
         // contact tolerance) are the impact loop's business, not the bisection's.
-        let ignore: Vec<bool> = (0..sim.vertices.len())
-            .map(|k| sim.terrain.distance(&sim.world(&saved, k)) < -1e-9)
-            .collect();
-        match sim.deepest(&nb, mode, &ignore) {
+        for (k, skip) in self.ignore.iter_mut().enumerate() {
+            *skip = sim.terrain.distance(&sim.world(&saved, k)) < -1e-9;
+        }
+        let ignore = &self.ignore;
+        match sim.deepest(&nb, mode, ignore) {
             Some((_, d)) if d < -1e-7 => {
                 let (mut lo, mut hi) = (0.0, h);
                 // 30 halvings locate the contact to 0.5 ms / 2³⁰, below a nanosecond.
@@ -563,7 +583,7 @@ impl Run {
                     let mid = 0.5 * (lo + hi);
                     let mut trial = sim.rk4(&saved, mode, mid);
                     sim.project(&mut trial, mode, anchor);
-                    match sim.deepest(&trial, mode, &ignore) {
+                    match sim.deepest(&trial, mode, ignore) {
                         Some((_, d)) if d < -1e-9 => hi = mid,
                         _ => lo = mid,
                     }
@@ -616,9 +636,10 @@ impl Run {
     fn strike_impacts(&mut self, sim: &Sim, restitution: f64) -> bool {
         let model = sim.model;
         let mut any_impact = false;
+        let mut touching = std::mem::take(&mut self.touching);
         for _ in 0..32 {
             let b = &mut self.b;
-            let touching = sim.touching(b);
+            sim.touching(b, &mut touching);
             let mut struck = None;
             let mut worst = -1e-6;
             for (k, l) in &touching {
@@ -676,6 +697,7 @@ impl Run {
                 after,
             });
         }
+        self.touching = touching;
         any_impact
     }
 
@@ -683,8 +705,9 @@ impl Run {
     /// transition within the contact (lift-off, stick ↔ slide, leaving the
     /// segment); rest when nothing moves the body on two or more points.
     fn choose_motion(&mut self, sim: &Sim, any_impact: bool) {
+        let mut touching = std::mem::take(&mut self.touching);
         let b = &self.b;
-        let touching = sim.touching(b);
+        sim.touching(b, &mut touching);
         let need_choice = any_impact || {
             match self.mode {
                 Mode::Flight => false,
@@ -701,13 +724,17 @@ impl Run {
             }
         };
         if !need_choice {
+            self.touching = touching;
             return;
         }
         let old = self.mode;
-        match sim.choose_mode(b, &touching) {
+        let mut still = std::mem::take(&mut self.still);
+        match sim.choose_mode(b, &touching, &mut still) {
             Some(m) => self.mode = m,
             None => self.stop_on(sim, &touching),
         }
+        self.touching = touching;
+        self.still = still;
         if let Mode::Contact { v, slide, .. } = self.mode {
             if old != self.mode || slide == 0.0 {
                 self.anchor = sim.world(&self.b, v);
