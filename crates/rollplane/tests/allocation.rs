@@ -32,6 +32,9 @@ fn the_roll_plane_integrations_allocate_nothing_per_step() {
     // Five more seconds are about 10 000 more steps: what they may add is the
     // growth of the result's lists (impacts, events: a doubling each, a few
     // dozen at most), not an allocation per step.
-    assert!(f10 - f5 <= 32, "force–deflection: {f5} allocations in 5 s, {f10} in 10 s");
+    assert!(
+        f10 - f5 <= 32,
+        "force–deflection: {f5} allocations in 5 s, {f10} in 10 s"
+    );
     assert!(i10 - i5 <= 32, "impulse model: {i5} allocations in 5 s, {i10} in 10 s");
 }
