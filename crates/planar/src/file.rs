@@ -161,85 +161,9 @@ impl Scenario {
         let mut c = Checker::new();
         c.schema(&f.schema, HANDLING_SCENARIO_SCHEMA);
         let deg = std::f64::consts::PI / 180.0;
-        // [soil]
-        let soil = match &f.soil {
-            None => TractionSoil::default_soil(),
-            Some(s) => {
-                let mut soil = match &s.preset {
-                    Some(p) => TractionSoil::preset(p).unwrap_or_else(|| {
-                        c.push(
-                            "soil.preset",
-                            format!("{p:?}"),
-                            format!("must be one of {}", TractionSoil::preset_names()),
-                        );
-                        TractionSoil::default_soil()
-                    }),
-                    None => TractionSoil::default_soil(),
-                };
-                if let Some(ci) = s.cone_index_kpa {
-                    soil.cone_index = ci * 1e3;
-                    if s.preset.is_none() {
-                        soil.name = "custom".into();
-                    }
-                }
-                if s.friction.is_some() {
-                    soil.friction = s.friction;
-                }
-                soil
-            }
-        };
-        // [steering]
+        let soil = soil(&mut c, &f);
         let zero = || PiecewiseLinear::constant(0.0);
-        let steering = match &f.steering {
-            None => Steering::Ackermann(zero()),
-            Some(s) => match s.mode.unwrap_or(SteeringMode::Ackermann) {
-                SteeringMode::Ackermann => {
-                    for (k, v) in [("left_deg", &s.left_deg), ("right_deg", &s.right_deg)] {
-                        if v.is_some() {
-                            c.push(
-                                format!("steering.{k}"),
-                                "(present)",
-                                "belongs to mode = \"individual\"; Ackermann steering takes angle_deg",
-                            );
-                        }
-                    }
-                    match &s.angle_deg {
-                        Some(rows) => Steering::Ackermann(
-                            PiecewiseLinear::checked(&mut c, "steering.angle_deg", rows, deg).unwrap_or_else(zero),
-                        ),
-                        None => {
-                            c.push("steering.angle_deg", "(missing)", "Ackermann steering needs angle_deg");
-                            Steering::Ackermann(zero())
-                        }
-                    }
-                }
-                SteeringMode::Individual => {
-                    if s.angle_deg.is_some() {
-                        c.push(
-                            "steering.angle_deg",
-                            "(present)",
-                            "belongs to mode = \"ackermann\"; individual steering takes left_deg and right_deg",
-                        );
-                    }
-                    let mut one = |k: &str, v: &Option<Vec<[f64; 2]>>| match v {
-                        Some(rows) => {
-                            PiecewiseLinear::checked(&mut c, &format!("steering.{k}"), rows, deg).unwrap_or_else(zero)
-                        }
-                        None => {
-                            c.push(
-                                format!("steering.{k}"),
-                                "(missing)",
-                                "individual steering needs both wheels",
-                            );
-                            zero()
-                        }
-                    };
-                    let left = one("left_deg", &s.left_deg);
-                    let right = one("right_deg", &s.right_deg);
-                    Steering::Individual { left, right }
-                }
-            },
-        };
+        let steering = steering(&mut c, &f, deg);
         // [braking]
         let braking = match &f.braking {
             None => Braking {
@@ -452,6 +376,89 @@ impl BrakingTests {
             source: f.source,
             surfaces,
         })
+    }
+}
+
+/// `[soil]`.
+fn soil(c: &mut Checker, f: &ScenarioFile) -> TractionSoil {
+    match &f.soil {
+        None => TractionSoil::default_soil(),
+        Some(s) => {
+            let mut soil = match &s.preset {
+                Some(p) => TractionSoil::preset(p).unwrap_or_else(|| {
+                    c.push(
+                        "soil.preset",
+                        format!("{p:?}"),
+                        format!("must be one of {}", TractionSoil::preset_names()),
+                    );
+                    TractionSoil::default_soil()
+                }),
+                None => TractionSoil::default_soil(),
+            };
+            if let Some(ci) = s.cone_index_kpa {
+                soil.cone_index = ci * 1e3;
+                if s.preset.is_none() {
+                    soil.name = "custom".into();
+                }
+            }
+            if s.friction.is_some() {
+                soil.friction = s.friction;
+            }
+            soil
+        }
+    }
+}
+
+/// `[steering]`.
+fn steering(c: &mut Checker, f: &ScenarioFile, deg: f64) -> Steering {
+    let zero = || PiecewiseLinear::constant(0.0);
+    match &f.steering {
+        None => Steering::Ackermann(zero()),
+        Some(s) => match s.mode.unwrap_or(SteeringMode::Ackermann) {
+            SteeringMode::Ackermann => {
+                for (k, v) in [("left_deg", &s.left_deg), ("right_deg", &s.right_deg)] {
+                    if v.is_some() {
+                        c.push(
+                            format!("steering.{k}"),
+                            "(present)",
+                            "belongs to mode = \"individual\"; Ackermann steering takes angle_deg",
+                        );
+                    }
+                }
+                match &s.angle_deg {
+                    Some(rows) => Steering::Ackermann(
+                        PiecewiseLinear::checked(c, "steering.angle_deg", rows, deg).unwrap_or_else(zero),
+                    ),
+                    None => {
+                        c.push("steering.angle_deg", "(missing)", "Ackermann steering needs angle_deg");
+                        Steering::Ackermann(zero())
+                    }
+                }
+            }
+            SteeringMode::Individual => {
+                if s.angle_deg.is_some() {
+                    c.push(
+                        "steering.angle_deg",
+                        "(present)",
+                        "belongs to mode = \"ackermann\"; individual steering takes left_deg and right_deg",
+                    );
+                }
+                let mut one = |k: &str, v: &Option<Vec<[f64; 2]>>| match v {
+                    Some(rows) => PiecewiseLinear::checked(c, &format!("steering.{k}"), rows, deg).unwrap_or_else(zero),
+                    None => {
+                        c.push(
+                            format!("steering.{k}"),
+                            "(missing)",
+                            "individual steering needs both wheels",
+                        );
+                        zero()
+                    }
+                };
+                let left = one("left_deg", &s.left_deg);
+                let right = one("right_deg", &s.right_deg);
+                Steering::Individual { left, right }
+            }
+        },
     }
 }
 

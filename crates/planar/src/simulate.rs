@@ -439,6 +439,129 @@ pub const MAX_STEPS: f64 = 1e7;
 /// Event location: the bracket of an event in time, s.
 const EVENT_RESOLUTION: f64 = 1e-10;
 
+/// The run's events and summary as they accumulate.
+struct Journal {
+    events: Vec<HandlingEvent>,
+    summary: Summary,
+    /// Each wheel's side (which wheel is the inner one).
+    sides: [Side; 4],
+}
+
+impl Journal {
+    fn new(sides: [Side; 4]) -> Self {
+        Journal {
+            events: Vec::new(),
+            summary: Summary {
+                max_lateral_acceleration: 0.0,
+                time_of_max_lateral_acceleration: 0.0,
+                min_overturn_margin: f64::INFINITY,
+                time_of_min_margin: 0.0,
+                inner_wheel_lift: None,
+                first_wheel_lift: None,
+                tip_over: None,
+                braking: None,
+                max_speed: 0.0,
+                final_speed: 0.0,
+                distance: 0.0,
+                max_yaw_rate: 0.0,
+                max_sideslip: 0.0,
+                final_rear_axle_radius: None,
+                final_kinematic_radius: None,
+            },
+            sides,
+        }
+    }
+
+    /// Records an event; returns how it ends the run, if it does.
+    fn record(&mut self, kind: HandlingEventKind, t: f64, y: &State, e: &Evaluation) -> Option<HandlingEndReason> {
+        // The forward speed's zero is a standstill only with the rest of
+        // the motion at rest too.
+        let kind = match kind {
+            HandlingEventKind::Stopped if y[1].abs() > REST_LATERAL_SPEED || y[2].abs() > REST_YAW_RATE => {
+                HandlingEventKind::SpinOut
+            }
+            k => k,
+        };
+        self.events.push(HandlingEvent {
+            time: t,
+            kind,
+            lateral_acceleration: e.a_y,
+            speed: y[0].hypot(y[1]),
+        });
+        match kind {
+            HandlingEventKind::WheelLift { wheel } => {
+                let lift = WheelLift {
+                    time: t,
+                    wheel,
+                    lateral_acceleration: e.a_y,
+                };
+                if self.summary.first_wheel_lift.is_none() {
+                    self.summary.first_wheel_lift = Some(lift.clone());
+                }
+                // Inner: on the side the lateral acceleration points to.
+                let inner = if e.a_y > 0.0 { Side::Left } else { Side::Right };
+                if self.summary.inner_wheel_lift.is_none() && e.a_y != 0.0 && self.sides[wheel] == inner {
+                    self.summary.inner_wheel_lift = Some(lift);
+                }
+                None
+            }
+            HandlingEventKind::TipOver { cause } => {
+                self.summary.tip_over = Some(TipOver {
+                    time: t,
+                    cause,
+                    lateral_acceleration: e.a_y,
+                    longitudinal_acceleration: e.a_x,
+                });
+                Some(HandlingEndReason::TipOver)
+            }
+            HandlingEventKind::Stopped => Some(HandlingEndReason::Stopped),
+            HandlingEventKind::SpinOut => Some(HandlingEndReason::SpinOut),
+            _ => None,
+        }
+    }
+
+    /// Records the events of one instant; the first that ends the run ends it.
+    fn record_all(
+        &mut self,
+        end: &mut HandlingEndReason,
+        kinds: &[HandlingEventKind],
+        t: f64,
+        y: &State,
+        e: &Evaluation,
+    ) {
+        for &kind in kinds {
+            if *end != HandlingEndReason::Completed {
+                break;
+            }
+            if let Some(r) = self.record(kind, t, y, e) {
+                *end = r;
+            }
+        }
+    }
+}
+
+impl Summary {
+    /// The extremes so far, with the state at `t`.
+    fn track(&mut self, t: f64, y: &State, e: &Evaluation, limit: &OverturnLimit) {
+        let ay = e.a_y.abs();
+        if ay > self.max_lateral_acceleration {
+            self.max_lateral_acceleration = ay;
+            self.time_of_max_lateral_acceleration = t;
+        }
+        let m = limit.margin(e.a_y);
+        if m < self.min_overturn_margin {
+            self.min_overturn_margin = m;
+            self.time_of_min_margin = t;
+        }
+        self.max_speed = self.max_speed.max(y[0].hypot(y[1]));
+        self.max_yaw_rate = self.max_yaw_rate.max(y[2].abs());
+        // Near standstill atan(v/u) says nothing about the handling.
+        if y[0] > 0.5 {
+            self.max_sideslip = self.max_sideslip.max(y[1].atan2(y[0]).abs());
+        }
+    }
+}
+
 struct Integrator<'a> {
     veh: &'a Vehicle,
     s: &'a Scenario,
@@ -713,24 +836,7 @@ impl Integrator<'_> {
         let mut p = veh.step_inputs(s, t);
         let (mut e, mut inp) = self.eval(t, &y, &p)?;
         let mut samples = vec![self.sample(t, &y, &e, &inp)];
-        let mut events: Vec<HandlingEvent> = Vec::new();
-        let mut summary = Summary {
-            max_lateral_acceleration: 0.0,
-            time_of_max_lateral_acceleration: 0.0,
-            min_overturn_margin: f64::INFINITY,
-            time_of_min_margin: 0.0,
-            inner_wheel_lift: None,
-            first_wheel_lift: None,
-            tip_over: None,
-            braking: None,
-            max_speed: 0.0,
-            final_speed: 0.0,
-            distance: 0.0,
-            max_yaw_rate: 0.0,
-            max_sideslip: 0.0,
-            final_rear_axle_radius: None,
-            final_kinematic_radius: None,
-        };
+        let mut log = Journal::new(veh.layout.side);
         let braking_start = s.braking_start();
         let mut braking_start_distance = 0.0;
         let mut end = HandlingEndReason::Completed;
@@ -738,117 +844,20 @@ impl Integrator<'_> {
         let mut shortened_steps = 0usize;
         let mut next_output = s.output_interval;
 
-        let track = |summary: &mut Summary, t: f64, y: &State, e: &Evaluation, limit: &OverturnLimit| {
-            let ay = e.a_y.abs();
-            if ay > summary.max_lateral_acceleration {
-                summary.max_lateral_acceleration = ay;
-                summary.time_of_max_lateral_acceleration = t;
-            }
-            let m = limit.margin(e.a_y);
-            if m < summary.min_overturn_margin {
-                summary.min_overturn_margin = m;
-                summary.time_of_min_margin = t;
-            }
-            summary.max_speed = summary.max_speed.max(y[0].hypot(y[1]));
-            summary.max_yaw_rate = summary.max_yaw_rate.max(y[2].abs());
-            // Near standstill atan(v/u) says nothing about the handling.
-            if y[0] > 0.5 {
-                summary.max_sideslip = summary.max_sideslip.max(y[1].atan2(y[0]).abs());
-            }
-        };
-        track(&mut summary, t, &y, &e, self.limit);
-
-        // Records an event; returns how it ends the run, if it does.
-        let record = |events: &mut Vec<HandlingEvent>,
-                      summary: &mut Summary,
-                      kind: HandlingEventKind,
-                      t: f64,
-                      y: &State,
-                      e: &Evaluation|
-         -> Option<HandlingEndReason> {
-            // The forward speed's zero is a standstill only with the rest of
-            // the motion at rest too.
-            let kind = match kind {
-                HandlingEventKind::Stopped if y[1].abs() > REST_LATERAL_SPEED || y[2].abs() > REST_YAW_RATE => {
-                    HandlingEventKind::SpinOut
-                }
-                k => k,
-            };
-            events.push(HandlingEvent {
-                time: t,
-                kind,
-                lateral_acceleration: e.a_y,
-                speed: y[0].hypot(y[1]),
-            });
-            match kind {
-                HandlingEventKind::WheelLift { wheel } => {
-                    let lift = WheelLift {
-                        time: t,
-                        wheel,
-                        lateral_acceleration: e.a_y,
-                    };
-                    if summary.first_wheel_lift.is_none() {
-                        summary.first_wheel_lift = Some(lift.clone());
-                    }
-                    // Inner: on the side the lateral acceleration points to.
-                    let inner = if e.a_y > 0.0 { Side::Left } else { Side::Right };
-                    if summary.inner_wheel_lift.is_none() && e.a_y != 0.0 && veh.layout.side[wheel] == inner {
-                        summary.inner_wheel_lift = Some(lift);
-                    }
-                    None
-                }
-                HandlingEventKind::TipOver { cause } => {
-                    summary.tip_over = Some(TipOver {
-                        time: t,
-                        cause,
-                        lateral_acceleration: e.a_y,
-                        longitudinal_acceleration: e.a_x,
-                    });
-                    Some(HandlingEndReason::TipOver)
-                }
-                HandlingEventKind::Stopped => Some(HandlingEndReason::Stopped),
-                HandlingEventKind::SpinOut => Some(HandlingEndReason::SpinOut),
-                _ => None,
-            }
-        };
-        // Records the events of one instant; the first that ends the run ends it.
-        let record_all = |events: &mut Vec<HandlingEvent>,
-                          summary: &mut Summary,
-                          end: &mut HandlingEndReason,
-                          kinds: &[HandlingEventKind],
-                          t: f64,
-                          y: &State,
-                          e: &Evaluation| {
-            for &kind in kinds {
-                if *end != HandlingEndReason::Completed {
-                    break;
-                }
-                if let Some(r) = record(events, summary, kind, t, y, e) {
-                    *end = r;
-                }
-            }
-        };
+        log.summary.track(t, &y, &e, self.limit);
 
         // Braking from t = 0.
         if braking_start == Some(0.0) {
-            summary.braking = Some(BrakingResult {
+            log.summary.braking = Some(BrakingResult {
                 start: 0.0,
                 speed_at_start: y[0],
                 distance: None,
                 time: None,
             });
-            record(&mut events, &mut summary, HandlingEventKind::BrakingStart, t, &y, &e);
+            log.record(HandlingEventKind::BrakingStart, t, &y, &e);
         }
         if let Some(cause) = self.flags(&y, &e).tip {
-            record_all(
-                &mut events,
-                &mut summary,
-                &mut end,
-                &[HandlingEventKind::TipOver { cause }],
-                t,
-                &y,
-                &e,
-            );
+            log.record_all(&mut end, &[HandlingEventKind::TipOver { cause }], t, &y, &e);
         }
 
         // Steps are counted from the last breakpoint (or event), so that time
@@ -905,7 +914,7 @@ impl Integrator<'_> {
             y = next.y;
             e = next.e;
             inp = next.inp;
-            record_all(&mut events, &mut summary, &mut end, &next.events, t, &y, &e);
+            log.record_all(&mut end, &next.events, t, &y, &e);
             if end == HandlingEndReason::Completed && at_breakpoint {
                 // New input pieces; an input step may itself trigger events here.
                 p = veh.step_inputs(s, t);
@@ -914,28 +923,28 @@ impl Integrator<'_> {
                     let kinds = self.flags(&y, &e).changes(&self.flags(&y, &er));
                     e = er;
                     inp = ir;
-                    record_all(&mut events, &mut summary, &mut end, &kinds, t, &y, &e);
+                    log.record_all(&mut end, &kinds, t, &y, &e);
                 } else {
                     let kinds = [HandlingEventKind::TipOver {
                         cause: TipOverCause::LostSupport,
                     }];
-                    record_all(&mut events, &mut summary, &mut end, &kinds, t, &y, &e);
+                    log.record_all(&mut end, &kinds, t, &y, &e);
                 }
                 if end == HandlingEndReason::Completed && braking_start == Some(t) {
                     braking_start_distance = y[6];
-                    summary.braking = Some(BrakingResult {
+                    log.summary.braking = Some(BrakingResult {
                         start: t,
                         speed_at_start: y[0],
                         distance: None,
                         time: None,
                     });
-                    record(&mut events, &mut summary, HandlingEventKind::BrakingStart, t, &y, &e);
+                    log.record(HandlingEventKind::BrakingStart, t, &y, &e);
                 }
             }
-            if let (Some(b), HandlingEndReason::Stopped) = (&mut summary.braking, end) {
+            if let (Some(b), HandlingEndReason::Stopped) = (&mut log.summary.braking, end) {
                 b.time = Some(t - b.start);
             }
-            track(&mut summary, t, &y, &e, self.limit);
+            log.summary.track(t, &y, &e, self.limit);
             if event_here || t >= next_output - 1e-9 * h_nom || end != HandlingEndReason::Completed || t >= t_end {
                 samples.push(self.sample(t, &y, &e, &inp));
                 while next_output <= t + 1e-9 * h_nom {
@@ -943,34 +952,34 @@ impl Integrator<'_> {
                 }
             }
         }
-        if let Some(b) = &mut summary.braking {
+        if let Some(b) = &mut log.summary.braking {
             if b.time.is_some() {
                 b.distance = Some(y[6] - braking_start_distance);
             }
         }
-        summary.final_speed = y[0].hypot(y[1]);
-        summary.distance = y[6];
+        log.summary.final_speed = y[0].hypot(y[1]);
+        log.summary.distance = y[6];
         // Turning: a yaw rate above 0.001 rad/s (a radius below about a kilometre).
         if y[2].abs() > 1e-3 {
             let rear = (y[0] + y[2] * veh.cog.y).hypot(y[1] - y[2] * veh.cog.x);
-            summary.final_rear_axle_radius = Some(rear / y[2].abs());
+            log.summary.final_rear_axle_radius = Some(rear / y[2].abs());
         }
         if let Steering::Ackermann(a) = &s.steering {
             let d = a.value(t);
             if d.abs() > 1e-9 {
-                summary.final_kinematic_radius = Some(veh.wheelbase / d.tan().abs());
+                log.summary.final_kinematic_radius = Some(veh.wheelbase / d.tan().abs());
             }
         }
-        if summary.min_overturn_margin == f64::INFINITY {
-            summary.min_overturn_margin = 1.0;
+        if log.summary.min_overturn_margin == f64::INFINITY {
+            log.summary.min_overturn_margin = 1.0;
         }
         Ok(HandlingRun {
             scenario: s.name.clone(),
             samples,
-            events,
+            events: log.events,
             end,
             end_time: t,
-            summary,
+            summary: log.summary,
             limit: self.limit.clone(),
             tip_over_rule: match self.criterion {
                 Some(c) => format!(

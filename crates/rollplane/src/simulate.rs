@@ -1088,19 +1088,7 @@ pub fn simulate(
     };
     // Initial solution: no deflection rate yet (a very long "previous step").
     run.derivative(&y, &pose, 1e9, 0.0)?;
-    // A point loaded at the start carries the friction that holds it (static),
-    // limited to μ_max, rather than building up from zero.
-    for (i, st) in run.points.iter_mut().enumerate() {
-        if st.fn_ > 0.0 {
-            let soil = &terrain.soils[st.soil_index];
-            let mu_max = match model.points[i].kind {
-                PointKind::Tyre | PointKind::TyreSide => soil.tyre_friction,
-                _ => soil.friction,
-            };
-            // Holding the weight, the ground force is vertical: F_t / F_n = t_z / n_z.
-            st.mu = (st.tangent.y / st.normal.y.max(1e-9)).clamp(-mu_max, mu_max);
-        }
-    }
+    hold_initial_friction(model, terrain, &mut run.points);
     // Solve again with that friction. The work of the contacts counts from
     // the unstressed state, so the elastic energy of the initial deflections
     // is part of the initial energy.
@@ -1247,31 +1235,7 @@ pub fn simulate(
     }
     let e_end = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
     let absorbed = run.absorbed();
-    let points: Vec<PointResult> = model
-        .points
-        .iter()
-        .zip(&run.points)
-        .map(|(p, s)| PointResult {
-            name: p.name.clone(),
-            kind: p.kind,
-            peak_normal_force: s.peak_fn,
-            peak_force: s.peak_force,
-            peak_lateral_deflection: s.peak_xi[0],
-            peak_vertical_deflection: s.peak_xi[1],
-            peak_deflection: s.peak_delta,
-            permanent_set: [s.lat.xi_set, s.vert.xi_set],
-            peak_soil_penetration: s.peak_w,
-            energy_lateral: s.work[0],
-            energy_vertical: s.work[1],
-            energy_soil: s.work[2],
-            energy_friction: s.work[3],
-            energy_total: s.work.iter().sum(),
-            first_contact: s.first_contact,
-            beyond_characteristic: [(&p.lateral, s.peak_xi[0]), (&p.vertical, s.peak_xi[1])]
-                .iter()
-                .any(|(c, xi)| !c.rigid && c.last_breakpoint() > 0.0 && *xi > c.last_breakpoint() * (1.0 + 1e-9)),
-        })
-        .collect();
+    let points = point_results(model, &run.points);
     let rops_peak_deflection = points
         .iter()
         .filter(|p| p.kind == PointKind::Rops)
@@ -1303,4 +1267,49 @@ pub fn simulate(
         stiff_contact_steps: run.diagnostics[3],
         steps_used: [settings.step_before_impact, settings.step_after_impact],
     })
+}
+
+/// Each contact point's peaks, set and energies at the end of a run.
+fn point_results(model: &RollPlaneModel, states: &[PointState]) -> Vec<PointResult> {
+    model
+        .points
+        .iter()
+        .zip(states)
+        .map(|(p, s)| PointResult {
+            name: p.name.clone(),
+            kind: p.kind,
+            peak_normal_force: s.peak_fn,
+            peak_force: s.peak_force,
+            peak_lateral_deflection: s.peak_xi[0],
+            peak_vertical_deflection: s.peak_xi[1],
+            peak_deflection: s.peak_delta,
+            permanent_set: [s.lat.xi_set, s.vert.xi_set],
+            peak_soil_penetration: s.peak_w,
+            energy_lateral: s.work[0],
+            energy_vertical: s.work[1],
+            energy_soil: s.work[2],
+            energy_friction: s.work[3],
+            energy_total: s.work.iter().sum(),
+            first_contact: s.first_contact,
+            beyond_characteristic: [(&p.lateral, s.peak_xi[0]), (&p.vertical, s.peak_xi[1])]
+                .iter()
+                .any(|(c, xi)| !c.rigid && c.last_breakpoint() > 0.0 && *xi > c.last_breakpoint() * (1.0 + 1e-9)),
+        })
+        .collect()
+}
+
+/// A point loaded at the start carries the friction that holds it (static),
+/// limited to μ_max, rather than building up from zero.
+fn hold_initial_friction(model: &RollPlaneModel, terrain: &TerrainProfile, points: &mut [PointState]) {
+    for (i, st) in points.iter_mut().enumerate() {
+        if st.fn_ > 0.0 {
+            let soil = &terrain.soils[st.soil_index];
+            let mu_max = match model.points[i].kind {
+                PointKind::Tyre | PointKind::TyreSide => soil.tyre_friction,
+                _ => soil.friction,
+            };
+            // Holding the weight, the ground force is vertical: F_t / F_n = t_z / n_z.
+            st.mu = (st.tangent.y / st.normal.y.max(1e-9)).clamp(-mu_max, mu_max);
+        }
+    }
 }
