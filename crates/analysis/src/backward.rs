@@ -7,6 +7,12 @@ use serde::Deserialize;
 
 use crate::AnalysisError;
 
+/// The library's domain keys and the options that set them.
+pub const OPTION_KEYS: &[crate::OptionKey] = &[
+    crate::option_key("backward.drawbar_height", "drawbar_height_m", crate::same),
+    crate::option_key("general.gravity", "gravity_m_s2", crate::same),
+];
+
 /// Options of `overturn backward`, with the flags' names, units and defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]

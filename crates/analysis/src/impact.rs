@@ -11,6 +11,14 @@ use serde::Deserialize;
 
 use crate::{AnalysisError, ScenarioText};
 
+/// The library's domain keys and the options that set them.
+pub const OPTION_KEYS: &[crate::OptionKey] = &[
+    crate::option_key("impact.step_before", "step_before_s", crate::same),
+    crate::option_key("impact.step_after", "step_after_s", crate::same),
+    crate::option_key("impact.duration", "duration_s", crate::same),
+    crate::option_key("impact.restitution", "restitution", crate::same),
+];
+
 /// Side the tractor rolls to (`--roll-to`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -31,6 +31,8 @@ use serde::Serialize;
 
 pub mod backward;
 pub mod ballast;
+pub mod check;
+pub mod cog;
 pub mod drive;
 pub mod handling;
 pub mod impact;
@@ -140,6 +142,34 @@ impl AnalysisError {
             AnalysisError::Invalid(_) | AnalysisError::Option(_) | AnalysisError::Problems { .. }
         )
     }
+
+    /// The key, value and constraint of the (first) problem, where the error
+    /// has them as values: an invalid option, a validation problem, or a
+    /// library's invalid-value error (rigid3d, stability, roll-plane).
+    pub fn problem(&self) -> Option<Problem> {
+        match self {
+            AnalysisError::Option(p) => Some(p.clone()),
+            AnalysisError::Problems { problems, .. } => problems.first().cloned(),
+            AnalysisError::Invalid(_) => None,
+            AnalysisError::Failed(b) => {
+                if let Some(overturn_rigid3d::Rigid3dError::Invalid(p)) = b.downcast_ref() {
+                    return Some(p.clone());
+                }
+                if let Some(overturn_stability::StabilityError::InvalidOption {
+                    option,
+                    value,
+                    constraint,
+                }) = b.downcast_ref()
+                {
+                    return Some(Problem::new(option, value, constraint.clone()));
+                }
+                if let Some(overturn_rollplane::RollPlaneError::Invalid { key, value, constraint }) = b.downcast_ref() {
+                    return Some(Problem::new(key, value, constraint.clone()));
+                }
+                None
+            }
+        }
+    }
 }
 
 macro_rules! failed_from {
@@ -235,11 +265,19 @@ pub fn document_reading(
             if let Reads::Paths(p) = reads {
                 o.parts = statics::parts_for_paths(p);
             }
-            statics::run(tractor, &o)?.to_value()
+            statics::run(tractor, &o)
+                .map_err(|e| rename_options(e, statics::OPTION_KEYS))?
+                .to_value()
         }
-        Analysis::Turn => turn::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
-        Analysis::Backward => backward::run(tractor, &options_from_table(analysis, options)?)?.to_value(),
-        Analysis::Scale => scale::run(tractor, &options_from_table(analysis, options)?, None)?.to_value(),
+        Analysis::Turn => turn::run(tractor, &options_from_table(analysis, options)?)
+            .map_err(|e| rename_options(e, turn::OPTION_KEYS))?
+            .to_value(),
+        Analysis::Backward => backward::run(tractor, &options_from_table(analysis, options)?)
+            .map_err(|e| rename_options(e, backward::OPTION_KEYS))?
+            .to_value(),
+        Analysis::Scale => scale::run(tractor, &options_from_table(analysis, options)?, None)
+            .map_err(|e| rename_options(e, scale::OPTION_KEYS))?
+            .to_value(),
         Analysis::Tilt => tilt::run(tractor, &options_from_table(analysis, options)?)
             .map_err(|e| rename_rigid3d(e, tilt::OPTION_KEYS))?
             .to_value(),
@@ -247,7 +285,9 @@ pub fn document_reading(
             .map_err(|e| rename_rigid3d(e, drive::OPTION_KEYS))?
             .to_value(),
         Analysis::Handling => handling::run(tractor, &options_from_table(analysis, options)?, scenario)?.to_value(),
-        Analysis::Impact => impact::run(tractor, &options_from_table(analysis, options)?, scenario)?.to_value(),
+        Analysis::Impact => impact::run(tractor, &options_from_table(analysis, options)?, scenario)
+            .map_err(|e| rename_options(e, impact::OPTION_KEYS))?
+            .to_value(),
     })
 }
 
@@ -333,6 +373,58 @@ pub fn rename_rigid3d(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
         },
         Err(b) => AnalysisError::Failed(b),
     }
+}
+
+/// [`rename_rigid3d`] for the stability and roll-plane libraries too: an
+/// invalid-option error with a domain key that an option sets
+/// (`static.heading_step` in rad) becomes an invalid option with that
+/// option's key and unit (`heading_step_deg` in degrees); other errors are kept.
+pub fn rename_options(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
+    let AnalysisError::Failed(b) = e else {
+        return e;
+    };
+    let renamed = |key: &str, value: String, constraint: String| {
+        keys.iter().find(|k| k.domain == key).map(|k| {
+            let value = match value.parse::<f64>() {
+                Ok(v) => (k.to_option_unit)(v).to_string(),
+                Err(_) => value.clone(),
+            };
+            AnalysisError::option(k.option, value, constraint.clone())
+        })
+    };
+    let b = match b.downcast::<overturn_stability::StabilityError>() {
+        Ok(s) => {
+            return match *s {
+                overturn_stability::StabilityError::InvalidOption {
+                    option,
+                    value,
+                    constraint,
+                } => renamed(&option, value.clone(), constraint.clone()).unwrap_or_else(|| {
+                    AnalysisError::failed(overturn_stability::StabilityError::InvalidOption {
+                        option,
+                        value,
+                        constraint,
+                    })
+                }),
+                other => AnalysisError::failed(other),
+            }
+        }
+        Err(b) => b,
+    };
+    let b = match b.downcast::<overturn_rollplane::RollPlaneError>() {
+        Ok(r) => {
+            return match *r {
+                overturn_rollplane::RollPlaneError::Invalid { key, value, constraint } => {
+                    renamed(&key, value.clone(), constraint.clone()).unwrap_or_else(|| {
+                        AnalysisError::failed(overturn_rollplane::RollPlaneError::Invalid { key, value, constraint })
+                    })
+                }
+                other => AnalysisError::failed(other),
+            }
+        }
+        Err(b) => b,
+    };
+    rename_rigid3d(AnalysisError::Failed(b), keys)
 }
 
 /// `Ok` for a finite number, else an option error.

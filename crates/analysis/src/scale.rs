@@ -7,6 +7,15 @@ use serde::Deserialize;
 
 use crate::AnalysisError;
 
+/// The library's domain keys and the options that set them.
+pub const OPTION_KEYS: &[crate::OptionKey] = &[
+    crate::option_key("scale.n", "scale", crate::same),
+    crate::option_key("scale.material", "material", crate::same),
+    crate::option_key("scale.density", "density_kg_m3", crate::same),
+    crate::option_key("scale.infill", "infill", crate::same),
+    crate::option_key("scale.model_mass", "model_mass_kg", crate::same),
+];
+
 /// Options of `overturn scale`, with the flags' names, units and defaults. The
 /// measured miniature (`--measured FILE`) is a tractor, passed to [`run`].
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]

@@ -8,6 +8,14 @@ use serde::Deserialize;
 
 use crate::{finite, AnalysisError};
 
+/// The library's domain keys and the options that set them.
+pub const OPTION_KEYS: &[crate::OptionKey] = &[
+    crate::option_key("static.heading_step", "heading_step_deg", f64::to_degrees),
+    crate::option_key("static.curve_step", "curve_step_deg", f64::to_degrees),
+    crate::option_key("general.max_slope", "max_slope_deg", f64::to_degrees),
+    crate::option_key("general.gravity", "gravity_m_s2", crate::same),
+];
+
 /// Options of `overturn static`, with the flags' names, units and defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -8,6 +8,13 @@ use serde::Deserialize;
 
 use crate::{heading_needs_slope, AnalysisError};
 
+/// The library's domain keys and the options that set them.
+pub const OPTION_KEYS: &[crate::OptionKey] = &[
+    crate::option_key("turn.slope", "slope_deg", f64::to_degrees),
+    crate::option_key("turn.heading", "heading_deg", f64::to_degrees),
+    crate::option_key("general.gravity", "gravity_m_s2", crate::same),
+];
+
 /// Options of `overturn turn`, with the flags' names, units and defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]

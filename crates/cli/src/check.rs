@@ -19,9 +19,9 @@ pub struct Args {
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let t = crate::input::tractor(&a.tractor, &a.positions)?;
-    let doc = overturn_report::check::document(&t);
+    let r = overturn_analysis::check::run(&t);
     emit_document(
-        &doc,
+        &r.doc,
         overturn_report::check::SCHEMA,
         overturn_report::check::text,
         Vec::new,

@@ -2,8 +2,6 @@
 
 use std::path::PathBuf;
 
-use overturn_stability::cog;
-
 use crate::output::{emit_document, OutputArgs};
 
 /// Centre of gravity from weighings (`overturn.weighing.v1`): level and any
@@ -19,10 +17,9 @@ pub struct Args {
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let r = crate::input::weighing(&a.weighings)?;
-    let e = cog::from_weighings(&r)?;
-    let doc = overturn_report::cog::document(&r, &e);
+    let doc = overturn_analysis::cog::run(&r)?;
     emit_document(
-        &doc,
+        &doc.doc,
         overturn_report::cog::SCHEMA,
         overturn_report::cog::text,
         Vec::new,

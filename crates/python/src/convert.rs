@@ -1,0 +1,160 @@
+//! Python values to TOML (options, files given as dicts) and JSON documents to
+//! Python values.
+//!
+//! The array rule (documented in python/README.md): a JSON array whose items
+//! are all numbers becomes a 1-D numpy `float64` array, an array of equally
+//! long, non-empty arrays of numbers a 2-D one; every other array (objects,
+//! strings, mixed items, nulls, empty) stays a list. Numbers outside arrays
+//! are `int` where the document has an integer and `float` otherwise, so a
+//! document read back with `json.loads` compares equal item by item.
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde_json::Value;
+
+/// A Python value as TOML; `None` (Python's `None`) means "not given".
+pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::Value>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Some(toml::Value::Boolean(obj.extract()?)));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return Ok(Some(toml::Value::Integer(obj.extract()?)));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Some(toml::Value::Float(obj.extract()?)));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Some(toml::Value::String(s.to_cow()?.into_owned())));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        return Ok(Some(toml::Value::Table(dict_to_table(d, what)?)));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for (i, item) in obj.try_iter()?.enumerate() {
+            let item = item?;
+            match py_to_toml(&item, &format!("{what}[{i}]"))? {
+                Some(v) => items.push(v),
+                None => return Err(PyTypeError::new_err(format!("{what}[{i}]: None cannot be an item of a list"))),
+            }
+        }
+        return Ok(Some(toml::Value::Array(items)));
+    }
+    // numpy arrays and scalars, os.PathLike.
+    if obj.hasattr("tolist")? && obj.hasattr("ndim")? {
+        return py_to_toml(&obj.call_method0("tolist")?, what);
+    }
+    if obj.hasattr("__fspath__")? {
+        return py_to_toml(&obj.call_method0("__fspath__")?, what);
+    }
+    if obj.hasattr("__index__")? {
+        return Ok(Some(toml::Value::Integer(obj.extract()?)));
+    }
+    if obj.hasattr("__float__")? {
+        return Ok(Some(toml::Value::Float(obj.extract()?)));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{what}: a {} cannot be written to a TOML file (give a bool, int, float, str, list or dict)",
+        obj.get_type().name()?
+    )))
+}
+
+/// A dict with string keys as a TOML table (items that are `None` left out).
+pub fn dict_to_table(d: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table> {
+    let mut t = toml::Table::new();
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err(format!("{what}: every key must be a str, not {k}")))?;
+        let path = if what.is_empty() { key.clone() } else { format!("{what}.{key}") };
+        if let Some(v) = py_to_toml(&v, &path)? {
+            t.insert(key, v);
+        }
+    }
+    Ok(t)
+}
+
+/// A TOML value as plain Python (dicts, lists, str, int, float, bool; dates as str).
+pub fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::String(s) => PyString::new(py, s).into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => PyFloat::new(py, *f).into_any(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
+        toml::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(toml_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, toml_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn number_to_py<'py>(py: Python<'py>, n: &serde_json::Number) -> PyResult<Bound<'py, PyAny>> {
+    Ok(if let Some(i) = n.as_i64() {
+        i.into_pyobject(py)?.into_any()
+    } else if let Some(u) = n.as_u64() {
+        u.into_pyobject(py)?.into_any()
+    } else {
+        PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any()
+    })
+}
+
+fn numbers(a: &[Value]) -> Option<Vec<f64>> {
+    if a.is_empty() {
+        return None;
+    }
+    a.iter().map(|x| x.as_number().and_then(|n| n.as_f64())).collect()
+}
+
+/// A JSON value as Python: with `arrays`, numeric arrays as numpy arrays (the
+/// rule in the module's documentation); without, plain lists (what `json.load` gives).
+pub fn json_to_py<'py>(py: Python<'py>, v: &Value, arrays: bool) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => number_to_py(py, n)?,
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            if arrays {
+                if let Some(x) = numbers(a) {
+                    return Ok(PyArray1::from_vec(py, x).into_any());
+                }
+                let rows: Option<Vec<Vec<f64>>> = a.iter().map(|r| r.as_array().and_then(|r| numbers(r))).collect();
+                if let Some(rows) = rows {
+                    if !rows.is_empty() && rows.iter().all(|r| r.len() == rows[0].len()) {
+                        if let Ok(m) = PyArray2::from_vec2(py, &rows) {
+                            return Ok(m.into_any());
+                        }
+                    }
+                }
+            }
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x, arrays)?)?;
+            }
+            l.into_any()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x, arrays)?)?;
+            }
+            d.into_any()
+        }
+    })
+}

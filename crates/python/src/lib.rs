@@ -1,0 +1,538 @@
+//! # overturn-python
+//!
+//! The extension module `overturn._native` of the Python package `overturn`
+//! (python/): a front end like the command line, over the same code path
+//! (`overturn_analysis`, `overturn_study`). Keyword arguments become the
+//! analysis's options table (the study file's option names: `increment_deg`,
+//! `radius_m`, `side`), the returned JSON document becomes Python values
+//! ([`convert`]), errors become the package's exceptions ([`errors`]). The GIL
+//! is released while an analysis or a study runs.
+//!
+//! The Python API, its units and its types are documented in the package
+//! (`python/overturn/__init__.py`, the stubs and python/README.md).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use overturn_analysis::{Analysis, ScenarioText};
+use overturn_model::configuration::is_configuration;
+use overturn_model::error::parse_toml;
+use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+mod convert;
+mod errors;
+mod options;
+mod study;
+
+/// Read a file as text; a missing or unreadable file is an `InputError` naming it
+/// (the command line's message).
+fn read_text(py: Python<'_>, path: &Path) -> PyResult<String> {
+    std::fs::read_to_string(path).map_err(|e| {
+        let p = Problem::new("path", format!("{:?}", path.display().to_string()), format!("cannot read it: {e}"));
+        errors::input_error(py, format!("cannot read {}: {e}", path.display()), Some(&p))
+    })
+}
+
+/// A path from a str or an os.PathLike.
+fn path_arg(obj: &Bound<'_, PyAny>) -> PyResult<std::path::PathBuf> {
+    let p = obj
+        .py()
+        .import("os")?
+        .getattr("fspath")?
+        .call1((obj,))
+        .map_err(|_| PyTypeError::new_err("expected a path (str or os.PathLike)"))?;
+    Ok(std::path::PathBuf::from(p.extract::<String>()?))
+}
+
+/// Where a tractor came from, enough to build it again (pickling, `to_dict`).
+#[derive(Debug, Clone)]
+struct Source {
+    /// The tractor file's name in messages.
+    name: String,
+    /// The tractor file's text.
+    text: String,
+    /// A configuration file's name and text.
+    configuration: Option<(String, String)>,
+    /// The positions chosen for the loads (`--position`).
+    positions: Vec<String>,
+}
+
+/// A validated tractor (schema `overturn.tractor.v1`, or a configuration with
+/// its loads at the chosen positions), and every analysis of it.
+#[pyclass(frozen, module = "overturn._native", name = "Tractor")]
+struct PyTractor {
+    tractor: Arc<Tractor>,
+    source: Source,
+}
+
+fn tractor_configuration(py: Python<'_>, text: &str, name: &str) -> PyResult<Configuration> {
+    let invalid = |e: ModelError| errors::model_error(py, &format!("{name}: invalid tractor file"), &e);
+    let file: TractorFile = parse_toml(text, name).map_err(invalid)?;
+    Configuration::from_tractor_file(&file).map_err(invalid)
+}
+
+/// The model's `position` is the package's `positions`.
+fn positions_named(e: ModelError) -> ModelError {
+    match e {
+        ModelError::Invalid(v) => ModelError::Invalid(
+            v.into_iter()
+                .map(|p| Problem {
+                    key: if p.key == "position" { "positions".into() } else { p.key },
+                    ..p
+                })
+                .collect(),
+        ),
+        e => e,
+    }
+}
+
+fn build(py: Python<'_>, source: Source) -> PyResult<PyTractor> {
+    let conf = tractor_configuration(py, &source.text, &source.name)?;
+    let (conf, name) = match &source.configuration {
+        None => (conf, source.name.clone()),
+        Some((cname, ctext)) => {
+            let invalid = |e: ModelError| errors::model_error(py, &format!("{cname}: invalid configuration file"), &e);
+            let file = Configuration::parse(ctext, cname).map_err(invalid)?;
+            (conf.with_file(&file).map_err(invalid)?, cname.clone())
+        }
+    };
+    let chosen = conf.choose(&source.positions).map_err(|e| {
+        errors::model_error(py, &format!("{name}: invalid positions"), &positions_named(e))
+    })?;
+    let tractor = conf.tractor(&chosen).map_err(|e| {
+        errors::model_error(py, &format!("{name}: the loads cannot be carried"), &positions_named(e))
+    })?;
+    Ok(PyTractor {
+        tractor: Arc::new(tractor),
+        source,
+    })
+}
+
+/// The scenario argument of handling and impact: a preset's name, a scenario
+/// file's path, or the file's contents as a dict.
+enum ScenarioArg {
+    Preset(String),
+    File { name: String, text: String },
+}
+
+fn scenario_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, presets: &[&str], names: &str) -> PyResult<ScenarioArg> {
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let table = convert::dict_to_table(d, "scenario")?;
+        let text = toml::to_string(&table).map_err(|e| PyTypeError::new_err(format!("scenario: {e}")))?;
+        return Ok(ScenarioArg::File {
+            name: "scenario (dict)".into(),
+            text,
+        });
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        let s = s.to_cow()?;
+        let s: &str = &s;
+        if presets.contains(&s) {
+            return Ok(ScenarioArg::Preset(s.to_string()));
+        }
+    }
+    let path = path_arg(obj)?;
+    if !path.exists() {
+        let p = Problem::new(
+            "scenario",
+            path.display().to_string(),
+            format!("neither a preset ({names}) nor an existing scenario file"),
+        );
+        return Err(errors::input_error(
+            py,
+            format!("scenario {}: neither a preset ({names}) nor an existing scenario file", path.display()),
+            Some(&p),
+        ));
+    }
+    Ok(ScenarioArg::File {
+        name: path.display().to_string(),
+        text: read_text(py, &path)?,
+    })
+}
+
+/// Run an analysis without the GIL; its document as Python values.
+fn run_analysis<'py>(
+    py: Python<'py>,
+    tractor: &Tractor,
+    analysis: Analysis,
+    scenario: Option<(&str, &str)>,
+    table: &toml::Table,
+) -> PyResult<Bound<'py, PyAny>> {
+    let scenario = scenario.map(|(text, name)| ScenarioText { text, name });
+    let doc = errors::guard(py, || {
+        let r = py.detach(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                overturn_analysis::document(analysis, tractor, scenario, table)
+            }))
+        });
+        match r {
+            Ok(r) => Ok(r),
+            Err(payload) => Err(errors::internal(
+                py,
+                format!("internal error (please report it): {}", errors::panic_message(&*payload)),
+            )),
+        }
+    })?;
+    match doc {
+        Ok(v) => convert::json_to_py(py, &v, true),
+        Err(e) => Err(errors::analysis_error(py, &e)),
+    }
+}
+
+#[pymethods]
+impl PyTractor {
+    /// Read a tractor file (`overturn.tractor.v1`) or a configuration file
+    /// (`overturn.configuration.v1`, the tractor file it names relative to it).
+    #[staticmethod]
+    #[pyo3(signature = (path, positions = None))]
+    fn from_file(py: Python<'_>, path: &Bound<'_, PyAny>, positions: Option<Vec<String>>) -> PyResult<PyTractor> {
+        let path = path_arg(path)?;
+        let text = read_text(py, &path)?;
+        let name = path.display().to_string();
+        errors::guard(py, || {
+            let positions = positions.unwrap_or_default();
+            if !is_configuration(&text) {
+                return build(
+                    py,
+                    Source {
+                        name,
+                        text,
+                        configuration: None,
+                        positions,
+                    },
+                );
+            }
+            let invalid = |e: ModelError| errors::model_error(py, &format!("{name}: invalid configuration file"), &e);
+            let file = Configuration::parse(&text, &name).map_err(invalid)?;
+            let tractor_path = path.parent().unwrap_or(Path::new("")).join(&file.tractor);
+            if !tractor_path.is_file() {
+                return Err(invalid(ModelError::invalid(
+                    "tractor",
+                    format!("{:?}", file.tractor),
+                    format!(
+                        "must name a tractor file relative to the configuration file: {} does not exist",
+                        tractor_path.display()
+                    ),
+                )));
+            }
+            let tractor_text = read_text(py, &tractor_path)?;
+            build(
+                py,
+                Source {
+                    name: tractor_path.display().to_string(),
+                    text: tractor_text,
+                    configuration: Some((name, text)),
+                    positions,
+                },
+            )
+        })
+    }
+
+    /// A tractor from the text of a tractor file; `name` names it in messages.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "tractor (text)"))]
+    fn from_toml(py: Python<'_>, text: String, name: &str) -> PyResult<PyTractor> {
+        errors::guard(py, || {
+            build(
+                py,
+                Source {
+                    name: name.to_string(),
+                    text,
+                    configuration: None,
+                    positions: Vec::new(),
+                },
+            )
+        })
+    }
+
+    /// A tractor from a dict with the tractor file's keys and units.
+    #[staticmethod]
+    #[pyo3(signature = (d, name = "tractor (dict)"))]
+    fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>, name: &str) -> PyResult<PyTractor> {
+        let table = convert::dict_to_table(d, "")?;
+        let text = toml::to_string(&table).map_err(|e| PyTypeError::new_err(format!("{name}: {e}")))?;
+        Self::from_toml(py, text, name)
+    }
+
+    /// Rebuild from the parts `__reduce__` gives (pickling).
+    #[staticmethod]
+    fn _from_parts(
+        py: Python<'_>,
+        name: String,
+        text: String,
+        configuration: Option<(String, String)>,
+        positions: Vec<String>,
+    ) -> PyResult<PyTractor> {
+        errors::guard(py, || {
+            build(
+                py,
+                Source {
+                    name,
+                    text,
+                    configuration,
+                    positions,
+                },
+            )
+        })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let py = slf.py();
+        let s = &slf.get().source;
+        let f = py.get_type::<PyTractor>().getattr("_from_parts")?;
+        let args = (s.name.clone(), s.text.clone(), s.configuration.clone(), s.positions.clone()).into_pyobject(py)?;
+        Ok((f, args.into_any()))
+    }
+
+    /// The tractor file's keys as a dict (file units: m, kg, degrees where the
+    /// file has degrees). For a tractor read from a configuration file, the
+    /// tractor file it names, without the loads.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v: toml::Value = toml::from_str(&self.source.text)
+            .map_err(|e| errors::input_error(py, format!("{}: {e}", self.source.name), None))?;
+        convert::toml_to_py(py, &v)
+    }
+
+    /// The tractor file's text.
+    fn to_toml(&self) -> String {
+        self.source.text.clone()
+    }
+
+    /// The name the tractor is reported under (its file's path as given).
+    #[getter]
+    fn name(&self) -> String {
+        match &self.source.configuration {
+            Some((n, _)) => n.clone(),
+            None => self.source.name.clone(),
+        }
+    }
+
+    /// The positions of the configuration's loads given to `from_file`.
+    #[getter]
+    fn positions(&self) -> Vec<String> {
+        self.source.positions.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Tractor({:?})", self.name())
+    }
+
+    /// `overturn check`.
+    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = errors::guard(py, || Ok(overturn_analysis::check::run(&self.tractor).to_value()))?;
+        convert::json_to_py(py, &v, true)
+    }
+
+    /// `overturn static`.
+    #[pyo3(signature = (**options))]
+    fn r#static<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        self.simple(py, Analysis::Static, options)
+    }
+
+    /// `overturn turn`.
+    #[pyo3(signature = (**options))]
+    fn turn<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        self.simple(py, Analysis::Turn, options)
+    }
+
+    /// `overturn backward`.
+    #[pyo3(signature = (**options))]
+    fn backward<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        self.simple(py, Analysis::Backward, options)
+    }
+
+    /// `overturn tilt`.
+    #[pyo3(signature = (**options))]
+    fn tilt<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        self.simple(py, Analysis::Tilt, options)
+    }
+
+    /// `overturn drive`.
+    #[pyo3(signature = (**options))]
+    fn drive<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        self.simple(py, Analysis::Drive, options)
+    }
+
+    /// `overturn scale`; `measured` is a tractor (or its file) with a `[measured]` block.
+    #[pyo3(signature = (measured = None, **options))]
+    fn scale<'py>(
+        &self,
+        py: Python<'py>,
+        measured: Option<&Bound<'py, PyAny>>,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let Some(m) = measured.filter(|m| !m.is_none()) else {
+            return self.simple(py, Analysis::Scale, options);
+        };
+        let m: Arc<Tractor> = match m.cast::<PyTractor>() {
+            Ok(t) => t.get().tractor.clone(),
+            Err(_) => PyTractor::from_file(py, m, None)?.tractor,
+        };
+        let table = options::table(py, Analysis::Scale, options)?;
+        let Some(measurements) = overturn_analysis::scale::measurements(&m) else {
+            let p = Problem::new("measured", "(given)", "has no [measured] block to compare with");
+            return Err(errors::problem(py, &p));
+        };
+        let o: overturn_analysis::scale::Options = overturn_analysis::options_from_table(Analysis::Scale, &table)
+            .map_err(|e| errors::analysis_error(py, &e))?;
+        let tractor = &self.tractor;
+        let r = errors::guard(py, || {
+            Ok(py.detach(|| {
+                overturn_analysis::scale::run(tractor, &o, Some(&measurements))
+                    .map_err(|e| overturn_analysis::rename_options(e, overturn_analysis::scale::OPTION_KEYS))
+                    .map(|r| r.to_value())
+            }))
+        })?;
+        match r {
+            Ok(v) => convert::json_to_py(py, &v, true),
+            Err(e) => Err(errors::analysis_error(py, &e)),
+        }
+    }
+
+    /// `overturn handling --scenario PRESET|FILE`.
+    #[pyo3(signature = (scenario, **options))]
+    fn handling<'py>(
+        &self,
+        py: Python<'py>,
+        scenario: &Bound<'py, PyAny>,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let presets = ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"];
+        let names = overturn_planar::Preset::names();
+        let mut table = options::table(py, Analysis::Handling, options)?;
+        if table.contains_key("scenario") {
+            let p = Problem::new("scenario", "(given twice)", "give the scenario as the first argument only");
+            return Err(errors::problem(py, &p));
+        }
+        match scenario_arg(py, scenario, &presets, &names)? {
+            ScenarioArg::Preset(p) => {
+                table.insert("scenario".into(), toml::Value::String(p));
+                run_analysis(py, &self.tractor, Analysis::Handling, None, &table)
+            }
+            ScenarioArg::File { name, text } => {
+                run_analysis(py, &self.tractor, Analysis::Handling, Some((&text, &name)), &table)
+            }
+        }
+    }
+
+    /// `overturn impact`.
+    #[pyo3(signature = (scenario = None, compare_impulse = false, **options))]
+    fn impact<'py>(
+        &self,
+        py: Python<'py>,
+        scenario: Option<&Bound<'py, PyAny>>,
+        compare_impulse: bool,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut table = options::table(py, Analysis::Impact, options)?;
+        if table.contains_key("scenario") || table.contains_key("compare_impulse") {
+            let p = Problem::new(
+                "scenario",
+                "(given twice)",
+                "give the scenario and compare_impulse as arguments only",
+            );
+            return Err(errors::problem(py, &p));
+        }
+        table.insert("compare_impulse".into(), toml::Value::Boolean(compare_impulse));
+        let scenario = match scenario.filter(|s| !s.is_none()) {
+            Some(s) => scenario_arg(py, s, &["bank", "slope"], "bank, slope")?,
+            None => ScenarioArg::Preset("bank".into()),
+        };
+        match scenario {
+            ScenarioArg::Preset(p) => {
+                table.insert("scenario".into(), toml::Value::String(p));
+                run_analysis(py, &self.tractor, Analysis::Impact, None, &table)
+            }
+            ScenarioArg::File { name, text } => {
+                run_analysis(py, &self.tractor, Analysis::Impact, Some((&text, &name)), &table)
+            }
+        }
+    }
+}
+
+impl PyTractor {
+    fn simple<'py>(
+        &self,
+        py: Python<'py>,
+        analysis: Analysis,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let table = options::table(py, analysis, options)?;
+        run_analysis(py, &self.tractor, analysis, None, &table)
+    }
+}
+
+/// `overturn cog`: the centre of gravity from a weighing record (a path, or a dict of its keys).
+#[pyfunction]
+fn cog<'py>(py: Python<'py>, weighings: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let (text, name) = match weighings.cast::<PyDict>() {
+        Ok(d) => {
+            let table = convert::dict_to_table(d, "")?;
+            (
+                toml::to_string(&table).map_err(|e| PyTypeError::new_err(format!("weighings: {e}")))?,
+                "weighings (dict)".to_string(),
+            )
+        }
+        Err(_) => {
+            let path = path_arg(weighings)?;
+            (read_text(py, &path)?, path.display().to_string())
+        }
+    };
+    let v = errors::guard(py, || {
+        let r = WeighingRecord::from_toml_str(&text, &name)
+            .map_err(|e| errors::model_error(py, &format!("{name}: invalid weighing file"), &e))?;
+        py.detach(|| overturn_analysis::cog::run(&r).map(|r| r.to_value()))
+            .map_err(|e| errors::analysis_error(py, &e))
+    })?;
+    convert::json_to_py(py, &v, true)
+}
+
+/// The option names of an analysis (the keyword arguments it takes).
+#[pyfunction]
+fn option_names(py: Python<'_>, analysis: &str) -> PyResult<Vec<&'static str>> {
+    match Analysis::from_name(analysis) {
+        Some(a) => Ok(options::names(a).to_vec()),
+        None => Err(errors::problem(
+            py,
+            &Problem::new("analysis", format!("{analysis:?}"), "must be one of static, turn, backward, scale, tilt, drive, handling, impact"),
+        )),
+    }
+}
+
+/// The benchmark's reference (python/bench): seconds for `n` runs of an
+/// analysis in Rust alone (`overturn_analysis::document`, the document as a
+/// JSON value, no Python objects), without the GIL.
+#[pyfunction]
+#[pyo3(signature = (tractor, analysis, n, **options))]
+fn _time_rust(
+    py: Python<'_>,
+    tractor: &Bound<'_, PyTractor>,
+    analysis: &str,
+    n: usize,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<f64> {
+    let a = Analysis::from_name(analysis).ok_or_else(|| PyTypeError::new_err(format!("no analysis {analysis:?}")))?;
+    let table = options::table(py, a, options)?;
+    let t = tractor.get().tractor.clone();
+    let r = py.detach(|| {
+        let start = std::time::Instant::now();
+        for _ in 0..n {
+            std::hint::black_box(overturn_analysis::document(a, &t, None, &table)?);
+        }
+        Ok(start.elapsed().as_secs_f64())
+    });
+    r.map_err(|e| errors::analysis_error(py, &e))
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTractor>()?;
+    m.add_function(wrap_pyfunction!(cog, m)?)?;
+    m.add_function(wrap_pyfunction!(option_names, m)?)?;
+    m.add_function(wrap_pyfunction!(_time_rust, m)?)?;
+    study::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,420 @@
+//! Studies from Python: the study file and the files it names as one bundle
+//! (what a task of a distributed run carries), run in memory, in shards, and
+//! merged, with the rows, the cases table and the summary of `overturn study`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
+
+use overturn_analysis::{Analysis, Reads};
+use overturn_study::{
+    merge_owned_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, Row, RunReport,
+    ShardSpec, Status, Study, StudyError, StudyFile,
+};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use serde::{Deserialize, Serialize};
+
+use crate::{convert, errors, options, path_arg, read_text};
+
+const BUNDLE_SCHEMA: &str = "overturn.study-bundle.v1";
+
+/// A study file and the texts of the files it names: everything a run needs,
+/// with no file system (the fields of the command line's `study.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Bundle {
+    schema: String,
+    study_hash: String,
+    study_file: String,
+    study_text: String,
+    tractor_name: String,
+    tractor: String,
+    scenario_name: Option<String>,
+    scenario: Option<String>,
+    documents: BTreeMap<String, String>,
+}
+
+fn study_error(py: Python<'_>, context: &str, e: &StudyError) -> PyErr {
+    errors::input_error(py, format!("{context}: {e}"), e.problems().first())
+}
+
+impl Bundle {
+    fn study(&self, py: Python<'_>) -> PyResult<Study> {
+        let file = StudyFile::from_toml_str(&self.study_text).map_err(|e| study_error(py, &self.study_file, &e))?;
+        let base = BaseFiles {
+            tractor: self.tractor.clone(),
+            scenario: self.scenario.clone(),
+            documents: self.documents.clone(),
+        };
+        Study::new(file, base).map_err(|e| study_error(py, &self.study_file, &e))
+    }
+
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Bundle> {
+        let b: Bundle = serde_json::from_str(text).map_err(|e| {
+            errors::input_error(py, format!("not a study bundle ({e}): make one with overturn.study_bundle"), None)
+        })?;
+        if b.schema != BUNDLE_SCHEMA {
+            let p = overturn_model::Problem::new("schema", format!("{:?}", b.schema), format!("must be {BUNDLE_SCHEMA:?}"));
+            return Err(errors::problem(py, &p));
+        }
+        Ok(b)
+    }
+}
+
+/// Read a study (its text, named `study_file`, with the files it names relative to `dir`).
+fn bundle(py: Python<'_>, study_file: String, text: String, dir: &Path) -> PyResult<Bundle> {
+    let file = StudyFile::from_toml_str(&text).map_err(|e| study_error(py, &study_file, &e))?;
+    let tractor_path = dir.join(&file.tractor);
+    let tractor = read_text(py, &tractor_path)?;
+    let (scenario_name, scenario) = match &file.scenario {
+        Some(s) => {
+            let p = dir.join(s);
+            (Some(p.display().to_string()), Some(read_text(py, &p)?))
+        }
+        None => (None, None),
+    };
+    let mut documents = BTreeMap::new();
+    for d in file.documents() {
+        documents.insert(d.to_string(), read_text(py, &dir.join(d))?);
+    }
+    let mut b = Bundle {
+        schema: BUNDLE_SCHEMA.into(),
+        study_hash: String::new(),
+        study_file,
+        study_text: text,
+        tractor_name: tractor_path.display().to_string(),
+        tractor,
+        scenario_name,
+        scenario,
+        documents,
+    };
+    b.study_hash = b.study(py)?.hash().to_string();
+    Ok(b)
+}
+
+/// The bundle of a study file (a path) or of a study given as a dict (its
+/// files relative to `base_dir`, default the working directory), as JSON text.
+#[pyfunction]
+#[pyo3(signature = (study, base_dir = None))]
+fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let base_dir = base_dir.map(path_arg).transpose()?;
+    let b = errors::guard(py, || match study.cast::<PyDict>() {
+        Ok(d) => {
+            let table = convert::dict_to_table(d, "")?;
+            let text = toml::to_string(&table).map_err(|e| PyTypeError::new_err(format!("study: {e}")))?;
+            bundle(py, "study (dict)".into(), text, &base_dir.unwrap_or_default())
+        }
+        Err(_) => {
+            let path = path_arg(study)?;
+            let text = read_text(py, &path)?;
+            let dir = base_dir.unwrap_or_else(|| path.parent().map(Path::to_path_buf).unwrap_or_default());
+            bundle(py, path.display().to_string(), text, &dir)
+        }
+    })?;
+    serde_json::to_string(&b).map_err(|e| errors::internal(py, e.to_string()))
+}
+
+/// The analysis of every case: the edited trees through the normal parse and
+/// validation, then the same code the subcommand runs (as `overturn study` does).
+struct CaseRunner {
+    analysis: Analysis,
+    scenario_name: String,
+    outputs: Vec<String>,
+}
+
+impl CaseRunner {
+    fn new(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
+        let name = study.file().analysis.name();
+        let analysis = Analysis::from_name(name).ok_or_else(|| {
+            errors::problem(py, &overturn_model::Problem::new("analysis", format!("{name:?}"), "unknown"))
+        })?;
+        options::check(py, analysis, study.base_options(), &b.study_file)?;
+        Ok(CaseRunner {
+            analysis,
+            scenario_name: b.scenario_name.clone().unwrap_or_default(),
+            outputs: study.output_paths(),
+        })
+    }
+
+    fn document_reading(&self, c: CaseInputs, reads: Reads<'_>) -> Result<serde_json::Value, CaseFailure> {
+        overturn_analysis::document_from_trees(
+            self.analysis,
+            c.tractor,
+            c.scenario.as_ref(),
+            &self.scenario_name,
+            &c.options,
+            reads,
+        )
+        .map_err(|e| {
+            if e.is_invalid_input() {
+                CaseFailure::invalid(e.to_string())
+            } else {
+                CaseFailure::failed(format!("{e:#}"))
+            }
+        })
+    }
+
+    /// Run the base files once: the options and every output path are checked
+    /// before any case runs.
+    fn check_base(&self, py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<()> {
+        let base = overturn_study::Case {
+            index: 0,
+            values: Vec::new(),
+        };
+        let doc = py
+            .detach(|| {
+                self.document_reading(
+                    CaseInputs {
+                        case: &base,
+                        tractor: study.base_tractor().clone(),
+                        scenario: study.base_scenario().cloned(),
+                        options: study.base_options().clone(),
+                    },
+                    Reads::All,
+                )
+            })
+            .map_err(|f| {
+                errors::input_error(
+                    py,
+                    format!("{}: the base files (no value varied): {}", b.study_file, f.message),
+                    None,
+                )
+            })?;
+        study.check_outputs(&doc).map_err(|e| study_error(py, &b.study_file, &e))
+    }
+}
+
+/// Progress counted by the worker threads and read by the Python thread.
+#[derive(Default)]
+struct Counter {
+    total: AtomicU64,
+    done: AtomicU64,
+    cancelled: AtomicBool,
+}
+
+impl Progress for Counter {
+    fn start(&self, shard_cases: u64, already_done: u64) {
+        self.total.store(shard_cases, Ordering::Relaxed);
+        self.done.store(already_done, Ordering::Relaxed);
+    }
+
+    fn case_done(&self, _: Status) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+/// Run one shard into memory without the GIL, on `threads` worker threads;
+/// every 0.1 s the Python thread calls `progress(done, total)` and looks for
+/// Ctrl-C (which stops the run: the remaining cases are skipped and
+/// `KeyboardInterrupt` raised).
+fn run_chunks(
+    py: Python<'_>,
+    b: &Bundle,
+    shard: ShardSpec,
+    threads: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(Study, Vec<Chunk>, RunReport)> {
+    let study = b.study(py)?;
+    let runner = CaseRunner::new(py, &study, b)?;
+    runner.check_base(py, &study, b)?;
+    if threads == Some(0) {
+        let p = overturn_model::Problem::new("threads", 0, "must be at least 1");
+        return Err(errors::problem(py, &p));
+    }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| errors::internal(py, format!("starting the worker threads: {e}")))?;
+    let counter = Counter::default();
+    let mut python_error: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        std::thread::scope(|s| {
+            let work = s.spawn(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let mut sink = MemorySink::default();
+                    let analysis = |c: CaseInputs| {
+                        if counter.cancelled.load(Ordering::Relaxed) {
+                            return Err(CaseFailure::failed("cancelled"));
+                        }
+                        runner.document_reading(c, Reads::Paths(&runner.outputs))
+                    };
+                    pool.install(|| overturn_study::run(&study, shard, analysis, &mut sink, &counter))
+                        .map(|report| (sink.chunks, report))
+                }))
+            });
+            while !work.is_finished() {
+                std::thread::sleep(Duration::from_millis(100));
+                if counter.cancelled.load(Ordering::Relaxed) {
+                    continue;
+                }
+                Python::attach(|py| {
+                    let r = py.check_signals().and_then(|()| match &progress {
+                        Some(cb) => cb
+                            .call1(
+                                py,
+                                (
+                                    counter.done.load(Ordering::Relaxed),
+                                    counter.total.load(Ordering::Relaxed),
+                                ),
+                            )
+                            .map(|_| ()),
+                        None => Ok(()),
+                    });
+                    if let Err(e) = r {
+                        counter.cancelled.store(true, Ordering::Relaxed);
+                        python_error = Some(e);
+                    }
+                });
+            }
+            work.join()
+        })
+    });
+    if let Some(e) = python_error {
+        return Err(e);
+    }
+    let (chunks, report) = match outcome {
+        Ok(Ok(Ok(r))) => r,
+        Ok(Ok(Err(e))) => return Err(study_error(py, &b.study_file, &e)),
+        Ok(Err(payload)) | Err(payload) => {
+            return Err(errors::internal(
+                py,
+                format!("internal error (please report it): {}", errors::panic_message(&*payload)),
+            ))
+        }
+    };
+    if let Some(cb) = &progress {
+        cb.call1(py, (counter.done.load(Ordering::Relaxed), counter.total.load(Ordering::Relaxed)))?;
+    }
+    Ok((study, chunks, report))
+}
+
+fn report_dict<'py>(py: Python<'py>, r: &RunReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("cases", r.shard_cases)?;
+    d.set_item("computed", r.computed)?;
+    d.set_item("ok", r.ok)?;
+    d.set_item("invalid", r.invalid)?;
+    d.set_item("failed", r.failed)?;
+    Ok(d)
+}
+
+/// The outputs of a whole study: the cases table as Parquet bytes (the
+/// command's `cases.parquet`) and the summary (its `summary.json`).
+fn outputs<'py>(py: Python<'py>, study: &Study, rows: &[Row]) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>)> {
+    let (parquet, summary) = py.detach(|| {
+        let parquet = overturn_study::table::parquet(study, rows);
+        let summary = summarize(study, rows);
+        (parquet, summary)
+    });
+    let parquet = parquet.map_err(|e| errors::internal(py, e.to_string()))?;
+    let summary = summary.map_err(|e| errors::internal(py, e.to_string()))?;
+    Ok((PyBytes::new(py, &parquet), convert::json_to_py(py, &summary, false)?))
+}
+
+/// Run a whole study in this process: (cases table as Parquet bytes, summary, run report).
+#[pyfunction]
+#[pyo3(signature = (bundle, threads = None, progress = None))]
+fn run_study<'py>(
+    py: Python<'py>,
+    bundle: &str,
+    threads: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let b = Bundle::from_json(py, bundle)?;
+    let (study, chunks, report) = run_chunks(py, &b, ShardSpec::ALL, threads, progress)?;
+    let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.study_file, &e))?;
+    let (parquet, summary) = outputs(py, &study, &rows)?;
+    Ok((parquet, summary, report_dict(py, &report)?))
+}
+
+/// Run shard `index` of `count` (the cases with case index mod count = index,
+/// as `overturn study --shard index/count`): its chunks as JSON bytes.
+#[pyfunction]
+#[pyo3(signature = (bundle, index, count, threads = None))]
+fn run_shard<'py>(
+    py: Python<'py>,
+    bundle: &str,
+    index: u64,
+    count: u64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let b = Bundle::from_json(py, bundle)?;
+    let shard = ShardSpec::parse(&format!("{index}/{count}")).map_err(|p| errors::problem(py, &p))?;
+    let (_, chunks, _) = run_chunks(py, &b, shard, threads, None)?;
+    let bytes = serde_json::to_vec(&chunks).map_err(|e| errors::internal(py, e.to_string()))?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
+/// The case indices of shard `index` of `count` in the study.
+#[pyfunction]
+fn shard_cases(py: Python<'_>, bundle: &str, index: u64, count: u64) -> PyResult<Vec<u64>> {
+    let b = Bundle::from_json(py, bundle)?;
+    let study = b.study(py)?;
+    let shard = ShardSpec::parse(&format!("{index}/{count}")).map_err(|p| errors::problem(py, &p))?;
+    let total = study.case_count();
+    Ok((0..shard.chunk_count(total))
+        .flat_map(|o| shard.chunk_cases(total, o))
+        .collect())
+}
+
+/// Join shards' chunks (each `run_shard`'s bytes). With every case present:
+/// (Parquet bytes, summary, []); with some missing (a shard that failed): the
+/// table of the cases present, no summary (`None`) and the missing case indices.
+#[pyfunction]
+fn merge_shards<'py>(
+    py: Python<'py>,
+    bundle: &str,
+    shards: Vec<Vec<u8>>,
+) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>, Vec<u64>)> {
+    let b = Bundle::from_json(py, bundle)?;
+    let study = b.study(py)?;
+    let mut chunks: Vec<Chunk> = Vec::new();
+    for s in &shards {
+        let c: Vec<Chunk> = serde_json::from_slice(s)
+            .map_err(|e| errors::input_error(py, format!("not the chunks of a shard: {e}"), None))?;
+        chunks.extend(c);
+    }
+    let total = study.case_count();
+    let mut present = vec![false; total as usize];
+    for c in &chunks {
+        for r in &c.rows {
+            if let Some(p) = present.get_mut(r.case as usize) {
+                *p = true;
+            }
+        }
+    }
+    let missing: Vec<u64> = (0..total).filter(|&i| !present[i as usize]).collect();
+    if missing.is_empty() {
+        let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.study_file, &e))?;
+        let (parquet, summary) = outputs(py, &study, &rows)?;
+        return Ok((parquet, summary, missing));
+    }
+    let mut rows: Vec<Row> = chunks.into_iter().flat_map(|c| c.rows).collect();
+    rows.sort_by_key(|r| r.case);
+    rows.dedup_by_key(|r| r.case);
+    let parquet = overturn_study::table::parquet(&study, &rows).map_err(|e| errors::internal(py, e.to_string()))?;
+    Ok((PyBytes::new(py, &parquet), py.None().into_bound(py), missing))
+}
+
+/// The study's case count and hash.
+#[pyfunction]
+fn study_info(py: Python<'_>, bundle: &str) -> PyResult<(u64, String, String)> {
+    let b = Bundle::from_json(py, bundle)?;
+    let study = b.study(py)?;
+    Ok((study.case_count(), study.hash().to_string(), study.file().name.clone()))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(study_bundle, m)?)?;
+    m.add_function(wrap_pyfunction!(run_study, m)?)?;
+    m.add_function(wrap_pyfunction!(run_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(shard_cases, m)?)?;
+    m.add_function(wrap_pyfunction!(merge_shards, m)?)?;
+    m.add_function(wrap_pyfunction!(study_info, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,66 @@
+"""`overturn.study` gives the rows and the summary of `overturn study`
+(docs/validation.md, "Python package")."""
+
+import json
+import shutil
+
+import pandas as pd
+import pytest
+
+import overturn
+from conftest import EXAMPLES, REPO, run_cli
+
+STUDIES = EXAMPLES / "studies"
+
+
+def cli_study(study, out):
+    code, _, err = run_cli("study", study, "--out", out, "--quiet", "--format", "json")
+    assert code == 0, err
+    return json.loads((out / "summary.json").read_text()), (out / "cases.parquet").read_bytes()
+
+
+@pytest.mark.parametrize("name", ["rear_ballast_sweep.toml", "cog_height_uncertainty.toml"])
+def test_study_equals_the_command(name, tmp_path):
+    summary, parquet = cli_study(STUDIES / name, tmp_path / "cli")
+    r = overturn.study(STUDIES / name, progress=False)
+    assert r.complete
+    assert r.summary == summary
+    assert r.to_parquet_bytes() == parquet
+    pd.testing.assert_frame_equal(r.cases, pd.read_parquet(tmp_path / "cli" / "cases.parquet"))
+    assert r.to_arrow().num_rows == len(r.cases)
+
+
+def test_threads_do_not_change_the_result():
+    path = STUDIES / "rear_ballast_sweep.toml"
+    a = overturn.study(path, threads=1, progress=False)
+    b = overturn.study(path, threads=2, progress=False)
+    assert a.summary == b.summary and a.to_parquet_bytes() == b.to_parquet_bytes()
+
+
+def test_a_study_as_a_dict(tmp_path):
+    import tomllib
+
+    path = STUDIES / "rear_ballast_sweep.toml"
+    d = tomllib.loads(path.read_text())
+    r = overturn.study(d, base_dir=STUDIES, progress=False)
+    summary, _ = cli_study(path, tmp_path / "cli")
+    # The study's outputs are the same; only the text of the study file differs.
+    assert r.summary["outputs"] == summary["outputs"]
+
+
+def test_progress_callback():
+    seen = []
+    overturn.study(STUDIES / "rear_ballast_sweep.toml", progress=lambda done, total: seen.append((done, total)))
+    assert seen and seen[-1][0] == seen[-1][1] == 13
+
+
+def test_shards_merge_to_the_whole_study():
+    from overturn import _native
+
+    bundle = overturn.study_bundle(STUDIES / "cog_height_uncertainty.toml")
+    whole = overturn.study(STUDIES / "cog_height_uncertainty.toml", progress=False)
+    parts = [_native.run_shard(bundle, i, 3, 1) for i in range(3)]
+    parquet, summary, missing = _native.merge_shards(bundle, parts)
+    assert missing == [] and summary == whole.summary and parquet == whole.to_parquet_bytes()
+    parquet, summary, missing = _native.merge_shards(bundle, parts[:2])
+    assert summary is None and missing == _native.shard_cases(bundle, 2, 3)
