@@ -6,6 +6,7 @@ import os
 import signal
 import threading
 import time
+import tomllib
 
 import pytest
 
@@ -40,31 +41,36 @@ def test_the_cluster_gives_the_single_process_result(client, single):
     assert r.to_parquet_bytes() == single.to_parquet_bytes()
 
 
-def test_a_killed_worker_loses_no_case(client, single):
+def test_a_killed_worker_loses_no_case(client):
+    # A study long enough (16000 cases) that a worker can be killed while it runs a shard.
+    study = tomllib.loads(STUDY.read_text())
+    study["samples"] = 16000
+    single = overturn.study(study, base_dir=STUDY.parent, progress=False)
     pids = client.run(os.getpid)
-    victim = sorted(pids.values())[0]
+    victim_address, victim = sorted(pids.items())[0]
+    killed = []
 
     def kill_when_busy():
-        # Kill one worker while it runs a shard (its task is then rerun elsewhere).
         deadline = time.time() + 60
         while time.time() < deadline:
-            busy = client.processing()
-            if any(busy.values()):
-                time.sleep(0.3)
+            if client.processing().get(victim_address):
+                time.sleep(0.2)
                 os.kill(victim, signal.SIGKILL)
+                killed.append(time.time())
                 return
-            time.sleep(0.05)
+            time.sleep(0.02)
 
     killer = threading.Thread(target=kill_when_busy)
     killer.start()
-    r = overturn.dask.run_study(STUDY, client, shards=8, retries=2)
+    r = overturn.dask.run_study(study, client, shards=16, base_dir=STUDY.parent)
     killer.join()
+    assert killed, "the worker was not killed mid-study"
     assert r.complete, r.failed_shards
-    cases = r.cases["case"].tolist()
-    assert cases == list(range(len(single.cases)))  # every case exactly once
+    assert r.cases["case"].tolist() == list(range(16000))  # every case exactly once
     assert r.summary == single.summary
     assert r.to_parquet_bytes() == single.to_parquet_bytes()
     client.wait_for_workers(2, timeout=60)
+    assert victim not in client.run(os.getpid).values()
 
 
 def failing_task(bundle, index, count, threads):

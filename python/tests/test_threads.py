@@ -9,28 +9,35 @@ import overturn
 from conftest import EXAMPLES, plain
 
 
+def best_of(rounds, f):
+    times = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
 def test_two_threads_run_two_tilt_tests_in_parallel(capsys):
     t = overturn.Tractor.from_file(EXAMPLES / "reference_4wd.toml")
-    options = dict(increment_deg=0.1, side="right")
-    start = time.perf_counter()
-    one = t.tilt(**options)
-    single = time.perf_counter() - start
+    one = plain(t.tilt())  # the command's defaults: both sides at 0.01°
+    results = []
 
-    results = [None, None]
+    def work():
+        results.append(plain(t.tilt()))
 
-    def work(i):
-        results[i] = t.tilt(**options)
+    def two_threads():
+        threads = [threading.Thread(target=work) for _ in range(2)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
 
-    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
-    start = time.perf_counter()
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join()
-    both = time.perf_counter() - start
-    assert all(r is not None and plain(r) == plain(one) for r in results)
+    single = best_of(3, work)
+    both = best_of(3, two_threads)
+    assert len(results) == 3 + 2 * 3 and all(r == one for r in results)
     with capsys.disabled():
         print(
-            f"\n[bench] tilt (reference 4WD, 0.1°, right): one {single:.3f} s; two in two threads {both:.3f} s "
-            f"= {both / single:.2f} × one ({os.cpu_count()} cores; 2.0 would be serial)"
+            f"\n[bench] tilt (reference 4WD, defaults): one {single:.3f} s; two in two threads {both:.3f} s "
+            f"= {both / single:.2f} × one (best of 3; {os.cpu_count()} cores; 2.00 would be serial)"
         )

@@ -362,10 +362,10 @@ pub fn rename_rigid3d(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
             overturn_rigid3d::Rigid3dError::Invalid(p) => match keys.iter().find(|k| k.domain == p.key) {
                 Some(k) => {
                     let value = match p.value.parse::<f64>() {
-                        Ok(v) => (k.to_option_unit)(v).to_string(),
+                        Ok(v) => short((k.to_option_unit)(v)),
                         Err(_) => p.value,
                     };
-                    AnalysisError::option(k.option, value, p.constraint)
+                    AnalysisError::option(k.option, value, rename_constraint(&p.constraint, k, keys))
                 }
                 None => AnalysisError::failed(overturn_rigid3d::Rigid3dError::Invalid(p)),
             },
@@ -386,10 +386,10 @@ pub fn rename_options(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
     let renamed = |key: &str, value: String, constraint: String| {
         keys.iter().find(|k| k.domain == key).map(|k| {
             let value = match value.parse::<f64>() {
-                Ok(v) => (k.to_option_unit)(v).to_string(),
+                Ok(v) => short((k.to_option_unit)(v)),
                 Err(_) => value.clone(),
             };
-            AnalysisError::option(k.option, value, constraint.clone())
+            AnalysisError::option(k.option, value, rename_constraint(&constraint, k, keys))
         })
     };
     let b = match b.downcast::<overturn_stability::StabilityError>() {
@@ -425,6 +425,65 @@ pub fn rename_options(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
         Err(b) => b,
     };
     rename_rigid3d(AnalysisError::Failed(b), keys)
+}
+
+/// The constraint in the options' words: the domain keys it names become
+/// their options, and a number followed by the library's unit is converted to
+/// the option's (`0.0873 rad` → `5°` for an option in degrees, `m/s` → `km/h`
+/// for one in km/h), as the command line does for its flags.
+fn rename_constraint(text: &str, own: &OptionKey, keys: &[OptionKey]) -> String {
+    let mut text = text.to_string();
+    for k in keys {
+        text = text.replace(k.domain, k.option);
+    }
+    let units = if own.option.ends_with("_deg") || own.option.ends_with("_deg_s") {
+        ("rad", "°")
+    } else if own.option.ends_with("_kmh") {
+        ("m/s", " km/h")
+    } else {
+        return text;
+    };
+    let words: Vec<&str> = text.split(' ').collect();
+    let mut out: Vec<String> = Vec::with_capacity(words.len());
+    let mut i = 0;
+    while i < words.len() {
+        let w = words[i];
+        let number = w
+            .find(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
+            .and_then(|s| w[s..].parse::<f64>().ok().map(|v| (s, v)));
+        let rest = words
+            .get(i + 1)
+            .and_then(|n| n.strip_prefix(units.0))
+            .filter(|rest| !rest.starts_with(|c: char| c.is_alphanumeric() || c == '/' || c == '²'));
+        if let (Some((s, v)), Some(rest)) = (number, rest) {
+            out.push(format!(
+                "{}{}{}{rest}",
+                &w[..s],
+                short((own.to_option_unit)(v)),
+                units.1
+            ));
+            i += 2;
+        } else {
+            out.push(w.to_string());
+            i += 1;
+        }
+    }
+    out.join(" ")
+}
+
+/// A number for a message: as computed where short, else to six significant digits.
+fn short(v: f64) -> String {
+    let s = v.to_string();
+    if s.len() <= 12 || !v.is_finite() || v == 0.0 {
+        return s;
+    }
+    let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// `Ok` for a finite number, else an option error.
@@ -503,6 +562,22 @@ mod tests {
                 assert_eq!(swept.to_string(), full.to_string(), "{name}");
             }
         }
+    }
+
+    /// A library check of the statics names the option in the option's unit,
+    /// its constraint too.
+    #[test]
+    fn static_errors_name_the_option_keys_in_degrees() {
+        let t = tractor("rigid_box.toml");
+        let options: toml::Table = toml::from_str("heading_step_deg = -1.0").unwrap();
+        let e = document(Analysis::Static, &t, None, &options).unwrap_err();
+        let p = e.problem().expect("a problem");
+        assert_eq!((p.key.as_str(), p.value.as_str()), ("heading_step_deg", "-1"), "{e}");
+        assert!(
+            !p.constraint.contains("rad") && !p.constraint.contains("static."),
+            "{e}"
+        );
+        assert!(e.is_invalid_input(), "{e}");
     }
 
     /// The test's own checks name the option that the table set, in its unit.

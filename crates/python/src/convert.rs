@@ -40,7 +40,11 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
             let item = item?;
             match py_to_toml(&item, &format!("{what}[{i}]"))? {
                 Some(v) => items.push(v),
-                None => return Err(PyTypeError::new_err(format!("{what}[{i}]: None cannot be an item of a list"))),
+                None => {
+                    return Err(PyTypeError::new_err(format!(
+                        "{what}[{i}]: None cannot be an item of a list"
+                    )))
+                }
             }
         }
         return Ok(Some(toml::Value::Array(items)));
@@ -71,7 +75,11 @@ pub fn dict_to_table(d: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table>
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err(format!("{what}: every key must be a str, not {k}")))?;
-        let path = if what.is_empty() { key.clone() } else { format!("{what}.{key}") };
+        let path = if what.is_empty() {
+            key.clone()
+        } else {
+            format!("{what}.{key}")
+        };
         if let Some(v) = py_to_toml(&v, &path)? {
             t.insert(key, v);
         }

@@ -5,7 +5,7 @@
 //! (`overturn_analysis`, `overturn_study`). Keyword arguments become the
 //! analysis's options table (the study file's option names: `increment_deg`,
 //! `radius_m`, `side`), the returned JSON document becomes Python values
-//! ([`convert`]), errors become the package's exceptions ([`errors`]). The GIL
+//! (`convert.rs`), errors become the package's exceptions (`errors.rs`). The GIL
 //! is released while an analysis or a study runs.
 //!
 //! The Python API, its units and its types are documented in the package
@@ -31,7 +31,11 @@ mod study;
 /// (the command line's message).
 fn read_text(py: Python<'_>, path: &Path) -> PyResult<String> {
     std::fs::read_to_string(path).map_err(|e| {
-        let p = Problem::new("path", format!("{:?}", path.display().to_string()), format!("cannot read it: {e}"));
+        let p = Problem::new(
+            "path",
+            format!("{:?}", path.display().to_string()),
+            format!("cannot read it: {e}"),
+        );
         errors::input_error(py, format!("cannot read {}: {e}", path.display()), Some(&p))
     })
 }
@@ -99,12 +103,12 @@ fn build(py: Python<'_>, source: Source) -> PyResult<PyTractor> {
             (conf.with_file(&file).map_err(invalid)?, cname.clone())
         }
     };
-    let chosen = conf.choose(&source.positions).map_err(|e| {
-        errors::model_error(py, &format!("{name}: invalid positions"), &positions_named(e))
-    })?;
-    let tractor = conf.tractor(&chosen).map_err(|e| {
-        errors::model_error(py, &format!("{name}: the loads cannot be carried"), &positions_named(e))
-    })?;
+    let chosen = conf
+        .choose(&source.positions)
+        .map_err(|e| errors::model_error(py, &format!("{name}: invalid positions"), &positions_named(e)))?;
+    let tractor = conf
+        .tractor(&chosen)
+        .map_err(|e| errors::model_error(py, &format!("{name}: the loads cannot be carried"), &positions_named(e)))?;
     Ok(PyTractor {
         tractor: Arc::new(tractor),
         source,
@@ -143,7 +147,10 @@ fn scenario_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, presets: &[&str], names:
         );
         return Err(errors::input_error(
             py,
-            format!("scenario {}: neither a preset ({names}) nor an existing scenario file", path.display()),
+            format!(
+                "scenario {}: neither a preset ({names}) nor an existing scenario file",
+                path.display()
+            ),
             Some(&p),
         ));
     }
@@ -172,7 +179,10 @@ fn run_analysis<'py>(
             Ok(r) => Ok(r),
             Err(payload) => Err(errors::internal(
                 py,
-                format!("internal error (please report it): {}", errors::panic_message(&*payload)),
+                format!(
+                    "internal error (please report it): {}",
+                    errors::panic_message(&*payload)
+                ),
             )),
         }
     })?;
@@ -283,7 +293,13 @@ impl PyTractor {
         let py = slf.py();
         let s = &slf.get().source;
         let f = py.get_type::<PyTractor>().getattr("_from_parts")?;
-        let args = (s.name.clone(), s.text.clone(), s.configuration.clone(), s.positions.clone()).into_pyobject(py)?;
+        let args = (
+            s.name.clone(),
+            s.text.clone(),
+            s.configuration.clone(),
+            s.positions.clone(),
+        )
+            .into_pyobject(py)?;
         Ok((f, args.into_any()))
     }
 
@@ -320,43 +336,73 @@ impl PyTractor {
         format!("Tractor({:?})", self.name())
     }
 
-    /// `overturn check`.
+    /// `overturn check`: the document `overturn.check.v1` (mass in kg, CoG in m,
+    /// axle loads in N, inertia in kg·m², the support polygon in m).
     fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let v = errors::guard(py, || Ok(overturn_analysis::check::run(&self.tractor).to_value()))?;
         convert::json_to_py(py, &v, true)
     }
 
-    /// `overturn static`.
+    /// `overturn static`: the document `overturn.static.v1` (angles in degrees).
+    ///
+    /// Options (the command's defaults): `compliance` (False), `heading_step_deg`
+    /// (1.0, deg), `curve_step_deg` (0.25, deg), `max_slope_deg` (89.0, deg),
+    /// `gravity_m_s2` (9.80665, m/s²).
     #[pyo3(signature = (**options))]
     fn r#static<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Static, options)
     }
 
-    /// `overturn turn`.
+    /// `overturn turn`: the document `overturn.turn.v1`.
+    ///
+    /// Options: `radius_m` (CoG turning radius for the critical speed, m),
+    /// `slope_deg` (0, deg), `heading_deg` (0, deg), `radii_m` ([min, max] of
+    /// the curve, m; default 0.5 to 15 wheelbases), `gravity_m_s2` (9.80665).
     #[pyo3(signature = (**options))]
     fn turn<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Turn, options)
     }
 
-    /// `overturn backward`.
+    /// `overturn backward`: the document `overturn.backward.v1`.
+    ///
+    /// Options: `slope_deg` (facing uphill, 0, deg), `pitch_deg` (initial nose-up
+    /// pitch, 0, deg), `drawbar_height_m` (m; default the rear axle height),
+    /// `gravity_m_s2` (9.80665).
     #[pyo3(signature = (**options))]
     fn backward<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Backward, options)
     }
 
-    /// `overturn tilt`.
+    /// `overturn tilt`: the document `overturn.tilt.v1` (angles in degrees).
+    ///
+    /// Options: `side` ("both", "right", "left"), `increment_deg` (0.01, deg),
+    /// `coarse_deg` (deg), `ramp_deg_s` (a ramp instead of increments, deg/s),
+    /// `max_angle_deg` (75, deg), `contact` ("file", "no-sideslip",
+    /// "realistic"), `friction`, `track_points`, `step_s` (s),
+    /// `settle_tolerance` (2e-5, fraction of g).
     #[pyo3(signature = (**options))]
     fn tilt<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Tilt, options)
     }
 
-    /// `overturn drive`.
+    /// `overturn drive`: the document `overturn.drive.v1`.
+    ///
+    /// Options: `test` ("min-turning-radius"), `left_track_kmh`,
+    /// `right_track_kmh`, `speed_kmh` (km/h), `steer_deg` (deg, + = left),
+    /// `full_lock` (False), `duration_s` (20, s), `ramp_s` (1, s), `fit_after_s`
+    /// (s), `slope_deg` (0, deg), `heading_deg` (0, deg), `contact`, `friction`,
+    /// `track_points`, `step_s` (s).
     #[pyo3(signature = (**options))]
     fn drive<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Drive, options)
     }
 
-    /// `overturn scale`; `measured` is a tractor (or its file) with a `[measured]` block.
+    /// `overturn scale`: the document `overturn.scale.v1`; `measured` is a
+    /// tractor (or its file) with a `[measured]` block (`--measured`).
+    ///
+    /// Options: `scale` (the model is 1:scale, required), `material` (pla, abs,
+    /// petg, steel, …) or `density_kg_m3` (kg/m³), `infill` (1, 0–1),
+    /// `model_mass_kg` (kg).
     #[pyo3(signature = (measured = None, **options))]
     fn scale<'py>(
         &self,
@@ -392,7 +438,13 @@ impl PyTractor {
         }
     }
 
-    /// `overturn handling --scenario PRESET|FILE`.
+    /// `overturn handling --scenario PRESET|FILE`: the document `overturn.handling.v1`.
+    /// `scenario`: a preset (straight-acceleration, braking, step-steer, j-turn,
+    /// steady-circle), a scenario file's path, or its keys as a dict.
+    ///
+    /// Options: `speed_m_s` (m/s), `steer_deg` (deg, + = left), `brake_force_n`
+    /// (N), `duration_s` (s), `soil`, `cone_index_kpa` (kPa), `friction`,
+    /// `step_ms` (RK4 step, ms), `gravity_m_s2` (m/s²); presets' defaults as the command's.
     #[pyo3(signature = (scenario, **options))]
     fn handling<'py>(
         &self,
@@ -400,11 +452,21 @@ impl PyTractor {
         scenario: &Bound<'py, PyAny>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let presets = ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"];
+        let presets = [
+            "straight-acceleration",
+            "braking",
+            "step-steer",
+            "j-turn",
+            "steady-circle",
+        ];
         let names = overturn_planar::Preset::names();
         let mut table = options::table(py, Analysis::Handling, options)?;
         if table.contains_key("scenario") {
-            let p = Problem::new("scenario", "(given twice)", "give the scenario as the first argument only");
+            let p = Problem::new(
+                "scenario",
+                "(given twice)",
+                "give the scenario as the first argument only",
+            );
             return Err(errors::problem(py, &p));
         }
         match scenario_arg(py, scenario, &presets, &names)? {
@@ -418,7 +480,15 @@ impl PyTractor {
         }
     }
 
-    /// `overturn impact`.
+    /// `overturn impact`: the document `overturn.impact.v1`. `scenario`: "bank"
+    /// (default) or "slope", a scenario file's path, or its keys as a dict;
+    /// `compare_impulse`: also run the plastic-impulse model.
+    ///
+    /// Options: `bank_height_m` (m), `face_angle_deg`, `top_slope_deg`,
+    /// `lower_slope_deg`, `slope_deg` (deg), `soil` (firm, soft, hard),
+    /// `roll_to` ("right", "left"), `start` ("tipping", "upright"),
+    /// `roll_rate_deg_s` (deg/s), `forward_speed_m_s` (m/s), `duration_s`,
+    /// `step_before_s`, `step_after_s` (s), `restitution`.
     #[pyo3(signature = (scenario = None, compare_impulse = false, **options))]
     fn impact<'py>(
         &self,
@@ -497,7 +567,11 @@ fn option_names(py: Python<'_>, analysis: &str) -> PyResult<Vec<&'static str>> {
         Some(a) => Ok(options::names(a).to_vec()),
         None => Err(errors::problem(
             py,
-            &Problem::new("analysis", format!("{analysis:?}"), "must be one of static, turn, backward, scale, tilt, drive, handling, impact"),
+            &Problem::new(
+                "analysis",
+                format!("{analysis:?}"),
+                "must be one of static, turn, backward, scale, tilt, drive, handling, impact",
+            ),
         )),
     }
 }

@@ -53,10 +53,18 @@ impl Bundle {
 
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Bundle> {
         let b: Bundle = serde_json::from_str(text).map_err(|e| {
-            errors::input_error(py, format!("not a study bundle ({e}): make one with overturn.study_bundle"), None)
+            errors::input_error(
+                py,
+                format!("not a study bundle ({e}): make one with overturn.study_bundle"),
+                None,
+            )
         })?;
         if b.schema != BUNDLE_SCHEMA {
-            let p = overturn_model::Problem::new("schema", format!("{:?}", b.schema), format!("must be {BUNDLE_SCHEMA:?}"));
+            let p = overturn_model::Problem::new(
+                "schema",
+                format!("{:?}", b.schema),
+                format!("must be {BUNDLE_SCHEMA:?}"),
+            );
             return Err(errors::problem(py, &p));
         }
         Ok(b)
@@ -128,7 +136,10 @@ impl CaseRunner {
     fn new(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
         let name = study.file().analysis.name();
         let analysis = Analysis::from_name(name).ok_or_else(|| {
-            errors::problem(py, &overturn_model::Problem::new("analysis", format!("{name:?}"), "unknown"))
+            errors::problem(
+                py,
+                &overturn_model::Problem::new("analysis", format!("{name:?}"), "unknown"),
+            )
         })?;
         options::check(py, analysis, study.base_options(), &b.study_file)?;
         Ok(CaseRunner {
@@ -182,7 +193,9 @@ impl CaseRunner {
                     None,
                 )
             })?;
-        study.check_outputs(&doc).map_err(|e| study_error(py, &b.study_file, &e))
+        study
+            .check_outputs(&doc)
+            .map_err(|e| study_error(py, &b.study_file, &e))
     }
 }
 
@@ -283,12 +296,21 @@ fn run_chunks(
         Ok(Err(payload)) | Err(payload) => {
             return Err(errors::internal(
                 py,
-                format!("internal error (please report it): {}", errors::panic_message(&*payload)),
+                format!(
+                    "internal error (please report it): {}",
+                    errors::panic_message(&*payload)
+                ),
             ))
         }
     };
     if let Some(cb) = &progress {
-        cb.call1(py, (counter.done.load(Ordering::Relaxed), counter.total.load(Ordering::Relaxed)))?;
+        cb.call1(
+            py,
+            (
+                counter.done.load(Ordering::Relaxed),
+                counter.total.load(Ordering::Relaxed),
+            ),
+        )?;
     }
     Ok((study, chunks, report))
 }

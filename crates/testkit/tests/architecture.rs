@@ -2,7 +2,7 @@
 //! opens a file, prints, parses arguments or writes JSON (only `crates/cli`
 //! touches the disk, only `overturn-report` and the CLI serialise), and the
 //! crate dependencies run one way, `model, numerics ← stability, rigid3d,
-//! planar, rollplane ← report ← analysis ← cli`, with `study` on `model` alone.
+//! planar, rollplane ← report ← analysis ← cli, python`, with `study` on `model` alone.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -37,7 +37,8 @@ fn rank(package: &str) -> Option<u8> {
         "overturn-stability" | "overturn-rigid3d" | "overturn-planar" | "overturn-rollplane" | "overturn-study" => 1,
         "overturn-report" => 2,
         "overturn-analysis" => 3,
-        "overturn-cli" => 4,
+        // The front ends: the command line and the Python package, neither on the other.
+        "overturn-cli" | "overturn-python" => 4,
         _ => return None,
     })
 }
@@ -246,7 +247,7 @@ fn workspace_dependencies_follow_the_architecture() {
             }
         }
     }
-    assert_eq!(seen, 10, "workspace crates with a place in the dependency direction");
+    assert_eq!(seen, 11, "workspace crates with a place in the dependency direction");
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
 
