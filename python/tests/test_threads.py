@@ -34,10 +34,13 @@ def test_two_threads_run_two_tilt_tests_in_parallel(capsys):
             th.join()
 
     single = best_of(3, work)
+    cpu, wall = time.process_time(), time.perf_counter()
     both = best_of(3, two_threads)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     assert len(results) == 3 + 2 * 3 and all(r == one for r in results)
     with capsys.disabled():
         print(
             f"\n[bench] tilt (reference 4WD, defaults): one {single:.3f} s; two in two threads {both:.3f} s "
-            f"= {both / single:.2f} × one (best of 3; {os.cpu_count()} cores; 2.00 would be serial)"
+            f"= {both / single:.2f} × one (best of 3; 2.00 would be serial); the two threads kept "
+            f"{cpu / wall:.2f} cores busy ({os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f})"
         )

@@ -436,7 +436,9 @@ fn rename_constraint(text: &str, own: &OptionKey, keys: &[OptionKey]) -> String 
     for k in keys {
         text = text.replace(k.domain, k.option);
     }
-    let units = if own.option.ends_with("_deg") || own.option.ends_with("_deg_s") {
+    let units = if own.option.ends_with("_deg_s") {
+        ("rad/s", "°/s")
+    } else if own.option.ends_with("_deg") {
         ("rad", "°")
     } else if own.option.ends_with("_kmh") {
         ("m/s", " km/h")
