@@ -109,3 +109,13 @@ def test_a_bad_study_names_its_key():
     with pytest.raises(overturn.InputError) as e:
         overturn.study(study, progress=False)
     assert e.value.key is not None
+
+
+def test_a_panic_is_an_internal_error():
+    from overturn import _native
+
+    with pytest.raises(overturn.InternalError) as e:
+        _native._panic("a bug")
+    assert "a bug" in str(e.value)
+    # The interpreter goes on.
+    assert overturn.Tractor.from_file(EXAMPLES / "rigid_box.toml").check()["schema"] == "overturn.check.v1"

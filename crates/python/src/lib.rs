@@ -601,12 +601,20 @@ fn _time_rust(
     r.map_err(|e| errors::analysis_error(py, &e))
 }
 
+/// Panic with `message` inside the boundary's guard: the test (python/tests)
+/// that a Rust panic reaches Python as `overturn.InternalError`.
+#[pyfunction]
+fn _panic(py: Python<'_>, message: String) -> PyResult<()> {
+    errors::guard(py, || -> PyResult<()> { panic!("{message}") })
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTractor>()?;
     m.add_function(wrap_pyfunction!(cog, m)?)?;
     m.add_function(wrap_pyfunction!(option_names, m)?)?;
     m.add_function(wrap_pyfunction!(_time_rust, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic, m)?)?;
     study::register(m)?;
     Ok(())
 }
