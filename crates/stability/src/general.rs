@@ -273,6 +273,60 @@ struct StopConfig {
     cog: Vector3<f64>,
     contacts: [usize; 3],
     positions: [Vector2<f64>; 3],
+    /// The same, counter-clockwise, for the weight line's exit.
+    tri: Triangle,
+}
+
+/// A support triangle ordered counter-clockwise with its contacts, and its
+/// edges and their lengths, which every path's exit needs.
+#[derive(Debug, Clone, Copy)]
+struct Triangle {
+    verts: [Vector2<f64>; 3],
+    idx: [usize; 3],
+    edges: [Vector2<f64>; 3],
+    lengths: [f64; 3],
+}
+
+impl Triangle {
+    fn new(pos: [Vector2<f64>; 3], idx: [usize; 3]) -> Triangle {
+        let (verts, idx) = ccw(pos, idx);
+        let edges = [0, 1, 2].map(|i| verts[(i + 1) % 3] - verts[i]);
+        Triangle {
+            verts,
+            idx,
+            edges,
+            lengths: edges.map(|e| e.norm()),
+        }
+    }
+
+    /// `ray_exit_convex(&verts, p, d)`, by the same operations.
+    fn exit(&self, p: &Vector2<f64>, d: &Vector2<f64>) -> Option<(f64, usize)> {
+        let mut best: Option<(f64, usize)> = None;
+        for i in 0..3 {
+            let e = self.edges[i];
+            let inside = cross2(&e, &(p - self.verts[i]));
+            if inside < -1e-12 * self.lengths[i] {
+                return None;
+            }
+            let rate = cross2(&e, d);
+            if rate < 0.0 {
+                let s = -inside / rate;
+                if best.is_none_or(|(bs, _)| s < bs) {
+                    best = Some((s, i));
+                }
+            }
+        }
+        best
+    }
+
+    /// The edge `p` lies farthest outside of (or least inside).
+    fn nearest_edge(&self, p: &Vector2<f64>) -> usize {
+        (0..3)
+            .map(|i| (i, cross2(&self.edges[i], &(p - self.verts[i])) / self.lengths[i]))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, 0.0))
+            .0
+    }
 }
 
 /// The 1-DOF motion after the first lift of a pivoting-axle tractor.
@@ -282,6 +336,8 @@ struct Mechanism {
     /// coordinate at sample points between level and the stop.
     samples: Vec<(Vector3<f64>, Vector3<f64>)>,
     stop: Option<StopConfig>,
+    /// The three other contacts in the level configuration.
+    level: Triangle,
 }
 
 #[derive(Debug, Clone)]
@@ -1018,7 +1074,7 @@ impl GeneralModel {
             ev.overturn = Some(s_lift);
             return;
         };
-        let Some(s_stop) = self.mechanism_to_stop(mech, wheel, s_lift, path, ev) else {
+        let Some(s_stop) = self.mechanism_to_stop(mech, s_lift, path, ev) else {
             return;
         };
         ev.stop_contact = Some(s_stop);
@@ -1128,14 +1184,7 @@ impl GeneralModel {
     /// three remaining contacts while the mechanism moves toward the stop.
     /// Returns where the stop is reached, or `None` when the path ends first
     /// or the tractor overturns on the three contacts (booked in `ev`).
-    fn mechanism_to_stop(
-        &self,
-        mech: &Mechanism,
-        wheel: usize,
-        s_lift: f64,
-        path: &TiltPath,
-        ev: &mut PathEvents,
-    ) -> Option<f64> {
+    fn mechanism_to_stop(&self, mech: &Mechanism, s_lift: f64, path: &TiltPath, ev: &mut PathEvents) -> Option<f64> {
         let tau_l = path.tau(s_lift);
         let du = |k: usize, tau: &Vector2<f64>| {
             let (dr, df) = mech.samples[k];
@@ -1147,21 +1196,10 @@ impl GeneralModel {
         // three remaining contacts; it overturns if its CoG leaves their triangle
         // first (positions and CoG of the level configuration: the mechanism angle
         // stays below the stop in this phase).
-        let others = others_of(wheel);
-        let level_tri = ccw(
-            [
-                self.geom.contacts[others[0]].p,
-                self.geom.contacts[others[1]].p,
-                self.geom.contacts[others[2]].p,
-            ],
-            [others[0], others[1], others[2]],
-        );
-        let moving_exit = ray_exit_convex(
-            &level_tri.0,
-            &project(&self.geom.g, &tau_l),
-            &(path.dir * self.geom.g.z),
-        )
-        .map(|(ds, e)| (s_lift + ds, e));
+        let level_tri = &mech.level;
+        let moving_exit = level_tri
+            .exit(&project(&self.geom.g, &tau_l), &(path.dir * self.geom.g.z))
+            .map(|(ds, e)| (s_lift + ds, e));
         let s_stop = if snaps {
             Some(s_lift)
         } else {
@@ -1176,12 +1214,12 @@ impl GeneralModel {
             (ss, Some((se, e))) if ss.is_none_or(|ss| se < ss) => {
                 if se <= path.s_max {
                     ev.overturn = Some(se);
-                    let opposite = level_tri.1[(e + 2) % 3];
+                    let opposite = level_tri.idx[(e + 2) % 3];
                     ev.mark_lift(opposite, self.geom.contacts[opposite].group, se);
                     ev.tipping_edge.clear();
                     ev.tipping_edge.extend([
-                        self.geom.contacts[level_tri.1[e]].group,
-                        self.geom.contacts[level_tri.1[(e + 1) % 3]].group,
+                        self.geom.contacts[level_tri.idx[e]].group,
+                        self.geom.contacts[level_tri.idx[(e + 1) % 3]].group,
                     ]);
                 }
                 None
@@ -1194,24 +1232,29 @@ impl GeneralModel {
     /// where the weight line leaves their triangle (at once if it is already
     /// outside when the stop is reached).
     fn overturn_on_stop(&self, stop: &StopConfig, s_stop: f64, path: &TiltPath, ev: &mut PathEvents) {
-        let tri = ccw(stop.positions, stop.contacts);
+        let tri = &stop.tri;
         let pt = project(&stop.cog, &path.tau(s_stop));
         let dp = path.dir * stop.cog.z;
-        let verts = [tri.0[0], tri.0[1], tri.0[2]];
-        let (so, e) = match ray_exit_convex(&verts, &pt, &dp) {
+        let (so, e) = match tri.exit(&pt, &dp) {
             Some((ds, e)) if s_stop + ds <= path.s_max => (s_stop + ds, e),
             Some(_) => return,
-            None => (s_stop, nearest_edge(&verts, &pt).0),
+            None => (s_stop, tri.nearest_edge(&pt)),
         };
         ev.overturn = Some(so);
-        let opposite = tri.1[(e + 2) % 3];
+        let opposite = tri.idx[(e + 2) % 3];
         ev.mark_lift(opposite, self.geom.contacts[opposite].group, so);
         ev.tipping_edge.clear();
         ev.tipping_edge.extend([
-            self.geom.contacts[tri.1[e]].group,
-            self.geom.contacts[tri.1[(e + 1) % 3]].group,
+            self.geom.contacts[tri.idx[e]].group,
+            self.geom.contacts[tri.idx[(e + 1) % 3]].group,
         ]);
     }
+}
+
+/// The three contacts other than `wheel` where they stand level.
+fn level_triangle(c: &[Contact], wheel: usize) -> Triangle {
+    let o = others_of(wheel);
+    Triangle::new([c[o[0]].p, c[o[1]].p, c[o[2]].p], o)
 }
 
 /// The three contacts of a pivoting-axle tractor other than `wheel`, in order.
@@ -1238,17 +1281,6 @@ fn ccw(pos: [Vector2<f64>; 3], idx: [usize; 3]) -> ([Vector2<f64>; 3], [usize; 3
     } else {
         ([pos[0], pos[2], pos[1]], [idx[0], idx[2], idx[1]])
     }
-}
-
-fn nearest_edge(v: &[Vector2<f64>; 3], p: &Vector2<f64>) -> (usize, f64) {
-    (0..3)
-        .map(|i| {
-            let a = v[i];
-            let b = v[(i + 1) % 3];
-            (i, cross2(&(b - a), &(p - a)) / (b - a).norm())
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .unwrap_or((0, 0.0))
 }
 
 fn geometry_of(t: &Tractor, contacts: &[GroundContact]) -> Geometry {
@@ -1316,13 +1348,19 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                 let cog = (gr * g.wr + g.gf * g.wf) / g.w;
                 let fronts: Vec<usize> = (0..c.len()).filter(|&i| c[i].body == Body::Front).collect();
                 let idx = [a_idx, fronts[0], fronts[1]];
+                let positions = [c[idx[0]].p, c[idx[1]].p, c[idx[2]].p];
                 StopConfig {
                     cog,
                     contacts: idx,
-                    positions: [c[idx[0]].p, c[idx[1]].p, c[idx[2]].p],
+                    positions,
+                    tri: Triangle::new(positions, idx),
                 }
             });
-            Some(Mechanism { samples, stop })
+            Some(Mechanism {
+                samples,
+                stop,
+                level: level_triangle(c, w),
+            })
         }
         Body::Front => {
             // The front axle rolls about the pivot; the rear body pitches about
@@ -1359,11 +1397,16 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let idx = [rears[0], rears[1], b_idx];
             Some(Mechanism {
                 samples,
-                stop: Some(StopConfig {
-                    cog: (gr * g.wr + gf * g.wf) / g.w,
-                    contacts: idx,
-                    positions: [c[idx[0]].p, c[idx[1]].p, Vector2::new(bpos.x, bpos.y)],
+                stop: Some({
+                    let positions = [c[idx[0]].p, c[idx[1]].p, Vector2::new(bpos.x, bpos.y)];
+                    StopConfig {
+                        cog: (gr * g.wr + gf * g.wf) / g.w,
+                        contacts: idx,
+                        positions,
+                        tri: Triangle::new(positions, idx),
+                    }
                 }),
+                level: level_triangle(c, w),
             })
         }
     }
