@@ -609,3 +609,23 @@ fn every_falling_angle_names_its_contacts() {
         );
     }
 }
+
+/// A ramp whose rotation exceeds the settling tolerance is labelled dynamic
+/// (at 100°/s the reference 4WD "fell" at 11.24°, labelled static; rates
+/// above 5°/s are now refused), the default 0.5°/s stays static.
+#[test]
+fn a_fast_ramp_is_labelled_dynamic() {
+    let t = example("reference_4wd.toml");
+    let slow = json(&["tilt", &t, "--side", "right", "--ramp", "0.5", "--max-angle", "30"]);
+    assert_eq!(slow["quasi_static"], true);
+    let fast = json(&["tilt", &t, "--side", "right", "--ramp", "4", "--max-angle", "30"]);
+    assert_eq!(fast["quasi_static"], false);
+    let notes = fast["assumptions"].as_array().unwrap();
+    assert!(
+        notes.iter().any(|a| a.as_str().unwrap().contains("not quasi-static")),
+        "{notes:?}"
+    );
+    let text =
+        String::from_utf8(run(&["tilt", &t, "--side", "right", "--ramp", "4", "--max-angle", "30"]).stdout).unwrap();
+    assert!(text.contains("falling angle on the ramp (dynamic"), "{text}");
+}

@@ -4,7 +4,8 @@
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{Matrix3, Vector3};
-use overturn_model::{Body, End, RunningGear, Side, Tractor};
+use overturn_model::tractor::fmt_num;
+use overturn_model::{Body, End, RunningGear, Side, Tractor, STANDARD_GRAVITY};
 use overturn_rigid3d::contact::{PointProperties, ResolvedContacts, Sourced, StopProperties};
 use overturn_rigid3d::tilt::{SideResult, TiltResult, TiltSnapshot};
 use overturn_rigid3d::{TiltMode, ValueSource};
@@ -277,6 +278,11 @@ pub struct TiltDoc {
     pub sides: TiltSidesDoc,
     /// The lower overturn angle of the two sides, degrees.
     pub static_sidelong_falling_angle_deg: Option<f64>,
+    /// Whether the angles are static: always by increments; on a ramp only
+    /// while the table's rotation ω²r (r from the hinge to the CoG) stays
+    /// within the settling tolerance of g. A faster ramp's angles include the
+    /// table's motion (the assumptions say by how much).
+    pub quasi_static: bool,
     /// The contacts under which every angle of this document was found, in
     /// words (`overturn static` finds its angles on rigid contacts, lower
     /// where tyres deflect): compliant, with the stiffness from the tractor
@@ -375,6 +381,26 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
     }
     let mut assumptions = t.assumptions.clone();
     assumptions.extend(r.assumptions.iter().cloned());
+    let quasi_static = match r.options.mode {
+        TiltMode::Increments => true,
+        TiltMode::Ramp => {
+            // The CoG's distance from the hinge at the downhill edge of the support.
+            let reach = (0.5 * t.envelope.width).hypot(t.cog.z);
+            let share = r.options.ramp_rate.powi(2) * reach / STANDARD_GRAVITY;
+            let quasi_static = share <= r.options.settle_tolerance;
+            if !quasi_static {
+                assumptions.push(format!(
+                    "the ramp of {} deg/s is not quasi-static: the table's rotation gives ω²r = {:.1e} g at the CoG ({:.2} m from the hinge), above the settling tolerance {:.0e}; the angles include the table's motion (about {:.2} deg)",
+                    fmt_num(r.options.ramp_rate.to_degrees()),
+                    share,
+                    reach,
+                    r.options.settle_tolerance,
+                    180.0 * share
+                ));
+            }
+            quasi_static
+        }
+    };
     assumptions.push(
         "parking brake on the rear wheels (or the tracks); the front wheels roll freely; each increment turns the table and the tractor with it rigidly about the hinge, then the tractor settles".into(),
     );
@@ -395,6 +421,7 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
             left: find(Side::Left).map(side_doc),
         },
         static_sidelong_falling_angle_deg: falling,
+        quasi_static,
         contact_assumption: contact_assumption(&ContactModelDoc::of(&r.contacts)),
         contact_model: ContactModelDoc::of(&r.contacts),
         inertia_source: t.inertia_source.describe().into(),
@@ -490,7 +517,12 @@ pub fn text(d: &TiltDoc) -> String {
         );
     }
     s += &format!(
-        "\n  static sidelong falling angle: {} deg, on {}\n",
+        "\n  {}: {} deg, on {}\n",
+        if d.quasi_static {
+            "static sidelong falling angle"
+        } else {
+            "falling angle on the ramp (dynamic, see the assumptions)"
+        },
         fo(d.static_sidelong_falling_angle_deg, 2),
         d.contact_assumption
     );
