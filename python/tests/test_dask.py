@@ -6,7 +6,6 @@ import os
 import signal
 import threading
 import time
-import tomllib
 
 import pytest
 
@@ -41,10 +40,12 @@ def test_the_cluster_gives_the_single_process_result(client, single):
     assert r.to_parquet_bytes() == single.to_parquet_bytes()
 
 
-def test_a_killed_worker_loses_no_case(client):
+def test_a_killed_worker_loses_no_case(client, tmp_path):
     # A study long enough (16000 cases) that a worker can be killed while it runs a shard.
-    study = tomllib.loads(STUDY.read_text())
-    study["samples"] = 16000
+    text = STUDY.read_text()
+    assert "samples = 2000" in text
+    study = tmp_path / "cog_mc_16000.toml"
+    study.write_text(text.replace("samples = 2000", "samples = 16000"))
     single = overturn.study(study, base_dir=STUDY.parent, progress=False)
     pids = client.run(os.getpid)
     victim_address, victim = sorted(pids.items())[0]

@@ -38,8 +38,7 @@ def test_threads_do_not_change_the_result():
 
 
 def test_a_study_as_a_dict(tmp_path):
-    import tomllib
-
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     path = STUDIES / "rear_ballast_sweep.toml"
     d = tomllib.loads(path.read_text())
     r = overturn.study(d, base_dir=STUDIES, progress=False)
