@@ -362,7 +362,7 @@ pub fn rename_rigid3d(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
             overturn_rigid3d::Rigid3dError::Invalid(p) => match keys.iter().find(|k| k.domain == p.key) {
                 Some(k) => {
                     let value = match p.value.parse::<f64>() {
-                        Ok(v) => short((k.to_option_unit)(v)),
+                        Ok(v) => short_number((k.to_option_unit)(v)),
                         Err(_) => p.value,
                     };
                     AnalysisError::option(k.option, value, rename_constraint(&p.constraint, k, keys))
@@ -386,7 +386,7 @@ pub fn rename_options(e: AnalysisError, keys: &[OptionKey]) -> AnalysisError {
     let renamed = |key: &str, value: String, constraint: String| {
         keys.iter().find(|k| k.domain == key).map(|k| {
             let value = match value.parse::<f64>() {
-                Ok(v) => short((k.to_option_unit)(v)),
+                Ok(v) => short_number((k.to_option_unit)(v)),
                 Err(_) => value.clone(),
             };
             AnalysisError::option(k.option, value, rename_constraint(&constraint, k, keys))
@@ -445,6 +445,14 @@ fn rename_constraint(text: &str, own: &OptionKey, keys: &[OptionKey]) -> String 
     } else {
         return text;
     };
+    convert_units(&text, units, own.to_option_unit)
+}
+
+/// A constraint with every number followed by the unit `units.0` converted by
+/// `to` and followed by `units.1` instead (`0.0873 rad` → `5°`); a unit that
+/// only begins like `units.0` (`m/s²` for `m/s`) is left alone. The front ends
+/// use it to state a library's constraint in their own units.
+pub fn convert_units(text: &str, units: (&str, &str), to: fn(f64) -> f64) -> String {
     let words: Vec<&str> = text.split(' ').collect();
     let mut out: Vec<String> = Vec::with_capacity(words.len());
     let mut i = 0;
@@ -458,12 +466,7 @@ fn rename_constraint(text: &str, own: &OptionKey, keys: &[OptionKey]) -> String 
             .and_then(|n| n.strip_prefix(units.0))
             .filter(|rest| !rest.starts_with(|c: char| c.is_alphanumeric() || c == '/' || c == '²'));
         if let (Some((s, v)), Some(rest)) = (number, rest) {
-            out.push(format!(
-                "{}{}{}{rest}",
-                &w[..s],
-                short((own.to_option_unit)(v)),
-                units.1
-            ));
+            out.push(format!("{}{}{}{rest}", &w[..s], short_number(to(v)), units.1));
             i += 2;
         } else {
             out.push(w.to_string());
@@ -473,11 +476,16 @@ fn rename_constraint(text: &str, own: &OptionKey, keys: &[OptionKey]) -> String 
     out.join(" ")
 }
 
-/// A number for a message: as computed where short, else to six significant digits.
-fn short(v: f64) -> String {
+/// A number for a message: as computed where short; in scientific notation
+/// where its decimal form is mostly zeros (1e-12); else to six significant digits.
+pub fn short_number(v: f64) -> String {
     let s = v.to_string();
     if s.len() <= 12 || !v.is_finite() || v == 0.0 {
         return s;
+    }
+    let scientific = format!("{v:e}");
+    if scientific.len() + 4 < s.len() {
+        return scientific;
     }
     let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.digits$}");

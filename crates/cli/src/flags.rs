@@ -168,26 +168,6 @@ pub const IMPACT: &[Flag] = &[
     flag("scenario", "--scenario"),
 ];
 
-/// A number for a message: as typed where short, else to six significant digits.
-fn short(v: f64) -> String {
-    let s = v.to_string();
-    if s.len() <= 12 || !v.is_finite() || v == 0.0 {
-        return s;
-    }
-    // Mostly zeros (1e-12 prints fourteen characters): scientific.
-    let scientific = format!("{v:e}");
-    if scientific.len() + 4 < s.len() {
-        return scientific;
-    }
-    let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
-
 /// The constraint in the flags' words: the domain keys it names become their
 /// flags, and a number followed by the library's unit is converted to the
 /// flag's (`0.0873 rad` → `5°`).
@@ -199,27 +179,7 @@ fn rename_constraint(text: &str, own: &Flag, table: &[Flag]) -> String {
     let Some((lib_unit, flag_unit)) = own.units else {
         return text;
     };
-    let words: Vec<&str> = text.split(' ').collect();
-    let mut out: Vec<String> = Vec::with_capacity(words.len());
-    let mut i = 0;
-    while i < words.len() {
-        let w = words[i];
-        let number = w
-            .find(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
-            .and_then(|s| w[s..].parse::<f64>().ok().map(|v| (s, v)));
-        let unit_rest = words
-            .get(i + 1)
-            .and_then(|n| n.strip_prefix(lib_unit))
-            .filter(|rest| !rest.starts_with(|c: char| c.is_alphanumeric() || c == '/' || c == '²'));
-        if let (Some((s, v)), Some(rest)) = (number, unit_rest) {
-            out.push(format!("{}{}{flag_unit}{rest}", &w[..s], short((own.to_flag_unit)(v))));
-            i += 2;
-        } else {
-            out.push(w.to_string());
-            i += 1;
-        }
-    }
-    out.join(" ")
+    overturn_analysis::convert_units(&text, (lib_unit, flag_unit), own.to_flag_unit)
 }
 
 /// The problem as the command line's user sees it: the flag for the domain
@@ -230,7 +190,7 @@ pub fn rename_problem(p: Problem, table: &[Flag]) -> Problem {
         return p;
     };
     let value = match p.value.parse::<f64>() {
-        Ok(v) => short((f.to_flag_unit)(v)),
+        Ok(v) => overturn_analysis::short_number((f.to_flag_unit)(v)),
         Err(_) => p.value,
     };
     Problem {
