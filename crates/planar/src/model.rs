@@ -713,10 +713,13 @@ impl Vehicle {
 
     /// The state derivative with loads and tyre forces. The loads depend on
     /// the accelerations, which depend on the tyre forces, which depend on the
-    /// loads: the fixed point is found by plain iteration from `guess` (which
-    /// is updated) while that contracts well, else by Newton's method with a
+    /// loads: the fixed point is found from `guess` (which is updated) in
+    /// phases, each taken only where the one before found none: Anderson
+    /// acceleration of the plain iteration, Newton's method with a
     /// finite-difference Jacobian and backtracking (needed where a driven
-    /// wheel works on its friction circle and plain iteration oscillates).
+    /// wheel works on its friction circle and plain iteration oscillates), a
+    /// damped iteration, and the closest trial within
+    /// [`LOAD_FALLBACK_TOLERANCE`] of the weight (`LoadProblem`).
     ///
     /// When no fixed point is found and the trials saw
     /// the support change (a trial without a feasible support, or the lifted
@@ -730,176 +733,20 @@ impl Vehicle {
         inp: &InputValues,
         guess: &mut [f64; 4],
     ) -> Result<Evaluation, PlanarError> {
-        let tol = LOAD_TOLERANCE * self.loads.weight;
-        let kin = self.kinematics(y, inp);
+        let mut problem = LoadProblem::new(self, y, inp);
         let mut n = *guess;
-        let mut iterations = 0;
-        // Whether the trials saw the support change (see above).
-        let first_lifted: std::cell::Cell<Option<Option<usize>>> = std::cell::Cell::new(None);
-        let support_changed = std::cell::Cell::new(false);
-        // The trial with the smallest residual, for the last resort below.
-        type Trial = (Loads, [TyreForces; 4], [f64; 3]);
-        let closest: std::cell::Cell<(f64, [f64; 4], Option<Trial>)> =
-            std::cell::Cell::new((f64::INFINITY, *guess, None));
-        let map = |n: &[f64; 4]| {
-            let out = self.load_map(y, &kin, inp, n);
-            let size = out
-                .0
-                .active
-                .iter()
-                .zip(n)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            if size < closest.get().0 {
-                closest.set((size, *n, Some(out)));
-            }
-            match first_lifted.get() {
-                None => first_lifted.set(Some(out.0.lifted)),
-                Some(l) if l != out.0.lifted => support_changed.set(true),
-                _ => {}
-            }
-            if !out.0.feasible {
-                support_changed.set(true);
-            }
-            out
-        };
-        let max_change = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        let mut solved: Option<(Loads, [TyreForces; 4], [f64; 3])> = None;
+        let mut solved = problem.anderson(&mut n);
+        if solved.is_none() {
+            solved = problem.newton(&mut n);
+        }
+        if solved.is_none() {
+            solved = problem.damped(&mut n);
+        }
         let mut fallback_residual = None;
-        // Anderson acceleration (depth 3) of the iteration n ← G(n): the next
-        // loads combine the last maps so as to cancel the residual f = G(n) − n
-        // in the span of its recent changes. On this four-unknown problem it
-        // converges in a few maps where plain iteration contracts slowly or
-        // oscillates (a driven wheel on its friction circle).
-        let mut anderson = Anderson::default();
-        let mut best = f64::INFINITY;
-        while iterations < ANDERSON_ITERATIONS {
-            iterations += 1;
-            let (loads, tyres, acc) = map(&n);
-            let change = max_change(&loads.active, &n);
-            if change <= tol {
-                solved = Some((loads, tyres, acc));
-                break;
-            }
-            if !change.is_finite() {
-                break;
-            }
-            if change > 4.0 * best {
-                // Diverging: forget the history and take a plain step.
-                anderson = Anderson::default();
-            }
-            best = best.min(change);
-            n = anderson.next(&n, &loads.active);
-        }
-        let residual = |n: &[f64; 4]| {
-            let (l, t, a) = map(n);
-            let f = [
-                l.active[0] - n[0],
-                l.active[1] - n[1],
-                l.active[2] - n[2],
-                l.active[3] - n[3],
-            ];
-            (f, (l, t, a))
-        };
-        let norm = |f: &[f64; 4]| f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if solved.is_none() {
-            let (mut f, mut at) = residual(&n);
-            let mut best = norm(&f);
-            let mut stalled = 0;
-            for _ in 0..LOAD_NEWTON_ITERATIONS {
-                iterations += 1;
-                let size = norm(&f);
-                if size <= tol {
-                    solved = Some(at);
-                    break;
-                }
-                // A kink of the map (a brake reaching its friction limit, the
-                // friction circle) can leave the Jacobian wrong on one side and
-                // Newton creeping: hand over to the damped iteration below.
-                if size < 0.5 * best {
-                    best = size;
-                    stalled = 0;
-                } else {
-                    stalled += 1;
-                    if stalled >= 4 {
-                        break;
-                    }
-                }
-                let eps = if stalled > 0 { 1e-4 } else { 1e-7 } * self.loads.weight;
-                let mut jac = nalgebra::Matrix4::<f64>::zeros();
-                for k in 0..4 {
-                    let mut np = n;
-                    np[k] += eps;
-                    let (fp, _) = residual(&np);
-                    for i in 0..4 {
-                        jac[(i, k)] = (fp[i] - f[i]) / eps;
-                    }
-                }
-                let rhs = nalgebra::Vector4::new(-f[0], -f[1], -f[2], -f[3]);
-                let Some(step) = jac.lu().solve(&rhs) else {
-                    break;
-                };
-                let f0 = norm(&f);
-                let mut lambda = 1.0;
-                loop {
-                    let trial = [
-                        n[0] + lambda * step[0],
-                        n[1] + lambda * step[1],
-                        n[2] + lambda * step[2],
-                        n[3] + lambda * step[3],
-                    ];
-                    let (ft, att) = residual(&trial);
-                    if norm(&ft) < (1.0 - 1e-4 * lambda) * f0 || lambda < 1.0 / 64.0 {
-                        n = trial;
-                        f = ft;
-                        at = att;
-                        break;
-                    }
-                    lambda *= 0.5;
-                }
-            }
-        }
-        if solved.is_none() {
-            // Damped iteration n ← n + ω (G(n) − n) with the relaxation halved
-            // whenever the residual grows: it converges for a continuous map
-            // whose slopes plain iteration or Newton cannot handle.
-            let (mut f, mut at) = residual(&n);
-            let mut omega = 0.5;
-            for _ in 0..LOAD_DAMPED_ITERATIONS {
-                iterations += 1;
-                let size = norm(&f);
-                if size <= tol {
-                    solved = Some(at);
-                    break;
-                }
-                let trial = [
-                    n[0] + omega * f[0],
-                    n[1] + omega * f[1],
-                    n[2] + omega * f[2],
-                    n[3] + omega * f[3],
-                ];
-                let (ft, att) = residual(&trial);
-                if norm(&ft) < size || omega < 1e-3 {
-                    n = trial;
-                    f = ft;
-                    at = att;
-                    omega = (1.5 * omega).min(1.0);
-                } else {
-                    omega *= 0.5;
-                }
-            }
-        }
-        if solved.is_none() && !support_changed.get() {
-            // Last resort: a tyre working right at its friction limit puts a
-            // kink into the map next to a fixed point that plain iteration is
-            // repelled from (the outer tyres' side force feeding its own load
-            // transfer through the pivot), and Newton then stalls a little
-            // above the tolerance. The closest trial is accepted while its
-            // loads are within LOAD_FALLBACK_TOLERANCE of the weight.
-            if let (size, _, Some(trial)) = closest.get() {
-                if size <= LOAD_FALLBACK_TOLERANCE * self.loads.weight {
-                    fallback_residual = Some(size / self.loads.weight);
-                    solved = Some(trial);
-                }
+        if solved.is_none() && !problem.support_changed {
+            if let Some((size, trial)) = problem.closest_within(LOAD_FALLBACK_TOLERANCE * self.loads.weight) {
+                fallback_residual = Some(size / self.loads.weight);
+                solved = Some(trial);
             }
         }
         let resolved = solved.is_some();
@@ -909,36 +756,25 @@ impl Vehicle {
                 *guess = x.0.active;
                 x
             }
-            None if support_changed.get() => map(&n),
+            None if problem.support_changed => problem.map(&n),
             None => {
                 let [u, v, r, ..] = *y;
                 return Err(PlanarError::Numerical {
                     time,
                     what: format!(
-                        "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)", closest.get().0 / self.loads.weight
+                        "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)",
+                        problem.closest.0 / self.loads.weight
                     ),
                 });
             }
         };
-        let [u, v, r, _, _, psi, _] = *y;
-        let (s, c) = psi.sin_cos();
-        // `a_x` is already held at zero or above at rest (see `load_map`).
-        let deriv = [
-            a_x + v * r,
-            a_y - u * r,
-            r_dot,
-            u * c - v * s,
-            u * s + v * c,
-            r,
-            u.hypot(v),
-        ];
         Ok(Evaluation {
-            deriv,
+            deriv: state_derivative(y, a_x, a_y, r_dot),
             a_x,
             a_y,
             loads,
             tyres,
-            iterations,
+            iterations: problem.iterations,
             load_residual,
             resolved,
         })
@@ -1125,6 +961,234 @@ impl Vehicle {
             }
         }
         (t, s)
+    }
+}
+
+/// The state derivative from the accelerations in vehicle axes.
+fn state_derivative(y: &State, a_x: f64, a_y: f64, r_dot: f64) -> State {
+    let [u, v, r, _, _, psi, _] = *y;
+    let (s, c) = psi.sin_cos();
+    // `a_x` is already held at zero or above at rest (see `load_map`).
+    [
+        a_x + v * r,
+        a_y - u * r,
+        r_dot,
+        u * c - v * s,
+        u * s + v * c,
+        r,
+        u.hypot(v),
+    ]
+}
+
+/// One trial of the load map: the loads it gives, the tyre forces and the
+/// accelerations `[a_x, a_y, ṙ]`.
+type Trial = (Loads, [TyreForces; 4], [f64; 3]);
+
+/// The largest difference of two load vectors.
+fn max_change(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// The largest entry of a residual.
+fn norm(f: &[f64; 4]) -> f64 {
+    f.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The load-transfer problem of one evaluation of [`Vehicle::evaluate`]: the
+/// load map at one state with the record its trials keep (the map calls
+/// counted, the trial closest to a fixed point, whether the support changed
+/// between trials). Each solution phase continues from the loads the one
+/// before stopped at.
+struct LoadProblem<'a> {
+    vehicle: &'a Vehicle,
+    y: &'a State,
+    kin: Kinematics,
+    inp: &'a InputValues,
+    /// The convergence tolerance on the loads, N.
+    tol: f64,
+    /// Iterations of every phase together.
+    iterations: usize,
+    /// The lifted wheel of the first trial.
+    first_lifted: Option<Option<usize>>,
+    /// A trial had no feasible support, or its lifted wheel differed from the first's.
+    support_changed: bool,
+    /// The trial with the smallest residual and that residual, N, for the last resort.
+    closest: (f64, Option<Trial>),
+}
+
+impl<'a> LoadProblem<'a> {
+    fn new(vehicle: &'a Vehicle, y: &'a State, inp: &'a InputValues) -> LoadProblem<'a> {
+        LoadProblem {
+            vehicle,
+            y,
+            kin: vehicle.kinematics(y, inp),
+            inp,
+            tol: LOAD_TOLERANCE * vehicle.loads.weight,
+            iterations: 0,
+            first_lifted: None,
+            support_changed: false,
+            closest: (f64::INFINITY, None),
+        }
+    }
+
+    /// The load map at `n`, recorded.
+    fn map(&mut self, n: &[f64; 4]) -> Trial {
+        let out = self.vehicle.load_map(self.y, &self.kin, self.inp, n);
+        let size = max_change(&out.0.active, n);
+        if size < self.closest.0 {
+            self.closest = (size, Some(out));
+        }
+        match self.first_lifted {
+            None => self.first_lifted = Some(out.0.lifted),
+            Some(l) if l != out.0.lifted => self.support_changed = true,
+            _ => {}
+        }
+        if !out.0.feasible {
+            self.support_changed = true;
+        }
+        out
+    }
+
+    /// The residual `G(n) − n` and the trial at `n`.
+    fn residual(&mut self, n: &[f64; 4]) -> ([f64; 4], Trial) {
+        let (l, t, a) = self.map(n);
+        let f = [
+            l.active[0] - n[0],
+            l.active[1] - n[1],
+            l.active[2] - n[2],
+            l.active[3] - n[3],
+        ];
+        (f, (l, t, a))
+    }
+
+    /// Anderson acceleration (depth 3) of the iteration n ← G(n): the next
+    /// loads combine the last maps so as to cancel the residual f = G(n) − n
+    /// in the span of its recent changes. On this four-unknown problem it
+    /// converges in a few maps where plain iteration contracts slowly or
+    /// oscillates (a driven wheel on its friction circle).
+    fn anderson(&mut self, n: &mut [f64; 4]) -> Option<Trial> {
+        let mut anderson = Anderson::default();
+        let mut best = f64::INFINITY;
+        while self.iterations < ANDERSON_ITERATIONS {
+            self.iterations += 1;
+            let (loads, tyres, acc) = self.map(n);
+            let change = max_change(&loads.active, n);
+            if change <= self.tol {
+                return Some((loads, tyres, acc));
+            }
+            if !change.is_finite() {
+                break;
+            }
+            if change > 4.0 * best {
+                // Diverging: forget the history and take a plain step.
+                anderson = Anderson::default();
+            }
+            best = best.min(change);
+            *n = anderson.next(n, &loads.active);
+        }
+        None
+    }
+
+    /// Newton's method with a finite-difference Jacobian and backtracking.
+    fn newton(&mut self, n: &mut [f64; 4]) -> Option<Trial> {
+        let weight = self.vehicle.loads.weight;
+        let (mut f, mut at) = self.residual(n);
+        let mut best = norm(&f);
+        let mut stalled = 0;
+        for _ in 0..LOAD_NEWTON_ITERATIONS {
+            self.iterations += 1;
+            let size = norm(&f);
+            if size <= self.tol {
+                return Some(at);
+            }
+            // A kink of the map (a brake reaching its friction limit, the
+            // friction circle) can leave the Jacobian wrong on one side and
+            // Newton creeping: hand over to the damped iteration.
+            if size < 0.5 * best {
+                best = size;
+                stalled = 0;
+            } else {
+                stalled += 1;
+                if stalled >= 4 {
+                    break;
+                }
+            }
+            let eps = if stalled > 0 { 1e-4 } else { 1e-7 } * weight;
+            let mut jac = nalgebra::Matrix4::<f64>::zeros();
+            for k in 0..4 {
+                let mut np = *n;
+                np[k] += eps;
+                let (fp, _) = self.residual(&np);
+                for i in 0..4 {
+                    jac[(i, k)] = (fp[i] - f[i]) / eps;
+                }
+            }
+            let rhs = nalgebra::Vector4::new(-f[0], -f[1], -f[2], -f[3]);
+            let step = jac.lu().solve(&rhs)?;
+            let f0 = norm(&f);
+            let mut lambda = 1.0;
+            loop {
+                let trial = [
+                    n[0] + lambda * step[0],
+                    n[1] + lambda * step[1],
+                    n[2] + lambda * step[2],
+                    n[3] + lambda * step[3],
+                ];
+                let (ft, att) = self.residual(&trial);
+                if norm(&ft) < (1.0 - 1e-4 * lambda) * f0 || lambda < 1.0 / 64.0 {
+                    *n = trial;
+                    f = ft;
+                    at = att;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+        }
+        None
+    }
+
+    /// Damped iteration n ← n + ω (G(n) − n) with the relaxation halved
+    /// whenever the residual grows: it converges for a continuous map whose
+    /// slopes plain iteration or Newton cannot handle.
+    fn damped(&mut self, n: &mut [f64; 4]) -> Option<Trial> {
+        let (mut f, mut at) = self.residual(n);
+        let mut omega = 0.5;
+        for _ in 0..LOAD_DAMPED_ITERATIONS {
+            self.iterations += 1;
+            let size = norm(&f);
+            if size <= self.tol {
+                return Some(at);
+            }
+            let trial = [
+                n[0] + omega * f[0],
+                n[1] + omega * f[1],
+                n[2] + omega * f[2],
+                n[3] + omega * f[3],
+            ];
+            let (ft, att) = self.residual(&trial);
+            if norm(&ft) < size || omega < 1e-3 {
+                *n = trial;
+                f = ft;
+                at = att;
+                omega = (1.5 * omega).min(1.0);
+            } else {
+                omega *= 0.5;
+            }
+        }
+        None
+    }
+
+    /// Last resort: a tyre working right at its friction limit puts a kink
+    /// into the map next to a fixed point that plain iteration is repelled
+    /// from (the outer tyres' side force feeding its own load transfer
+    /// through the pivot), and Newton then stalls a little above the
+    /// tolerance. The closest trial, with its residual (N), while that is
+    /// within `limit`.
+    fn closest_within(&self, limit: f64) -> Option<(f64, Trial)> {
+        match self.closest {
+            (size, Some(trial)) if size <= limit => Some((size, trial)),
+            _ => None,
+        }
     }
 }
 
