@@ -1051,6 +1051,12 @@ pub const MAX_SAMPLES: f64 = 1e6;
 /// first impact approaches (a point that was clear at the start comes within
 /// 0.1 m of the ground) — Chisholm 1979 changes it at the impact. The run ends
 /// at rest or at the duration; an overturn is a result, never an error.
+///
+/// A step is a sequence of named phases: the Adams–Bashforth step with the
+/// contact solve (`Stepper::advance`), the contact events
+/// (`Course::contacts`), the half-rolls (`Course::half_rolls`), the
+/// energy audit and the sample (`Course::audit`) and the rest test
+/// (`Course::at_rest`).
 pub fn simulate(
     model: &RollPlaneModel,
     terrain: &TerrainProfile,
@@ -1065,8 +1071,6 @@ pub fn simulate(
             constraint: "mass and roll inertia must be greater than zero".into(),
         });
     }
-    let g = settings.gravity;
-    let datum = terrain.lowest();
     let mut run = Run {
         solver: ContactSolver::new(model, terrain, initial.forward_speed),
         points: model.points.iter().map(|_| PointState::new()).collect(),
@@ -1074,190 +1078,318 @@ pub fn simulate(
         diagnostics: [0; 4],
         last: None,
     };
-    let mut y: State = [
-        initial.position.x,
-        initial.position.y,
-        initial.roll,
-        initial.velocity.x,
-        initial.velocity.y,
-        initial.roll_rate,
-    ];
-    let mut pose = RollPose {
-        g: initial.position,
-        theta: initial.roll,
-    };
-    // Initial solution: no deflection rate yet (a very long "previous step").
-    run.derivative(&y, &pose, 1e9, 0.0)?;
-    hold_initial_friction(model, terrain, &mut run.points);
-    // Solve again with that friction. The work of the contacts counts from
-    // the unstressed state, so the elastic energy of the initial deflections
-    // is part of the initial energy.
-    let mut f = run.derivative(&y, &pose, 1e9, 0.0)?;
-    let initially: Vec<bool> = run.points.iter().map(|s| s.fn_ > 0.0).collect();
-    let e0 = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
-    let e_initial = e0.0 + e0.1 + run.absorbed();
-    let kinetic_bound = kinetic_energy_bound(model, g, e0, run.absorbed());
-    let mut f_prev = f;
-    let mut h_prev = settings.step_before_impact;
-    let mut impact = false;
-    let mut fine = false;
-    let mut t = 0.0;
-    let mut steps = 0usize;
-    let mut events = Vec::new();
-    let mut samples = Vec::new();
-    let mut next_output = 0.0;
-    let mut max_error: f64 = 0.0;
-    let mut rops_max: f64 = 0.0;
-    let mut half_rolls = 0u32;
-    let mut half_rolls_at_rops: Option<u32> = None;
-    let mut max_roll = y[2];
-    let mut rest_since: Option<f64> = None;
-    let mut end = ImpactEndReason::Duration;
+    let mut stepper = Stepper::start(&mut run, model, terrain, initial)?;
+    let audit = EnergyAudit::new(model, settings.gravity, terrain.lowest(), &stepper, run.absorbed());
+    let mut course = Course::new(&run, &stepper);
     if let Some(dt) = settings.output_interval {
-        samples.push(run.sample(0.0, &y, e0, 0.0, 0.0, 0.0));
-        next_output = dt;
+        let e0 = audit.energies(&stepper);
+        course.samples.push(run.sample(0.0, &stepper.y, e0, 0.0, 0.0, 0.0));
+        course.next_output = dt;
     }
-    while t < settings.duration - 1e-12 {
-        let h = if fine {
+    let mut end = ImpactEndReason::Duration;
+    while stepper.t < settings.duration - 1e-12 {
+        let h = if course.fine {
             settings.step_after_impact
         } else {
             settings.step_before_impact
         }
-        .min(settings.duration - t);
-        let c = h * h / (2.0 * h_prev);
+        .min(settings.duration - stepper.t);
+        let theta_old = stepper.y[2];
+        stepper.advance(&mut run, h)?;
+        course.contacts(&run, stepper.t);
+        course.half_rolls(stepper.y[2], theta_old, stepper.t, h);
+        course.audit(&run, &audit, &stepper)?;
+        if course.at_rest(settings, &stepper) {
+            end = ImpactEndReason::Rest;
+            break;
+        }
+    }
+    Ok(finish(&run, &audit, &stepper, course, end))
+}
+
+/// The Adams–Bashforth integration of the body's state: time, steps, the
+/// state, its pose and its last two derivatives with the last step size.
+struct Stepper {
+    t: f64,
+    steps: usize,
+    y: State,
+    pose: RollPose,
+    f: State,
+    f_prev: State,
+    h_prev: f64,
+}
+
+impl Stepper {
+    /// The initial state solved twice: once without friction held and
+    /// without a deflection rate (a very long "previous step"), once with the
+    /// friction that holds the initial contacts. The work of the contacts
+    /// counts from the unstressed state, so the elastic energy of the initial
+    /// deflections is part of the initial energy.
+    fn start(
+        run: &mut Run,
+        model: &RollPlaneModel,
+        terrain: &TerrainProfile,
+        initial: &InitialState,
+    ) -> Result<Stepper, RollPlaneError> {
+        let y: State = [
+            initial.position.x,
+            initial.position.y,
+            initial.roll,
+            initial.velocity.x,
+            initial.velocity.y,
+            initial.roll_rate,
+        ];
+        let pose = RollPose {
+            g: initial.position,
+            theta: initial.roll,
+        };
+        run.derivative(&y, &pose, 1e9, 0.0)?;
+        hold_initial_friction(model, terrain, &mut run.points);
+        let f = run.derivative(&y, &pose, 1e9, 0.0)?;
+        Ok(Stepper {
+            t: 0.0,
+            steps: 0,
+            y,
+            pose,
+            f,
+            f_prev: f,
+            h_prev: run.settings.step_before_impact,
+        })
+    }
+
+    /// One step of size `h` (Chisholm 1979, eq 25) and the contact solve at
+    /// its end.
+    fn advance(&mut self, run: &mut Run, h: f64) -> Result<(), RollPlaneError> {
+        let c = h * h / (2.0 * self.h_prev);
         let mut y_new = [0.0; 6];
         for k in 0..6 {
-            y_new[k] = y[k] + h * f[k] + c * (f[k] - f_prev[k]);
+            y_new[k] = self.y[k] + h * self.f[k] + c * (self.f[k] - self.f_prev[k]);
         }
         if y_new.iter().any(|v| !v.is_finite()) {
             return Err(RollPlaneError::Numerical {
-                time: t + h,
+                time: self.t + h,
                 what: "the state is no longer finite".into(),
             });
         }
-        let old_pose = pose;
-        let theta_old = y[2];
-        t += h;
-        steps += 1;
-        pose = RollPose {
+        let old_pose = self.pose;
+        self.t += h;
+        self.steps += 1;
+        self.pose = RollPose {
             g: Vector2::new(y_new[0], y_new[1]),
             theta: y_new[2],
         };
-        let f_new = run.derivative(&y_new, &old_pose, h, t)?;
-        f_prev = f;
-        f = f_new;
-        h_prev = h;
-        y = y_new;
+        let f_new = run.derivative(&y_new, &old_pose, h, self.t)?;
+        self.f_prev = self.f;
+        self.f = f_new;
+        self.h_prev = h;
+        self.y = y_new;
+        Ok(())
+    }
+}
 
-        // Events.
+/// The energy balance of a run: the energy it started with and the bound on
+/// the kinetic energy past which the state diverges.
+struct EnergyAudit<'a> {
+    model: &'a RollPlaneModel,
+    g: f64,
+    /// The height potential energy counts from (the terrain's lowest point), m.
+    datum: f64,
+    /// Kinetic, potential and absorbed energy at the start, J.
+    initial: f64,
+    kinetic_bound: f64,
+}
+
+impl<'a> EnergyAudit<'a> {
+    fn new(model: &'a RollPlaneModel, g: f64, datum: f64, start: &Stepper, absorbed: f64) -> EnergyAudit<'a> {
+        let mut audit = EnergyAudit {
+            model,
+            g,
+            datum,
+            initial: 0.0,
+            kinetic_bound: 0.0,
+        };
+        let e0 = audit.energies(start);
+        audit.initial = e0.0 + e0.1 + absorbed;
+        audit.kinetic_bound = kinetic_energy_bound(model, g, e0, absorbed);
+        audit
+    }
+
+    /// Kinetic and potential energy of the state, J.
+    fn energies(&self, s: &Stepper) -> (f64, f64) {
+        let y = &s.y;
+        energies(self.model, self.g, self.datum, &s.pose, &Vector2::new(y[3], y[4]), y[5])
+    }
+}
+
+/// What a run has seen so far: the events, the rolls, the energy error, the
+/// ROPS work, the samples and how long it has been slow.
+struct Course {
+    /// The points in contact at the start (their contact is no impact).
+    initially: Vec<bool>,
+    impact: bool,
+    /// The short step is in use.
+    fine: bool,
+    events: Vec<ImpactEvent>,
+    half_rolls: u32,
+    half_rolls_at_rops: Option<u32>,
+    max_roll: f64,
+    max_error: f64,
+    rops_max: f64,
+    samples: Vec<ImpactSample>,
+    next_output: f64,
+    rest_since: Option<f64>,
+}
+
+impl Course {
+    fn new(run: &Run, start: &Stepper) -> Course {
+        Course {
+            initially: run.points.iter().map(|s| s.fn_ > 0.0).collect(),
+            impact: false,
+            fine: false,
+            events: Vec::new(),
+            half_rolls: 0,
+            half_rolls_at_rops: None,
+            max_roll: start.y[2],
+            max_error: 0.0,
+            rops_max: 0.0,
+            samples: Vec::new(),
+            next_output: 0.0,
+            rest_since: None,
+        }
+    }
+
+    /// The first impact and the first ROPS contact at time `t`; the short
+    /// step starts as the first impact approaches, so that the impact is
+    /// entered at the step that resolves it.
+    fn contacts(&mut self, run: &Run, t: f64) {
+        let model = run.solver.model;
         for (i, st) in run.points.iter().enumerate() {
             if st.first_contact == Some(t) {
-                if !impact && !initially[i] {
-                    impact = true;
-                    events.push(ImpactEvent {
+                if !self.impact && !self.initially[i] {
+                    self.impact = true;
+                    self.events.push(ImpactEvent {
                         time: t,
                         kind: ImpactEventKind::FirstImpact { point: i },
                     });
                 }
-                if model.points[i].is_rops() && half_rolls_at_rops.is_none() {
-                    half_rolls_at_rops = Some(half_rolls);
-                    events.push(ImpactEvent {
+                if model.points[i].is_rops() && self.half_rolls_at_rops.is_none() {
+                    self.half_rolls_at_rops = Some(self.half_rolls);
+                    self.events.push(ImpactEvent {
                         time: t,
                         kind: ImpactEventKind::FirstRopsContact { point: i },
                     });
                 }
             }
         }
-        // The short step starts as the first impact approaches, so that the
-        // impact is entered at the step that resolves it.
-        fine = fine
-            || impact
+        self.fine = self.fine
+            || self.impact
             || run
                 .points
                 .iter()
-                .zip(&initially)
+                .zip(&self.initially)
                 .any(|(st, &init)| !init && st.clearance < APPROACH_DISTANCE);
-        while y[2] >= f64::from(half_rolls + 1) * std::f64::consts::PI {
-            half_rolls += 1;
-            let target = f64::from(half_rolls) * std::f64::consts::PI;
-            let frac = ((target - theta_old) / (y[2] - theta_old)).clamp(0.0, 1.0);
-            events.push(ImpactEvent {
+    }
+
+    /// The half-rolls completed in the step of size `h` ending at `t` (roll
+    /// `theta_old` to `theta`), each at its interpolated time.
+    fn half_rolls(&mut self, theta: f64, theta_old: f64, t: f64, h: f64) {
+        while theta >= f64::from(self.half_rolls + 1) * std::f64::consts::PI {
+            self.half_rolls += 1;
+            let target = f64::from(self.half_rolls) * std::f64::consts::PI;
+            let frac = ((target - theta_old) / (theta - theta_old)).clamp(0.0, 1.0);
+            self.events.push(ImpactEvent {
                 time: t - h + frac * h,
-                kind: ImpactEventKind::HalfRoll { k: half_rolls },
+                kind: ImpactEventKind::HalfRoll { k: self.half_rolls },
             });
         }
-        max_roll = max_roll.max(y[2]);
+        self.max_roll = self.max_roll.max(theta);
+    }
 
-        // Energy balance.
-        let e = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
-        if e.0 > kinetic_bound {
+    /// The energy balance after a step (an error where the state diverges),
+    /// the ROPS work, and the sample when one is due.
+    fn audit(&mut self, run: &Run, audit: &EnergyAudit, s: &Stepper) -> Result<(), RollPlaneError> {
+        let e = audit.energies(s);
+        if e.0 > audit.kinetic_bound {
             return Err(RollPlaneError::Numerical {
-                time: t,
+                time: s.t,
                 what: format!(
                     "the state diverges: the kinetic energy ({} J) exceeds twice the energy the run started with plus the weight times the reach of the contact points ({} J); the tractor's mass properties or the steps do not suit the model",
                     overturn_model::tractor::fmt_num(e.0),
-                    overturn_model::tractor::fmt_num(kinetic_bound)
+                    overturn_model::tractor::fmt_num(audit.kinetic_bound)
                 ),
             });
         }
         let absorbed = run.absorbed();
-        let error = e.0 + e.1 + absorbed - e_initial;
-        max_error = max_error.max(error.abs());
+        let error = e.0 + e.1 + absorbed - audit.initial;
+        self.max_error = self.max_error.max(error.abs());
         let rops = run.rops_work();
-        rops_max = rops_max.max(rops);
-
-        if let Some(dt) = settings.output_interval {
-            if t >= next_output - 1e-12 {
-                samples.push(run.sample(t, &y, e, absorbed, error, rops));
-                next_output += dt;
+        self.rops_max = self.rops_max.max(rops);
+        if let Some(dt) = run.settings.output_interval {
+            if s.t >= self.next_output - 1e-12 {
+                self.samples.push(run.sample(s.t, &s.y, e, absorbed, error, rops));
+                self.next_output += dt;
             }
         }
-        // Rest: after the first impact, slow in every degree of freedom for a while.
+        Ok(())
+    }
+
+    /// Rest: after the first impact, slow in every degree of freedom for
+    /// `rest_time` (the event is at the time it became slow).
+    fn at_rest(&mut self, settings: &SimulationSettings, s: &Stepper) -> bool {
+        let y = &s.y;
         let slow = (y[3] * y[3] + y[4] * y[4]).sqrt() < settings.rest_speed && y[5].abs() < settings.rest_roll_rate;
-        if impact && slow {
-            let since = *rest_since.get_or_insert(t);
-            if t - since >= settings.rest_time {
-                events.push(ImpactEvent {
+        if self.impact && slow {
+            let since = *self.rest_since.get_or_insert(s.t);
+            if s.t - since >= settings.rest_time {
+                self.events.push(ImpactEvent {
                     time: since,
                     kind: ImpactEventKind::Rest,
                 });
-                end = ImpactEndReason::Rest;
-                break;
+                return true;
             }
         } else {
-            rest_since = None;
+            self.rest_since = None;
         }
+        false
     }
-    if settings.output_interval.is_some() && samples.last().is_some_and(|s| s.time < t - 1e-12) {
-        let e = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
+}
+
+/// The run's result: the last sample where the end fell between samples,
+/// the energy summary, the point results and the diagnostics.
+fn finish(run: &Run, audit: &EnergyAudit, s: &Stepper, mut course: Course, end: ImpactEndReason) -> RollPlaneRun {
+    let (t, y) = (s.t, &s.y);
+    if run.settings.output_interval.is_some() && course.samples.last().is_some_and(|x| x.time < t - 1e-12) {
+        let e = audit.energies(s);
         let absorbed = run.absorbed();
-        samples.push(run.sample(t, &y, e, absorbed, e.0 + e.1 + absorbed - e_initial, run.rops_work()));
+        course
+            .samples
+            .push(run.sample(t, y, e, absorbed, e.0 + e.1 + absorbed - audit.initial, run.rops_work()));
     }
-    let e_end = energies(model, g, datum, &pose, &Vector2::new(y[3], y[4]), y[5]);
+    let e_end = audit.energies(s);
     let absorbed = run.absorbed();
-    let points = point_results(model, &run.points);
+    let points = point_results(run.solver.model, &run.points);
     let rops_peak_deflection = points
         .iter()
         .filter(|p| p.kind == PointKind::Rops)
         .map(|p| p.peak_deflection)
         .fold(0.0, f64::max);
-    let stops = half_rolls_at_rops.map(|k| k == half_rolls);
-    Ok(RollPlaneRun {
+    let stops = course.half_rolls_at_rops.map(|k| k == course.half_rolls);
+    RollPlaneRun {
         outcome: RollOutcome {
             end,
             end_time: t,
-            events,
-            half_rolls,
-            half_rolls_at_first_rops_contact: half_rolls_at_rops,
+            events: course.events,
+            half_rolls: course.half_rolls,
+            half_rolls_at_first_rops_contact: course.half_rolls_at_rops,
             stops_after_first_rops_impact: stops,
-            max_roll,
+            max_roll: course.max_roll,
             final_roll: y[2],
-            energy: EnergySummary::new(e_initial, e_end.0, e_end.1, absorbed, max_error),
+            energy: EnergySummary::new(audit.initial, e_end.0, e_end.1, absorbed, course.max_error),
         },
-        steps,
+        steps: s.steps,
         points,
-        samples,
-        rops_energy: rops_max,
+        samples: course.samples,
+        rops_energy: course.rops_max,
         rops_energy_final: run.rops_work(),
         rops_peak_deflection,
         final_position: [y[0], y[1]],
@@ -1265,8 +1397,8 @@ pub fn simulate(
         bisection_fallbacks: run.diagnostics[1],
         stiff_friction_steps: run.diagnostics[2],
         stiff_contact_steps: run.diagnostics[3],
-        steps_used: [settings.step_before_impact, settings.step_after_impact],
-    })
+        steps_used: [run.settings.step_before_impact, run.settings.step_after_impact],
+    }
 }
 
 /// Each contact point's peaks, set and energies at the end of a run.
