@@ -272,3 +272,189 @@ fn the_scan_sees_what_it_forbids() {
         ["serde_json"]
     );
 }
+
+/// The longest a function may be, in lines from its `fn` line to its closing
+/// brace: longer ones are split into named phases (issue 9).
+const MAX_FUNCTION_LINES: usize = 200;
+
+/// `src` with comments and the contents of string and character literals
+/// blanked, line breaks kept, so that only the code's braces are counted.
+fn blank_literals(src: &str) -> String {
+    let b: Vec<char> = src.chars().collect();
+    let mut out = String::with_capacity(src.len());
+    let ident_at = |j: Option<usize>| j.and_then(|j| b.get(j)).is_some_and(|&c| is_ident(c));
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let next = b.get(i + 1).copied();
+        if c == '/' && next == Some('/') {
+            while i < b.len() && b[i] != '\n' {
+                i += 1;
+            }
+            continue;
+        }
+        if c == '/' && next == Some('*') {
+            i += 2;
+            while i < b.len() && !(b[i] == '*' && b.get(i + 1) == Some(&'/')) {
+                if b[i] == '\n' {
+                    out.push('\n');
+                }
+                i += 1;
+            }
+            i += 2;
+            continue;
+        }
+        // A raw string `r"…"`, `r#"…"#`, `br"…"` (not a raw identifier `r#type`).
+        let before = i.checked_sub(1);
+        let raw_start = c == 'r' && (!ident_at(before) || (b[i - 1] == 'b' && !ident_at(i.checked_sub(2))));
+        if raw_start {
+            let hashes = b[i + 1..].iter().take_while(|&&h| h == '#').count();
+            if b.get(i + 1 + hashes) == Some(&'"') {
+                i += 2 + hashes;
+                while i < b.len()
+                    && !(b[i] == '"' && b[i + 1..].iter().take(hashes).filter(|&&h| h == '#').count() == hashes)
+                {
+                    if b[i] == '\n' {
+                        out.push('\n');
+                    }
+                    i += 1;
+                }
+                i += 1 + hashes;
+                out.push_str("\"\"");
+                continue;
+            }
+        }
+        if c == '"' {
+            i += 1;
+            while i < b.len() && b[i] != '"' {
+                if b[i] == '\\' {
+                    i += 1;
+                }
+                if b.get(i) == Some(&'\n') {
+                    out.push('\n');
+                }
+                i += 1;
+            }
+            i += 1;
+            out.push_str("\"\"");
+            continue;
+        }
+        if c == '\'' {
+            // A character literal ('{', '\n', '\u{7b}'), else a lifetime or label.
+            if next == Some('\\') {
+                i += 2;
+                while i < b.len() && b[i] != '\'' {
+                    i += 1;
+                }
+                i += 1;
+                out.push_str("' '");
+                continue;
+            }
+            if b.get(i + 2) == Some(&'\'') {
+                i += 3;
+                out.push_str("' '");
+                continue;
+            }
+        }
+        out.push(c);
+        i += 1;
+    }
+    out
+}
+
+/// Each function with a body in `src`: its name, first line and length in
+/// lines (from the `fn` line to the closing brace).
+fn function_lengths(src: &str) -> Vec<(String, usize, usize)> {
+    let code = blank_literals(src);
+    let lines: Vec<&str> = code.lines().collect();
+    let mut found = Vec::new();
+    for (start, line) in lines.iter().enumerate() {
+        let Some(at) = line.find("fn ").filter(|&k| {
+            let head = line[..k].trim();
+            let prefix_ok = head.split_whitespace().all(|w| {
+                matches!(w, "pub" | "const" | "async" | "unsafe" | "extern" | "\"\"" | "default")
+                    || w.starts_with("pub(")
+            });
+            prefix_ok && (k == 0 || !is_ident(line[..k].chars().next_back().unwrap_or(' ')))
+        }) else {
+            continue;
+        };
+        let name: String = line[at + 3..].chars().take_while(|&c| is_ident(c)).collect();
+        // The body starts at the first `{` outside the signature's brackets;
+        // a `;` there first is a declaration without a body.
+        let (mut nesting, mut depth, mut body) = (0i32, 0i32, false);
+        let mut end = None;
+        'scan: for (n, l) in lines.iter().enumerate().skip(start) {
+            let text = if n == start { &l[at..] } else { l };
+            for ch in text.chars() {
+                match ch {
+                    '(' | '[' if !body => nesting += 1,
+                    ')' | ']' if !body => nesting -= 1,
+                    ';' if !body && nesting == 0 => break 'scan,
+                    '{' if body || nesting == 0 => {
+                        body = true;
+                        depth += 1;
+                    }
+                    '}' if body => {
+                        depth -= 1;
+                        if depth == 0 {
+                            end = Some(n);
+                            break 'scan;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let Some(end) = end {
+            found.push((name, start + 1, end - start + 1));
+        }
+    }
+    found
+}
+
+#[test]
+fn no_function_is_longer_than_200_lines() {
+    let mut problems = Vec::new();
+    let mut counted = 0;
+    let mut crates: Vec<PathBuf> = fs::read_dir(crates_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("src").is_dir())
+        .collect();
+    crates.sort();
+    for dir in crates {
+        let mut files = Vec::new();
+        rust_files(&dir.join("src"), &mut files);
+        files.sort();
+        for f in files {
+            for (name, line, length) in function_lengths(&fs::read_to_string(&f).unwrap()) {
+                counted += 1;
+                if length > MAX_FUNCTION_LINES {
+                    problems.push(format!("{}:{line}: fn {name} has {length} lines", f.display()));
+                }
+            }
+        }
+    }
+    // The scan found the workspace's functions (some thousands), not none.
+    assert!(counted > 1000, "{counted} functions found");
+    assert!(
+        problems.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines (split them into named phases):\n{}",
+        problems.join("\n")
+    );
+}
+
+#[test]
+fn the_function_length_scan_counts_bodies_not_literals() {
+    let long = format!(
+        "pub(crate) fn long(a: [f64; 2]) -> f64 {{\n{}    a[0]\n}}\n",
+        "    let _ = 1;\n".repeat(198)
+    );
+    assert_eq!(function_lengths(&long), [("long".to_string(), 1, 201)]);
+    let tricky = "fn f<'a>(s: &'a str) -> char {\n    let _ = \"}\";\n    let _ = r#\"{ \"# ;\n    // }\n    let _ = '\\'';\n    '}'\n}\nfn g();\nfn h() {}\n";
+    assert_eq!(
+        function_lengths(tricky),
+        [("f".to_string(), 1, 7), ("h".to_string(), 9, 1)]
+    );
+}
