@@ -42,59 +42,8 @@ pub mod statics;
 pub mod tilt;
 pub mod turn;
 
-/// The analyses a study or a front end can run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Analysis {
-    /// `overturn static`.
-    Static,
-    /// `overturn turn`.
-    Turn,
-    /// `overturn backward`.
-    Backward,
-    /// `overturn scale`.
-    Scale,
-    /// `overturn tilt`.
-    Tilt,
-    /// `overturn drive`.
-    Drive,
-    /// `overturn handling` (a scenario).
-    Handling,
-    /// `overturn impact` (a scenario).
-    Impact,
-}
-
-impl Analysis {
-    /// Every analysis.
-    pub const ALL: [Analysis; 8] = [
-        Analysis::Static,
-        Analysis::Turn,
-        Analysis::Backward,
-        Analysis::Scale,
-        Analysis::Tilt,
-        Analysis::Drive,
-        Analysis::Handling,
-        Analysis::Impact,
-    ];
-
-    /// The subcommand's name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Analysis::Static => "static",
-            Analysis::Turn => "turn",
-            Analysis::Backward => "backward",
-            Analysis::Scale => "scale",
-            Analysis::Tilt => "tilt",
-            Analysis::Drive => "drive",
-            Analysis::Handling => "handling",
-            Analysis::Impact => "impact",
-        }
-    }
-
-    /// The analysis of a subcommand name.
-    pub fn from_name(name: &str) -> Option<Analysis> {
-        Analysis::ALL.into_iter().find(|a| a.name() == name)
-    }
-}
+/// The analyses by name (the study file's `analysis` key is the same type).
+pub use overturn_model::Analysis;
 
 /// Why an analysis gave no document.
 #[derive(Debug, thiserror::Error)]

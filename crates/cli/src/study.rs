@@ -193,8 +193,7 @@ impl CaseRunner {
 }
 
 fn runner(study: &Study, m: &Manifest) -> anyhow::Result<CaseRunner> {
-    let name = study.file().analysis.name();
-    let analysis = Analysis::from_name(name).ok_or_else(|| anyhow!("analysis = {name:?}: unknown"))?;
+    let analysis = study.file().analysis;
     overturn_analysis::check_options(analysis, study.base_options())
         .map_err(|e| anyhow!("{}: options: {e}", m.study_file))?;
     Ok(CaseRunner {

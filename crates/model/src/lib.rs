@@ -15,6 +15,7 @@
 //! tractor's is midway between the tracks at the rear end of their ground
 //! contact.
 
+mod analysis;
 pub mod configuration;
 pub mod error;
 pub mod exact;
@@ -29,6 +30,7 @@ pub mod tractor;
 mod validate;
 pub mod weighing;
 
+pub use analysis::Analysis;
 pub use configuration::{AppliedLoad, Configuration, Load, Positions};
 pub use error::{ModelError, Problem};
 pub use file::{Carrier, ConfigurationFile, LoadKind, Side, TractorFile, TractorKind};

@@ -570,7 +570,7 @@ fn option_names(py: Python<'_>, analysis: &str) -> PyResult<Vec<&'static str>> {
             &Problem::new(
                 "analysis",
                 format!("{analysis:?}"),
-                "must be one of static, turn, backward, scale, tilt, drive, handling, impact",
+                format!("must be one of {}", Analysis::names()),
             ),
         )),
     }

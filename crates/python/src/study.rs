@@ -134,13 +134,7 @@ struct CaseRunner {
 
 impl CaseRunner {
     fn new(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
-        let name = study.file().analysis.name();
-        let analysis = Analysis::from_name(name).ok_or_else(|| {
-            errors::problem(
-                py,
-                &overturn_model::Problem::new("analysis", format!("{name:?}"), "unknown"),
-            )
-        })?;
+        let analysis = study.file().analysis;
         options::check(py, analysis, study.base_options(), &b.study_file)?;
         Ok(CaseRunner {
             analysis,

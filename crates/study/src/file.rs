@@ -1,49 +1,12 @@
 //! The `overturn.study.v1` file, exactly as written in TOML (see docs/studies.md).
 
+use overturn_model::Analysis;
 use serde::{Deserialize, Serialize};
 
 use crate::error::StudyError;
 
 /// The schema tag every study file must carry.
 pub const STUDY_SCHEMA: &str = "overturn.study.v1";
-
-/// The analysis that every case runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Analysis {
-    /// `overturn static`.
-    Static,
-    /// `overturn turn`.
-    Turn,
-    /// `overturn backward`.
-    Backward,
-    /// `overturn scale`.
-    Scale,
-    /// `overturn tilt`.
-    Tilt,
-    /// `overturn drive`.
-    Drive,
-    /// `overturn handling` (with a scenario file).
-    Handling,
-    /// `overturn impact` (with a scenario file).
-    Impact,
-}
-
-impl Analysis {
-    /// The command's name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Analysis::Static => "static",
-            Analysis::Turn => "turn",
-            Analysis::Backward => "backward",
-            Analysis::Scale => "scale",
-            Analysis::Tilt => "tilt",
-            Analysis::Drive => "drive",
-            Analysis::Handling => "handling",
-            Analysis::Impact => "impact",
-        }
-    }
-}
 
 /// How distributions are sampled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -94,6 +57,7 @@ pub struct StudyFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
     /// The analysis every case runs.
+    #[serde(serialize_with = "analysis_name")]
     pub analysis: Analysis,
     /// The analysis's options: the command's flag names and units (passed through).
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
@@ -122,6 +86,11 @@ pub struct StudyFile {
     /// The outputs read from each case's analysis document.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub output: Vec<OutputBlock>,
+}
+
+/// The study file's spelling of the analysis.
+fn analysis_name<S: serde::Serializer>(a: &Analysis, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(a.name())
 }
 
 /// `{ mean, std }`.

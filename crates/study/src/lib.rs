@@ -6,7 +6,8 @@
 //! in parallel, in chunks that can be stored, resumed, sharded and merged, with
 //! results that are bit-identical however they were computed.
 //!
-//! This crate knows no analysis and does no I/O. The caller reads the files,
+//! This crate runs no analysis (the study file names one by
+//! [`overturn_model::Analysis`]) and does no I/O. The caller reads the files,
 //! hands their text in ([`BaseFiles`]), and runs the cases with a closure that
 //! turns a case's edited TOML trees into the analysis's JSON document; the
 //! finished chunks go to a [`ChunkSink`]. The study file format, the
@@ -73,8 +74,8 @@ pub use design::{BaseFiles, Case, InputInfo, InputValue, Study, MAX_CASES};
 pub use dist::{normal_cdf, normal_quantile, Marginal};
 pub use error::{Problem, StudyError};
 pub use file::{
-    AddMassBlock, Analysis, Combine, CorrelatedBlock, CovarianceFrom, MeanStd, MinMax, MinModeMax, OutputBlock,
-    Sampling, Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
+    AddMassBlock, Combine, CorrelatedBlock, CovarianceFrom, MeanStd, MinMax, MinModeMax, OutputBlock, Sampling,
+    Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
 };
 pub use run::{
     merge_chunks, merge_owned_chunks, run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,

@@ -55,7 +55,7 @@ const FORMATS: &[Format] = &[
     Format {
         title: "Study file",
         schema: "overturn.study.v1",
-        sources: &["crates/study/src/file.rs"],
+        sources: &["crates/study/src/file.rs", "crates/model/src/analysis.rs"],
         root: "StudyFile",
     },
 ];
