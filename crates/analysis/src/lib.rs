@@ -31,11 +31,13 @@ use serde::Serialize;
 
 pub mod backward;
 pub mod ballast;
+pub mod cases;
 pub mod check;
 pub mod cog;
 pub mod drive;
 pub mod handling;
 pub mod impact;
+pub mod input;
 pub mod report;
 pub mod scale;
 pub mod statics;

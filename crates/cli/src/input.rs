@@ -3,9 +3,8 @@
 use std::path::Path;
 
 use anyhow::Context;
-use overturn_model::configuration::is_configuration;
-use overturn_model::error::parse_toml;
-use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
+use overturn_analysis::input::{self, ReadError};
+use overturn_model::{Configuration, Tractor, WeighingRecord};
 
 /// `--position`: where the loads of a configuration stand.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -26,69 +25,33 @@ pub fn read_text(path: &Path) -> anyhow::Result<String> {
 /// `schema`), with its loads at the positions chosen.
 pub fn tractor(path: &Path, positions: &PositionArgs) -> anyhow::Result<Tractor> {
     let conf = configuration(path)?;
-    let name = path.display().to_string();
-    let invalid = |e: ModelError| anyhow::anyhow!("{name}: invalid --position\n{}", flag_named(e));
-    let chosen = conf.choose(&positions.position).map_err(invalid)?;
-    conf.tractor(&chosen)
-        .map_err(|e| anyhow::anyhow!("{name}: the loads cannot be carried\n{}", flag_named(e)))
-}
-
-/// The model's `position` is the command line's `--position`.
-fn flag_named(e: ModelError) -> ModelError {
-    match e {
-        ModelError::Invalid(v) => ModelError::Invalid(
-            v.into_iter()
-                .map(|p| Problem {
-                    key: if p.key == "position" {
-                        "--position".into()
-                    } else {
-                        p.key
-                    },
-                    ..p
-                })
-                .collect(),
-        ),
-        e => e,
-    }
+    Ok(input::tractor(
+        &conf,
+        &positions.position,
+        &path.display().to_string(),
+        "--position",
+    )?)
 }
 
 /// Read a tractor file or a configuration file and the tractor file it names
 /// (relative to the configuration file).
 pub fn configuration(path: &Path) -> anyhow::Result<Configuration> {
     let text = read_text(path)?;
-    let name = path.display().to_string();
-    if !is_configuration(&text) {
-        return tractor_file(&text, &name);
-    }
-    let invalid = |e: ModelError| anyhow::anyhow!("{name}: invalid configuration file\n{e}");
-    let file = Configuration::parse(&text, &name).map_err(invalid)?;
-    let tractor_path = path.parent().unwrap_or(Path::new("")).join(&file.tractor);
-    if !tractor_path.is_file() {
-        return Err(invalid(ModelError::invalid(
-            "tractor",
-            format!("{:?}", file.tractor),
-            format!(
-                "must name a tractor file relative to the configuration file: {} does not exist",
-                tractor_path.display()
-            ),
-        )));
-    }
-    let tractor_text = read_text(&tractor_path)?;
-    let base = tractor_file(&tractor_text, &tractor_path.display().to_string())?;
-    base.with_file(&file).map_err(invalid)
-}
-
-fn tractor_file(text: &str, name: &str) -> anyhow::Result<Configuration> {
-    let invalid = |e: ModelError| anyhow::anyhow!("{name}: invalid tractor file\n{e}");
-    let file: TractorFile = parse_toml(text, name).map_err(invalid)?;
-    Configuration::from_tractor_file(&file).map_err(invalid)
+    input::configuration(
+        path,
+        &text,
+        |p| if p.is_file() { read_text(p).map(Some) } else { Ok(None) },
+    )
+    .map_err(|e| match e {
+        ReadError::Read(e) => e,
+        ReadError::Invalid(e) => e.into(),
+    })
 }
 
 /// Read and validate a weighing record.
 pub fn weighing(path: &Path) -> anyhow::Result<WeighingRecord> {
     let text = read_text(path)?;
-    let name = path.display().to_string();
-    WeighingRecord::from_toml_str(&text, &name).map_err(|e| anyhow::anyhow!("{name}: invalid weighing file\n{e}"))
+    Ok(input::weighing(&text, &path.display().to_string())?)
 }
 
 /// A heading other than 0 means nothing on level ground: refuse it rather than

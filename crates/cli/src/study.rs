@@ -15,11 +15,11 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context};
-use overturn_analysis::Analysis;
+use overturn_analysis::cases::CaseRunner;
 use overturn_report::study::PlotColumn;
 use overturn_study::{
-    merge_owned_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, ChunkSink, InputValue, Progress, Row,
-    ShardSpec, Status, Study, StudyError, StudyFile,
+    merge_owned_chunks, summarize, BaseFiles, Chunk, ChunkSink, InputValue, Progress, Row, ShardSpec, Status, Study,
+    StudyError, StudyFile,
 };
 use serde::{Deserialize, Serialize};
 
@@ -155,74 +155,13 @@ fn read_manifest(dir: &Path) -> anyhow::Result<Option<Manifest>> {
     Ok(Some(m))
 }
 
-/// The analysis of every case: the edited trees through the normal parse and
-/// validation, then the same code the subcommand runs.
-struct CaseRunner {
-    analysis: Analysis,
-    scenario_name: String,
-    /// The study's output paths: the analysis may skip what none of them reads.
-    outputs: Vec<String>,
-}
-
-impl CaseRunner {
-    fn document(&self, c: CaseInputs) -> Result<serde_json::Value, CaseFailure> {
-        self.document_reading(c, overturn_analysis::Reads::Paths(&self.outputs))
-    }
-
-    fn document_reading(
-        &self,
-        c: CaseInputs,
-        reads: overturn_analysis::Reads<'_>,
-    ) -> Result<serde_json::Value, CaseFailure> {
-        overturn_analysis::document_from_trees(
-            self.analysis,
-            c.tractor,
-            c.scenario.as_ref(),
-            &self.scenario_name,
-            &c.options,
-            reads,
-        )
-        .map_err(|e| {
-            if e.is_invalid_input() {
-                CaseFailure::invalid(e.to_string())
-            } else {
-                CaseFailure::failed(format!("{e:#}"))
-            }
-        })
-    }
-}
-
+/// The case runner of `study` (its options checked), and the base files run
+/// once: the options and every output path are checked before any case runs.
 fn runner(study: &Study, m: &Manifest) -> anyhow::Result<CaseRunner> {
-    let analysis = study.file().analysis;
-    overturn_analysis::check_options(analysis, study.base_options())
+    let runner = CaseRunner::new(study, m.scenario_name.as_deref().unwrap_or_default())
         .map_err(|e| anyhow!("{}: options: {e}", m.study_file))?;
-    Ok(CaseRunner {
-        analysis,
-        scenario_name: m.scenario_name.clone().unwrap_or_default(),
-        outputs: study.output_paths(),
-    })
-}
-
-/// Run the base files once: the options and every output path are checked
-/// before any case runs (against the whole document, so that a wrong path is
-/// told the nearest of all the paths the document has).
-fn check_base(study: &Study, runner: &CaseRunner, m: &Manifest) -> anyhow::Result<()> {
-    let base = overturn_study::Case {
-        index: 0,
-        values: Vec::new(),
-    };
-    let doc = runner
-        .document_reading(
-            CaseInputs {
-                case: &base,
-                tractor: study.base_tractor().clone(),
-                scenario: study.base_scenario().cloned(),
-                options: study.base_options().clone(),
-            },
-            overturn_analysis::Reads::All,
-        )
-        .map_err(|f| anyhow!("{}: the base files (no value varied): {}", m.study_file, f.message))?;
-    study.check_outputs(&doc).map_err(|e| anyhow!("{}: {e}", m.study_file))
+    runner.check_base(study).map_err(|e| anyhow!("{}: {e}", m.study_file))?;
+    Ok(runner)
 }
 
 fn chunk_file_name(shard: ShardSpec, ordinal: u64) -> String {
@@ -497,7 +436,6 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         bail!("--threads = 0: must be at least 1");
     }
     let runner = runner(&study, &m)?;
-    check_base(&study, &runner, &m)?;
     let dir = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(
             path.file_stem()

@@ -6,6 +6,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use overturn_analysis::input::{InputError, ReadError};
 use overturn_analysis::AnalysisError;
 use overturn_model::{ModelError, Problem};
 use pyo3::prelude::*;
@@ -46,6 +47,19 @@ pub fn model_error(py: Python<'_>, context: &str, e: &ModelError) -> PyErr {
     match e {
         ModelError::Parse(text) => input_error(py, message, parse_problem(text).as_ref()),
         ModelError::Invalid(p) => input_error(py, message, p.first()),
+    }
+}
+
+/// [`model_error`] of an input file's problems.
+pub fn input_file_error(py: Python<'_>, e: &InputError) -> PyErr {
+    model_error(py, &e.context, &e.error)
+}
+
+/// A configuration that could not be read: the reader's own error, or the file's problems.
+pub fn read_error(py: Python<'_>, e: ReadError<PyErr>) -> PyErr {
+    match e {
+        ReadError::Read(e) => e,
+        ReadError::Invalid(e) => input_file_error(py, &e),
     }
 }
 

@@ -14,10 +14,8 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use overturn_analysis::{Analysis, ScenarioText};
-use overturn_model::configuration::is_configuration;
-use overturn_model::error::parse_toml;
-use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
+use overturn_analysis::{input, Analysis, ScenarioText};
+use overturn_model::{Configuration, Problem, Tractor};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -72,47 +70,32 @@ struct PyTractor {
     source: Source,
 }
 
-fn tractor_configuration(py: Python<'_>, text: &str, name: &str) -> PyResult<Configuration> {
-    let invalid = |e: ModelError| errors::model_error(py, &format!("{name}: invalid tractor file"), &e);
-    let file: TractorFile = parse_toml(text, name).map_err(invalid)?;
-    Configuration::from_tractor_file(&file).map_err(invalid)
-}
-
-/// The model's `position` is the package's `positions`.
-fn positions_named(e: ModelError) -> ModelError {
-    match e {
-        ModelError::Invalid(v) => ModelError::Invalid(
-            v.into_iter()
-                .map(|p| Problem {
-                    key: if p.key == "position" { "positions".into() } else { p.key },
-                    ..p
-                })
-                .collect(),
-        ),
-        e => e,
+/// The configuration of a tractor's source: a tractor file's text, or a
+/// configuration file's with the tractor file's text it named.
+fn source_configuration(py: Python<'_>, source: &Source) -> PyResult<Configuration> {
+    match &source.configuration {
+        None => input::tractor_file(&source.text, &source.name).map_err(|e| errors::input_file_error(py, &e)),
+        Some((cname, ctext)) => {
+            input::configuration(Path::new(cname), ctext, |_| Ok::<_, PyErr>(Some(source.text.clone())))
+                .map_err(|e| errors::read_error(py, e))
+        }
     }
 }
 
-fn build(py: Python<'_>, source: Source) -> PyResult<PyTractor> {
-    let conf = tractor_configuration(py, &source.text, &source.name)?;
-    let (conf, name) = match &source.configuration {
-        None => (conf, source.name.clone()),
-        Some((cname, ctext)) => {
-            let invalid = |e: ModelError| errors::model_error(py, &format!("{cname}: invalid configuration file"), &e);
-            let file = Configuration::parse(ctext, cname).map_err(invalid)?;
-            (conf.with_file(&file).map_err(invalid)?, cname.clone())
-        }
-    };
-    let chosen = conf
-        .choose(&source.positions)
-        .map_err(|e| errors::model_error(py, &format!("{name}: invalid positions"), &positions_named(e)))?;
-    let tractor = conf
-        .tractor(&chosen)
-        .map_err(|e| errors::model_error(py, &format!("{name}: the loads cannot be carried"), &positions_named(e)))?;
+/// The tractor of `conf` (from `source`) with its loads at the source's positions.
+fn with_positions(py: Python<'_>, conf: &Configuration, source: Source) -> PyResult<PyTractor> {
+    let name = source.configuration.as_ref().map_or(&source.name, |(cname, _)| cname);
+    let tractor =
+        input::tractor(conf, &source.positions, name, "positions").map_err(|e| errors::input_file_error(py, &e))?;
     Ok(PyTractor {
         tractor: Arc::new(tractor),
         source,
     })
+}
+
+fn build(py: Python<'_>, source: Source) -> PyResult<PyTractor> {
+    let conf = source_configuration(py, &source)?;
+    with_positions(py, &conf, source)
 }
 
 /// The scenario argument of handling and impact: a preset's name, a scenario
@@ -203,41 +186,33 @@ impl PyTractor {
         let text = read_text(py, &path)?;
         let name = path.display().to_string();
         errors::guard(py, || {
+            // The tractor file a configuration names, as read.
+            let mut named: Option<(String, String)> = None;
+            let conf = input::configuration(&path, &text, |p| {
+                if !p.is_file() {
+                    return Ok(None);
+                }
+                let t = read_text(py, p)?;
+                named = Some((p.display().to_string(), t.clone()));
+                Ok(Some(t))
+            })
+            .map_err(|e| errors::read_error(py, e))?;
             let positions = positions.unwrap_or_default();
-            if !is_configuration(&text) {
-                return build(
-                    py,
-                    Source {
-                        name,
-                        text,
-                        configuration: None,
-                        positions,
-                    },
-                );
-            }
-            let invalid = |e: ModelError| errors::model_error(py, &format!("{name}: invalid configuration file"), &e);
-            let file = Configuration::parse(&text, &name).map_err(invalid)?;
-            let tractor_path = path.parent().unwrap_or(Path::new("")).join(&file.tractor);
-            if !tractor_path.is_file() {
-                return Err(invalid(ModelError::invalid(
-                    "tractor",
-                    format!("{:?}", file.tractor),
-                    format!(
-                        "must name a tractor file relative to the configuration file: {} does not exist",
-                        tractor_path.display()
-                    ),
-                )));
-            }
-            let tractor_text = read_text(py, &tractor_path)?;
-            build(
-                py,
-                Source {
-                    name: tractor_path.display().to_string(),
+            let source = match named {
+                None => Source {
+                    name,
+                    text,
+                    configuration: None,
+                    positions,
+                },
+                Some((tractor_name, tractor_text)) => Source {
+                    name: tractor_name,
                     text: tractor_text,
                     configuration: Some((name, text)),
                     positions,
                 },
-            )
+            };
+            with_positions(py, &conf, source)
         })
     }
 
@@ -552,8 +527,7 @@ fn cog<'py>(py: Python<'py>, weighings: &Bound<'py, PyAny>) -> PyResult<Bound<'p
         }
     };
     let v = errors::guard(py, || {
-        let r = WeighingRecord::from_toml_str(&text, &name)
-            .map_err(|e| errors::model_error(py, &format!("{name}: invalid weighing file"), &e))?;
+        let r = input::weighing(&text, &name).map_err(|e| errors::input_file_error(py, &e))?;
         py.detach(|| overturn_analysis::cog::run(&r).map(|r| r.to_value()))
             .map_err(|e| errors::analysis_error(py, &e))
     })?;

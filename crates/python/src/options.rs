@@ -1,7 +1,7 @@
 //! Keyword arguments as an analysis's options table, checked key by key so
 //! that an unknown or mistyped option is an `InputError` naming it.
 
-use overturn_analysis::{check_options, Analysis};
+use overturn_analysis::Analysis;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::de::{self, Deserialize, Visitor};
@@ -115,10 +115,7 @@ fn check_typed(analysis: Analysis, one: &toml::Table) -> Result<(), overturn_ana
     }
 }
 
-/// [`check_options`] as an `InputError` (a study's base options, before any case runs).
-pub fn check(py: Python<'_>, analysis: Analysis, table: &toml::Table, context: &str) -> PyResult<()> {
-    check_options(analysis, table).map_err(|e| {
-        let p = e.problem();
-        errors::input_error(py, format!("{context}: options: {e}"), p.as_ref())
-    })
+/// A study's refused base options (before any case runs) as an `InputError`.
+pub fn options_error(py: Python<'_>, e: &overturn_analysis::AnalysisError, context: &str) -> PyErr {
+    errors::input_error(py, format!("{context}: options: {e}"), e.problem().as_ref())
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
-use overturn_analysis::{Analysis, Reads};
+use overturn_analysis::cases::CaseRunner;
 use overturn_study::{
     merge_owned_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, Row, RunReport,
     ShardSpec, Status, Study, StudyError, StudyFile,
@@ -124,73 +124,15 @@ fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Boun
     serde_json::to_string(&b).map_err(|e| errors::internal(py, e.to_string()))
 }
 
-/// The analysis of every case: the edited trees through the normal parse and
-/// validation, then the same code the subcommand runs (as `overturn study` does).
-struct CaseRunner {
-    analysis: Analysis,
-    scenario_name: String,
-    outputs: Vec<String>,
-}
-
-impl CaseRunner {
-    fn new(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
-        let analysis = study.file().analysis;
-        options::check(py, analysis, study.base_options(), &b.study_file)?;
-        Ok(CaseRunner {
-            analysis,
-            scenario_name: b.scenario_name.clone().unwrap_or_default(),
-            outputs: study.output_paths(),
-        })
-    }
-
-    fn document_reading(&self, c: CaseInputs, reads: Reads<'_>) -> Result<serde_json::Value, CaseFailure> {
-        overturn_analysis::document_from_trees(
-            self.analysis,
-            c.tractor,
-            c.scenario.as_ref(),
-            &self.scenario_name,
-            &c.options,
-            reads,
-        )
-        .map_err(|e| {
-            if e.is_invalid_input() {
-                CaseFailure::invalid(e.to_string())
-            } else {
-                CaseFailure::failed(format!("{e:#}"))
-            }
-        })
-    }
-
-    /// Run the base files once: the options and every output path are checked
-    /// before any case runs.
-    fn check_base(&self, py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<()> {
-        let base = overturn_study::Case {
-            index: 0,
-            values: Vec::new(),
-        };
-        let doc = py
-            .detach(|| {
-                self.document_reading(
-                    CaseInputs {
-                        case: &base,
-                        tractor: study.base_tractor().clone(),
-                        scenario: study.base_scenario().cloned(),
-                        options: study.base_options().clone(),
-                    },
-                    Reads::All,
-                )
-            })
-            .map_err(|f| {
-                errors::input_error(
-                    py,
-                    format!("{}: the base files (no value varied): {}", b.study_file, f.message),
-                    None,
-                )
-            })?;
-        study
-            .check_outputs(&doc)
-            .map_err(|e| study_error(py, &b.study_file, &e))
-    }
+/// The case runner of a study (its options checked), and the base files run
+/// once (without the GIL): the options and every output path are checked
+/// before any case runs.
+fn case_runner(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
+    let runner = CaseRunner::new(study, b.scenario_name.as_deref().unwrap_or_default())
+        .map_err(|e| options::options_error(py, &e, &b.study_file))?;
+    py.detach(|| runner.check_base(study))
+        .map_err(|e| errors::input_error(py, format!("{}: {e}", b.study_file), e.problem()))?;
+    Ok(runner)
 }
 
 /// Progress counted by the worker threads and read by the Python thread.
@@ -224,8 +166,7 @@ fn run_chunks(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<(Study, Vec<Chunk>, RunReport)> {
     let study = b.study(py)?;
-    let runner = CaseRunner::new(py, &study, b)?;
-    runner.check_base(py, &study, b)?;
+    let runner = case_runner(py, &study, b)?;
     if threads == Some(0) {
         let p = overturn_model::Problem::new("threads", 0, "must be at least 1");
         return Err(errors::problem(py, &p));
@@ -248,7 +189,7 @@ fn run_chunks(
                         if counter.cancelled.load(Ordering::Relaxed) {
                             return Err(CaseFailure::failed("cancelled"));
                         }
-                        runner.document_reading(c, Reads::Paths(&runner.outputs))
+                        runner.document(c)
                     };
                     pool.install(|| overturn_study::run(&study, shard, analysis, &mut sink, &counter))
                         .map(|report| (sink.chunks, report))

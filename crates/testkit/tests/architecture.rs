@@ -2,7 +2,8 @@
 //! opens a file, prints, parses arguments or writes JSON (only `crates/cli`
 //! touches the disk, only `overturn-report` and the CLI serialise), and the
 //! crate dependencies run one way, `model, numerics ← stability, rigid3d,
-//! planar, rollplane ← report ← analysis ← cli, python`, with `study` on `model` alone.
+//! planar, rollplane ← report ← analysis ← cli, python`, with `study` on `model` alone
+//! (below `analysis`, which runs a study's cases).
 
 use std::fs;
 use std::path::{Path, PathBuf};
