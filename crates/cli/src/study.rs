@@ -18,8 +18,8 @@ use anyhow::{anyhow, bail, Context};
 use overturn_analysis::cases::CaseRunner;
 use overturn_report::study::PlotColumn;
 use overturn_study::{
-    merge_owned_chunks, summarize, BaseFiles, Chunk, ChunkSink, InputValue, Progress, Row, ShardSpec, Status, Study,
-    StudyError, StudyFile,
+    merge_owned_chunks, summarize, Chunk, ChunkSink, InputValue, Progress, ReadError, Row, ShardSpec, Status, Study,
+    StudyError, StudyTexts,
 };
 use serde::{Deserialize, Serialize};
 
@@ -83,62 +83,33 @@ const STORE_SCHEMA: &str = "overturn.study-store.v1";
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Manifest {
     schema: String,
-    study_hash: String,
-    /// The study file as given on the command line.
-    study_file: String,
-    study_text: String,
-    tractor_name: String,
-    tractor: String,
-    scenario_name: Option<String>,
-    scenario: Option<String>,
-    documents: std::collections::BTreeMap<String, String>,
+    #[serde(flatten)]
+    texts: StudyTexts,
 }
 
 impl Manifest {
     fn study(&self) -> anyhow::Result<Study> {
-        let file = StudyFile::from_toml_str(&self.study_text).map_err(|e| anyhow!("{}: {e}", self.study_file))?;
-        let base = BaseFiles {
-            tractor: self.tractor.clone(),
-            scenario: self.scenario.clone(),
-            documents: self.documents.clone(),
-        };
-        Study::new(file, base).map_err(|e| anyhow!("{}: {e}", self.study_file))
+        self.texts
+            .study()
+            .map_err(|e| anyhow!("{}: {e}", self.texts.study_file))
     }
 }
 
 /// Read the study file and the files it names (relative to it).
 fn read_study(path: &Path) -> anyhow::Result<Manifest> {
     let text = crate::input::read_text(path)?;
-    let file = StudyFile::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    let tractor_path = dir.join(&file.tractor);
-    let tractor = crate::input::read_text(&tractor_path).with_context(|| "the study's `tractor`")?;
-    let (scenario_name, scenario) = match &file.scenario {
-        Some(s) => {
-            let p = dir.join(s);
-            let text = crate::input::read_text(&p).with_context(|| "the study's `scenario`")?;
-            (Some(p.display().to_string()), Some(text))
-        }
-        None => (None, None),
-    };
-    let mut documents = std::collections::BTreeMap::new();
-    for d in file.documents() {
-        let text = crate::input::read_text(&dir.join(d)).with_context(|| "the study's `covariance_from.document`")?;
-        documents.insert(d.to_string(), text);
-    }
-    let mut m = Manifest {
+    let texts = StudyTexts::read(path.display().to_string(), text, dir, |p, key| {
+        crate::input::read_text(p).with_context(|| format!("the study's `{key}`"))
+    })
+    .map_err(|e| match e {
+        ReadError::Read(e) => e,
+        ReadError::Study(e) => anyhow!("{}: {e}", path.display()),
+    })?;
+    Ok(Manifest {
         schema: STORE_SCHEMA.into(),
-        study_hash: String::new(),
-        study_file: path.display().to_string(),
-        study_text: text,
-        tractor_name: tractor_path.display().to_string(),
-        tractor,
-        scenario_name,
-        scenario,
-        documents,
-    };
-    m.study_hash = m.study()?.hash().to_string();
-    Ok(m)
+        texts,
+    })
 }
 
 fn read_manifest(dir: &Path) -> anyhow::Result<Option<Manifest>> {
@@ -158,9 +129,11 @@ fn read_manifest(dir: &Path) -> anyhow::Result<Option<Manifest>> {
 /// The case runner of `study` (its options checked), and the base files run
 /// once: the options and every output path are checked before any case runs.
 fn runner(study: &Study, m: &Manifest) -> anyhow::Result<CaseRunner> {
-    let runner = CaseRunner::new(study, m.scenario_name.as_deref().unwrap_or_default())
-        .map_err(|e| anyhow!("{}: options: {e}", m.study_file))?;
-    runner.check_base(study).map_err(|e| anyhow!("{}: {e}", m.study_file))?;
+    let runner = CaseRunner::new(study, m.texts.scenario_name.as_deref().unwrap_or_default())
+        .map_err(|e| anyhow!("{}: options: {e}", m.texts.study_file))?;
+    runner
+        .check_base(study)
+        .map_err(|e| anyhow!("{}: {e}", m.texts.study_file))?;
     Ok(runner)
 }
 
@@ -444,13 +417,13 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         )
     });
     if let Some(old) = read_manifest(&dir)? {
-        if old.study_hash != m.study_hash {
+        if old.texts.study_hash != m.texts.study_hash {
             bail!(
                 "--out {}: holds the study {} (hash {}), not this one ({}): use another directory",
                 dir.display(),
-                old.study_file,
-                &old.study_hash[..12],
-                &m.study_hash[..12]
+                old.texts.study_file,
+                &old.texts.study_hash[..12],
+                &m.texts.study_hash[..12]
             );
         }
     }
@@ -527,14 +500,14 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
     for d in &a.dirs {
         let m = read_manifest(d)?.ok_or_else(|| anyhow!("{}: no study.json: not a study directory", d.display()))?;
         if let Some(first) = &manifest {
-            if first.study_hash != m.study_hash {
+            if first.texts.study_hash != m.texts.study_hash {
                 bail!(
                     "{}: holds the study {} (hash {}), not the one of {} ({}): a merge joins shards of one study",
                     d.display(),
-                    m.study_file,
-                    &m.study_hash[..12],
+                    m.texts.study_file,
+                    &m.texts.study_hash[..12],
                     a.dirs[0].display(),
-                    &first.study_hash[..12]
+                    &first.texts.study_hash[..12]
                 );
             }
         } else {

@@ -2,15 +2,14 @@
 //! (what a task of a distributed run carries), run in memory, in shards, and
 //! merged, with the rows, the cases table and the summary of `overturn study`.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 use overturn_analysis::cases::CaseRunner;
 use overturn_study::{
-    merge_owned_chunks, summarize, BaseFiles, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, Row, RunReport,
-    ShardSpec, Status, Study, StudyError, StudyFile,
+    merge_owned_chunks, summarize, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, ReadError, Row, RunReport,
+    ShardSpec, Status, Study, StudyError, StudyTexts,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -26,14 +25,8 @@ const BUNDLE_SCHEMA: &str = "overturn.study-bundle.v1";
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Bundle {
     schema: String,
-    study_hash: String,
-    study_file: String,
-    study_text: String,
-    tractor_name: String,
-    tractor: String,
-    scenario_name: Option<String>,
-    scenario: Option<String>,
-    documents: BTreeMap<String, String>,
+    #[serde(flatten)]
+    texts: StudyTexts,
 }
 
 fn study_error(py: Python<'_>, context: &str, e: &StudyError) -> PyErr {
@@ -42,13 +35,9 @@ fn study_error(py: Python<'_>, context: &str, e: &StudyError) -> PyErr {
 
 impl Bundle {
     fn study(&self, py: Python<'_>) -> PyResult<Study> {
-        let file = StudyFile::from_toml_str(&self.study_text).map_err(|e| study_error(py, &self.study_file, &e))?;
-        let base = BaseFiles {
-            tractor: self.tractor.clone(),
-            scenario: self.scenario.clone(),
-            documents: self.documents.clone(),
-        };
-        Study::new(file, base).map_err(|e| study_error(py, &self.study_file, &e))
+        self.texts
+            .study()
+            .map_err(|e| study_error(py, &self.texts.study_file, &e))
     }
 
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Bundle> {
@@ -73,33 +62,14 @@ impl Bundle {
 
 /// Read a study (its text, named `study_file`, with the files it names relative to `dir`).
 fn bundle(py: Python<'_>, study_file: String, text: String, dir: &Path) -> PyResult<Bundle> {
-    let file = StudyFile::from_toml_str(&text).map_err(|e| study_error(py, &study_file, &e))?;
-    let tractor_path = dir.join(&file.tractor);
-    let tractor = read_text(py, &tractor_path)?;
-    let (scenario_name, scenario) = match &file.scenario {
-        Some(s) => {
-            let p = dir.join(s);
-            (Some(p.display().to_string()), Some(read_text(py, &p)?))
-        }
-        None => (None, None),
-    };
-    let mut documents = BTreeMap::new();
-    for d in file.documents() {
-        documents.insert(d.to_string(), read_text(py, &dir.join(d))?);
-    }
-    let mut b = Bundle {
+    let texts = StudyTexts::read(study_file.clone(), text, dir, |p, _| read_text(py, p)).map_err(|e| match e {
+        ReadError::Read(e) => e,
+        ReadError::Study(e) => study_error(py, &study_file, &e),
+    })?;
+    Ok(Bundle {
         schema: BUNDLE_SCHEMA.into(),
-        study_hash: String::new(),
-        study_file,
-        study_text: text,
-        tractor_name: tractor_path.display().to_string(),
-        tractor,
-        scenario_name,
-        scenario,
-        documents,
-    };
-    b.study_hash = b.study(py)?.hash().to_string();
-    Ok(b)
+        texts,
+    })
 }
 
 /// The bundle of a study file (a path) or of a study given as a dict (its
@@ -128,10 +98,10 @@ fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Boun
 /// once (without the GIL): the options and every output path are checked
 /// before any case runs.
 fn case_runner(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
-    let runner = CaseRunner::new(study, b.scenario_name.as_deref().unwrap_or_default())
-        .map_err(|e| options::options_error(py, &e, &b.study_file))?;
+    let runner = CaseRunner::new(study, b.texts.scenario_name.as_deref().unwrap_or_default())
+        .map_err(|e| options::options_error(py, &e, &b.texts.study_file))?;
     py.detach(|| runner.check_base(study))
-        .map_err(|e| errors::input_error(py, format!("{}: {e}", b.study_file), e.problem()))?;
+        .map_err(|e| errors::input_error(py, format!("{}: {e}", b.texts.study_file), e.problem()))?;
     Ok(runner)
 }
 
@@ -227,7 +197,7 @@ fn run_chunks(
     }
     let (chunks, report) = match outcome {
         Ok(Ok(Ok(r))) => r,
-        Ok(Ok(Err(e))) => return Err(study_error(py, &b.study_file, &e)),
+        Ok(Ok(Err(e))) => return Err(study_error(py, &b.texts.study_file, &e)),
         Ok(Err(payload)) | Err(payload) => {
             return Err(errors::internal(
                 py,
@@ -284,7 +254,7 @@ fn run_study<'py>(
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let b = Bundle::from_json(py, bundle)?;
     let (study, chunks, report) = run_chunks(py, &b, ShardSpec::ALL, threads, progress)?;
-    let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.study_file, &e))?;
+    let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.texts.study_file, &e))?;
     let (parquet, summary) = outputs(py, &study, &rows)?;
     Ok((parquet, summary, report_dict(py, &report)?))
 }
@@ -347,7 +317,7 @@ fn merge_shards<'py>(
     }
     let missing: Vec<u64> = (0..total).filter(|&i| !present[i as usize]).collect();
     if missing.is_empty() {
-        let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.study_file, &e))?;
+        let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.texts.study_file, &e))?;
         let (parquet, summary) = outputs(py, &study, &rows)?;
         return Ok((parquet, summary, missing));
     }

@@ -69,6 +69,7 @@ mod paths;
 mod run;
 mod summary;
 pub mod table;
+mod texts;
 
 pub use design::{BaseFiles, Case, InputInfo, InputValue, Study, MAX_CASES};
 pub use dist::{normal_cdf, normal_quantile, Marginal};
@@ -85,3 +86,4 @@ pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, BOOTSTRAP_RESAMPLES,
     QUANTILE_LEVELS, SUMMARY_SCHEMA,
 };
+pub use texts::{ReadError, StudyTexts};
