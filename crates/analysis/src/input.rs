@@ -87,7 +87,7 @@ pub fn configuration<E>(
 
 /// The path of the tractor file that a configuration file at `path` names
 /// (`tractor = "..."`, relative to the configuration file).
-pub fn tractor_path(path: &Path, tractor: &str) -> PathBuf {
+fn tractor_path(path: &Path, tractor: &str) -> PathBuf {
     path.parent().unwrap_or(Path::new("")).join(tractor)
 }
 
