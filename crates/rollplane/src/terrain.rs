@@ -193,6 +193,109 @@ pub struct TerrainProfile {
     /// Corner rounding radius, m.
     pub fillet_radius: f64,
     primitives: Vec<Primitive>,
+    index: PieceIndex,
+}
+
+/// Pieces per block of the index (a block far from a point is passed over whole).
+const BLOCK: usize = 16;
+
+/// Reach of [`TerrainProfile::locate`], m: a piece farther from a point than
+/// this does not decide where the point is while a nearer one covers it.
+pub const LOCATE_REACH: f64 = 1.0;
+
+/// Bounding boxes of the surface pieces for [`TerrainProfile::locate`]: `xlo`
+/// and `xhi` made non-decreasing (each `xlo` the least of its own and the
+/// later ones', each `xhi` the greatest of its own and the earlier ones'),
+/// so that the pieces near an x are a contiguous range found by binary
+/// search; the largest horizontal component of each piece's normals and the
+/// y-ranges of blocks of [`BLOCK`] pieces; and the vertices' x and y ranges.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct PieceIndex {
+    xlo: Vec<f64>,
+    xhi: Vec<f64>,
+    ylo: Vec<f64>,
+    yhi: Vec<f64>,
+    /// The largest |n_x| of each piece's outward normals (plus 1e-6).
+    nx: Vec<f64>,
+    /// Of each block of [`BLOCK`] pieces: the y-range and the largest `nx`.
+    blocks: Vec<[f64; 3]>,
+    /// The largest `nx`.
+    nx_max: f64,
+    x: [f64; 2],
+    y: [f64; 2],
+}
+
+impl PieceIndex {
+    fn new(primitives: &[Primitive], vertices: &[Vector2<f64>]) -> PieceIndex {
+        // A coordinate of `a + t·u`, `u` possibly infinite (the end pieces).
+        let along = |a: f64, t: f64, u: f64| {
+            if u.is_infinite() {
+                if t == 0.0 {
+                    a
+                } else {
+                    t.signum() * u.signum() * f64::INFINITY
+                }
+            } else {
+                a + t * u
+            }
+        };
+        // Rounding of the foot points: the boxes are grown by a nanometre.
+        let pad = |v: f64| 1e-9 * (1.0 + v.abs());
+        let n = primitives.len();
+        let mut idx = PieceIndex {
+            xlo: Vec::with_capacity(n),
+            xhi: Vec::with_capacity(n),
+            ylo: Vec::with_capacity(n),
+            yhi: Vec::with_capacity(n),
+            ..PieceIndex::default()
+        };
+        for p in primitives {
+            let (x, y) = match *p {
+                Primitive::Line { a, t, lo, hi, .. } => {
+                    let (x0, x1) = (along(a.x, t.x, lo), along(a.x, t.x, hi));
+                    let (y0, y1) = (along(a.y, t.y, lo), along(a.y, t.y, hi));
+                    ([x0.min(x1), x0.max(x1)], [y0.min(y1), y0.max(y1)])
+                }
+                Primitive::Arc { c, r, .. } => ([c.x - r, c.x + r], [c.y - r, c.y + r]),
+            };
+            idx.xlo.push(x[0] - pad(x[0]));
+            idx.xhi.push(x[1] + pad(x[1]));
+            idx.ylo.push(y[0] - pad(y[0]));
+            idx.yhi.push(y[1] + pad(y[1]));
+        }
+        for i in 1..n {
+            idx.xhi[i] = idx.xhi[i].max(idx.xhi[i - 1]);
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            idx.xlo[i] = idx.xlo[i].min(idx.xlo[i + 1]);
+        }
+        let range = |f: fn(&Vector2<f64>) -> f64| {
+            vertices
+                .iter()
+                .map(f)
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| [r[0].min(v), r[1].max(v)])
+        };
+        idx.nx = primitives
+            .iter()
+            .map(|p| match *p {
+                Primitive::Line { n, .. } => n.x.abs(),
+                // The normal turns from one end's to the other's, in the upper half-plane.
+                Primitive::Arc { d1, d2, .. } => d1.x.abs().max(d2.x.abs()),
+            } + 1e-6)
+            .collect();
+        idx.blocks = (0..n.div_ceil(BLOCK))
+            .map(|b| {
+                let r = b * BLOCK..((b + 1) * BLOCK).min(n);
+                let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let lo = idx.ylo[r.clone()].iter().copied().fold(f64::INFINITY, f64::min);
+                [lo, max(&idx.yhi[r.clone()]), max(&idx.nx[r])]
+            })
+            .collect();
+        idx.nx_max = idx.nx.iter().copied().fold(0.0, f64::max);
+        idx.x = range(|v| v.x);
+        idx.y = range(|v| v.y);
+        idx
+    }
 }
 
 /// A bank of Chisholm's accident survey (Fig. 1(d)).
@@ -314,6 +417,7 @@ impl TerrainProfile {
             edge_start: None,
             fillet_radius: DEFAULT_FILLET_RADIUS,
             primitives: Vec::new(),
+            index: PieceIndex::default(),
         };
         t.round_corners(DEFAULT_FILLET_RADIUS);
         Ok(t)
@@ -381,6 +485,7 @@ impl TerrainProfile {
                 prims.push(*a);
             }
         }
+        self.index = PieceIndex::new(&prims, &self.vertices);
         self.primitives = prims;
     }
 
@@ -519,72 +624,148 @@ impl TerrainProfile {
         (self.vertices[0].y, 0)
     }
 
-    /// Where a point is: among the surface pieces whose extent covers the
-    /// point (its perpendicular foot lies on them), the one in whose ground
-    /// it lies closest to the surface; if it is in no piece's ground, the
-    /// nearest piece above which it lies.
+    /// Where a point is: among the surface pieces that cover the point (its
+    /// perpendicular foot lies on them) within [`LOCATE_REACH`] of it, the
+    /// one in whose ground it lies closest to the surface; if it is in no
+    /// such piece's ground, the nearest piece above which it lies. Where no
+    /// piece covers the point within the reach, the reach is widened
+    /// (×4 at a time) until one does or every piece is included; if it is
+    /// in no piece's extent at all (beside a sharp ridge), the nearest vertex.
+    ///
+    /// The reach is what keeps a far piece out: a piece's strip of
+    /// perpendiculars has no end, so without it a piece 30 m away could
+    /// declare a point in the air 30 m deep in its ground. It cannot change a
+    /// realistic contact: a contact point is in the ground by its soil
+    /// penetration alone, 0.38 m at most in every example scenario with every
+    /// example tractor (a ROPS corner digging into firm soil on the 25° slope),
+    /// less than half the reach; the ground it presses into is then within
+    /// the reach and wins as it did when every piece was scanned. The pieces
+    /// are found through an index built with the profile (their x-extents,
+    /// which do not decrease along a profile without overhangs): a binary
+    /// search and the pieces within the reach, O(log n) per point instead of
+    /// a scan of every piece.
     pub fn locate(&self, p: &Vector2<f64>) -> Location {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return self.choose(0..self.primitives.len(), p, f64::INFINITY);
+        }
+        // No piece is farther from the point than the farthest corner of the
+        // vertices' bounding box (every piece's foot for this point lies in
+        // it or on an end line through a vertex): beyond that, all pieces count.
+        let far = (p.x - self.index.x[0]).abs().max((p.x - self.index.x[1]).abs())
+            + (p.y - self.index.y[0]).abs().max((p.y - self.index.y[1]).abs());
+        let mut reach = LOCATE_REACH;
+        loop {
+            if reach >= far {
+                return self.choose(0..self.primitives.len(), p, f64::INFINITY);
+            }
+            if let Some(loc) = self.choose_near(p, reach) {
+                return loc;
+            }
+            reach *= 4.0;
+        }
+    }
+
+    /// The choice of [`TerrainProfile::locate`] among the pieces that cover
+    /// `p` within `reach`, found through the index: two runs of blocks of
+    /// pieces from the block of the first piece that reaches `p.x`, to the
+    /// right and to the left, each in order of the horizontal gap between
+    /// `p` and the blocks' boxes. A piece that covers `p` at a distance `d`
+    /// has its foot `d·|n_x|` beside `p` (`n` the normal there) and within its
+    /// box, so a box at a gap `g` and a distance `e` from `p` holds no piece
+    /// nearer than `max(e, g / max|n_x|)`. A piece (or a block) is passed
+    /// over when that exceeds what could still change the choice: the reach,
+    /// the depth of `p` in the ground of the best piece so far, its height
+    /// above the nearest piece below which it lies so far; and a piece lying
+    /// wholly below `p` cannot have `p` in its ground (outward normals point
+    /// up). A run ends where no later block can change the choice. Ties of
+    /// distance go to the lower index, as in the scan.
+    fn choose_near(&self, p: &Vector2<f64>, reach: f64) -> Option<Location> {
+        let idx = &self.index;
+        let n = self.primitives.len();
         let mut inside: Option<Location> = None;
         let mut outside: Option<Location> = None;
-        for (i, prim) in self.primitives.iter().enumerate() {
-            let loc = match *prim {
-                Primitive::Line {
-                    a, t, n, lo, hi, soil, ..
-                } => {
-                    let r = p - a;
-                    let u = r.dot(&t);
-                    if u < lo || u > hi {
-                        continue;
-                    }
-                    let d = r.dot(&n);
-                    Location {
-                        piece: i,
-                        distance: d,
-                        surface: p - n * d,
-                        n,
-                        t,
-                        soil,
-                    }
-                }
-                Primitive::Arc {
-                    c,
-                    r,
-                    d1,
-                    d2,
-                    convex,
-                    soil,
-                } => {
-                    let q = p - c;
-                    let len = q.norm();
-                    if len < 1e-12 {
-                        continue;
-                    }
-                    let dq = q / len;
-                    let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
-                    let s12 = cr(&d1, &d2);
-                    if cr(&d1, &dq) * s12 < 0.0 || cr(&dq, &d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
-                        continue;
-                    }
-                    let (d, n) = if convex { (len - r, dq) } else { (r - len, -dq) };
-                    Location {
-                        piece: i,
-                        distance: d,
-                        surface: c + dq * r,
-                        n,
-                        t: Vector2::new(n.y, -n.x),
-                        soil,
-                    }
+        // A foot lies at most 1e-6 of the distance below `p` (a segment's
+        // x may fall by 1e-12 m over its at least 1 µm); the boxes' rounding.
+        let below = p.y - 1e-6 * reach - 1e-9 * (1.0 + p.y.abs());
+        let slack = 1e-9 * (1.0 + p.x.abs());
+        // Whether a box can hold a piece within `bound` of `p`.
+        let near =
+            |gx: f64, gy: f64, nx: f64, bound: f64| gx * gx + gy * gy <= bound * bound && gx <= bound * nx + slack;
+        // Whether a box (gaps `gx`, `gy`, normals up to `nx`, reaching up
+        // to `top`) can change the choice.
+        let relevant =
+            |gx: f64, gy: f64, nx: f64, top: f64, inside: &Option<Location>, outside: &Option<Location>| match inside {
+                Some(b) => top >= below && near(gx, gy, nx, -b.distance),
+                None => {
+                    (top >= below && near(gx, gy, nx, reach))
+                        || near(gx, gy, nx, outside.map_or(reach, |o| o.distance.min(reach)))
                 }
             };
-            if loc.distance <= 0.0 {
-                if inside.is_none_or(|b| loc.distance > b.distance) {
-                    inside = Some(loc);
+        let gap_y = |y0: f64, y1: f64| (y0 - p.y).max(p.y - y1).max(0.0);
+        let blocks = n.div_ceil(BLOCK);
+        let start = idx.xhi.partition_point(|&x| x < p.x).min(n - 1) / BLOCK;
+        for rightwards in [true, false] {
+            let mut b = if rightwards { start } else { start.wrapping_sub(1) };
+            while b < blocks {
+                let (first, last) = (b * BLOCK, ((b + 1) * BLOCK).min(n) - 1);
+                let (x0, x1) = (idx.xlo[first], idx.xhi[last]);
+                let gx = if rightwards { x0 - p.x } else { p.x - x1 }.max(0.0);
+                // Later blocks of the run are farther still.
+                let bound = inside.map_or(reach, |b| reach.min(-b.distance));
+                if gx > bound * idx.nx_max + slack {
+                    break;
                 }
-            } else if outside.is_none_or(|b| loc.distance < b.distance) {
-                outside = Some(loc);
+                let [y0, y1, nx] = idx.blocks[b];
+                if relevant(gx, gap_y(y0, y1), nx, y1, &inside, &outside) {
+                    for k in 0..=last - first {
+                        let i = if rightwards { first + k } else { last - k };
+                        let gx = (idx.xlo[i] - p.x).max(p.x - idx.xhi[i]).max(0.0);
+                        if !relevant(
+                            gx,
+                            gap_y(idx.ylo[i], idx.yhi[i]),
+                            idx.nx[i],
+                            idx.yhi[i],
+                            &inside,
+                            &outside,
+                        ) {
+                            continue;
+                        }
+                        let Some(loc) = self.piece_location(i, p) else {
+                            continue;
+                        };
+                        if loc.distance.abs() > reach {
+                            continue;
+                        }
+                        let better =
+                            |b: &Location, closer: bool| closer || (loc.distance == b.distance && loc.piece < b.piece);
+                        if loc.distance <= 0.0 {
+                            if inside.is_none_or(|b| better(&b, loc.distance > b.distance)) {
+                                inside = Some(loc);
+                            }
+                        } else if outside.is_none_or(|b| better(&b, loc.distance < b.distance)) {
+                            outside = Some(loc);
+                        }
+                    }
+                }
+                b = if rightwards { b + 1 } else { b.wrapping_sub(1) };
             }
         }
-        inside.or(outside).unwrap_or_else(|| {
+        inside.or(outside)
+    }
+
+    /// [`TerrainProfile::locate`] as a scan of every piece without a reach
+    /// (as it was before the index): what the index reproduces for points
+    /// near the surface.
+    #[cfg(test)]
+    fn locate_by_scan(&self, p: &Vector2<f64>) -> Location {
+        self.choose(0..self.primitives.len(), p, f64::INFINITY)
+    }
+
+    /// The choice of [`TerrainProfile::locate`] among `pieces` (in
+    /// increasing order) that cover `p` within `reach`; the nearest vertex
+    /// when none does.
+    fn choose(&self, pieces: impl Iterator<Item = usize>, p: &Vector2<f64>, reach: f64) -> Location {
+        self.choose_within(pieces, p, reach).unwrap_or_else(|| {
             // Outside every piece's extent (beside a sharp ridge): in the air,
             // measured from the nearest vertex.
             let v = self
@@ -604,6 +785,80 @@ impl TerrainProfile {
                 soil: self.segments[0].soil,
             }
         })
+    }
+
+    fn choose_within(&self, pieces: impl Iterator<Item = usize>, p: &Vector2<f64>, reach: f64) -> Option<Location> {
+        let mut inside: Option<Location> = None;
+        let mut outside: Option<Location> = None;
+        for i in pieces {
+            let Some(loc) = self.piece_location(i, p) else {
+                continue;
+            };
+            if loc.distance.abs() > reach {
+                continue;
+            }
+            if loc.distance <= 0.0 {
+                if inside.is_none_or(|b| loc.distance > b.distance) {
+                    inside = Some(loc);
+                }
+            } else if outside.is_none_or(|b| loc.distance < b.distance) {
+                outside = Some(loc);
+            }
+        }
+        inside.or(outside)
+    }
+
+    /// The point's location relative to piece `i`, if the piece covers it.
+    fn piece_location(&self, i: usize, p: &Vector2<f64>) -> Option<Location> {
+        match self.primitives[i] {
+            Primitive::Line {
+                a, t, n, lo, hi, soil, ..
+            } => {
+                let r = p - a;
+                let u = r.dot(&t);
+                if u < lo || u > hi {
+                    return None;
+                }
+                let d = r.dot(&n);
+                Some(Location {
+                    piece: i,
+                    distance: d,
+                    surface: p - n * d,
+                    n,
+                    t,
+                    soil,
+                })
+            }
+            Primitive::Arc {
+                c,
+                r,
+                d1,
+                d2,
+                convex,
+                soil,
+            } => {
+                let q = p - c;
+                let len = q.norm();
+                if len < 1e-12 {
+                    return None;
+                }
+                let dq = q / len;
+                let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
+                let s12 = cr(&d1, &d2);
+                if cr(&d1, &dq) * s12 < 0.0 || cr(&dq, &d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
+                    return None;
+                }
+                let (d, n) = if convex { (len - r, dq) } else { (r - len, -dq) };
+                Some(Location {
+                    piece: i,
+                    distance: d,
+                    surface: c + dq * r,
+                    n,
+                    t: Vector2::new(n.y, -n.x),
+                    soil,
+                })
+            }
+        }
     }
 
     /// Signed distance of a point from the ground surface, m (negative: in the ground).
@@ -668,5 +923,90 @@ mod tests {
         .unwrap_err();
         let _ = Vector2::new(0.0, 0.0);
         assert!(e.to_string().contains("overhang"), "{e}");
+    }
+
+    /// A hillside of 16,000 points with a gentle random walk on it (up to
+    /// ±0.5 mm per 5 mm step, within ±5 cm; a fixed linear congruential sequence).
+    fn long_profile() -> TerrainProfile {
+        let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut z = 0.0;
+        let points: Vec<Vector2<f64>> = (0..16_000)
+            .map(|k| {
+                seed = seed
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                z += ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.001;
+                let x = -10.0 + f64::from(k) * 0.005;
+                // The hillside example: 25° down to x = 22.66, then level.
+                let base = -x.clamp(-10.0, 22.6577) * 25f64.to_radians().tan();
+                Vector2::new(x, base + z.clamp(-0.05, 0.05))
+            })
+            .collect();
+        let n = points.len() - 1;
+        TerrainProfile::profile("long hillside", points, vec![DeformableSoil::firm()], &vec![0; n]).unwrap()
+    }
+
+    #[test]
+    fn locate_through_the_index_agrees_with_the_scan_near_the_surface() {
+        let t = long_profile();
+        let (x0, x1) = (t.vertices[0].x, t.vertices[t.vertices.len() - 1].x);
+        let mut seed: u64 = 7;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Within 0.5 m of the surface, and a few far above and below it
+        // (where the reach is widened), and beyond both ends.
+        for k in 0..3000 {
+            let x = x0 - 5.0 + (x1 - x0 + 10.0) * next();
+            let offset = if k % 10 == 0 {
+                40.0 * (next() - 0.5)
+            } else {
+                next() - 0.5
+            };
+            let p = Vector2::new(x, t.surface_at(x).0 + offset);
+            assert_eq!(t.locate(&p), t.locate_by_scan(&p), "at {p:?}");
+        }
+        // On the bank example's sharp-cornered face too (no pieces beyond the reach).
+        let bank = TerrainProfile::bank(&BankProfile::new(3.0, 20f64.to_radians()), DeformableSoil::firm())
+            .unwrap()
+            .with_fillet_radius(0.0);
+        for k in 0..400 {
+            let p = Vector2::new(-4.0 + 0.02 * f64::from(k), 3.5 - 0.01 * f64::from(k));
+            assert_eq!(bank.locate(&p), bank.locate_by_scan(&p), "at {p:?}");
+        }
+    }
+
+    /// The reach keeps a far piece out: on a 30 m bank with a 45° bump on
+    /// its top 12 m before the edge, the bump's strip of perpendiculars
+    /// reaches down to the lower ground 18 m beyond the face, where a point
+    /// 0.5 m in the air lies 42 m deep in the bump's ground.
+    #[test]
+    fn a_far_piece_does_not_decide_a_point_near_the_surface() {
+        let t = TerrainProfile::profile(
+            "bump on a bank",
+            vec![
+                Vector2::new(-50.0, 30.0),
+                Vector2::new(-12.0, 30.0),
+                Vector2::new(-11.0, 31.0),
+                Vector2::new(-10.0, 30.0),
+                Vector2::new(0.0, 30.0),
+                Vector2::new(1.0, 0.0),
+                Vector2::new(60.0, 0.0),
+            ],
+            vec![DeformableSoil::firm()],
+            &[0; 6],
+        )
+        .unwrap();
+        let p = Vector2::new(18.0, 0.5);
+        let scan = t.locate_by_scan(&p);
+        assert!(scan.distance < -40.0, "{scan:?}");
+        let l = t.locate(&p);
+        assert!(
+            (l.distance - 0.5).abs() < 1e-12 && l.n == Vector2::new(0.0, 1.0),
+            "{l:?}"
+        );
     }
 }

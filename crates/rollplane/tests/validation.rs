@@ -342,3 +342,49 @@ fn mirrored_tractor_rolling_left_is_the_same_overturn() {
         assert!((right.final_position[k] - left.final_position[k]).abs() < 1e-9);
     }
 }
+
+/// The hillside example on a profile of 16,000 points (5 mm apart, a gentle
+/// random walk of up to ±0.5 mm per point, within ±5 cm, on the example's
+/// geometry) runs to its end with both models; the terrain lookup is a binary
+/// search, so the run costs about what the four-point hillside costs (it took
+/// over 40 s when every lookup scanned every piece; docs/validation.md §12).
+#[test]
+fn an_impact_on_a_terrain_of_16000_points_runs_to_its_end() {
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut z = 0.0;
+    let points: Vec<Vector2<f64>> = (0..16_000)
+        .map(|k| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            z += ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.001;
+            let x = -10.0 + f64::from(k) * 0.005;
+            let base = -x.clamp(-10.0, 22.6577) * 25f64.to_radians().tan();
+            Vector2::new(x, base + f64::clamp(z, -0.05, 0.05))
+        })
+        .collect();
+    let n = points.len() - 1;
+    let terrain = TerrainProfile::profile("long hillside", points, vec![DeformableSoil::firm()], &vec![0; n])
+        .expect("valid profile");
+    let mut s = scenario("hillside_rolls");
+    let example = s
+        .run(&RollPlaneModel::from_tractor(&tractor("reference_4wd.toml"), s.side))
+        .expect("run");
+    s.terrain = overturn_rollplane::TerrainSpec::Profile(terrain);
+    let model = RollPlaneModel::from_tractor(&tractor("reference_4wd.toml"), s.side);
+    let run = s.run(&model).expect("run on the long profile");
+    assert!(run.outcome.end_time > 1.0, "ended at {} s", run.outcome.end_time);
+    // The same hillside within ±5 cm: the same number of half-rolls.
+    assert_eq!(run.outcome.half_rolls, example.outcome.half_rolls);
+    let e = run.outcome.energy.error_fraction.expect("energy absorbed");
+    // 1 %: the tolerance of the example scenarios' energy balance (above).
+    assert!(e < 0.01, "energy balance error {e:.2e}");
+    // The plastic-impulse model meets every 5 mm bump as an impact and stops
+    // on the hillside; it too runs to its end.
+    let imp = s.run_impulse(&model).expect("impulse run on the long profile");
+    assert!(
+        imp.outcome.end_time > 1.0,
+        "impulse model ended at {} s",
+        imp.outcome.end_time
+    );
+}
