@@ -200,20 +200,59 @@ fn process_may_be_running(pid: u32, entry: &fs::DirEntry) -> bool {
 
 /// Write a file whole or not at all.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("writing {}", path.display()));
+    let mut f = AtomicFile::create(path)?;
+    f.write(bytes)?;
+    f.commit()
+}
+
+/// A file written as its bytes come, into a temporary (`.NAME.PID.tmp`) that
+/// [`AtomicFile::commit`] renames into place: whole or not at all, however
+/// large. Dropped uncommitted (an error on the way), it leaves nothing.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<std::io::BufWriter<fs::File>>,
+}
+
+impl AtomicFile {
+    /// Start writing `path`.
+    pub fn create(path: &Path) -> anyhow::Result<AtomicFile> {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+        let file = fs::File::create(&tmp).with_context(|| format!("writing {}", path.display()))?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(std::io::BufWriter::new(file)),
+        })
     }
-    Ok(())
+
+    /// Append bytes.
+    pub fn write(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        let f = self.file.as_mut().expect("an open file until commit");
+        f.write_all(bytes)
+            .with_context(|| format!("writing {}", self.path.display()))
+    }
+
+    /// Flush, sync and rename into place.
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        let f = self.file.take().expect("an open file until commit");
+        let result = (|| -> std::io::Result<()> {
+            let f = f.into_inner().map_err(|e| e.into_error())?;
+            f.sync_all()?;
+            fs::rename(&self.tmp, &self.path)
+        })();
+        result.with_context(|| format!("writing {}", self.path.display()))
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        // Committed: the temporary was renamed and this finds nothing.
+        drop(self.file.take());
+        let _ = fs::remove_file(&self.tmp);
+    }
 }

@@ -18,12 +18,12 @@ use anyhow::{anyhow, bail, Context};
 use overturn_analysis::cases::CaseRunner;
 use overturn_report::study::PlotColumn;
 use overturn_study::{
-    merge_owned_chunks, summarize, Chunk, ChunkSink, InputValue, Progress, ReadError, Row, ShardSpec, Status, Study,
+    summarize, Chunk, ChunkId, ChunkSink, InputColumn, Progress, ReadError, Results, ShardSpec, Status, Study,
     StudyError, StudyTexts,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, Format, OutputError};
+use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, AtomicFile, Format, OutputError};
 
 /// Run a study: one analysis over a grid, samples or a Sobol design of its
 /// inputs (schema `overturn.study.v1`, see docs/studies.md). Cases run in
@@ -184,13 +184,14 @@ impl FileStore {
         serde_json::from_slice(&bytes).with_context(|| format!("{}: not a study chunk", path.display()))
     }
 
-    /// Every chunk of the given shard (all shards with `None`).
-    fn chunks(&self, shard: Option<ShardSpec>) -> anyhow::Result<Vec<Chunk>> {
-        self.list()?
+    /// The chunk files of the given shard (all shards with `None`).
+    fn chunk_files(&self, shard: Option<ShardSpec>) -> anyhow::Result<Vec<(ChunkId, PathBuf)>> {
+        Ok(self
+            .list()?
             .into_iter()
             .filter(|(s, _, _)| shard.is_none_or(|x| x == *s))
-            .map(|(_, _, p)| Self::read(&p))
-            .collect()
+            .map(|(shard, ordinal, p)| (ChunkId { shard, ordinal }, p))
+            .collect())
     }
 }
 
@@ -298,75 +299,106 @@ impl Progress for StderrProgress {
     }
 }
 
-/// The output files of a whole study.
-fn write_outputs(dir: &Path, m: &Manifest, study: &Study, rows: &[Row]) -> anyhow::Result<serde_json::Value> {
-    let summary = summarize(study, rows).map_err(|e| anyhow!("{e}"))?;
+/// Bytes of `cases.csv` gathered before they are written.
+const CSV_BUFFER: usize = 1 << 20;
+
+/// The output files of a whole study, streamed from its chunk files in case
+/// order: the memory held is the columns the summary reads (8 bytes per case
+/// and column), one Parquet row group and the chunks that overlap the current
+/// case, whatever the number of cases. Every file is written whole or not at all.
+fn write_outputs(
+    dir: &Path,
+    m: &Manifest,
+    study: &Study,
+    chunks: &[(ChunkId, PathBuf)],
+) -> anyhow::Result<serde_json::Value> {
+    let ids: Vec<ChunkId> = chunks.iter().map(|c| c.0).collect();
+    // Missing or repeated cases are found before anything is read or written.
+    overturn_study::check_coverage(study, &ids).map_err(|e| anyhow!("{e}"))?;
+    let paths: std::collections::HashMap<ChunkId, &Path> = chunks.iter().map(|(i, p)| (*i, p.as_path())).collect();
+    let out = |e: anyhow::Error| e.context(OutputError);
+    write_manifest(dir, m).map_err(out)?;
+    let mut csv = AtomicFile::create(&dir.join("cases.csv")).map_err(out)?;
+    let mut parquet = AtomicFile::create(&dir.join("cases.parquet")).map_err(out)?;
+    let mut table = overturn_study::table::ParquetTable::new(study).map_err(|e| out(anyhow!("{e}")))?;
+    let mut results = Results::new(study);
+    let mut line = overturn_study::table::csv_header(study);
+    // The first error of a read or a write, with its own exit code; the library sees a stop.
+    let mut failure: Option<anyhow::Error> = None;
+    let stop = |failure: &mut Option<anyhow::Error>, e: anyhow::Error| {
+        *failure = Some(e);
+        StudyError::Sink(String::new())
+    };
+    let streamed = overturn_study::rows_in_case_order(
+        study,
+        &ids,
+        |id| FileStore::read(paths[&id]).map_err(|e| stop(&mut failure, e)),
+        |row| {
+            results.push(&row);
+            overturn_study::table::csv_row(&row, &mut line);
+            if line.len() >= CSV_BUFFER {
+                csv.write(line.as_bytes())
+                    .map_err(|e| StudyError::Sink(format!("{e:#}")))?;
+                line.clear();
+            }
+            table.push(row)?;
+            parquet
+                .write(&table.take_bytes())
+                .map_err(|e| StudyError::Sink(format!("{e:#}")))
+        },
+    );
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    streamed.map_err(|e| match e {
+        StudyError::Sink(s) => out(anyhow!(s)),
+        e => anyhow!("{e}"),
+    })?;
+    let summary = summarize(study, &results).map_err(|e| anyhow!("{e}"))?;
     let mut json = serde_json::to_string_pretty(&summary).context("summary")?;
     json.push('\n');
     let write = || -> anyhow::Result<()> {
-        write_manifest(dir, m)?;
-        write_atomic(
-            &dir.join("cases.csv"),
-            overturn_study::table::csv(study, rows).as_bytes(),
-        )?;
-        let parquet = overturn_study::table::parquet(study, rows).map_err(|e| anyhow!("{e}"))?;
-        write_atomic(&dir.join("cases.parquet"), &parquet)?;
+        csv.write(line.as_bytes())?;
+        csv.commit()?;
+        parquet.write(&table.finish().map_err(|e| anyhow!("{e}"))?)?;
+        parquet.commit()?;
         write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-        let (inputs, outputs) = plot_columns(study, rows);
+        let (inputs, outputs) = plot_columns(study, &results);
         for a in overturn_report::study::plots(&summary, &inputs, &outputs) {
             write_atomic(&dir.join(&a.path), a.contents.as_bytes())?;
         }
         Ok(())
     };
-    write().context(OutputError)?;
+    write().map_err(out)?;
     Ok(summary)
 }
 
-/// The table's inputs and outputs as plot columns (an output NaN where the case is not ok).
-fn plot_columns(study: &Study, rows: &[Row]) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
+/// The results' inputs and outputs as plot columns (an output NaN where the case is not ok).
+fn plot_columns(study: &Study, results: &Results) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
     let cols = overturn_study::table::columns(study);
     let n_in = study.inputs().len();
     let unit = |k: usize| cols[k].unit.map(str::to_string);
     let inputs = (0..n_in)
         .map(|j| {
-            let mut c = PlotColumn {
+            let (values, categories) = match results.input_column(j) {
+                InputColumn::Numbers(x) => (x.clone(), Vec::new()),
+                InputColumn::Categories { codes, names } => {
+                    (codes.iter().map(|&c| f64::from(c)).collect(), names.clone())
+                }
+            };
+            PlotColumn {
                 name: cols[1 + j].name.clone(),
                 unit: unit(1 + j),
-                ..Default::default()
-            };
-            let numeric = rows.iter().all(|r| matches!(r.inputs[j], InputValue::Number(_)));
-            c.values = rows
-                .iter()
-                .map(|r| match &r.inputs[j] {
-                    InputValue::Number(x) if numeric => *x,
-                    v => {
-                        let t = match v {
-                            InputValue::Number(x) => x.to_string(),
-                            InputValue::Text(t) => t.clone(),
-                            InputValue::Bool(b) => b.to_string(),
-                        };
-                        let k = c.categories.iter().position(|x| *x == t).unwrap_or_else(|| {
-                            c.categories.push(t);
-                            c.categories.len() - 1
-                        });
-                        k as f64
-                    }
-                })
-                .collect();
-            c
+                values,
+                categories,
+            }
         })
         .collect();
     let outputs = (0..study.output_names().len())
         .map(|k| PlotColumn {
             name: cols[1 + n_in + k].name.clone(),
             unit: unit(1 + n_in + k),
-            values: rows
-                .iter()
-                .map(|r| match r.status {
-                    Status::Ok => r.outputs[k].unwrap_or(f64::NAN),
-                    _ => f64::NAN,
-                })
-                .collect(),
+            values: results.output_column(k).to_vec(),
             categories: Vec::new(),
         })
         .collect();
@@ -481,9 +513,8 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         };
         return print_stdout(&line);
     }
-    let chunks = store.chunks(Some(ShardSpec::ALL))?;
-    let rows = merge_owned_chunks(&study, chunks).map_err(|e| anyhow!("{e}"))?;
-    let summary = write_outputs(&dir, &m, &study, &rows)?;
+    let chunks = store.chunk_files(Some(ShardSpec::ALL))?;
+    let summary = write_outputs(&dir, &m, &study, &chunks)?;
     print_summary(
         &summary,
         a.format,
@@ -513,21 +544,22 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
         } else {
             manifest = Some(m);
         }
-        chunks.extend(FileStore { dir: d.join("chunks") }.chunks(None)?);
+        chunks.extend(FileStore { dir: d.join("chunks") }.chunk_files(None)?);
     }
     let m = manifest.ok_or_else(|| anyhow!("give at least one study directory"))?;
     let study = m.study()?;
-    let rows = merge_owned_chunks(&study, chunks).map_err(|e| anyhow!("{e}"))?;
+    overturn_study::check_coverage(&study, &chunks.iter().map(|c| c.0).collect::<Vec<_>>())
+        .map_err(|e| anyhow!("{e}"))?;
     fs::create_dir_all(&a.out)
         .with_context(|| format!("creating {}", a.out.display()))
         .context(OutputError)?;
-    let summary = write_outputs(&a.out, &m, &study, &rows)?;
+    let summary = write_outputs(&a.out, &m, &study, &chunks)?;
     print_summary(
         &summary,
         a.format,
         &format!(
             "\nmerged {} cases from {} directories; wrote study.json, cases.csv, cases.parquet, summary.json and the plots (*.svg) to {}\n",
-            rows.len(),
+            study.case_count(),
             a.dirs.len(),
             a.out.display()
         ),

@@ -1062,6 +1062,11 @@ impl Study {
         &self.rng
     }
 
+    /// The values of a grid input (each occurs in some case), `None` for a drawn one.
+    pub(crate) fn grid_values(&self, input: usize) -> Option<&[InputValue]> {
+        self.grid_axis_of(input).map(|a| self.axes[a].as_slice())
+    }
+
     pub(crate) fn grid_axis_of(&self, input: usize) -> Option<usize> {
         match self.inputs[input].source {
             Source::Grid { axis } => Some(axis),

@@ -19,7 +19,7 @@
 //!
 //! ```
 //! use overturn_study::{merge_chunks, run, summarize, BaseFiles, CaseFailure, MemorySink, NoProgress,
-//!                      ShardSpec, Study, StudyFile};
+//!                      Results, ShardSpec, Study, StudyFile};
 //!
 //! let study = StudyFile::from_toml_str(r#"
 //!     schema = "overturn.study.v1"
@@ -52,7 +52,7 @@
 //! let mut sink = MemorySink::default();
 //! run(&study, ShardSpec::ALL, analysis, &mut sink, &NoProgress).unwrap();
 //! let rows = merge_chunks(&study, &sink.chunks).unwrap();
-//! let summary = summarize(&study, &rows).unwrap();
+//! let summary = summarize(&study, &Results::from_rows(&study, &rows)).unwrap();
 //! let mean = summary["outputs"]["angle_deg"]["mean"].as_f64().unwrap();
 //! assert!((mean - 44.0).abs() < 1.0);
 //! ```
@@ -65,7 +65,9 @@ mod dist;
 mod error;
 mod file;
 mod hash;
+mod merge;
 mod paths;
+mod results;
 mod run;
 mod summary;
 pub mod table;
@@ -78,9 +80,11 @@ pub use file::{
     AddMassBlock, Combine, CorrelatedBlock, CovarianceFrom, MeanStd, MinMax, MinModeMax, OutputBlock, Sampling,
     Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
 };
+pub use merge::{check_coverage, merge_chunks, merge_owned_chunks, rows_in_case_order, ChunkId};
+pub use results::{InputColumn, Results};
 pub use run::{
-    merge_chunks, merge_owned_chunks, run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,
-    Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES,
+    run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress, Progress, Row, RunReport,
+    ShardSpec, Status, CHUNK_CASES,
 };
 pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, BOOTSTRAP_RESAMPLES,

@@ -17,7 +17,7 @@ pub const CHUNK_CASES: u64 = 1024;
 ///
 /// Round-robin rather than contiguous blocks, so that every shard gets a fair
 /// share of every region of a grid (case cost often varies along a grid axis).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct ShardSpec {
     /// This shard, `0 ≤ index < count`.
     pub index: u64,
@@ -349,83 +349,6 @@ where
         progress.chunk_stored(ordinal);
     }
     Ok(report)
-}
-
-/// Join chunks (of one run, of shards, of resumed runs) into the study's rows,
-/// in case order. Checks that every chunk comes from this study and that every
-/// case is present exactly once; the error says which are missing or repeated.
-pub fn merge_chunks<'a>(study: &Study, chunks: impl IntoIterator<Item = &'a Chunk>) -> Result<Vec<Row>, StudyError> {
-    merge_owned_chunks(study, chunks.into_iter().cloned())
-}
-
-/// [`merge_chunks`] taking the chunks by value: their rows are moved, not
-/// copied (a large study's rows are in memory once).
-pub fn merge_owned_chunks(study: &Study, chunks: impl IntoIterator<Item = Chunk>) -> Result<Vec<Row>, StudyError> {
-    let total = study.case_count();
-    let mut rows: Vec<Row> = Vec::new();
-    for c in chunks {
-        if c.study_hash != study.hash() {
-            return Err(StudyError::invalid(
-                format!("chunk {} of shard {}", c.ordinal, c.shard),
-                &c.study_hash,
-                format!("comes from another study (this study's hash is {})", study.hash()),
-            ));
-        }
-        rows.extend(c.rows);
-    }
-    rows.sort_by_key(|r| r.case);
-    let mut missing: Vec<(u64, u64)> = Vec::new();
-    let mut repeated = Vec::new();
-    let mut next = 0u64;
-    for r in &rows {
-        if r.case >= total {
-            return Err(StudyError::invalid(
-                "case",
-                r.case,
-                format!("is beyond the study's {total} cases"),
-            ));
-        }
-        if r.case < next {
-            repeated.push(r.case);
-            continue;
-        }
-        if r.case > next {
-            missing.push((next, r.case - 1));
-        }
-        next = r.case + 1;
-    }
-    if next < total {
-        missing.push((next, total - 1));
-    }
-    if !repeated.is_empty() {
-        repeated.dedup();
-        return Err(StudyError::invalid(
-            "cases",
-            ranges(&repeated.iter().map(|&c| (c, c)).collect::<Vec<_>>()),
-            "are present more than once: each case must come from exactly one shard",
-        ));
-    }
-    if !missing.is_empty() {
-        let n: u64 = missing.iter().map(|(a, b)| b - a + 1).sum();
-        return Err(StudyError::invalid(
-            "cases",
-            ranges(&missing),
-            format!("{n} of {total} cases are missing: run the missing shards or resume"),
-        ));
-    }
-    Ok(rows)
-}
-
-fn ranges(r: &[(u64, u64)]) -> String {
-    let mut parts: Vec<String> = r
-        .iter()
-        .take(10)
-        .map(|&(a, b)| if a == b { a.to_string() } else { format!("{a}–{b}") })
-        .collect();
-    if r.len() > 10 {
-        parts.push(format!("… ({} ranges in all)", r.len()));
-    }
-    parts.join(", ")
 }
 
 #[cfg(test)]

@@ -11,7 +11,8 @@ use serde_json::{json, Map, Value};
 use crate::design::{Study, STREAM_BOOTSTRAP};
 use crate::error::StudyError;
 use crate::file::Sampling;
-use crate::run::{Row, Status};
+use crate::results::Results;
+use crate::run::Status;
 
 /// Schema tag of the summary document.
 pub const SUMMARY_SCHEMA: &str = "overturn.study-summary.v1";
@@ -77,19 +78,34 @@ fn mean_std(x: &[f64]) -> (f64, f64) {
     (mean, std)
 }
 
-/// Statistics of one output over some rows.
-fn output_stats(study: &Study, o: usize, rows: &[Row], with_sem: bool) -> Value {
+/// Which cases a statistic runs over, in case order.
+#[derive(Debug, Clone, Copy)]
+enum Cases {
+    /// The cases `start..end`.
+    Range(usize, usize),
+    /// Of a Sobol design with `w` cases per base sample, the A and B rows.
+    SobolBase { w: usize, len: usize },
+}
+
+impl Cases {
+    fn iter(self) -> impl Iterator<Item = usize> {
+        let (range, w) = match self {
+            Cases::Range(a, b) => (a..b, usize::MAX),
+            Cases::SobolBase { w, len } => (0..len, w),
+        };
+        range.filter(move |i| w == usize::MAX || i % w < 2)
+    }
+}
+
+/// Statistics of one output over some cases.
+fn output_stats(study: &Study, o: usize, res: &Results, cases: Cases, with_sem: bool) -> Value {
     let out = &study.outputs[o];
-    let failed = rows.iter().filter(|r| r.status != Status::Ok).count();
-    let missing = rows
+    let failed = cases.iter().filter(|&i| res.status(i) != Status::Ok).count();
+    let missing = cases
         .iter()
-        .filter(|r| r.status == Status::Ok && r.outputs[o].is_none())
+        .filter(|&i| res.status(i) == Status::Ok && res.output(o, i).is_none())
         .count();
-    let x: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.status == Status::Ok)
-        .filter_map(|r| r.outputs[o])
-        .collect();
+    let x: Vec<f64> = cases.iter().filter_map(|i| res.output(o, i)).collect();
     let n = x.len();
     let (mean, std) = mean_std(&x);
     let mut sorted = x.clone();
@@ -182,31 +198,29 @@ pub fn standardized_regression(x: &[Vec<f64>], y: &[f64]) -> Option<(Vec<f64>, f
     Some((beta.iter().copied().collect(), 1.0 - ss_res / ss_tot))
 }
 
-fn src_section(study: &Study, rows: &[Row]) -> Value {
+fn src_section(study: &Study, res: &Results, cases: Cases) -> Value {
     let inputs = study.inputs();
     let numeric: Vec<usize> = (0..inputs.len())
-        .filter(|&j| rows.iter().all(|r| r.inputs[j].as_f64().is_some()))
+        .filter(|&j| matches!(res.input_column(j), crate::results::InputColumn::Numbers(_)))
         .collect();
     let mut per_output = Map::new();
     for (o, name) in study.output_names().iter().enumerate() {
-        let used: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.status == Status::Ok && r.outputs[o].is_some())
-            .collect();
-        // Inputs that vary over the rows used.
+        let used: Vec<usize> = cases.iter().filter(|&i| res.output(o, i).is_some()).collect();
+        let number = |j: usize, i: usize| res.input_column(j).number(i).unwrap_or(f64::NAN);
+        // Inputs that vary over the cases used.
         let varying: Vec<usize> = numeric
             .iter()
             .copied()
             .filter(|&j| {
-                let first = used.first().and_then(|r| r.inputs[j].as_f64());
-                used.iter().any(|r| r.inputs[j].as_f64() != first)
+                let first = used.first().map(|&i| number(j, i));
+                used.iter().any(|&i| Some(number(j, i)) != first)
             })
             .collect();
         let x: Vec<Vec<f64>> = varying
             .iter()
-            .map(|&j| used.iter().map(|r| r.inputs[j].as_f64().expect("numeric")).collect())
+            .map(|&j| used.iter().map(|&i| number(j, i)).collect())
             .collect();
-        let y: Vec<f64> = used.iter().map(|r| r.outputs[o].expect("present")).collect();
+        let y: Vec<f64> = used.iter().filter_map(|&i| res.output(o, i)).collect();
         let mut coef = Map::new();
         let fit = standardized_regression(&x, &y);
         for (j, info) in inputs.iter().enumerate() {
@@ -255,22 +269,18 @@ pub fn sobol_indices(fa: &[f64], fb: &[f64], fab: &[Vec<f64>]) -> (Vec<f64>, Vec
     (first, total)
 }
 
-fn sobol_section(study: &Study, rows: &[Row]) -> Value {
+fn sobol_section(study: &Study, res: &Results) -> Value {
     let inputs = study.inputs();
     let k = inputs.len();
     let w = k + 2;
-    let base = rows.len() / w;
+    let base = res.len() / w;
     let mut per_output = Map::new();
     for (o, name) in study.output_names().iter().enumerate() {
         let mut fa = Vec::new();
         let mut fb = Vec::new();
         let mut fab = vec![Vec::new(); k];
         for n in 0..base {
-            let block = &rows[n * w..(n + 1) * w];
-            let vals: Option<Vec<f64>> = block
-                .iter()
-                .map(|r| if r.status == Status::Ok { r.outputs[o] } else { None })
-                .collect();
+            let vals: Option<Vec<f64>> = (n * w..(n + 1) * w).map(|i| res.output(o, i)).collect();
             if let Some(v) = vals {
                 fa.push(v[0]);
                 fb.push(v[1]);
@@ -335,13 +345,14 @@ fn sobol_section(study: &Study, rows: &[Row]) -> Value {
     Value::Object(per_output)
 }
 
-/// The summary of a complete study: `rows` as [`crate::merge_chunks`] returns them
-/// (every case once, in case order).
-pub fn summarize(study: &Study, rows: &[Row]) -> Result<Value, StudyError> {
-    if rows.len() as u64 != study.case_count() || rows.iter().enumerate().any(|(i, r)| r.case != i as u64) {
+/// The summary of a complete study: the results of every case once, in case
+/// order ([`Results::from_rows`] of what [`crate::merge_chunks`] returns, or
+/// built row by row from [`crate::rows_in_case_order`]).
+pub fn summarize(study: &Study, res: &Results) -> Result<Value, StudyError> {
+    if res.len() as u64 != study.case_count() {
         return Err(StudyError::invalid(
             "rows",
-            format!("{} rows", rows.len()),
+            format!("{} rows", res.len()),
             format!(
                 "a summary needs every one of the {} cases once, in case order (merge the chunks first)",
                 study.case_count()
@@ -351,17 +362,19 @@ pub fn summarize(study: &Study, rows: &[Row]) -> Result<Value, StudyError> {
     let f = study.file();
     let sobol = study.is_sobol();
     let mc = f.sampling == Sampling::Mc && study.samples() > 1;
-    let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
+    let count = |s: Status| (0..res.len()).filter(|&i| res.status(i) == s).count();
     // Sobol: the summary statistics come from the A and B rows (independent draws).
-    let stat_rows: Vec<Row> = if sobol {
-        let w = study.inputs().len() as u64 + 2;
-        rows.iter().filter(|r| r.case % w < 2).cloned().collect()
+    let stat_cases = if sobol {
+        Cases::SobolBase {
+            w: study.inputs().len() + 2,
+            len: res.len(),
+        }
     } else {
-        rows.to_vec()
+        Cases::Range(0, res.len())
     };
     let mut outputs = Map::new();
     for (o, name) in study.output_names().iter().enumerate() {
-        outputs.insert(name.clone(), output_stats(study, o, &stat_rows, mc));
+        outputs.insert(name.clone(), output_stats(study, o, res, stat_cases, mc));
     }
     let mut doc = Map::new();
     doc.insert("schema".into(), json!(SUMMARY_SCHEMA));
@@ -387,7 +400,7 @@ pub fn summarize(study: &Study, rows: &[Row]) -> Result<Value, StudyError> {
     doc.insert(
         "cases".into(),
         json!({
-            "total": rows.len(),
+            "total": res.len(),
             "ok": count(Status::Ok),
             "invalid": count(Status::Invalid),
             "failed": count(Status::Failed),
@@ -396,10 +409,10 @@ pub fn summarize(study: &Study, rows: &[Row]) -> Result<Value, StudyError> {
     doc.insert("outputs".into(), Value::Object(outputs));
     let mut sens = Map::new();
     if f.sensitivity != crate::file::Sensitivity::None {
-        sens.insert("src".into(), src_section(study, &stat_rows));
+        sens.insert("src".into(), src_section(study, res, stat_cases));
     }
     if sobol {
-        sens.insert("sobol".into(), sobol_section(study, rows));
+        sens.insert("sobol".into(), sobol_section(study, res));
     }
     doc.insert("sensitivity".into(), Value::Object(sens));
     // Grid points with draws: the statistics at each grid point.
@@ -412,19 +425,21 @@ pub fn summarize(study: &Study, rows: &[Row]) -> Result<Value, StudyError> {
             .filter(|(j, _)| study.grid_axis_of(*j).is_some())
             .map(|(j, i)| (j, i.name))
             .collect();
-        let points: Vec<Value> = rows
-            .chunks(s)
-            .map(|block| {
+        let points: Vec<Value> = (0..res.len())
+            .step_by(s)
+            .map(|start| {
+                let first = study.case(start as u64);
                 let mut values = Map::new();
                 for (j, name) in &grid_inputs {
                     values.insert(
                         name.clone(),
-                        serde_json::to_value(&block[0].inputs[*j]).expect("serialisable"),
+                        serde_json::to_value(&first.values[*j]).expect("serialisable"),
                     );
                 }
+                let block = Cases::Range(start, (start + s).min(res.len()));
                 let mut outs = Map::new();
                 for (o, name) in study.output_names().iter().enumerate() {
-                    outs.insert(name.clone(), output_stats(study, o, block, mc));
+                    outs.insert(name.clone(), output_stats(study, o, res, block, mc));
                 }
                 json!({ "inputs": values, "outputs": outs })
             })

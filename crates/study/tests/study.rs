@@ -3,8 +3,9 @@
 //! the errors of bad input.
 
 use overturn_study::{
-    merge_chunks, normal_cdf, run, summarize, BaseFiles, CaseFailure, CaseInputs, ChunkSink, InputValue, MemorySink,
-    NoProgress, Row, ShardSpec, Status, Study, StudyError, StudyFile,
+    check_coverage, merge_chunks, normal_cdf, rows_in_case_order, run, summarize, BaseFiles, CaseFailure, CaseInputs,
+    ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Results, Row, ShardSpec, Status, Study, StudyError,
+    StudyFile,
 };
 use serde_json::{json, Value};
 
@@ -101,7 +102,7 @@ where
     let mut sink = MemorySink::default();
     run(s, ShardSpec::ALL, analysis, &mut sink, &NoProgress).unwrap();
     let rows = merge_chunks(s, &sink.chunks).unwrap();
-    let summary = summarize(s, &rows).unwrap();
+    let summary = summarize(s, &Results::from_rows(s, &rows)).unwrap();
     (rows, summary)
 }
 
@@ -245,19 +246,67 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     }
     let merged = merge_chunks(&s, &sink.chunks).unwrap();
     assert_eq!(merged, rows);
-    assert_eq!(summarize(&s, &merged).unwrap().to_string(), summary.to_string());
+    assert_eq!(
+        summarize(&s, &Results::from_rows(&s, &merged)).unwrap().to_string(),
+        summary.to_string()
+    );
 
-    // A missing shard is named.
+    // Streamed in case order, each chunk loaded once: the same rows, the same
+    // summary, and a Parquet file written group by group byte-identical to the whole.
+    let ids: Vec<ChunkId> = sink.chunks.iter().map(ChunkId::of).collect();
+    let mut loads = 0;
+    let (mut streamed, mut results) = (Vec::new(), Results::new(&s));
+    let mut table = overturn_study::table::ParquetTable::new(&s).unwrap();
+    let mut bytes = Vec::new();
+    rows_in_case_order(
+        &s,
+        &ids,
+        |id| {
+            loads += 1;
+            Ok(sink.chunks.iter().find(|c| ChunkId::of(c) == id).unwrap().clone())
+        },
+        |row| {
+            results.push(&row);
+            streamed.push(row.clone());
+            table.push(row)?;
+            bytes.extend(table.take_bytes());
+            Ok(())
+        },
+    )
+    .unwrap();
+    bytes.extend(table.finish().unwrap());
+    assert_eq!(loads, sink.chunks.len());
+    assert_eq!(streamed, rows);
+    assert_eq!(summarize(&s, &results).unwrap().to_string(), summary.to_string());
+    assert_eq!(bytes, overturn_study::table::parquet(&s, &rows).unwrap());
+
+    // A missing shard is named, from the ids alone as from the rows.
     let partial: Vec<_> = sink.chunks.iter().filter(|c| c.shard.index != 1).cloned().collect();
     let e = merge_chunks(&s, &partial).unwrap_err().to_string();
     assert!(e.contains("cases are missing") && e.contains("1, 4, 7"), "{e}");
+    let partial_ids: Vec<ChunkId> = partial.iter().map(ChunkId::of).collect();
+    assert_eq!(check_coverage(&s, &partial_ids).unwrap_err().to_string(), e);
     // A shard given twice is refused.
     let mut twice = sink.chunks.clone();
     twice.push(sink.chunks[0].clone());
-    assert!(merge_chunks(&s, &twice)
-        .unwrap_err()
-        .to_string()
-        .contains("more than once"));
+    let e = merge_chunks(&s, &twice).unwrap_err().to_string();
+    assert!(e.contains("more than once"), "{e}");
+    let twice_ids: Vec<ChunkId> = twice.iter().map(ChunkId::of).collect();
+    assert_eq!(check_coverage(&s, &twice_ids).unwrap_err().to_string(), e);
+    // A chunk that holds other cases than its name says is refused when it is read.
+    let e = rows_in_case_order(
+        &s,
+        &ids,
+        |id| {
+            let mut c = sink.chunks.iter().find(|c| ChunkId::of(c) == id).unwrap().clone();
+            c.rows.pop();
+            Ok(c)
+        },
+        |_| Ok(()),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("does not hold the cases its name says"), "{e}");
 
     // Resume after losing chunks: only they are computed.
     let mut sink = MemorySink::default();
@@ -269,7 +318,10 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     assert_eq!(report.resumed, 2200 - 1024);
     let resumed = merge_chunks(&s, &sink.chunks).unwrap();
     assert_eq!(resumed, rows);
-    assert_eq!(summarize(&s, &resumed).unwrap().to_string(), summary.to_string());
+    assert_eq!(
+        summarize(&s, &Results::from_rows(&s, &resumed)).unwrap().to_string(),
+        summary.to_string()
+    );
     let table = overturn_study::table::parquet(&s, &rows).unwrap();
     assert_eq!(overturn_study::table::parquet(&s, &merged).unwrap(), table);
     assert_eq!(overturn_study::table::parquet(&s, &resumed).unwrap(), table);

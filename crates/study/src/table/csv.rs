@@ -12,36 +12,46 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// The rows as CSV: a header of `name (unit)` (just `name` without a unit),
-/// one line per row in the given order; numbers in the shortest form that
-/// reads back to the same value, a missing output empty.
+/// The rows as CSV: [`csv_header`], then [`csv_row`] of each row in the given order.
 pub fn csv(study: &Study, rows: &[Row]) -> String {
+    let mut out = csv_header(study);
+    for r in rows {
+        csv_row(r, &mut out);
+    }
+    out
+}
+
+/// The CSV header line: `name (unit)` (just `name` without a unit) of each column.
+pub fn csv_header(study: &Study) -> String {
     let header: Vec<String> = columns(study).iter().map(|c| csv_field(&c.header())).collect();
     let mut out = header.join(",");
     out.push('\n');
-    for r in rows {
-        out.push_str(&r.case.to_string());
-        for v in &r.inputs {
-            out.push(',');
-            match v {
-                InputValue::Number(x) => out.push_str(&x.to_string()),
-                InputValue::Text(s) => out.push_str(&csv_field(s)),
-                InputValue::Bool(b) => out.push_str(&b.to_string()),
-            }
-        }
-        for v in &r.outputs {
-            out.push(',');
-            if let Some(x) = v {
-                out.push_str(&x.to_string());
-            }
-        }
-        out.push(',');
-        out.push_str(r.status.name());
-        out.push(',');
-        out.push_str(&csv_field(&r.message));
-        out.push('\n');
-    }
     out
+}
+
+/// One row as a CSV line appended to `out`: numbers in the shortest form that
+/// reads back to the same value, a missing output empty.
+pub fn csv_row(r: &Row, out: &mut String) {
+    out.push_str(&r.case.to_string());
+    for v in &r.inputs {
+        out.push(',');
+        match v {
+            InputValue::Number(x) => out.push_str(&x.to_string()),
+            InputValue::Text(s) => out.push_str(&csv_field(s)),
+            InputValue::Bool(b) => out.push_str(&b.to_string()),
+        }
+    }
+    for v in &r.outputs {
+        out.push(',');
+        if let Some(x) = v {
+            out.push_str(&x.to_string());
+        }
+    }
+    out.push(',');
+    out.push_str(r.status.name());
+    out.push(',');
+    out.push_str(&csv_field(&r.message));
+    out.push('\n');
 }
 
 #[cfg(test)]

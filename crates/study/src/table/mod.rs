@@ -1,14 +1,14 @@
 //! The rows as tables: CSV text and Parquet bytes, with the same columns and
-//! the unit of each in its name (`cog_m (m)`). No I/O here: the command line
-//! writes the bytes to files.
+//! the unit of each in its name (`cog_m (m)`), whole or row by row. No I/O
+//! here: the command line writes the bytes to files as they come.
 
 use crate::design::Study;
 
 mod csv;
 mod parquet;
 
-pub use self::csv::csv;
-pub use self::parquet::{column_types, parquet, ParquetColumnType, ROW_GROUP_CASES};
+pub use self::csv::{csv, csv_header, csv_row};
+pub use self::parquet::{column_types, parquet, ParquetColumnType, ParquetTable, ROW_GROUP_CASES};
 
 /// Unit suffixes of the file and document keys, longest first, with the unit
 /// they stand for.
