@@ -592,15 +592,15 @@ fn load_block(
     if b.name.trim().is_empty() {
         c.push(format!("{key}.name"), "\"\"", "must not be empty");
     }
-    c.non_negative(&format!("{key}.mass_kg"), b.mass_kg);
+    c.non_negative(format_args!("{key}.mass_kg"), b.mass_kg);
     if let Some(s) = b.size_m {
         for (j, v) in s.iter().enumerate() {
-            c.positive(&format!("{key}.size_m[{j}]"), *v);
+            c.positive(format_args!("{key}.size_m[{j}]"), *v);
         }
     }
     if let Some(i) = b.inertia_kg_m2 {
         for (k, v) in ["Ixx", "Iyy", "Izz"].iter().zip(i) {
-            c.non_negative(&format!("{key}.inertia_kg_m2 ({k})"), v);
+            c.non_negative(format_args!("{key}.inertia_kg_m2 ({k})"), v);
         }
         if i[0] + i[1] < i[2] || i[0] + i[2] < i[1] || i[1] + i[2] < i[0] {
             c.push(
@@ -669,7 +669,7 @@ fn hitch_load_block(
     if b.name.trim().is_empty() {
         c.push(format!("{key}.name"), "\"\"", "must not be empty");
     }
-    let ok = c.non_negative(&format!("{key}.force_n"), b.force_n);
+    let ok = c.non_negative(format_args!("{key}.force_n"), b.force_n);
     // A hitch is at the tractor: its point within a tenth of the length of the envelope.
     let reach = Vector3::repeat(0.1 * envelope.length);
     point_in_reach(c, &format!("{key}.point_m"), &b.point_m, &reach, envelope);

@@ -116,63 +116,63 @@ impl Checker {
     }
 
     /// Finite number check; returns the value when it passes.
-    pub fn finite(&mut self, key: &str, v: f64) -> bool {
+    pub fn finite(&mut self, key: impl fmt::Display, v: f64) -> bool {
         if v.is_finite() {
             true
         } else {
-            self.push(key, v, "must be a finite number (not NaN or infinite)");
+            self.push(key.to_string(), v, "must be a finite number (not NaN or infinite)");
             false
         }
     }
 
     /// `v > 0` and finite.
-    pub fn positive(&mut self, key: &str, v: f64) -> bool {
-        if !self.finite(key, v) {
+    pub fn positive(&mut self, key: impl fmt::Display, v: f64) -> bool {
+        if !self.finite(&key, v) {
             return false;
         }
         if v > 0.0 {
             true
         } else {
-            self.push(key, v, "must be greater than zero");
+            self.push(key.to_string(), v, "must be greater than zero");
             false
         }
     }
 
     /// `v >= 0` and finite.
-    pub fn non_negative(&mut self, key: &str, v: f64) -> bool {
-        if !self.finite(key, v) {
+    pub fn non_negative(&mut self, key: impl fmt::Display, v: f64) -> bool {
+        if !self.finite(&key, v) {
             return false;
         }
         if v >= 0.0 {
             true
         } else {
-            self.push(key, v, "must not be negative");
+            self.push(key.to_string(), v, "must not be negative");
             false
         }
     }
 
     /// `lo <= v <= hi` and finite.
-    pub fn in_range(&mut self, key: &str, v: f64, lo: f64, hi: f64) -> bool {
-        if !self.finite(key, v) {
+    pub fn in_range(&mut self, key: impl fmt::Display, v: f64, lo: f64, hi: f64) -> bool {
+        if !self.finite(&key, v) {
             return false;
         }
         if (lo..=hi).contains(&v) {
             true
         } else {
-            self.push(key, v, format!("must lie between {lo} and {hi}"));
+            self.push(key.to_string(), v, format!("must lie between {lo} and {hi}"));
             false
         }
     }
 
     /// Inside a [`plausible`](crate::plausible) range (and finite).
-    pub fn plausible(&mut self, key: &str, v: f64, range: &crate::plausible::Range) -> bool {
-        if !self.finite(key, v) {
+    pub fn plausible(&mut self, key: impl fmt::Display, v: f64, range: &crate::plausible::Range) -> bool {
+        if !self.finite(&key, v) {
             return false;
         }
         if range.contains(v) {
             true
         } else {
-            self.push(key, v, range.constraint());
+            self.push(key.to_string(), v, range.constraint());
             false
         }
     }

@@ -163,10 +163,23 @@ pub fn front_axle_inertia_estimate(mass: f64, track: f64, radius: f64) -> Matrix
 /// `true` for a symmetric positive-definite matrix (eigenvalues above 1e-9 of the largest).
 pub fn is_positive_definite(m: &Matrix3<f64>) -> bool {
     let sym = 0.5 * (m + m.transpose());
-    sym.cholesky().is_some() && {
-        let e = sym.symmetric_eigen().eigenvalues;
-        e.min() > 1e-9 * e.max()
+    if sym.cholesky().is_none() {
+        return false;
     }
+    // Gershgorin's discs bound the eigenvalues: λ_min ≥ min(aᵢᵢ − Σⱼ|aᵢⱼ|) and
+    // λ_max ≤ max(aᵢᵢ + Σⱼ|aᵢⱼ|). An inertia tensor with small products passes
+    // on the bounds alone; only the others need the eigenvalues (the same answer).
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..3 {
+        let off: f64 = (0..3).filter(|&j| j != i).map(|j| sym[(i, j)].abs()).sum();
+        lo = lo.min(sym[(i, i)] - off);
+        hi = hi.max(sym[(i, i)] + off);
+    }
+    if lo > 1e-9 * hi {
+        return true;
+    }
+    let e = sym.symmetric_eigen().eigenvalues;
+    e.min() > 1e-9 * e.max()
 }
 
 /// A part after validation: a solid, a centre and a mass.
@@ -223,6 +236,23 @@ pub fn solve_ballast(fixed: &MassProperties, target_mass: f64, target_cog: &Vect
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn positive_definite_on_the_bounds_and_by_the_eigenvalues() {
+        // Passes on Gershgorin's bounds alone.
+        assert!(is_positive_definite(&Matrix3::from_diagonal(&Vector3::new(
+            1.0, 2.0, 1e-8
+        ))));
+        // Eigenvalues 0.5, 0.5, 5: the discs reach below zero, the eigenvalues decide.
+        let m = Matrix3::new(2.0, 1.5, 1.5, 1.5, 2.0, 1.5, 1.5, 1.5, 2.0);
+        assert!(is_positive_definite(&m));
+        // Eigenvalues 0, 0, 4.5 (singular), and a ratio of 1e-10 below the 1e-9 floor.
+        let m = Matrix3::new(2.0, 1.5, 1.5, 1.5, 2.0, 1.5, 1.5, 1.5, 2.0) - Matrix3::identity() * 0.5;
+        assert!(!is_positive_definite(&m));
+        assert!(!is_positive_definite(&Matrix3::from_diagonal(&Vector3::new(
+            1.0, 1.0, 1e-10
+        ))));
+    }
 
     #[test]
     fn two_points_give_dumbbell_inertia() {

@@ -461,7 +461,7 @@ pub fn check_characteristic(c: &mut Checker, key: &str, b: &CharacteristicBlock)
             );
         }
         if let Some(d) = b.damping_n_s_per_m {
-            c.non_negative(&format!("{key}.damping_n_s_per_m"), d);
+            c.non_negative(format_args!("{key}.damping_n_s_per_m"), d);
         }
         return ForceDeflectionSpec {
             compression,
@@ -539,7 +539,7 @@ pub fn check_characteristic(c: &mut Checker, key: &str, b: &CharacteristicBlock)
     let k0 = if ok { curve[0][1] / curve[0][0] } else { 1.0 };
     let recovery = match b.recovery_stiffness_n_per_m {
         Some(r) => {
-            if c.positive(&format!("{key}.recovery_stiffness_n_per_m"), r) && ok {
+            if c.positive(format_args!("{key}.recovery_stiffness_n_per_m"), r) && ok {
                 // The recovery line must be at least as stiff as any plastic line, or
                 // unloading would cross below the loading curve.
                 let mut prev = [0.0, 0.0];
@@ -562,7 +562,7 @@ pub fn check_characteristic(c: &mut Checker, key: &str, b: &CharacteristicBlock)
     };
     let damping = match b.damping_n_s_per_m {
         Some(d) => {
-            c.non_negative(&format!("{key}.damping_n_s_per_m"), d);
+            c.non_negative(format_args!("{key}.damping_n_s_per_m"), d);
             d
         }
         None => 0.0,
@@ -589,7 +589,7 @@ pub fn check_block(
     let b = b?;
     let opt_pos = |c: &mut Checker, key: &str, v: Option<f64>| -> Option<f64> {
         v.inspect(|&v| {
-            c.positive(&format!("rollplane.{key}"), v);
+            c.positive(format_args!("rollplane.{key}"), v);
         })
     };
     let rops_height = opt_pos(c, "rops_height_m", b.rops_height_m);
@@ -660,7 +660,7 @@ pub fn check_block(
                 }
                 match (p.kind, p.tyre_half_width_m) {
                     (PointKind::Tyre, Some(h)) => {
-                        c.non_negative(&format!("{key}.tyre_half_width_m"), h);
+                        c.non_negative(format_args!("{key}.tyre_half_width_m"), h);
                     }
                     (k, Some(_)) => c.push(
                         format!("{key}.tyre_half_width_m"),

@@ -72,7 +72,7 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
         loads: Vec::new(),
         configuration: None,
     };
-    standing(&mut c, &tractor, "mass.cog_m", &format!("{:?}", cog_array(&cog)));
+    standing(&mut c, &tractor, "mass.cog_m", format_args!("{:?}", cog_array(&cog)));
     c.finish()?;
     Ok(tractor)
 }
@@ -99,7 +99,7 @@ fn mass_block(c: &mut Checker, m: &MassBlock) {
     }
     if let Some(i) = m.inertia_kg_m2 {
         for (k, v) in ["Ixx", "Iyy", "Izz"].iter().zip(i) {
-            c.positive(&format!("mass.inertia_kg_m2 ({k})"), v);
+            c.positive(format_args!("mass.inertia_kg_m2 ({k})"), v);
         }
         let (a, b, cc) = (i[0], i[1], i[2]);
         if a + b < cc || a + cc < b || b + cc < a {
@@ -646,7 +646,7 @@ fn steering_and_rear_wheels(c: &mut Checker, f: &TractorFile, gear: &RunningGear
 /// A tyre's load capacity and its speed.
 fn tyre_capacity(c: &mut Checker, key: &str, t: &TyreBlock) -> Option<TyreCapacity> {
     let speed = t.load_capacity_speed_km_h.map(|v| {
-        if c.positive(&format!("{key}.load_capacity_speed_km_h"), v) && t.load_capacity_kg.is_none() {
+        if c.positive(format_args!("{key}.load_capacity_speed_km_h"), v) && t.load_capacity_kg.is_none() {
             c.push(
                 format!("{key}.load_capacity_speed_km_h"),
                 v,
@@ -656,7 +656,7 @@ fn tyre_capacity(c: &mut Checker, key: &str, t: &TyreBlock) -> Option<TyreCapaci
         v / 3.6
     });
     t.load_capacity_kg.map(|load| {
-        c.positive(&format!("{key}.load_capacity_kg"), load);
+        c.positive(format_args!("{key}.load_capacity_kg"), load);
         TyreCapacity { load, speed }
     })
 }
@@ -665,7 +665,7 @@ fn tyre_capacity(c: &mut Checker, key: &str, t: &TyreBlock) -> Option<TyreCapaci
 fn limits(c: &mut Checker, m: &MassBlock, wheels: Option<&WheelsBlock>) -> Limits {
     let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
         v.inspect(|&v| {
-            c.positive(&format!("mass.{key}"), v);
+            c.positive(format_args!("mass.{key}"), v);
         })
     };
     Limits {
@@ -715,7 +715,8 @@ fn inertia(
 /// The tractor can stand on level ground: the rear body's CoG inside the
 /// envelope and inside the triangle of the rear contacts and the pivot, the
 /// whole CoG inside the support polygon. `key` and `value` name the CoG in messages.
-pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: &str) {
+/// `value` is formatted only when there is a problem to report.
+pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: impl std::fmt::Display) {
     let envelope = &tractor.envelope;
     if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
         let rb = tractor.rear_body();
@@ -750,7 +751,7 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: &st
     if poly.signed_distance(&p) <= 0.0 {
         c.push(
             key,
-            value,
+            &value,
             "the CoG lies outside the support polygon on level ground: the tractor cannot stand",
         );
     }
@@ -758,21 +759,21 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: &st
 
 /// A tyre (inline table of `[wheels]`).
 fn tyre_block(c: &mut Checker, key: &str, t: &TyreBlock, assumptions: &mut Vec<String>) -> Tyre {
-    c.positive(&format!("{key}.radius_m"), t.radius_m);
-    c.positive(&format!("{key}.width_m"), t.width_m);
+    c.positive(format_args!("{key}.radius_m"), t.radius_m);
+    c.positive(format_args!("{key}.width_m"), t.width_m);
     let opt_pos = |c: &mut Checker, name: &str, v: Option<f64>| {
         if let Some(v) = v {
-            c.positive(&format!("{key}.{name}"), v);
+            c.positive(format_args!("{key}.{name}"), v);
         }
     };
     opt_pos(c, "vertical_stiffness_n_per_m", t.vertical_stiffness_n_per_m);
     opt_pos(c, "lateral_stiffness_n_per_m", t.lateral_stiffness_n_per_m);
     opt_pos(c, "cornering_stiffness_per_rad", t.cornering_stiffness_per_rad);
     if let Some(d) = t.vertical_damping_n_s_per_m {
-        c.non_negative(&format!("{key}.vertical_damping_n_s_per_m"), d);
+        c.non_negative(format_args!("{key}.vertical_damping_n_s_per_m"), d);
     }
     if let Some(mu) = t.friction {
-        if c.positive(&format!("{key}.friction"), mu) && mu > 3.0 {
+        if c.positive(format_args!("{key}.friction"), mu) && mu > 3.0 {
             c.push(
                 format!("{key}.friction"),
                 mu,
@@ -782,7 +783,7 @@ fn tyre_block(c: &mut Checker, key: &str, t: &TyreBlock, assumptions: &mut Vec<S
     }
     let rolling = match t.rolling_radius_m {
         Some(r) => {
-            if c.positive(&format!("{key}.rolling_radius_m"), r) && r > t.radius_m {
+            if c.positive(format_args!("{key}.rolling_radius_m"), r) && r > t.radius_m {
                 c.push(
                     format!("{key}.rolling_radius_m"),
                     r,
@@ -893,13 +894,13 @@ fn measured_block(c: &mut Checker, m: Option<&MeasuredBlock>) -> Measured {
     };
     let angle = |c: &mut Checker, key: &str, v: Option<f64>| {
         v.map(|v| {
-            c.in_range(&format!("measured.{key}"), v, 0.0, 90.0);
+            c.in_range(format_args!("measured.{key}"), v, 0.0, 90.0);
             deg(v)
         })
     };
     let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
         v.inspect(|&v| {
-            c.positive(&format!("measured.{key}"), v);
+            c.positive(format_args!("measured.{key}"), v);
         })
     };
     let fraction = m.front_axle_load_fraction.inspect(|&v| {
@@ -993,7 +994,7 @@ fn part(c: &mut Checker, key: &str, p: &PartBlock) -> Part {
     let solid = part_solid(c, key, p);
     let infill = match p.infill {
         Some(f) => {
-            if c.finite(&format!("{key}.infill"), f) && !(f > 0.0 && f <= 1.0) {
+            if c.finite(format_args!("{key}.infill"), f) && !(f > 0.0 && f <= 1.0) {
                 c.push(format!("{key}.infill"), f, "must lie in (0, 1]");
             }
             f
@@ -1034,7 +1035,7 @@ fn part_solid(c: &mut Checker, key: &str, p: &PartBlock) -> Solid {
     let dim = |c: &mut Checker, name: &str, v: Option<f64>| -> f64 {
         match v {
             Some(v) => {
-                c.positive(&format!("{key}.{name}"), v);
+                c.positive(format_args!("{key}.{name}"), v);
                 v
             }
             None => {
@@ -1051,7 +1052,7 @@ fn part_solid(c: &mut Checker, key: &str, p: &PartBlock) -> Solid {
         PartShape::Box => match p.size_m {
             Some(s) => {
                 for (j, v) in s.iter().enumerate() {
-                    c.positive(&format!("{key}.size_m[{j}]"), *v);
+                    c.positive(format_args!("{key}.size_m[{j}]"), *v);
                 }
                 Solid::Box(Vector3::from(s))
             }
@@ -1107,7 +1108,7 @@ fn part_density(c: &mut Checker, key: &str, p: &PartBlock) -> Option<f64> {
             }
         },
         (None, Some(d)) => {
-            c.positive(&format!("{key}.density_kg_m3"), d);
+            c.positive(format_args!("{key}.density_kg_m3"), d);
             Some(d)
         }
         (None, None) => None,
@@ -1118,7 +1119,7 @@ fn part_density(c: &mut Checker, key: &str, p: &PartBlock) -> Option<f64> {
 fn part_mass(c: &mut Checker, key: &str, p: &PartBlock, solid: &Solid, density: Option<f64>, infill: f64) -> f64 {
     match (p.mass_kg, density) {
         (Some(m), None) => {
-            c.positive(&format!("{key}.mass_kg"), m);
+            c.positive(format_args!("{key}.mass_kg"), m);
             m
         }
         (Some(_), Some(_)) => {

@@ -380,7 +380,7 @@ fn lateral_weighing(c: &mut Checker, f: &WeighingFile) -> Option<LateralWeighing
                 .iter()
                 .zip(loads)
             {
-                c.positive(&format!("level.wheel_loads_n.{k}"), v);
+                c.positive(format_args!("level.wheel_loads_n.{k}"), v);
             }
             let sum: f64 = loads.iter().sum();
             // The four readings must add up to the total within 4 standard uncertainties (2 N floor).
@@ -421,7 +421,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     let w = f.total_weight_n;
     let r = &f.reference;
     let key = format!("lifted[{i}]");
-    if c.finite(&format!("{key}.angle_deg"), b.angle_deg) && !(b.angle_deg > 1.0 && b.angle_deg < 80.0) {
+    if c.finite(format_args!("{key}.angle_deg"), b.angle_deg) && !(b.angle_deg > 1.0 && b.angle_deg < 80.0) {
         c.push(
             format!("{key}.angle_deg"),
             b.angle_deg,
@@ -429,7 +429,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
         );
     }
     let net = b.support_reaction_n - b.support_tare_n;
-    if c.finite(&format!("{key}.support_reaction_n"), b.support_reaction_n) && !(net > 0.0 && net < w) {
+    if c.finite(format_args!("{key}.support_reaction_n"), b.support_reaction_n) && !(net > 0.0 && net < w) {
         c.push(
             format!("{key}.support_reaction_n"),
             b.support_reaction_n,
@@ -439,7 +439,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     let (rear_x, front_x) = (r.rear_support_x_m, r.rear_support_x_m + r.support_spacing_m);
     let radius = |c: &mut Checker, name: &str, v: Option<f64>| -> Option<f64> {
         match v {
-            Some(v) => c.positive(&format!("reference.{name}"), v).then_some(v),
+            Some(v) => c.positive(format_args!("reference.{name}"), v).then_some(v),
             None => {
                 c.push(
                     format!("reference.{name}"),
@@ -483,7 +483,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     };
     let horizontal_distance = match (b.horizontal_distance_m, b.lift_point_m, f.kind) {
         (Some(d), _, _) => {
-            c.positive(&format!("{key}.horizontal_distance_m"), d);
+            c.positive(format_args!("{key}.horizontal_distance_m"), d);
             HorizontalDistance::Measured(d)
         }
         (None, Some(p), _) => {
