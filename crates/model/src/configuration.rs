@@ -353,7 +353,7 @@ impl Configuration {
             &mut c,
             &t,
             "load",
-            &format!(
+            format_args!(
                 "{} (the loaded tractor's CoG [{:.4}, {:.4}, {:.4}] m)",
                 names.join(", "),
                 t.cog.x,

@@ -347,7 +347,7 @@ impl BrakingTests {
                 None => TractionSoil::default_soil(),
             };
             if let Some(ci) = s.cone_index_kpa {
-                if c.positive(&format!("{key}.cone_index_kpa"), ci) {
+                if c.positive(format_args!("{key}.cone_index_kpa"), ci) {
                     soil.cone_index = ci * 1e3;
                 }
             }
@@ -360,8 +360,8 @@ impl BrakingTests {
             }
             for (i, r) in s.runs.iter().enumerate() {
                 let rk = format!("{key}.runs[{i}]");
-                c.positive(&format!("{rk}[0]"), r[0]);
-                c.positive(&format!("{rk}[1]"), r[1]);
+                c.positive(format_args!("{rk}[0]"), r[0]);
+                c.positive(format_args!("{rk}[1]"), r[1]);
             }
             surfaces.push(BrakingSurface {
                 name: s.name.clone(),

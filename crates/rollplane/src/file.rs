@@ -282,12 +282,12 @@ fn soils(c: &mut Checker, file_soils: &BTreeMap<String, SoilBlock>) -> BTreeMap<
             },
         );
         for (k, v) in [("friction", b.friction), ("tyre_friction", b.tyre_friction)] {
-            c.in_range(&format!("{key}.{k}"), v, 0.0, 3.0);
+            c.in_range(format_args!("{key}.{k}"), v, 0.0, 3.0);
         }
         let v = b
             .full_slip_velocity_m_s
             .unwrap_or(super::terrain::DEFAULT_FULL_SLIP_VELOCITY);
-        c.positive(&format!("{key}.full_slip_velocity_m_s"), v);
+        c.positive(format_args!("{key}.full_slip_velocity_m_s"), v);
         soils.insert(
             name.clone(),
             DeformableSoil {
@@ -334,7 +334,7 @@ fn terrain(
     let rad = |c: &mut Checker, key: &str, v: Option<f64>, default: f64, lo: f64, hi: f64| -> f64 {
         match v {
             Some(v) => {
-                c.in_range(&format!("terrain.{key}"), v, lo, hi);
+                c.in_range(format_args!("terrain.{key}"), v, lo, hi);
                 v.to_radians()
             }
             None => default.to_radians(),
