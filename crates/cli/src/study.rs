@@ -363,7 +363,7 @@ fn write_outputs(
         parquet.write(&table.finish().map_err(|e| anyhow!("{e}"))?)?;
         parquet.commit()?;
         write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-        let (inputs, outputs) = plot_columns(study, &results);
+        let (inputs, outputs) = plot_columns(study, results);
         for a in overturn_report::study::plots(&summary, &inputs, &outputs) {
             write_atomic(&dir.join(&a.path), a.contents.as_bytes())?;
         }
@@ -374,17 +374,18 @@ fn write_outputs(
 }
 
 /// The results' inputs and outputs as plot columns (an output NaN where the case is not ok).
-fn plot_columns(study: &Study, results: &Results) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
+fn plot_columns(study: &Study, results: Results) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
     let cols = overturn_study::table::columns(study);
     let n_in = study.inputs().len();
     let unit = |k: usize| cols[k].unit.map(str::to_string);
-    let inputs = (0..n_in)
-        .map(|j| {
-            let (values, categories) = match results.input_column(j) {
-                InputColumn::Numbers(x) => (x.clone(), Vec::new()),
-                InputColumn::Categories { codes, names } => {
-                    (codes.iter().map(|&c| f64::from(c)).collect(), names.clone())
-                }
+    let (input_columns, output_columns) = results.into_columns();
+    let inputs = input_columns
+        .into_iter()
+        .enumerate()
+        .map(|(j, c)| {
+            let (values, categories) = match c {
+                InputColumn::Numbers(x) => (x, Vec::new()),
+                InputColumn::Categories { codes, names } => (codes.iter().map(|&c| f64::from(c)).collect(), names),
             };
             PlotColumn {
                 name: cols[1 + j].name.clone(),
@@ -394,11 +395,13 @@ fn plot_columns(study: &Study, results: &Results) -> (Vec<PlotColumn>, Vec<PlotC
             }
         })
         .collect();
-    let outputs = (0..study.output_names().len())
-        .map(|k| PlotColumn {
+    let outputs = output_columns
+        .into_iter()
+        .enumerate()
+        .map(|(k, values)| PlotColumn {
             name: cols[1 + n_in + k].name.clone(),
             unit: unit(1 + n_in + k),
-            values: results.output_column(k).to_vec(),
+            values,
             categories: Vec::new(),
         })
         .collect();

@@ -142,4 +142,9 @@ impl Results {
     pub fn input_column(&self, j: usize) -> &InputColumn {
         &self.inputs[j]
     }
+
+    /// The input columns and the output columns, given up (for plots, without a copy).
+    pub fn into_columns(self) -> (Vec<InputColumn>, Vec<Vec<f64>>) {
+        (self.inputs, self.outputs)
+    }
 }

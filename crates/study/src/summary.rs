@@ -108,7 +108,8 @@ fn output_stats(study: &Study, o: usize, res: &Results, cases: Cases, with_sem: 
     let x: Vec<f64> = cases.iter().filter_map(|i| res.output(o, i)).collect();
     let n = x.len();
     let (mean, std) = mean_std(&x);
-    let mut sorted = x.clone();
+    // Sorted in place: the counts below do not depend on the order.
+    let mut sorted = x;
     sorted.sort_by(f64::total_cmp);
     let mut q = Map::new();
     for p in QUANTILE_LEVELS {
@@ -117,7 +118,7 @@ fn output_stats(study: &Study, o: usize, res: &Results, cases: Cases, with_sem: 
     let mut exceed = Vec::new();
     for (side, t) in [("below", out.below), ("above", out.above)] {
         if let Some(t) = t {
-            let k = x
+            let k = sorted
                 .iter()
                 .filter(|&&v| if side == "below" { v < t } else { v > t })
                 .count() as u64;
@@ -160,26 +161,23 @@ pub fn standardized_regression(x: &[Vec<f64>], y: &[f64]) -> Option<(Vec<f64>, f
     if sy.is_nan() || sy <= 0.0 {
         return None;
     }
-    let zs: Vec<Vec<f64>> = x
-        .iter()
-        .map(|col| {
-            let (m, s) = mean_std(col);
-            col.iter().map(|v| (v - m) / s).collect()
-        })
-        .collect();
-    if zs.iter().any(|c| c.iter().any(|v| !v.is_finite())) {
+    // The standardized values, computed where they are used rather than
+    // stored (a study's columns can hold millions of cases).
+    let moments: Vec<(f64, f64)> = x.iter().map(|col| mean_std(col)).collect();
+    let zs = |i: usize, r: usize| (x[i][r] - moments[i].0) / moments[i].1;
+    let zy = |r: usize| (y[r] - my) / sy;
+    if (0..k).any(|i| (0..n).any(|r| !zs(i, r).is_finite())) {
         return None;
     }
-    let zy: Vec<f64> = y.iter().map(|v| (v - my) / sy).collect();
     let mut a = DMatrix::<f64>::zeros(k, k);
     let mut b = DVector::<f64>::zeros(k);
     for i in 0..k {
         for j in 0..=i {
-            let s: f64 = zs[i].iter().zip(&zs[j]).map(|(p, q)| p * q).sum();
+            let s: f64 = (0..n).map(|r| zs(i, r) * zs(j, r)).sum();
             a[(i, j)] = s;
             a[(j, i)] = s;
         }
-        b[i] = zs[i].iter().zip(&zy).map(|(p, q)| p * q).sum();
+        b[i] = (0..n).map(|r| zs(i, r) * zy(r)).sum();
     }
     let chol = a.clone().cholesky()?;
     // A condition check: nearly collinear inputs give no meaningful coefficients.
@@ -190,11 +188,11 @@ pub fn standardized_regression(x: &[Vec<f64>], y: &[f64]) -> Option<(Vec<f64>, f
     let beta = chol.solve(&b);
     let ss_res: f64 = (0..n)
         .map(|r| {
-            let fit: f64 = (0..k).map(|j| beta[j] * zs[j][r]).sum();
-            (zy[r] - fit).powi(2)
+            let fit: f64 = (0..k).map(|j| beta[j] * zs(j, r)).sum();
+            (zy(r) - fit).powi(2)
         })
         .sum();
-    let ss_tot: f64 = zy.iter().map(|v| v * v).sum();
+    let ss_tot: f64 = (0..n).map(|r| zy(r) * zy(r)).sum();
     Some((beta.iter().copied().collect(), 1.0 - ss_res / ss_tot))
 }
 
