@@ -1,8 +1,9 @@
 //! `overturn static`: classical and general static stability.
 
+use overturn_model::Side;
 use overturn_model::Tractor;
 use overturn_report::statics::{self as report, StaticDoc};
-use overturn_stability::general::GeneralOptions;
+use overturn_stability::general::{self, GeneralOptions};
 use overturn_stability::statics::{self, Parts, StaticAnalysis, StaticOptions};
 use serde::Deserialize;
 
@@ -99,6 +100,16 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
         curve_step: o.curve_step_deg.to_radians(),
     };
     let analysis = statics::analyse_parts(t, &options, o.parts)?;
-    let doc = report::document(t, &analysis);
+    let mut doc = report::document(t, &analysis);
+    if !o.compliance && general::require_compliance_data(t).is_ok() {
+        // The lateral headings only: the compliant heading sweep costs many times the analysis.
+        let compliant = GeneralOptions {
+            compliance: true,
+            ..options.general
+        };
+        let model = general::GeneralModel::new(t, compliant)?;
+        let [right, left] = Side::BOTH.map(|side| model.compliant_lateral(side).overturn);
+        doc.compliant_falling_angle = Some(report::FallingAngleDoc::new(report::COMPLIANT_LATERAL, right, left));
+    }
     Ok(Run { analysis, doc })
 }

@@ -1,8 +1,10 @@
 //! `overturn tilt`: the dynamic tilt-table test.
 
 use overturn_model::{Side, Tractor};
+use overturn_report::statics::FallingAngleDoc;
 use overturn_report::tilt::{self as report, TiltDoc};
 use overturn_rigid3d::{tilt, ContactModel, ContactPreset, TiltMode, TiltOptions, TiltResult};
+use overturn_stability::general::{GeneralModel, GeneralOptions};
 use serde::Deserialize;
 
 use crate::{option_key, same, AnalysisError, OptionKey};
@@ -16,6 +18,9 @@ pub const OPTION_KEYS: &[OptionKey] = &[
     option_key("tilt.settle_tolerance", "settle_tolerance", same),
     option_key("tilt.step_s", "step_s", same),
 ];
+
+/// [`TiltDoc::static_rigid_falling_angle`]'s contact assumption.
+const RIGID_STATIC: &str = "static, rigid contacts (the general method; tyres and tracks do not deflect)";
 
 /// Which contact values a test uses (`--contact`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -161,6 +166,10 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
         ..TiltOptions::default()
     };
     let result = tilt::tilt_table_test(t, &contacts, &options)?;
-    let doc = report::document(t, &result);
+    let mut doc = report::document(t, &result);
+    // `overturn static`'s answer beside this one (rigid contacts, the general method).
+    let model = GeneralModel::new(t, GeneralOptions::default())?;
+    let [right, left] = Side::BOTH.map(|side| model.lateral(side).overturn);
+    doc.static_rigid_falling_angle = Some(FallingAngleDoc::new(RIGID_STATIC, right, left));
     Ok(Run { result, doc })
 }

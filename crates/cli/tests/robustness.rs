@@ -594,6 +594,44 @@ fn every_falling_angle_names_its_contacts() {
         d["contact_assumption"],
         "compliant contacts (the tractor file's stiffness)"
     );
+    // Each command prints the other's answer too (issue: "the two commands agree by
+    // default or each prints both"): tilt the static rigid angle, static the
+    // compliant lateral one where the file gives the stiffness.
+    let rigid = &d["static_rigid_falling_angle"];
+    assert_eq!(
+        rigid["contact_assumption"],
+        "static, rigid contacts (the general method; tyres and tracks do not deflect)"
+    );
+    let s = json(&["static", &t]);
+    // Exact: the same general method on the same tractor and options.
+    assert_eq!(
+        rigid["static_sidelong_falling_angle_deg"],
+        s["static_sidelong_falling_angle_deg"]
+    );
+    let compliant = &s["compliant_falling_angle"];
+    assert!(
+        compliant["contact_assumption"]
+            .as_str()
+            .unwrap()
+            .starts_with("compliant contacts"),
+        "{compliant}"
+    );
+    // The compliant static angle against the compliant tilt test: 0.15°, the
+    // tilt test's increment of 0.05° plus the settling of the deflected
+    // tyres that the static fixed point does not resolve (38.28° and 38.15°
+    // at these increments; docs/validation.md §12).
+    let (st, ti) = (
+        compliant["static_sidelong_falling_angle_deg"].as_f64().unwrap(),
+        d["sides"]["right"]["overturn_deg"].as_f64().unwrap(),
+    );
+    assert!((st - ti).abs() < 0.15, "static compliant {st} against tilt {ti}");
+    let text = String::from_utf8(run(&["static", &t]).stdout).unwrap();
+    assert!(text.contains("the same with tyre compliance: 38.28 deg"), "{text}");
+    let text = String::from_utf8(run(&["tilt", &t, "--side", "right", "--coarse", "1", "--increment", "0.05"]).stdout)
+        .unwrap();
+    assert!(text.contains("the same from overturn static: 39.98 deg"), "{text}");
+    // No stiffness in the file: no compliant angle (null, not a guess).
+    assert!(json(&["static", &example("fiat_666dt.toml")])["compliant_falling_angle"].is_null());
     for (name, says) in [
         (
             "rigid_box.toml",

@@ -167,6 +167,50 @@ pub struct MethodDoc {
     pub friction_assumption: &'static str,
 }
 
+/// The static sidelong falling angle (general method, lateral heading, both
+/// sides) under another contact assumption than its document's own: the
+/// compliant answer beside `overturn static`'s rigid one, the rigid answer
+/// beside `overturn tilt`'s compliant one.
+#[derive(Debug, Clone, Serialize)]
+pub struct FallingAngleDoc {
+    /// The contacts of these angles, in words.
+    pub contact_assumption: String,
+    /// Slope falling to the right: the overturn angle, degrees (null: stable
+    /// to the largest slope searched).
+    pub right_deg: Option<f64>,
+    /// Slope falling to the left, degrees.
+    pub left_deg: Option<f64>,
+    /// The lower of the two, degrees.
+    pub static_sidelong_falling_angle_deg: Option<f64>,
+}
+
+impl FallingAngleDoc {
+    /// From the two sides' overturn angles, rad.
+    pub fn new(contact_assumption: impl Into<String>, right: Option<f64>, left: Option<f64>) -> FallingAngleDoc {
+        FallingAngleDoc {
+            contact_assumption: contact_assumption.into(),
+            right_deg: d(right),
+            left_deg: d(left),
+            static_sidelong_falling_angle_deg: d(right.into_iter().chain(left).reduce(f64::min)),
+        }
+    }
+
+    /// One text line: `name: 38.12 deg (right 38.12, left 38.40), on <contacts>`.
+    pub fn line(&self, name: &str) -> String {
+        format!(
+            "  {name}: {} deg (right {}, left {}), on {}\n",
+            fo(self.static_sidelong_falling_angle_deg, 2),
+            fo(self.right_deg, 2),
+            fo(self.left_deg, 2),
+            self.contact_assumption
+        )
+    }
+}
+
+/// [`StaticDoc::compliant_falling_angle`]'s contact assumption.
+pub const COMPLIANT_LATERAL: &str =
+    "compliant contacts (the tractor file's tyre or track stiffness), lateral heading only";
+
 /// The `overturn static` document.
 #[derive(Debug, Clone, Serialize)]
 pub struct StaticDoc {
@@ -178,6 +222,11 @@ pub struct StaticDoc {
     pub sides: SidesDoc,
     /// The lower of the two sides' overturn angles, degrees.
     pub static_sidelong_falling_angle_deg: Option<f64>,
+    /// Without `--compliance`, where the tractor file gives the stiffness of
+    /// every contact: the falling angle with that compliance at the lateral
+    /// headings (`overturn tilt` simulates compliant contacts; its angle is
+    /// to be compared with this one). Null otherwise.
+    pub compliant_falling_angle: Option<FallingAngleDoc>,
     /// Critical slope for every heading.
     pub by_heading: Vec<HeadingDoc>,
     /// Longitudinal tipping.
@@ -351,6 +400,7 @@ pub fn document(t: &Tractor, a: &StaticAnalysis) -> StaticDoc {
             left: side_doc(a.side(Side::Left)),
         },
         static_sidelong_falling_angle_deg: d(a.falling_angle()),
+        compliant_falling_angle: None,
         by_heading: a
             .by_heading
             .iter()
@@ -459,6 +509,9 @@ pub fn text(doc: &StaticDoc) -> String {
             f(doc.method.max_slope_deg, 2)
         ),
     };
+    if let Some(c) = &doc.compliant_falling_angle {
+        s += &c.line("the same with tyre compliance");
+    }
     s += &format!(
         "  longitudinal: facing uphill {} deg, facing downhill {} deg\n",
         fo(doc.longitudinal.facing_uphill_deg, 2),

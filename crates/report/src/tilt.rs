@@ -11,6 +11,7 @@ use overturn_rigid3d::tilt::{SideResult, TiltResult, TiltSnapshot};
 use overturn_rigid3d::{TiltMode, ValueSource};
 use serde::Serialize;
 
+use crate::statics::FallingAngleDoc;
 use crate::svg::{LinePlot, Series, Svg};
 use crate::text::{f, fo};
 use crate::{Artifact, Table};
@@ -288,6 +289,10 @@ pub struct TiltDoc {
     /// where tyres deflect): compliant, with the stiffness from the tractor
     /// file or the preset.
     pub contact_assumption: String,
+    /// The static sidelong falling angle of `overturn static` (the general
+    /// method on rigid contacts, both sides), beside this document's angles
+    /// on compliant contacts.
+    pub static_rigid_falling_angle: Option<FallingAngleDoc>,
     /// The contact properties used.
     pub contact_model: ContactModelDoc,
     /// Where the inertia came from.
@@ -423,6 +428,7 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
         static_sidelong_falling_angle_deg: falling,
         quasi_static,
         contact_assumption: contact_assumption(&ContactModelDoc::of(&r.contacts)),
+        static_rigid_falling_angle: None,
         contact_model: ContactModelDoc::of(&r.contacts),
         inertia_source: t.inertia_source.describe().into(),
         inertia_estimated: t.inertia_source.is_estimate(),
@@ -526,6 +532,9 @@ pub fn text(d: &TiltDoc) -> String {
         fo(d.static_sidelong_falling_angle_deg, 2),
         d.contact_assumption
     );
+    if let Some(r) = &d.static_rigid_falling_angle {
+        s += &r.line("the same from overturn static");
+    }
     s += &contact_lines(&d.contact_model);
     s += &format!(
         "  inertia: {}{}\n",
