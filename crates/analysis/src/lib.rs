@@ -486,7 +486,7 @@ mod tests {
 
     /// A reader of only the sides gets the same values there as the whole
     /// document has, bit for bit, without the heading sweep; one that reads a
-    /// heading gets the sweep.
+    /// heading gets the sweep, one that reads the compliant lateral angle gets it.
     #[test]
     fn static_parts_leave_the_read_values_unchanged() {
         let paths = [
@@ -518,9 +518,20 @@ mod tests {
                 ] {
                     assert_eq!(part[key].to_string(), full[key].to_string(), "{name}: {key}");
                 }
+                // The compliant lateral angle only for a reader of it.
+                assert_eq!(part["compliant_falling_angle"], serde_json::Value::Null, "{name}");
+                let compliant = ["compliant_falling_angle.right_deg".to_string()];
+                let angle = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&compliant)).unwrap();
+                assert_eq!(
+                    angle["compliant_falling_angle"].to_string(),
+                    full["compliant_falling_angle"].to_string(),
+                    "{name}"
+                );
                 let heading = ["by_heading[90].critical_slope_deg".to_string()];
                 let swept = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&heading)).unwrap();
-                assert_eq!(swept.to_string(), full.to_string(), "{name}");
+                let mut without = full.clone();
+                without["compliant_falling_angle"] = serde_json::Value::Null;
+                assert_eq!(swept.to_string(), without.to_string(), "{name}");
             }
         }
     }

@@ -39,12 +39,15 @@ pub struct Options {
 }
 
 /// The parts of the analysis that a reader of only these document paths
-/// needs: the heading sweep only for a `by_heading` path; the contact-force
+/// needs: the heading sweep only for a `by_heading` path, the compliant
+/// lateral angle only for a `compliant_falling_angle` path; the contact-force
 /// curves never (they are not in the document, only in the command's files).
 pub fn parts_for_paths<S: AsRef<str>>(paths: &[S]) -> Parts {
+    let reads = |prefix: &str| paths.iter().any(|p| p.as_ref().starts_with(prefix));
     Parts {
-        heading_sweep: paths.iter().any(|p| p.as_ref().starts_with("by_heading")),
+        heading_sweep: reads("by_heading"),
         contact_curves: false,
+        compliant_lateral: reads("compliant_falling_angle"),
     }
 }
 
@@ -101,7 +104,7 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
     };
     let analysis = statics::analyse_parts(t, &options, o.parts)?;
     let mut doc = report::document(t, &analysis);
-    if !o.compliance && general::require_compliance_data(t).is_ok() {
+    if o.parts.compliant_lateral && !o.compliance && general::require_compliance_data(t).is_ok() {
         // The lateral headings only: the compliant heading sweep costs many times the analysis.
         let compliant = GeneralOptions {
             compliance: true,

@@ -146,6 +146,10 @@ pub struct Parts {
     pub heading_sweep: bool,
     /// The contact forces against slope (`SideAnalysis::curves`).
     pub contact_curves: bool,
+    /// Beside a rigid analysis, the falling angle with the file's tyre
+    /// compliance at the two lateral headings (`compliant_falling_angle`; the
+    /// caller computes it with the compliant general model).
+    pub compliant_lateral: bool,
 }
 
 impl Parts {
@@ -153,6 +157,7 @@ impl Parts {
     pub const ALL: Parts = Parts {
         heading_sweep: true,
         contact_curves: true,
+        compliant_lateral: true,
     };
 }
 

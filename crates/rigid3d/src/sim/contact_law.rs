@@ -391,7 +391,6 @@ impl<T: Terrain> Simulation<T> {
     /// generalised force (and, with implicit damping, the dampers' matrix).
     /// A contact clear of the ground is reset and drops out of the step.
     #[inline(never)]
-    #[inline]
     pub(super) fn contact_forces(&mut self, frame: &StepFrame) -> StepLoads {
         let (rot, rot_t, rx, u_lag, implicit) = (&frame.rot, &frame.rot_t, &frame.rx, &frame.u_lag, frame.implicit);
         let q_gravity: V7 = self.model.gravity_force_with(rot, frame.front.as_ref()).into();
@@ -481,7 +480,6 @@ impl<T: Terrain> Simulation<T> {
     /// that never pulls, added to the step's loads (and its engagement noted
     /// as an event).
     #[inline(always)]
-    #[inline]
     pub(super) fn axle_stop(&mut self, frame: &StepFrame, loads: &mut StepLoads) -> Option<StopState> {
         let f = self.model.front.as_ref()?;
         let (limit, stiffness, damping) = (f.limit, f.stop.stiffness, f.stop.damping);
@@ -548,7 +546,6 @@ impl<T: Terrain> Simulation<T> {
     /// Open differential: the channel speeds that make the longitudinal
     /// spring deflections of the two channels equal after the step.
     #[inline(always)]
-    #[inline]
     pub(super) fn update_differential(&mut self, u_lead: &V7, h: f64) {
         let mut idx = [None, None];
         for (i, p) in self.model.contacts.iter().enumerate() {
@@ -581,7 +578,6 @@ impl<T: Terrain> Simulation<T> {
     /// and the tangential update of the anchors with the leading half-step
     /// velocity (slip, then relaxation with the distance rolled).
     #[inline(never)]
-    #[inline]
     pub(super) fn update_contacts(
         &mut self,
         frame: &StepFrame,

@@ -33,7 +33,6 @@ impl<T: Terrain> Simulation<T> {
 
     /// Groups that lost or took load, and the overturn, after the step's forces.
     #[inline(never)]
-    #[inline]
     pub(super) fn detect_events(&mut self) {
         let ng = self.model.groups.len().min(MAX_GROUPS);
         let mut loaded = [false; MAX_GROUPS];

@@ -160,7 +160,6 @@ impl<T: Terrain> Simulation<T> {
 
     /// The frame of the step from the current state.
     #[inline(always)]
-    #[inline]
     pub(super) fn step_frame(&self) -> StepFrame {
         let rot = self.q.to_rotation_matrix().into_inner();
         let front = self.model.front_state(self.phi);
@@ -180,7 +179,6 @@ impl<T: Terrain> Simulation<T> {
     /// `(M + h/2·C)⁻¹(Q − b)`, solved again while a damper leaves its linear
     /// range at `ū` (a contact only ever leaves the linear set, so this ends).
     #[inline(never)]
-    #[inline]
     pub(super) fn accelerations(
         &mut self,
         frame: &StepFrame,
@@ -253,7 +251,6 @@ impl<T: Terrain> Simulation<T> {
     /// The kick: `u(n+½) = u(n−½) + h·a` and the full-step `u(n)`, kept
     /// (with the accelerations) unless they are not finite. Returns both.
     #[inline(always)]
-    #[inline]
     pub(super) fn kick(&mut self, frame: &StepFrame, acc: &V7) -> Result<(V7, V7), Rigid3dError> {
         let (h, u_lag) = (frame.h, frame.u_lag);
         let mut u_lead = u_lag;
@@ -279,7 +276,6 @@ impl<T: Terrain> Simulation<T> {
     /// the lag of the dampers) rather than the scheme's bounded O((hω)²)
     /// oscillation of ½·u(n)ᵀ·M·u(n).
     #[inline(always)]
-    #[inline]
     pub(super) fn book_energy(
         &mut self,
         frame: &StepFrame,
@@ -319,7 +315,6 @@ impl<T: Terrain> Simulation<T> {
     /// The drift: `q(n+1) = q(n) + h·u(n+½)` (the orientation by the exact
     /// rotation for the constant angular velocity), and the clock.
     #[inline(always)]
-    #[inline]
     pub(super) fn drift(&mut self, u_lead: &V7, h: f64) {
         self.r += Vector3::new(u_lead[0], u_lead[1], u_lead[2]) * h;
         let w = Vector3::new(u_lead[3], u_lead[4], u_lead[5]);
