@@ -925,22 +925,11 @@ mod tests {
         assert!(e.to_string().contains("overhang"), "{e}");
     }
 
-    /// A hillside of 16,000 points with a gentle random walk on it (up to
-    /// ±0.5 mm per 5 mm step, within ±5 cm; a fixed linear congruential sequence).
+    /// The 16,000-point hillside of the test kit.
     fn long_profile() -> TerrainProfile {
-        let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut z = 0.0;
-        let points: Vec<Vector2<f64>> = (0..16_000)
-            .map(|k| {
-                seed = seed
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                z += ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.001;
-                let x = -10.0 + f64::from(k) * 0.005;
-                // The hillside example: 25° down to x = 22.66, then level.
-                let base = -x.clamp(-10.0, 22.6577) * 25f64.to_radians().tan();
-                Vector2::new(x, base + z.clamp(-0.05, 0.05))
-            })
+        let points: Vec<Vector2<f64>> = overturn_testkit::long_hillside_points()
+            .into_iter()
+            .map(|[x, z]| Vector2::new(x, z))
             .collect();
         let n = points.len() - 1;
         TerrainProfile::profile("long hillside", points, vec![DeformableSoil::firm()], &vec![0; n]).unwrap()

@@ -350,18 +350,9 @@ fn mirrored_tractor_rolling_left_is_the_same_overturn() {
 /// over 40 s when every lookup scanned every piece; docs/validation.md §12).
 #[test]
 fn an_impact_on_a_terrain_of_16000_points_runs_to_its_end() {
-    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut z = 0.0;
-    let points: Vec<Vector2<f64>> = (0..16_000)
-        .map(|k| {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            z += ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.001;
-            let x = -10.0 + f64::from(k) * 0.005;
-            let base = -x.clamp(-10.0, 22.6577) * 25f64.to_radians().tan();
-            Vector2::new(x, base + f64::clamp(z, -0.05, 0.05))
-        })
+    let points: Vec<Vector2<f64>> = overturn_testkit::long_hillside_points()
+        .into_iter()
+        .map(|[x, z]| Vector2::new(x, z))
         .collect();
     let n = points.len() - 1;
     let terrain = TerrainProfile::profile("long hillside", points, vec![DeformableSoil::firm()], &vec![0; n])

@@ -48,6 +48,26 @@ pub fn tractor(text: &str) -> overturn_model::Tractor {
     overturn_model::Tractor::from_toml_str(text, "reference tractor").unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The hillside example's ground (25° down to x = 22.66 m, then level) on
+/// 16,000 points 5 mm apart with a gentle random walk on it (up to ±0.5 mm a
+/// step, within ±5 cm; a fixed linear congruential sequence): a long terrain
+/// for the roll plane's lookups. Points (x, z), m.
+pub fn long_hillside_points() -> Vec<[f64; 2]> {
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut z = 0.0;
+    (0..16_000)
+        .map(|k| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            z += ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.001;
+            let x = -10.0 + f64::from(k) * 0.005;
+            let base = -x.clamp(-10.0, 22.6577) * 25f64.to_radians().tan();
+            [x, base + f64::clamp(z, -0.05, 0.05)]
+        })
+        .collect()
+}
+
 /// Assert `|actual − expected| <= tol`, with the reason for the tolerance in the message.
 #[track_caller]
 pub fn assert_close(actual: f64, expected: f64, tol: f64, what: &str) {
