@@ -71,6 +71,8 @@ fn random_tractors_and_manoeuvres_end_in_a_result_never_an_error() {
     let mut r = Rng(1);
     let mut ends = std::collections::BTreeMap::new();
     let mut worst_residual = 0.0f64;
+    // Braking runs that stopped, and the largest mean deceleration over μ_max·g.
+    let (mut stopped, mut worst_braking) = (0, 0.0f64);
     // 66 tractors × 4 presets × 2 tip-over rules, about 15 s in the test
     // profile; tractors 53, 61 and 64 of this sequence have tyres at their
     // friction limit where the load iteration stalls (the last resort).
@@ -118,12 +120,37 @@ fn random_tractors_and_manoeuvres_end_in_a_result_never_an_error() {
                     panic!("tractor {k}, {p:?} at {speed:.2} m/s, steer {steer:.1}°, criterion {with_criterion}: {e}")
                 });
                 assert!(run.max_load_residual <= LOAD_FALLBACK_TOLERANCE);
+                // Every tyre force, resistance and brake included, stays inside the
+                // friction circle μN of its wheel, and the loads sum to the weight on
+                // level ground: no stop can average more than μ_max·g (the mean
+                // deceleration v₀/t bounds from below the mean of |dV/dt| over the stop).
+                if let Some((a, t)) = run
+                    .summary
+                    .braking
+                    .as_ref()
+                    .and_then(|b| Some((b.mean_deceleration()?, b.time?)))
+                {
+                    let mu = run.friction.iter().copied().fold(0.0, f64::max);
+                    // Tolerance: the stop is found within a step of the output, so t may be short by about a step.
+                    assert!(
+                        a <= mu * G * (1.0 + 2.0 * s.step / t),
+                        "tractor {k}, {p:?}: mean deceleration {a:.3} m/s² over a stop of {t:.3} s exceeds μ_max·g = {:.3}",
+                        mu * G
+                    );
+                    stopped += 1;
+                    worst_braking = worst_braking.max(a / (mu * G));
+                }
                 worst_residual = worst_residual.max(run.max_load_residual);
                 *ends.entry(format!("{:?}", run.end)).or_insert(0) += 1;
             }
         }
     }
-    println!("ends: {ends:?}; worst accepted load residual {worst_residual:.1e} of the weight");
+    println!(
+        "ends: {ends:?}; worst accepted load residual {worst_residual:.1e} of the weight; \
+         {stopped} stops, the largest mean deceleration {worst_braking:.3} of μ_max·g"
+    );
+    // Enough stops for the friction bound to mean something.
+    assert!(stopped > 20, "{stopped} stops");
     // The set must exercise tip-overs and completed runs both, or it tests little.
     assert!(ends.get("TipOver").copied().unwrap_or(0) > 10, "{ends:?}");
     assert!(ends.get("Completed").copied().unwrap_or(0) > 10, "{ends:?}");
