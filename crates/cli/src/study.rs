@@ -16,14 +16,17 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context};
 use overturn_analysis::cases::CaseRunner;
-use overturn_report::study::PlotColumn;
+use overturn_report::study::Plotter;
 use overturn_study::{
-    summarize, Chunk, ChunkId, ChunkSink, InputColumn, Progress, ReadError, Results, ShardSpec, Status, Study,
-    StudyError, StudyTexts,
+    finish_passes, Chunk, ChunkId, ChunkSink, Pass, Progress, ReadError, ShardSpec, Status, Study, StudyError,
+    StudyTexts, Summarizer,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::output::{print_stdout, remove_stale_temporaries, write_atomic, AtomicFile, Format, OutputError};
+
+mod spill;
+use spill::RowSpill;
 
 /// Run a study: one analysis over a grid, samples or a Sobol design of its
 /// inputs (schema `overturn.study.v1`, see docs/studies.md). Cases run in
@@ -303,9 +306,10 @@ impl Progress for StderrProgress {
 const CSV_BUFFER: usize = 1 << 20;
 
 /// The output files of a whole study, streamed from its chunk files in case
-/// order: the memory held is the columns the summary reads (8 bytes per case
-/// and column), one Parquet row group and the chunks that overlap the current
-/// case, whatever the number of cases. Every file is written whole or not at all.
+/// order: the memory held is one Parquet row group, the chunks that overlap
+/// the current case and what the summary's and the plots' passes keep
+/// (docs/studies.md), whatever the number of cases; the passes after the
+/// first read the rows from a spill file. Every file is written whole or not at all.
 fn write_outputs(
     dir: &Path,
     m: &Manifest,
@@ -321,7 +325,9 @@ fn write_outputs(
     let mut csv = AtomicFile::create(&dir.join("cases.csv")).map_err(out)?;
     let mut parquet = AtomicFile::create(&dir.join("cases.parquet")).map_err(out)?;
     let mut table = overturn_study::table::ParquetTable::new(study).map_err(|e| out(anyhow!("{e}")))?;
-    let mut results = Results::new(study);
+    let mut spill = RowSpill::create(dir, study).map_err(out)?;
+    let mut summarizer = Summarizer::new(study);
+    let mut plotter = Plotter::new(study);
     let mut line = overturn_study::table::csv_header(study);
     // The first error of a read or a write, with its own exit code; the library sees a stop.
     let mut failure: Option<anyhow::Error> = None;
@@ -329,32 +335,37 @@ fn write_outputs(
         *failure = Some(e);
         StudyError::Sink(String::new())
     };
+    let sink = |e: anyhow::Error| StudyError::Sink(format!("{e:#}"));
     let streamed = overturn_study::rows_in_case_order(
         study,
         &ids,
         |id| FileStore::read(paths[&id]).map_err(|e| stop(&mut failure, e)),
         |row| {
-            results.push(&row);
+            summarizer.row(&row);
+            plotter.row(&row);
+            spill.push(&row).map_err(sink)?;
             overturn_study::table::csv_row(&row, &mut line);
             if line.len() >= CSV_BUFFER {
-                csv.write(line.as_bytes())
-                    .map_err(|e| StudyError::Sink(format!("{e:#}")))?;
+                csv.write(line.as_bytes()).map_err(sink)?;
                 line.clear();
             }
             table.push(row)?;
-            parquet
-                .write(&table.take_bytes())
-                .map_err(|e| StudyError::Sink(format!("{e:#}")))
+            parquet.write(&table.take_bytes()).map_err(sink)
         },
     );
     if let Some(e) = failure {
         return Err(e);
     }
-    streamed.map_err(|e| match e {
+    let sink_error = |e: StudyError| match e {
         StudyError::Sink(s) => out(anyhow!(s)),
         e => anyhow!("{e}"),
-    })?;
-    let summary = summarize(study, &results).map_err(|e| anyhow!("{e}"))?;
+    };
+    streamed.map_err(sink_error)?;
+    summarizer.end_pass();
+    plotter.end_pass();
+    finish_passes(&mut spill, &mut [&mut summarizer, &mut plotter]).map_err(sink_error)?;
+    drop(spill);
+    let summary = summarizer.finish().map_err(|e| anyhow!("{e}"))?;
     let mut json = serde_json::to_string_pretty(&summary).context("summary")?;
     json.push('\n');
     let write = || -> anyhow::Result<()> {
@@ -363,49 +374,13 @@ fn write_outputs(
         parquet.write(&table.finish().map_err(|e| anyhow!("{e}"))?)?;
         parquet.commit()?;
         write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-        let (inputs, outputs) = plot_columns(study, results);
-        for a in overturn_report::study::plots(&summary, &inputs, &outputs) {
+        for a in plotter.artifacts(&summary) {
             write_atomic(&dir.join(&a.path), a.contents.as_bytes())?;
         }
         Ok(())
     };
     write().map_err(out)?;
     Ok(summary)
-}
-
-/// The results' inputs and outputs as plot columns (an output NaN where the case is not ok).
-fn plot_columns(study: &Study, results: Results) -> (Vec<PlotColumn>, Vec<PlotColumn>) {
-    let cols = overturn_study::table::columns(study);
-    let n_in = study.inputs().len();
-    let unit = |k: usize| cols[k].unit.map(str::to_string);
-    let (input_columns, output_columns) = results.into_columns();
-    let inputs = input_columns
-        .into_iter()
-        .enumerate()
-        .map(|(j, c)| {
-            let (values, categories) = match c {
-                InputColumn::Numbers(x) => (x, Vec::new()),
-                InputColumn::Categories { codes, names } => (codes.iter().map(|&c| f64::from(c)).collect(), names),
-            };
-            PlotColumn {
-                name: cols[1 + j].name.clone(),
-                unit: unit(1 + j),
-                values,
-                categories,
-            }
-        })
-        .collect();
-    let outputs = output_columns
-        .into_iter()
-        .enumerate()
-        .map(|(k, values)| PlotColumn {
-            name: cols[1 + n_in + k].name.clone(),
-            unit: unit(1 + n_in + k),
-            values,
-            categories: Vec::new(),
-        })
-        .collect();
-    (inputs, outputs)
 }
 
 fn write_manifest(dir: &Path, m: &Manifest) -> anyhow::Result<()> {

@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use overturn_analysis::cases::CaseRunner;
 use overturn_study::{
-    merge_owned_chunks, summarize, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, ReadError, Results, Row,
-    RunReport, ShardSpec, Status, Study, StudyError, StudyTexts,
+    merge_owned_chunks, summarize, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, ReadError, Row, RunReport,
+    ShardSpec, Status, Study, StudyError, StudyTexts,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -235,7 +235,7 @@ fn report_dict<'py>(py: Python<'py>, r: &RunReport) -> PyResult<Bound<'py, PyDic
 fn outputs<'py>(py: Python<'py>, study: &Study, rows: &[Row]) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>)> {
     let (parquet, summary) = py.detach(|| {
         let parquet = overturn_study::table::parquet(study, rows);
-        let summary = summarize(study, &Results::from_rows(study, rows));
+        let summary = summarize(study, rows);
         (parquet, summary)
     });
     let parquet = parquet.map_err(|e| errors::internal(py, e.to_string()))?;

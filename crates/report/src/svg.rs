@@ -555,14 +555,20 @@ pub struct Histogram {
     pub title: String,
     /// x-axis label with unit.
     pub x_label: String,
-    /// The values (non-finite ones are left out).
-    pub values: Vec<f64>,
+    /// The number of (finite) values.
+    pub n: u64,
+    /// Their smallest and largest.
+    pub range: (f64, f64),
+    /// Counts in equal bins over `range` (one bin if every value is equal).
+    pub counts: Vec<u64>,
+    /// The cumulative fraction `(x, F(x))` at increasing `x`, ending at 1.
+    pub cdf: Vec<(f64, f64)>,
     /// Vertical lines `(x, label)`, e.g. a threshold.
     pub thresholds: Vec<(f64, String)>,
 }
 
 impl Histogram {
-    /// Render as SVG: bins by the Freedman–Diaconis rule (5 to 60 of them).
+    /// Render as SVG.
     pub fn to_svg(&self) -> String {
         let labels: Vec<&str> = ["histogram", "cumulative fraction"]
             .into_iter()
@@ -571,9 +577,7 @@ impl Histogram {
         // Right margin: the CDF axis (64 px), then the legend.
         let mr = 64.0 + legend_margin(labels.iter().copied(), 28.0);
         let (w, h) = (620.0 + mr, 480.0);
-        let mut v: Vec<f64> = self.values.iter().copied().filter(|x| x.is_finite()).collect();
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
+        let n = self.n;
         let mut s = Svg::new(w, h);
         s.text(
             w / 2.0,
@@ -583,34 +587,20 @@ impl Histogram {
             title_size(&self.title, w - 20.0),
             "bold",
         );
-        let (lo, hi) = match (v.first(), v.last()) {
-            (Some(&a), Some(&b)) => (a, b),
-            _ => (0.0, 1.0),
-        };
+        let (lo, hi) = if n > 0 { self.range } else { (0.0, 1.0) };
         let mut x0 = lo;
         let mut x1 = hi;
         for (t, _) in &self.thresholds {
             x0 = x0.min(*t);
             x1 = x1.max(*t);
         }
-        let q = |p: f64| v[((p * (n.max(1) - 1) as f64).round() as usize).min(n.saturating_sub(1))];
-        let bins = if n < 2 || hi <= lo {
-            1
+        let counts = if self.counts.is_empty() {
+            &[0][..]
         } else {
-            let iqr = q(0.75) - q(0.25);
-            let width = 2.0 * iqr / (n as f64).cbrt();
-            if width > 0.0 {
-                (((hi - lo) / width).ceil() as usize).clamp(5, 60)
-            } else {
-                ((n as f64).sqrt().ceil() as usize).clamp(5, 60)
-            }
+            &self.counts[..]
         };
+        let bins = counts.len();
         let bw = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
-        let mut counts = vec![0usize; bins];
-        for &x in &v {
-            let k = if hi > lo { ((x - lo) / bw).floor() as usize } else { 0 };
-            counts[k.min(bins - 1)] += 1;
-        }
         let (bin_lo, bin_hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
         let cmax = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
         let (f, xt, yt) = Frame::new(
@@ -633,7 +623,7 @@ impl Histogram {
                 PALETTE[0]
             ));
         }
-        // The empirical CDF on the right axis (a step per distinct value, thinned to ≤ 2000 points).
+        // The empirical CDF on the right axis, exact at each point of `cdf`.
         let right = f.ml + f.pw;
         for k in 0..=4 {
             let p = k as f64 / 4.0;
@@ -646,18 +636,14 @@ impl Histogram {
         s.raw(&format!(
             "<text x=\"{rx}\" y=\"{cy}\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(90 {rx} {cy})\" font-family=\"sans-serif\">cumulative fraction</text>"
         ));
-        if n > 0 {
-            let step = n.div_ceil(2000).max(1);
-            let mut d = format!("M{:.2},{:.2} ", f.sx(v[0]), f.mt + f.ph);
-            let mut i = 0;
-            while i < n {
-                let p = (i + 1) as f64 / n as f64;
-                let _ = write!(d, "L{:.2},{:.2} ", f.sx(v[i]), f.mt + f.ph - p * f.ph);
-                i += step;
+        if let Some(&(first, _)) = self.cdf.first() {
+            let mut d = format!("M{:.2},{:.2} ", f.sx(first.min(lo)), f.mt + f.ph);
+            for &(x, p) in &self.cdf {
+                let _ = write!(d, "L{:.2},{:.2} ", f.sx(x), f.mt + f.ph - p * f.ph);
             }
-            let _ = write!(d, "L{:.2},{:.2}", f.sx(v[n - 1]), f.mt);
             s.raw(&format!(
-                "<path d=\"{d}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>",
+                "<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>",
+                d.trim_end(),
                 PALETTE[1]
             ));
         }

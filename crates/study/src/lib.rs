@@ -19,7 +19,7 @@
 //!
 //! ```
 //! use overturn_study::{merge_chunks, run, summarize, BaseFiles, CaseFailure, MemorySink, NoProgress,
-//!                      Results, ShardSpec, Study, StudyFile};
+//!                      ShardSpec, Study, StudyFile};
 //!
 //! let study = StudyFile::from_toml_str(r#"
 //!     schema = "overturn.study.v1"
@@ -52,7 +52,7 @@
 //! let mut sink = MemorySink::default();
 //! run(&study, ShardSpec::ALL, analysis, &mut sink, &NoProgress).unwrap();
 //! let rows = merge_chunks(&study, &sink.chunks).unwrap();
-//! let summary = summarize(&study, &Results::from_rows(&study, &rows)).unwrap();
+//! let summary = summarize(&study, &rows).unwrap();
 //! let mean = summary["outputs"]["angle_deg"]["mean"].as_f64().unwrap();
 //! assert!((mean - 44.0).abs() < 1.0);
 //! ```
@@ -66,8 +66,9 @@ mod error;
 mod file;
 mod hash;
 mod merge;
+pub mod order;
+mod passes;
 mod paths;
-mod results;
 mod run;
 mod summary;
 pub mod table;
@@ -81,13 +82,13 @@ pub use file::{
     Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
 };
 pub use merge::{check_coverage, merge_chunks, merge_owned_chunks, rows_in_case_order, ChunkId};
-pub use results::{InputColumn, Results};
+pub use passes::{finish_passes, Pass, Replay};
 pub use run::{
     run, run_case, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress, Progress, Row, RunReport,
     ShardSpec, Status, CHUNK_CASES,
 };
 pub use summary::{
-    quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, BOOTSTRAP_RESAMPLES,
-    QUANTILE_LEVELS, SUMMARY_SCHEMA,
+    quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, Summarizer,
+    BOOTSTRAP_RESAMPLES, QUANTILE_LEVELS, SUMMARY_SCHEMA,
 };
 pub use texts::{ReadError, StudyTexts};

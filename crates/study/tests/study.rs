@@ -3,9 +3,9 @@
 //! the errors of bad input.
 
 use overturn_study::{
-    check_coverage, merge_chunks, normal_cdf, rows_in_case_order, run, summarize, BaseFiles, CaseFailure, CaseInputs,
-    ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Results, Row, ShardSpec, Status, Study, StudyError,
-    StudyFile,
+    check_coverage, finish_passes, merge_chunks, normal_cdf, rows_in_case_order, run, summarize, BaseFiles,
+    CaseFailure, CaseInputs, ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Pass, Row, ShardSpec, Status,
+    Study, StudyError, StudyFile,
 };
 use serde_json::{json, Value};
 
@@ -102,7 +102,7 @@ where
     let mut sink = MemorySink::default();
     run(s, ShardSpec::ALL, analysis, &mut sink, &NoProgress).unwrap();
     let rows = merge_chunks(s, &sink.chunks).unwrap();
-    let summary = summarize(s, &Results::from_rows(s, &rows)).unwrap();
+    let summary = summarize(s, &rows).unwrap();
     (rows, summary)
 }
 
@@ -246,16 +246,14 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     }
     let merged = merge_chunks(&s, &sink.chunks).unwrap();
     assert_eq!(merged, rows);
-    assert_eq!(
-        summarize(&s, &Results::from_rows(&s, &merged)).unwrap().to_string(),
-        summary.to_string()
-    );
+    assert_eq!(summarize(&s, &merged).unwrap().to_string(), summary.to_string());
 
     // Streamed in case order, each chunk loaded once: the same rows, the same
-    // summary, and a Parquet file written group by group byte-identical to the whole.
+    // summary (its first pass read as the rows come, the others from a
+    // replay), and a Parquet file written group by group byte-identical to the whole.
     let ids: Vec<ChunkId> = sink.chunks.iter().map(ChunkId::of).collect();
     let mut loads = 0;
-    let (mut streamed, mut results) = (Vec::new(), Results::new(&s));
+    let (mut streamed, mut summarizer) = (Vec::new(), overturn_study::Summarizer::new(&s));
     let mut table = overturn_study::table::ParquetTable::new(&s).unwrap();
     let mut bytes = Vec::new();
     rows_in_case_order(
@@ -266,7 +264,7 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
             Ok(sink.chunks.iter().find(|c| ChunkId::of(c) == id).unwrap().clone())
         },
         |row| {
-            results.push(&row);
+            summarizer.row(&row);
             streamed.push(row.clone());
             table.push(row)?;
             bytes.extend(table.take_bytes());
@@ -277,7 +275,9 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     bytes.extend(table.finish().unwrap());
     assert_eq!(loads, sink.chunks.len());
     assert_eq!(streamed, rows);
-    assert_eq!(summarize(&s, &results).unwrap().to_string(), summary.to_string());
+    summarizer.end_pass();
+    finish_passes(&mut streamed.as_slice(), &mut [&mut summarizer]).unwrap();
+    assert_eq!(summarizer.finish().unwrap().to_string(), summary.to_string());
     assert_eq!(bytes, overturn_study::table::parquet(&s, &rows).unwrap());
 
     // A missing shard is named, from the ids alone as from the rows.
@@ -318,10 +318,7 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     assert_eq!(report.resumed, 2200 - 1024);
     let resumed = merge_chunks(&s, &sink.chunks).unwrap();
     assert_eq!(resumed, rows);
-    assert_eq!(
-        summarize(&s, &Results::from_rows(&s, &resumed)).unwrap().to_string(),
-        summary.to_string()
-    );
+    assert_eq!(summarize(&s, &resumed).unwrap().to_string(), summary.to_string());
     let table = overturn_study::table::parquet(&s, &rows).unwrap();
     assert_eq!(overturn_study::table::parquet(&s, &merged).unwrap(), table);
     assert_eq!(overturn_study::table::parquet(&s, &resumed).unwrap(), table);
