@@ -298,6 +298,13 @@ fn plots_of_grids_and_samples() {
     );
     let tornado = std::fs::read_to_string(out.join("right_deg-sensitivity.svg")).unwrap();
     assert!(tornado.contains("SRC β (R² "), "{tornado}");
+    // The rows' spill file of the later passes is gone, as is every temporary.
+    let hidden: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
 }
 
 fn mc_study(dir: &Path) -> PathBuf {

@@ -151,3 +151,71 @@ impl Drop for RowSpill {
         let _ = fs::remove_file(&self.path);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use overturn_study::{BaseFiles, StudyFile};
+
+    #[test]
+    fn rows_come_back_as_written_and_the_file_goes() {
+        let file = StudyFile::from_toml_str(
+            r#"
+schema = "overturn.study.v1"
+name = "spill"
+tractor = "t.toml"
+analysis = "static"
+[[vary]]
+key = "tractor:a"
+values = [1.5, 2.5]
+[[output]]
+path = "x"
+[[output]]
+path = "y"
+"#,
+        )
+        .unwrap();
+        let base = BaseFiles {
+            tractor: "a = 1.0\n".into(),
+            ..Default::default()
+        };
+        let study = Study::new(file, base).unwrap();
+        let values = [
+            InputValue::Number(-0.0),
+            InputValue::Text("soft".into()),
+            InputValue::Bool(true),
+            InputValue::Text("soft".into()),
+        ];
+        let rows: Vec<Row> = values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| Row {
+                case: i as u64,
+                inputs: vec![v.clone()],
+                outputs: vec![Some(i as f64 * 0.1), (i % 2 == 0).then_some(f64::MAX)],
+                status: STATUSES[i % 3],
+                message: String::new(),
+            })
+            .collect();
+        let dir = std::env::temp_dir().join(format!("overturn-spill-test-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let mut spill = RowSpill::create(&dir, &study).unwrap();
+        let path = spill.path.clone();
+        spill.push(&rows[0]).unwrap();
+        spill.push(&rows[1]).unwrap();
+        // Read back, then appended to, then read back again: every bit kept.
+        let mut back = Vec::new();
+        spill.replay(&mut |r| back.push(r.clone())).unwrap();
+        assert_eq!(back, rows[..2]);
+        spill.push(&rows[2]).unwrap();
+        spill.push(&rows[3]).unwrap();
+        back.clear();
+        spill.replay(&mut |r| back.push(r.clone())).unwrap();
+        assert_eq!(back, rows);
+        assert_eq!(back[0].inputs[0], InputValue::Number(-0.0));
+        assert!(matches!(back[0].inputs[0], InputValue::Number(x) if x.is_sign_negative()));
+        drop(spill);
+        assert!(!path.exists(), "the spill file is removed");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
