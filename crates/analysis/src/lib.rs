@@ -210,36 +210,72 @@ pub fn document_reading(
     options: &toml::Table,
     reads: Reads<'_>,
 ) -> Result<serde_json::Value, AnalysisError> {
+    use overturn_report as r;
     Ok(match analysis {
         Analysis::Static => {
             let mut o: statics::Options = options_from_table(analysis, options)?;
             if let Reads::Paths(p) = reads {
                 o.parts = statics::parts_for_paths(p);
             }
-            statics::run(tractor, &o)
-                .map_err(|e| rename_options(e, statics::OPTION_KEYS))?
-                .to_value()
+            let run = statics::run(tractor, &o).map_err(|e| rename_options(e, statics::OPTION_KEYS))?;
+            value_reading(r::statics::SCHEMA, &run.doc, reads)
         }
-        Analysis::Turn => turn::run(tractor, &options_from_table(analysis, options)?)
-            .map_err(|e| rename_options(e, turn::OPTION_KEYS))?
-            .to_value(),
-        Analysis::Backward => backward::run(tractor, &options_from_table(analysis, options)?)
-            .map_err(|e| rename_options(e, backward::OPTION_KEYS))?
-            .to_value(),
-        Analysis::Scale => scale::run(tractor, &options_from_table(analysis, options)?, None)
-            .map_err(|e| rename_options(e, scale::OPTION_KEYS))?
-            .to_value(),
-        Analysis::Tilt => tilt::run(tractor, &options_from_table(analysis, options)?)
-            .map_err(|e| rename_rigid3d(e, tilt::OPTION_KEYS))?
-            .to_value(),
-        Analysis::Drive => drive::run(tractor, &options_from_table(analysis, options)?, false)
-            .map_err(|e| rename_rigid3d(e, drive::OPTION_KEYS))?
-            .to_value(),
-        Analysis::Handling => handling::run(tractor, &options_from_table(analysis, options)?, scenario)?.to_value(),
-        Analysis::Impact => impact::run(tractor, &options_from_table(analysis, options)?, scenario)
-            .map_err(|e| rename_options(e, impact::OPTION_KEYS))?
-            .to_value(),
+        Analysis::Turn => {
+            let run = turn::run(tractor, &options_from_table(analysis, options)?)
+                .map_err(|e| rename_options(e, turn::OPTION_KEYS))?;
+            value_reading(r::turn::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Backward => {
+            let run = backward::run(tractor, &options_from_table(analysis, options)?)
+                .map_err(|e| rename_options(e, backward::OPTION_KEYS))?;
+            value_reading(r::backward::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Scale => {
+            let run = scale::run(tractor, &options_from_table(analysis, options)?, None)
+                .map_err(|e| rename_options(e, scale::OPTION_KEYS))?;
+            value_reading(r::scale::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Tilt => {
+            let run = tilt::run(tractor, &options_from_table(analysis, options)?)
+                .map_err(|e| rename_rigid3d(e, tilt::OPTION_KEYS))?;
+            value_reading(r::tilt::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Drive => {
+            let run = drive::run(tractor, &options_from_table(analysis, options)?, false)
+                .map_err(|e| rename_rigid3d(e, drive::OPTION_KEYS))?;
+            value_reading(r::drive::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Handling => {
+            let run = handling::run(tractor, &options_from_table(analysis, options)?, scenario)?;
+            value_reading(r::handling::SCHEMA, &run.doc, reads)
+        }
+        Analysis::Impact => {
+            let run = impact::run(tractor, &options_from_table(analysis, options)?, scenario)
+                .map_err(|e| rename_options(e, impact::OPTION_KEYS))?;
+            value_reading(r::impact::SCHEMA, &run.doc, reads)
+        }
     })
+}
+
+/// The document, or for a reader of some paths only what they reach
+/// (`overturn_report::document_value_at`: the same values at those paths). A
+/// path that it does not reach gets the whole document, so that the reader's
+/// message lists the paths the document has.
+fn value_reading<D: Serialize>(schema: &str, doc: &D, reads: Reads<'_>) -> serde_json::Value {
+    if let Reads::Paths(texts) = reads {
+        let paths: Option<Vec<_>> = texts
+            .iter()
+            .map(|t| overturn_study::parse_path("output", t).ok())
+            .collect();
+        let pruned = paths.as_ref().and_then(|p| {
+            overturn_report::document_value_at(schema, doc, p)
+                .filter(|v| p.iter().all(|p| overturn_study::json_at(v, p).is_some()))
+        });
+        if let Some(v) = pruned {
+            return v;
+        }
+    }
+    document_value(schema, doc)
 }
 
 /// [`document_reading`] from the TOML trees of the files (as a study edits
@@ -484,16 +520,43 @@ mod tests {
         Tractor::from_toml_str(&overturn_testkit::example_text(name), name).unwrap()
     }
 
-    /// A reader of only the sides gets the same values there as the whole
-    /// document has, bit for bit, without the heading sweep; one that reads a
-    /// heading gets the sweep, one that reads the compliant lateral angle gets it.
+    /// Every leaf path of a JSON value (numbers, booleans, nulls, strings), in order.
+    fn leaf_paths(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| {
+                let p = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
+                leaf_paths(v, p, out)
+            }),
+            serde_json::Value::Array(a) => a
+                .iter()
+                .enumerate()
+                .for_each(|(i, v)| leaf_paths(v, format!("{at}[{i}]"), out)),
+            _ => out.push(at),
+        }
+    }
+
+    fn at<'a>(v: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
+        overturn_study::json_at(v, &overturn_study::parse_path("path", path).unwrap())
+    }
+
+    /// A reader of some paths gets the values the whole document has there,
+    /// bit for bit: the static analysis without the heading sweep unless a
+    /// path reads a heading, without the compliant lateral angle unless one
+    /// reads it; and a document pruned to those paths.
     #[test]
     fn static_parts_leave_the_read_values_unchanged() {
-        let paths = [
+        let sides = [
             "sides.right.general.overturn_deg".to_string(),
             "sides.left.classical.falling_angle_deg".to_string(),
             "longitudinal.facing_uphill_deg".to_string(),
+            "static_sidelong_falling_angle_deg".to_string(),
         ];
+        let parts = statics::parts_for_paths(&sides);
+        assert!(!parts.heading_sweep && !parts.compliant_lateral && !parts.contact_curves);
+        let compliant = ["compliant_falling_angle.right_deg".to_string()];
+        assert!(statics::parts_for_paths(&compliant).compliant_lateral);
+        let heading = ["by_heading[90].critical_slope_deg".to_string()];
+        assert!(statics::parts_for_paths(&heading).heading_sweep);
         for name in [
             "rigid_box.toml",
             "reference_4wd.toml",
@@ -508,31 +571,63 @@ mod tests {
                 let Ok(full) = document(Analysis::Static, &t, None, &options) else {
                     continue;
                 };
-                let part = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&paths)).unwrap();
-                assert_eq!(part["by_heading"], serde_json::json!([]), "{name}");
-                for key in [
-                    "sides",
-                    "static_sidelong_falling_angle_deg",
-                    "longitudinal",
-                    "measured_comparison",
-                ] {
-                    assert_eq!(part[key].to_string(), full[key].to_string(), "{name}: {key}");
+                for reads in [&sides[..], &compliant, &heading] {
+                    let part = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(reads)).unwrap();
+                    for p in reads {
+                        let (a, b) = (at(&part, p), at(&full, p));
+                        assert_eq!(a.map(|v| v.to_string()), b.map(|v| v.to_string()), "{name}: {p}");
+                    }
+                    if reads.iter().all(|p| at(&part, p).is_some()) {
+                        assert!(part.get("method").is_none(), "pruned: {name}");
+                    }
                 }
-                // The compliant lateral angle only for a reader of it.
-                assert_eq!(part["compliant_falling_angle"], serde_json::Value::Null, "{name}");
-                let compliant = ["compliant_falling_angle.right_deg".to_string()];
-                let angle = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&compliant)).unwrap();
-                assert_eq!(
-                    angle["compliant_falling_angle"].to_string(),
-                    full["compliant_falling_angle"].to_string(),
-                    "{name}"
-                );
-                let heading = ["by_heading[90].critical_slope_deg".to_string()];
-                let swept = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(&heading)).unwrap();
-                let mut without = full.clone();
-                without["compliant_falling_angle"] = serde_json::Value::Null;
-                assert_eq!(swept.to_string(), without.to_string(), "{name}");
             }
+        }
+    }
+
+    /// A document pruned to any of its paths holds the same JSON there as the
+    /// whole document (every leaf of static, turn, backward, scale and impact
+    /// documents, one path at a time and all of them at once); a path the
+    /// document lacks gets the whole document (for the reader's message).
+    #[test]
+    fn pruned_documents_hold_the_whole_documents_values() {
+        let t = tractor("reference_4wd.toml");
+        let impact: toml::Table = toml::from_str("scenario = \"bank\"\nduration_s = 1.0").unwrap();
+        let cases = [
+            (Analysis::Static, toml::Table::new()),
+            (Analysis::Turn, toml::Table::new()),
+            (Analysis::Backward, toml::Table::new()),
+            (Analysis::Scale, toml::from_str("scale = 10.0").unwrap()),
+            (Analysis::Impact, impact),
+        ];
+        for (analysis, options) in cases {
+            let full = document(analysis, &t, None, &options).unwrap();
+            let mut paths = Vec::new();
+            leaf_paths(&full, String::new(), &mut paths);
+            assert!(paths.len() > 10, "{analysis:?}");
+            // Every 7th leaf (the static document has thousands), and the last.
+            let some: Vec<String> = paths.iter().step_by(7).chain(paths.last()).cloned().collect();
+            for p in &some {
+                let part =
+                    document_reading(analysis, &t, None, &options, Reads::Paths(std::slice::from_ref(p))).unwrap();
+                assert_eq!(
+                    at(&part, p).map(|v| v.to_string()),
+                    at(&full, p).map(|v| v.to_string()),
+                    "{analysis:?}: {p}"
+                );
+                assert!(
+                    part.to_string().len() < full.to_string().len(),
+                    "{analysis:?}: {p} pruned"
+                );
+            }
+            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&some)).unwrap();
+            for p in &some {
+                assert_eq!(at(&part, p), at(&full, p), "{analysis:?}: {p} among all");
+            }
+            let missing = ["no.such[3].path".to_string()];
+            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&missing)).unwrap();
+            let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+            assert_eq!(keys(&part), keys(&full), "{analysis:?}: the whole document");
         }
     }
 

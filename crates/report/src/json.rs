@@ -2,6 +2,9 @@
 
 use serde::Serialize;
 
+mod at;
+pub use at::document_value_at;
+
 #[derive(Serialize)]
 struct Document<'a, T: Serialize> {
     schema: &'a str,

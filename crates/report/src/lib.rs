@@ -34,7 +34,7 @@ pub mod tilt;
 pub mod turn;
 
 pub use csv::Table;
-pub use json::{document, document_value};
+pub use json::{document, document_value, document_value_at};
 pub use svg::{BarChart, Bars, HeatMap, Histogram, LinePlot, PolarPlot, Series, Svg};
 
 /// A file an analysis wants written under the `--out` directory.

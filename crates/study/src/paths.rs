@@ -6,13 +6,16 @@ use crate::error::Problem;
 
 /// One step of a path: a table key or an array index.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub(crate) enum Segment {
+pub enum Segment {
+    /// A table's (object's) key.
     Key(String),
+    /// An array's index, from 0.
     Index(usize),
 }
 
-/// Parse `a.b[2].c` (keys of letters, digits, `_` and `-`; indices in brackets).
-pub(crate) fn parse_path(key: &str, text: &str) -> Result<Vec<Segment>, Problem> {
+/// Parse `a.b[2].c` (keys of letters, digits, `_` and `-`; indices in
+/// brackets); `key` names the path's place in messages.
+pub fn parse_path(key: &str, text: &str) -> Result<Vec<Segment>, Problem> {
     let bad = |why: &str| Problem::new(key, format!("\"{text}\""), why.to_string());
     let mut out = Vec::new();
     let mut rest = text;
@@ -273,37 +276,34 @@ pub(crate) fn json_leaf_paths(v: &serde_json::Value) -> Vec<String> {
     out
 }
 
+/// The value at a path in a JSON document, if the document has it.
+pub fn json_at<'a>(doc: &'a serde_json::Value, segments: &[Segment]) -> Option<&'a serde_json::Value> {
+    segments.iter().try_fold(doc, |cur, seg| match (seg, cur) {
+        (Segment::Key(k), serde_json::Value::Object(m)) => m.get(k),
+        (Segment::Index(i), serde_json::Value::Array(a)) => a.get(*i),
+        _ => None,
+    })
+}
+
 /// Follow a path in a JSON document; the error lists the nearest output paths.
 pub(crate) fn json_get<'a>(
     doc: &'a serde_json::Value,
     segments: &[Segment],
     key: &str,
 ) -> Result<&'a serde_json::Value, Problem> {
-    let mut cur = doc;
-    for seg in segments {
-        let next = match (seg, cur) {
-            (Segment::Key(k), serde_json::Value::Object(m)) => m.get(k),
-            (Segment::Index(i), serde_json::Value::Array(a)) => a.get(*i),
-            _ => None,
-        };
-        match next {
-            Some(n) => cur = n,
-            None => {
-                let all = json_leaf_paths(doc);
-                let near = nearest(&path_text(segments), &all, 8);
-                return Err(Problem::new(
-                    key,
-                    format!("\"{}\"", path_text(segments)),
-                    format!(
-                        "is not in the analysis document; the nearest of its {} numeric paths: {}",
-                        all.len(),
-                        list(&near)
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(cur)
+    json_at(doc, segments).ok_or_else(|| {
+        let all = json_leaf_paths(doc);
+        let near = nearest(&path_text(segments), &all, 8);
+        Problem::new(
+            key,
+            format!("\"{}\"", path_text(segments)),
+            format!(
+                "is not in the analysis document; the nearest of its {} numeric paths: {}",
+                all.len(),
+                list(&near)
+            ),
+        )
+    })
 }
 
 #[cfg(test)]
