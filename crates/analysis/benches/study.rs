@@ -2,16 +2,18 @@
 //! bare analysis loop, side by side on the same cases (docs/validation.md,
 //! "Studies"). Run with `cargo bench -p overturn-analysis --bench study`.
 //!
-//! - `bare`: the static analysis and its document on tractors built
-//!   beforehand (only what the analysis itself costs);
-//! - `study`: `overturn_study::run` with the command's case function: the TOML
-//!   edit, the tractor parse and validation, the analysis, the output
+//! - `bare`: the static analysis and the values at the study's output paths
+//!   (`document_reading`) on tractors built beforehand: what the analysis
+//!   itself costs;
+//! - `study`: `overturn_study::run` with the command's case runner
+//!   (`CaseRunner`): the TOML edit, the edited entries read again, the
+//!   validation and the tractor's construction, the analysis, the output
 //!   extraction and the chunk (serialised to JSON as the command stores it);
 //!
 //! each with 1 and 2 rayon threads.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use overturn_analysis::{statics, Analysis};
+use overturn_analysis::{cases::CaseRunner, Analysis, Reads};
 use overturn_study::{BaseFiles, Chunk, ChunkSink, NoProgress, ShardSpec, Study, StudyError, StudyFile};
 use rayon::prelude::*;
 
@@ -71,10 +73,8 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let paths = s.output_paths();
-    let options = statics::Options {
-        parts: statics::parts_for_paths(&paths),
-        ..Default::default()
-    };
+    let options = s.base_options().clone();
+    let runner = CaseRunner::new(&s, "").unwrap();
     let mut g = c.benchmark_group("static_cases");
     g.throughput(Throughput::Elements(CASES));
     g.sample_size(10);
@@ -85,7 +85,16 @@ fn bench(c: &mut Criterion) {
                 pool.install(|| {
                     tractors
                         .par_iter()
-                        .map(|t| statics::run(t, &options).unwrap().to_value())
+                        .map(|t| {
+                            overturn_analysis::document_reading(
+                                Analysis::Static,
+                                t,
+                                None,
+                                &options,
+                                Reads::Paths(&paths),
+                            )
+                            .unwrap()
+                        })
                         .filter(|v| v["sides"]["right"]["general"]["overturn_deg"].is_number())
                         .count()
                 })
@@ -95,24 +104,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 pool.install(|| {
                     let mut sink = JsonSink(0);
-                    overturn_study::run(
-                        &s,
-                        ShardSpec::ALL,
-                        |c| {
-                            overturn_analysis::document_from_trees(
-                                Analysis::Static,
-                                c.tractor,
-                                None,
-                                "",
-                                &c.options,
-                                overturn_analysis::Reads::Paths(&paths),
-                            )
-                            .map_err(|e| overturn_study::CaseFailure::failed(e.to_string()))
-                        },
-                        &mut sink,
-                        &NoProgress,
-                    )
-                    .unwrap();
+                    overturn_study::run(&s, ShardSpec::ALL, |c| runner.document(c), &mut sink, &NoProgress).unwrap();
                     sink.0
                 })
             })

@@ -6,7 +6,9 @@
 use overturn_model::Problem;
 use overturn_study::{Case, CaseFailure, CaseInputs, Study, StudyError};
 
-use crate::{check_options, document_from_trees, Analysis, AnalysisError, Reads};
+use overturn_model::TractorFile;
+
+use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, Reads};
 
 /// The analysis of every case of a study: the edited trees through the
 /// normal parse and validation, then the same code the subcommand runs.
@@ -16,6 +18,9 @@ pub struct CaseRunner {
     scenario_name: String,
     /// The study's output paths: the analysis may skip what none of them reads.
     outputs: Vec<String>,
+    /// The base tractor file, read once: a case reads again only the entries
+    /// it edits (`TractorFile::with_entry`). `None` if it does not parse.
+    base_file: Option<TractorFile>,
 }
 
 /// Why a study's base files (no value varied) give no document it can read.
@@ -49,6 +54,7 @@ impl CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
             outputs: study.output_paths(),
+            base_file: study.base_tractor().clone().try_into().ok(),
         })
     }
 
@@ -60,14 +66,25 @@ impl CaseRunner {
     }
 
     fn document_reading(&self, c: CaseInputs, reads: Reads<'_>) -> Result<serde_json::Value, CaseFailure> {
-        document_from_trees(
-            self.analysis,
-            c.tractor,
-            c.scenario.as_ref(),
-            &self.scenario_name,
-            &c.options,
-            reads,
-        )
+        // The base file with the edited entries read again; where one does not
+        // parse, the whole tree, whose parse gives the message.
+        let file = self.base_file.as_ref().and_then(|base| {
+            c.tractor_entries
+                .iter()
+                .try_fold(base.clone(), |f, (k, v)| f.with_entry(k, v.clone())?.ok())
+        });
+        let (scenario, options) = (c.scenario.as_ref(), &c.options);
+        match file {
+            Some(f) => document_from_file(self.analysis, &f, scenario, &self.scenario_name, options, reads),
+            None => document_from_trees(
+                self.analysis,
+                c.tractor(),
+                scenario,
+                &self.scenario_name,
+                options,
+                reads,
+            ),
+        }
         .map_err(|e| {
             if e.is_invalid_input() {
                 CaseFailure::invalid(e.to_string())
@@ -89,7 +106,8 @@ impl CaseRunner {
             .document_reading(
                 CaseInputs {
                     case: &base,
-                    tractor: study.base_tractor().clone(),
+                    tractor_entries: toml::Table::new(),
+                    base_tractor: study.base_tractor(),
                     scenario: study.base_scenario().cloned(),
                     options: study.base_options().clone(),
                 },

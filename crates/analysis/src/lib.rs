@@ -294,7 +294,20 @@ pub fn document_from_trees(
     let file: overturn_model::TractorFile = tractor
         .try_into()
         .map_err(|e: toml::de::Error| AnalysisError::Invalid(format!("tractor file: {}", e.message().trim())))?;
-    let t = Tractor::from_file(&file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?;
+    document_from_file(analysis, &file, scenario, scenario_name, options, reads)
+}
+
+/// [`document_from_trees`] with the tractor file already read: its
+/// validation, then the analysis.
+pub fn document_from_file(
+    analysis: Analysis,
+    file: &overturn_model::TractorFile,
+    scenario: Option<&toml::Value>,
+    scenario_name: &str,
+    options: &toml::Table,
+    reads: Reads<'_>,
+) -> Result<serde_json::Value, AnalysisError> {
+    let t = Tractor::from_file(file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?;
     let text = match scenario {
         Some(s) => Some(toml::to_string(s).map_err(|e| AnalysisError::Invalid(format!("scenario file: {e}")))?),
         None => None,

@@ -62,6 +62,39 @@ pub struct TractorFile {
     pub hitch_loads: Vec<HitchLoadBlock>,
 }
 
+impl TractorFile {
+    /// This file with its top-level key `key` read from `value` instead: what
+    /// parsing the whole file with that entry replaced gives, since each
+    /// top-level entry is read on its own (a study edits a few blocks of a
+    /// file and reads only those again). `None` where `key` is not one of the
+    /// file's keys; an error as the entry's own parse gives it.
+    pub fn with_entry(&self, key: &str, value: toml::Value) -> Option<Result<TractorFile, toml::de::Error>> {
+        fn read<T: serde::de::DeserializeOwned>(v: toml::Value, field: &mut T) -> Result<(), toml::de::Error> {
+            *field = T::deserialize(v)?;
+            Ok(())
+        }
+        let mut f = self.clone();
+        let r = match key {
+            "schema" => read(value, &mut f.schema),
+            "name" => read(value, &mut f.name),
+            "kind" => read(value, &mut f.kind),
+            "source" => read(value, &mut f.source),
+            "mass" => read(value, &mut f.mass),
+            "envelope" => read(value, &mut f.envelope),
+            "wheels" => read(value, &mut f.wheels),
+            "tracks" => read(value, &mut f.tracks),
+            "front_axle" => read(value, &mut f.front_axle),
+            "parts" => read(value, &mut f.parts),
+            "measured" => read(value, &mut f.measured),
+            "rollplane" => read(value, &mut f.rollplane),
+            "load" => read(value, &mut f.loads),
+            "hitch_load" => read(value, &mut f.hitch_loads),
+            _ => return None,
+        };
+        Some(r.map(|()| f))
+    }
+}
+
 /// The schema tag of a configuration file.
 pub const CONFIGURATION_SCHEMA: &str = "overturn.configuration.v1";
 

@@ -1231,6 +1231,46 @@ impl Study {
         Ok((t, s, o))
     }
 
+    /// Whether an edit of the study may touch the tractor file's top-level entry `key`.
+    fn edits_entry(&self, key: &str) -> bool {
+        self.inputs.iter().any(|x| match &x.edit {
+            Edit::Set {
+                target: Target::Tractor,
+                path,
+            } => matches!(path.first(), Some(Segment::Key(k)) if k == key),
+            Edit::Set { .. } => false,
+            Edit::AddMass { .. } => matches!(key, "mass" | "parts" | "wheels"),
+        })
+    }
+
+    /// [`Study::case_trees`] with the tractor tree as only the top-level
+    /// entries that the study's edits touch (copies of the base file's,
+    /// edited): the whole tree is the base file's with these entries replaced
+    /// ([`CaseInputs::tractor`](crate::CaseInputs::tractor)), and the other
+    /// entries are neither copied nor read again.
+    pub fn case_entries(&self, case: &Case) -> Result<(toml::Table, Option<toml::Value>, toml::Table), Problem> {
+        let base = self.tractor.as_table().expect("a TOML file is a table");
+        let edited: toml::Table = base
+            .iter()
+            .filter(|(k, _)| self.edits_entry(k))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        let mut t = toml::Value::Table(edited);
+        let mut s = self.scenario.clone();
+        let mut o = self.options.clone();
+        match self.apply(case, &mut t, s.as_mut(), &mut o) {
+            Ok(()) => match t {
+                toml::Value::Table(t) => Ok((t, s, o)),
+                _ => unreachable!("the edits keep the root a table"),
+            },
+            // A refusal names the nearest keys of the whole file: the whole trees again.
+            Err(_) => self.case_trees(case).map(|(t, s, o)| match t {
+                toml::Value::Table(t) => (t, s, o),
+                _ => unreachable!("the edits keep the root a table"),
+            }),
+        }
+    }
+
     // ------------------------------------------------------------ outputs
 
     /// Every output of a document: `Some` for a number (a boolean reads 1 or 0),

@@ -45,8 +45,8 @@
 //!
 //! // The "analysis": the rigid-body falling angle atan((t/2)/h).
 //! let analysis = |c: overturn_study::CaseInputs| {
-//!     let h = c.tractor["mass"]["cog_m"][2].as_float().ok_or_else(|| CaseFailure::invalid("no h"))?;
-//!     let t = c.tractor["wheels"]["rear_track_m"].as_float().ok_or_else(|| CaseFailure::invalid("no t"))?;
+//!     let h = c.tractor()["mass"]["cog_m"][2].as_float().ok_or_else(|| CaseFailure::invalid("no h"))?;
+//!     let t = c.tractor()["wheels"]["rear_track_m"].as_float().ok_or_else(|| CaseFailure::invalid("no t"))?;
 //!     Ok(serde_json::json!({ "angle_deg": (0.5 * t / h).atan().to_degrees() }))
 //! };
 //! let mut sink = MemorySink::default();

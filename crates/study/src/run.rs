@@ -134,12 +134,26 @@ impl CaseFailure {
 pub struct CaseInputs<'a> {
     /// The case (index and input values).
     pub case: &'a Case,
-    /// The tractor file's tree.
-    pub tractor: toml::Value,
+    /// The tractor file's top-level entries that the study's edits touch,
+    /// edited; the others are the base file's ([`CaseInputs::tractor`] joins them).
+    pub tractor_entries: toml::Table,
+    /// The base tractor file's tree.
+    pub base_tractor: &'a toml::Value,
     /// The scenario file's tree, if the study has one.
     pub scenario: Option<toml::Value>,
     /// The analysis options.
     pub options: toml::Table,
+}
+
+impl CaseInputs<'_> {
+    /// The case's whole tractor tree: the base file's with the edited entries.
+    pub fn tractor(&self) -> toml::Value {
+        let mut t = self.base_tractor.clone();
+        if let toml::Value::Table(t) = &mut t {
+            t.extend(self.tractor_entries.clone());
+        }
+        t
+    }
 }
 
 /// One result row.
@@ -261,13 +275,14 @@ where
         status,
         message,
     };
-    let (tractor, scenario, options) = match study.case_trees(&case) {
+    let (tractor_entries, scenario, options) = match study.case_entries(&case) {
         Ok(t) => t,
         Err(p) => return row(Status::Invalid, p.to_string(), vec![None; n_out]),
     };
     let inputs = CaseInputs {
         case: &case,
-        tractor,
+        tractor_entries,
+        base_tractor: study.base_tractor(),
         scenario,
         options,
     };

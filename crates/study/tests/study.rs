@@ -68,8 +68,8 @@ fn f(v: &toml::Value) -> f64 {
 
 /// The rigid-body falling angle atan((t/2)/h), in a document shaped like the static analysis's.
 fn lever(c: CaseInputs) -> Result<Value, CaseFailure> {
-    let h = f(&c.tractor["mass"]["cog_m"][2]);
-    let t = f(&c.tractor["wheels"]["rear_track_m"]);
+    let h = f(&c.tractor()["mass"]["cog_m"][2]);
+    let t = f(&c.tractor()["wheels"]["rear_track_m"]);
     if h <= 0.0 {
         return Err(CaseFailure::invalid("mass.cog_m[2] must be positive"));
     }
@@ -428,7 +428,7 @@ fn failures_and_panics_are_rows() {
         "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9, -0.1, 1.0, 2.0]\n{OUT}"
     ));
     let (rows, summary) = run_all(&s, |c: CaseInputs| {
-        if f(&c.tractor["mass"]["cog_m"][2]) == 2.0 {
+        if f(&c.tractor()["mass"]["cog_m"][2]) == 2.0 {
             panic!("boom");
         }
         lever(c)
@@ -902,7 +902,8 @@ fn an_output_path_not_in_the_document_lists_the_nearest() {
     );
     let doc = lever(CaseInputs {
         case: &s.case(0),
-        tractor: s.base_tractor().clone(),
+        tractor_entries: toml::Table::new(),
+        base_tractor: s.base_tractor(),
         scenario: None,
         options: toml::Table::new(),
     })
@@ -941,4 +942,47 @@ fn duplicate_names_and_keys() {
     assert!(p.constraint.contains("its own name"), "{p}");
     let p = problem("[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n");
     assert_eq!(p.key, "output");
+}
+
+/// A case's edited entries over the base file are the whole edited tree
+/// (`case_entries` against `case_trees`), for key edits, added masses on a
+/// parts tractor with the rear wheels, options and a refused edit (whose
+/// message is the whole tree's).
+#[test]
+fn edited_entries_over_the_base_file_are_the_whole_edited_tree() {
+    let tractor = format!(
+        "{TRACTOR}\n[[parts]]\nname = \"body\"\nshape = \"box\"\nsize_m = [2.0, 1.0, 1.0]\ncentre_m = [1.0, 0.0, 0.9]\nballast = true\n"
+    );
+    let s = study_with(
+        &format!(
+            "samples = 4\n[[vary]]\nadd_mass = {{ at_m = [-0.6, 0.0, 0.7], rear_wheels = true }}\n\
+             uniform = {{ min = 0.0, max = 500.0 }}\n[[vary]]\nkey = \"tractor:wheels.rear_track_m\"\n\
+             values = [1.6, 1.8]\n[[vary]]\nkey = \"option:heading_step_deg\"\nvalues = [5.0]\n{OUT}"
+        ),
+        &tractor,
+    )
+    .unwrap();
+    for i in 0..s.case_count() {
+        let case = s.case(i);
+        let (whole, scenario, options) = s.case_trees(&case).unwrap();
+        let (entries, scenario2, options2) = s.case_entries(&case).unwrap();
+        let keys: Vec<&String> = entries.keys().collect();
+        assert_eq!(keys, ["mass", "parts", "wheels"], "only what the edits touch");
+        let c = CaseInputs {
+            case: &case,
+            tractor_entries: entries,
+            base_tractor: s.base_tractor(),
+            scenario: scenario2,
+            options: options2,
+        };
+        assert_eq!(c.tractor(), whole, "case {i}");
+        assert_eq!((c.scenario, c.options), (scenario, options));
+    }
+    // An edit that a case refuses (a negative total mass): the same refusal.
+    let s = study("[[vary]]\nadd_mass = { at_m = [0.0, 0.0, 0.5] }\nvalues = [-1.0e7]\n[[output]]\npath = \"y\"\n");
+    let case = s.case(0);
+    assert_eq!(
+        s.case_entries(&case).unwrap_err().to_string(),
+        s.case_trees(&case).unwrap_err().to_string()
+    );
 }
