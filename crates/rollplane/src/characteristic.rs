@@ -80,6 +80,8 @@ pub struct Characteristic {
     f: Vec<f64>,
     /// Segment stiffnesses, N/m (segment j from `d[j]` to `d[j+1]`; the last continues).
     k: Vec<f64>,
+    /// Compression at zero force of each segment's line, `d[j] − f[j]/k[j]`, m.
+    f0: Vec<f64>,
     /// Per segment: plastic?
     plastic: Vec<bool>,
     /// Recovery stiffness, N/m.
@@ -111,6 +113,7 @@ impl Characteristic {
                 d: vec![0.0],
                 f: vec![0.0],
                 k: vec![f64::INFINITY],
+                f0: vec![0.0],
                 plastic: vec![false],
                 recovery: f64::INFINITY,
                 damping: 0.0,
@@ -126,10 +129,12 @@ impl Characteristic {
             d.push(p[0]);
             f.push(p[1]);
         }
+        let f0 = (0..k.len()).map(|j| d[j] - f[j] / k[j]).collect();
         Characteristic {
             d,
             f,
             k,
+            f0,
             plastic: s.plastic.clone(),
             recovery: s.recovery_stiffness,
             damping: s.damping,
@@ -167,6 +172,7 @@ impl Characteristic {
     }
 
     /// The data of a line for the given memory.
+    #[inline]
     pub fn line(&self, st: &CharacteristicState, line: Line) -> LineData {
         if self.rigid {
             return LineData {
@@ -203,7 +209,7 @@ impl Characteristic {
                 LineData {
                     lo,
                     hi,
-                    xi_f0: self.d[j] - self.f[j] / self.k[j],
+                    xi_f0: self.f0[j],
                     stiffness: self.k[j],
                 }
             }

@@ -87,7 +87,13 @@ impl FrictionLaw {
     /// the lag `dμ/ds = (μ_ss − μ)/L` over the rolled distance, integrated
     /// exactly for a steady value varying linearly over the step.
     pub fn next(&self, mu: f64, target_before: f64, v: f64, mu_max: f64, dt: f64) -> f64 {
-        let target = self.steady(v, mu_max);
+        self.next_towards(mu, target_before, self.steady(v, mu_max), v, dt)
+    }
+
+    /// [`FrictionLaw::next`] with the steady value at `v` already known
+    /// (`target = self.steady(v, mu_max)`), so that a caller that needs it
+    /// anyway does not evaluate the law twice.
+    pub fn next_towards(&self, mu: f64, target_before: f64, target: f64, v: f64, dt: f64) -> f64 {
         match *self {
             FrictionLaw::Sliding { .. } => target,
             FrictionLaw::TyreSlip {

@@ -436,6 +436,9 @@ pub(crate) struct ContactSolver<'a> {
     pub terrain: &'a TerrainProfile,
     pub soils: Vec<Characteristic>,
     pub forward_speed: f64,
+    /// Per point: how far it can move per radian of roll, plus a metre for
+    /// its deflection (`|base| + 1`), for the idle points' clearance bound.
+    pub reach: Vec<f64>,
 }
 
 /// Outcome of solving one point.
@@ -447,12 +450,15 @@ struct Solved {
     w: f64,
     fn_: f64,
     mu: f64,
+    /// Stiffnesses of the three lines (lateral, vertical, soil), N/m.
+    stiffness: [f64; 3],
     friction_limited: bool,
     bisection: bool,
 }
 
 /// The element data of one step: damped offset and flexibility of a characteristic's line.
-fn element(c: &Characteristic, st: &CharacteristicState, line: Line, xi_b: f64, dt: f64) -> (f64, f64, f64, f64) {
+#[inline]
+fn element(c: &Characteristic, st: &CharacteristicState, line: Line, xi_b: f64, dt: f64) -> (f64, f64, f64, f64, f64) {
     let l = c.line(st, line);
     let (off, flex) = c.damped(&l, xi_b, dt);
     // An unloaded damped element creeps back towards its line geometrically;
@@ -462,7 +468,7 @@ fn element(c: &Characteristic, st: &CharacteristicState, line: Line, xi_b: f64, 
     } else {
         off
     };
-    (off, flex, l.lo, l.hi)
+    (off, flex, l.lo, l.hi, l.stiffness)
 }
 
 /// Compression on a damped characteristic carrying compressive force `p`:
@@ -473,7 +479,7 @@ fn compression_for_force(c: &Characteristic, st: &CharacteristicState, xi_b: f64
     }
     let mut line = Line::Tension;
     loop {
-        let (off, flex, _lo, hi) = element(c, st, line, xi_b, dt);
+        let (off, flex, _lo, hi, _) = element(c, st, line, xi_b, dt);
         let xi = off + flex * p;
         if xi <= hi + LINE_TOLERANCE {
             return (line, xi);
@@ -492,6 +498,7 @@ impl<'a> ContactSolver<'a> {
             terrain,
             soils: terrain.soils.iter().map(|s| Characteristic::new(&s.normal)).collect(),
             forward_speed,
+            reach: model.points.iter().map(|p| p.base.norm() + 1.0).collect(),
         }
     }
 
@@ -537,26 +544,27 @@ impl<'a> ContactSolver<'a> {
         st: &mut PointState,
         now: &Frame,
         before: &Frame,
+        moved: (f64, f64),
         velocity: &Vector2<f64>,
         omega: f64,
         dt: f64,
         time: f64,
         diagnostics: &mut [usize; 4],
-    ) -> Result<(), RollPlaneError> {
+    ) -> Result<bool, RollPlaneError> {
+        // An idle point far from the ground stays idle: its clearance can only
+        // have shrunk by the distance it moved (a cheap bound, no terrain search:
+        // the CoG's displacement and the roll's, both of the step, computed
+        // once per step). Its position is not stored (`Run::position`).
+        if st.idle {
+            st.clearance -= moved.0 + moved.1 * self.reach[i];
+            if st.clearance > IDLE_MARGIN {
+                return Ok(false);
+            }
+        }
         let p = &self.model.points[i];
         let (ea, eb) = (now.ea, now.eb);
         let base = p.base;
         let estimate = now.ground(&(base + Self::delta(p, st.xi)));
-        // An idle point far from the ground stays idle: its clearance can only
-        // have shrunk by the distance it moved (a cheap bound, no terrain search).
-        if st.idle {
-            let moved = (now.g - before.g).norm() + (now.theta - before.theta).abs() * (base.norm() + 1.0);
-            st.clearance -= moved;
-            if st.clearance > IDLE_MARGIN {
-                st.position = estimate;
-                return Ok(());
-            }
-        }
         let loc = self.terrain.locate(&estimate);
         let soil_c = &self.soils[loc.soil];
         // Old values for the work increments (Chisholm 1979, Appendix A(h): the previous
@@ -597,7 +605,7 @@ impl<'a> ContactSolver<'a> {
                 _ => target,
             }
         } else {
-            law.next(st.mu, st.mu_target, v_slide, mu_max, dt)
+            law.next_towards(st.mu, st.mu_target, target, v_slide, dt)
         };
         st.mu_target = target;
         // Friction acts on the body like a damper of F_n·dμ/dv; beyond
@@ -633,16 +641,11 @@ impl<'a> ContactSolver<'a> {
         // A contact stiffer than the step resolves (ω h > 0.5 for the normal
         // stiffness on the body's effective mass at the point) is counted.
         if sol.fn_ > 0.0 && dt < 1.0 {
-            let flex = |c: &Characteristic, cs: &CharacteristicState, l: Line| {
-                if c.rigid {
-                    0.0
-                } else {
-                    1.0 / c.line(cs, l).stiffness
-                }
-            };
-            let d = na * na * flex(&p.lateral, &st.lat, sol.la)
-                + nb * nb * flex(&p.vertical, &st.vert, sol.lb)
-                + flex(soil_c, &st.soil, sol.ls);
+            // The stiffnesses of the lines the solve ended on (before the commit).
+            let flex = |c: &Characteristic, k: f64| if c.rigid { 0.0 } else { 1.0 / k };
+            let d = na * na * flex(&p.lateral, sol.stiffness[0])
+                + nb * nb * flex(&p.vertical, sol.stiffness[1])
+                + flex(soil_c, sol.stiffness[2]);
             let q = roll_moment(&r_est, &n);
             let m_n = 1.0 / (1.0 / self.model.mass + q * q / self.model.roll_inertia);
             if d > 0.0 && dt * dt > 0.25 * m_n * d {
@@ -705,7 +708,7 @@ impl<'a> ContactSolver<'a> {
             && at_rest(&p.vertical, &st.vert, st.xi[1])
             && loc.distance > 0.0;
         st.clearance = loc.distance;
-        Ok(())
+        Ok(true)
     }
 
     /// The line iteration of Chisholm 1979, Figs 5 and 7: solve eq 14 with the
@@ -731,10 +734,14 @@ impl<'a> ContactSolver<'a> {
         let mut ls = st.soil.line;
         let mut mu = mu_in;
         let mut friction_limited = false;
+        // Each element's line data, recomputed only where the line changed.
+        let mut ea = element(&p.lateral, &st.lat, la, xi_b[0], dt);
+        let mut eb = element(&p.vertical, &st.vert, lb, xi_b[1], dt);
+        let mut es = element(soil, &st.soil, ls, w_b, dt);
         for _ in 0..MAX_LINE_ITERATIONS {
-            let (offa, ka, loa, hia) = element(&p.lateral, &st.lat, la, xi_b[0], dt);
-            let (offb, kb, lob, hib) = element(&p.vertical, &st.vert, lb, xi_b[1], dt);
-            let (offs, ks, los, his) = element(soil, &st.soil, ls, w_b, dt);
+            let (offa, ka, loa, hia, _) = ea;
+            let (offb, kb, lob, hib, _) = eb;
+            let (offs, ks, los, his, _) = es;
             let d0 = ka * na * na + kb * nb * nb + ks;
             if d0 <= 0.0 {
                 return None;
@@ -757,6 +764,7 @@ impl<'a> ContactSolver<'a> {
             let xa = offa + ka * pa;
             let xb = offb + kb * pb;
             let xs = if fn_ > 0.0 { offs + ks * fn_ } else { st.soil.xi_set };
+            let lines = [la, lb, ls];
             let mut settled = true;
             if !p.lateral.rigid {
                 if xa > hia + LINE_TOLERANCE {
@@ -806,9 +814,19 @@ impl<'a> ContactSolver<'a> {
                     w: xs,
                     fn_,
                     mu,
+                    stiffness: [ea.4, eb.4, es.4],
                     friction_limited,
                     bisection: false,
                 });
+            }
+            if la != lines[0] {
+                ea = element(&p.lateral, &st.lat, la, xi_b[0], dt);
+            }
+            if lb != lines[1] {
+                eb = element(&p.vertical, &st.vert, lb, xi_b[1], dt);
+            }
+            if ls != lines[2] {
+                es = element(soil, &st.soil, ls, w_b, dt);
             }
         }
         // Bisection on the normal force with each element's exact inverse
@@ -820,6 +838,13 @@ impl<'a> ContactSolver<'a> {
             let (ls, xs) = compression_for_force(soil, &st.soil, w_b, dt, fn_);
             (gap0 + na * sa * xa + nb * sb * xb + xs, la, lb, ls, xa, xb, xs)
         };
+        let stiffness = |g: &(f64, Line, Line, Line, f64, f64, f64), ls: Line| {
+            [
+                p.lateral.line(&st.lat, g.1).stiffness,
+                p.vertical.line(&st.vert, g.2).stiffness,
+                soil.line(&st.soil, ls).stiffness,
+            ]
+        };
         let g0 = gap(0.0);
         if g0.0 >= 0.0 {
             return Some(Solved {
@@ -830,6 +855,7 @@ impl<'a> ContactSolver<'a> {
                 w: st.soil.xi_set,
                 fn_: 0.0,
                 mu,
+                stiffness: stiffness(&g0, st.soil.line),
                 friction_limited,
                 bisection: true,
             });
@@ -859,6 +885,7 @@ impl<'a> ContactSolver<'a> {
             w: g.6,
             fn_: hi,
             mu,
+            stiffness: stiffness(&g, g.3),
             friction_limited,
             bisection: true,
         })
@@ -895,6 +922,10 @@ struct Run<'a> {
     diagnostics: [usize; 4],
     /// The pose of the last solution with its axes (saves a sin/cos per step).
     last: Option<Frame>,
+    /// Some point was solved since `works` was last summed.
+    work_changed: bool,
+    /// The last `(absorbed, rops_work)`.
+    works: (f64, f64),
 }
 
 impl Run<'_> {
@@ -915,10 +946,13 @@ impl Run<'_> {
         let omega = y[5];
         let mut f = Vector2::zeros();
         let mut moment = 0.0;
+        let moved = ((now.g - before.g).norm(), (now.theta - before.theta).abs());
         for i in 0..self.points.len() {
             let st = &mut self.points[i];
-            self.solver
-                .solve_point(i, st, &now, &before, &v, omega, dt, time, &mut self.diagnostics)?;
+            let solved =
+                self.solver
+                    .solve_point(i, st, &now, &before, moved, &v, omega, dt, time, &mut self.diagnostics)?;
+            self.work_changed |= solved;
             if st.fn_ > 0.0 {
                 f += st.force;
                 moment += roll_moment(&(st.position - pose.g), &st.force);
@@ -947,11 +981,42 @@ impl Run<'_> {
             absorbed,
             error,
             rops_energy: rops,
-            point_position: self.points.iter().map(|s| [s.position.x, s.position.y]).collect(),
+            point_position: (0..self.points.len())
+                .map(|i| {
+                    let q = self.position(i);
+                    [q.x, q.y]
+                })
+                .collect(),
             point_force: self.points.iter().map(|s| [s.force.x, s.force.y]).collect(),
             compression: self.points.iter().map(|s| s.xi).collect(),
             compressive_force: self.points.iter().map(|s| s.p).collect(),
         }
+    }
+
+    /// Ground position of point `i` at the last solution: what `solve_point`
+    /// stores for a point it solves, the same expression for an idle one
+    /// (whose position it does not store).
+    fn position(&self, i: usize) -> Vector2<f64> {
+        let st = &self.points[i];
+        if !st.idle {
+            return st.position;
+        }
+        let p = &self.solver.model.points[i];
+        match &self.last {
+            Some(now) => now.ground(&(p.base + ContactSolver::delta(p, st.xi))),
+            None => st.position,
+        }
+    }
+
+    /// Work absorbed at all contacts, J, and the ROPS structural work, J:
+    /// summed again only after a step in which some point was solved (an
+    /// idle point's work does not change), in the same order.
+    fn works(&mut self) -> (f64, f64) {
+        if self.work_changed {
+            self.work_changed = false;
+            self.works = (self.absorbed(), self.rops_work());
+        }
+        self.works
     }
 
     fn absorbed(&self) -> f64 {
@@ -1077,6 +1142,8 @@ pub fn simulate(
         settings: *settings,
         diagnostics: [0; 4],
         last: None,
+        work_changed: true,
+        works: (0.0, 0.0),
     };
     let mut stepper = Stepper::start(&mut run, model, terrain, initial)?;
     let audit = EnergyAudit::new(model, settings.gravity, terrain.lowest(), &stepper, run.absorbed());
@@ -1098,7 +1165,7 @@ pub fn simulate(
         stepper.advance(&mut run, h)?;
         course.contacts(&run, stepper.t);
         course.half_rolls(stepper.y[2], theta_old, stepper.t, h);
-        course.audit(&run, &audit, &stepper)?;
+        course.audit(&mut run, &audit, &stepper)?;
         if course.at_rest(settings, &stepper) {
             end = ImpactEndReason::Rest;
             break;
@@ -1307,7 +1374,7 @@ impl Course {
 
     /// The energy balance after a step (an error where the state diverges),
     /// the ROPS work, and the sample when one is due.
-    fn audit(&mut self, run: &Run, audit: &EnergyAudit, s: &Stepper) -> Result<(), RollPlaneError> {
+    fn audit(&mut self, run: &mut Run, audit: &EnergyAudit, s: &Stepper) -> Result<(), RollPlaneError> {
         let e = audit.energies(s);
         if e.0 > audit.kinetic_bound {
             return Err(RollPlaneError::Numerical {
@@ -1319,10 +1386,9 @@ impl Course {
                 ),
             });
         }
-        let absorbed = run.absorbed();
+        let (absorbed, rops) = run.works();
         let error = e.0 + e.1 + absorbed - audit.initial;
         self.max_error = self.max_error.max(error.abs());
-        let rops = run.rops_work();
         self.rops_max = self.rops_max.max(rops);
         if let Some(dt) = run.settings.output_interval {
             if s.t >= self.next_output - 1e-12 {

@@ -658,7 +658,16 @@ impl TerrainProfile {
             if reach >= far {
                 return self.choose(0..self.primitives.len(), p, f64::INFINITY);
             }
-            if let Some(loc) = self.choose_near(p, reach) {
+            // A profile of one index block (the presets: five pieces) is
+            // scanned: the index passes over only pieces that cannot change
+            // the choice, so the scan within the reach chooses the same piece,
+            // and without the index's bookkeeping it costs a third.
+            let near = if self.primitives.len() <= BLOCK {
+                self.choose_within(0..self.primitives.len(), p, reach)
+            } else {
+                self.choose_near(p, reach)
+            };
+            if let Some(loc) = near {
                 return loc;
             }
             reach *= 4.0;
@@ -788,24 +797,26 @@ impl TerrainProfile {
     }
 
     fn choose_within(&self, pieces: impl Iterator<Item = usize>, p: &Vector2<f64>, reach: f64) -> Option<Location> {
-        let mut inside: Option<Location> = None;
-        let mut outside: Option<Location> = None;
+        // The choice is made on the distances; only the chosen piece's
+        // location is built (`piece_distance` is its arithmetic).
+        let mut inside: Option<(f64, usize)> = None;
+        let mut outside: Option<(f64, usize)> = None;
         for i in pieces {
-            let Some(loc) = self.piece_location(i, p) else {
+            let Some(d) = self.piece_distance(i, p) else {
                 continue;
             };
-            if loc.distance.abs() > reach {
+            if d.abs() > reach {
                 continue;
             }
-            if loc.distance <= 0.0 {
-                if inside.is_none_or(|b| loc.distance > b.distance) {
-                    inside = Some(loc);
+            if d <= 0.0 {
+                if inside.is_none_or(|b| d > b.0) {
+                    inside = Some((d, i));
                 }
-            } else if outside.is_none_or(|b| loc.distance < b.distance) {
-                outside = Some(loc);
+            } else if outside.is_none_or(|b| d < b.0) {
+                outside = Some((d, i));
             }
         }
-        inside.or(outside)
+        inside.or(outside).and_then(|(_, i)| self.piece_location(i, p))
     }
 
     /// The point's location relative to piece `i`, if the piece covers it.
@@ -857,6 +868,38 @@ impl TerrainProfile {
                     t: Vector2::new(n.y, -n.x),
                     soil,
                 })
+            }
+        }
+    }
+
+    /// The signed distance of `piece_location(i, p)`, by the same
+    /// operations (so the same value), without the rest of the location.
+    #[inline]
+    fn piece_distance(&self, i: usize, p: &Vector2<f64>) -> Option<f64> {
+        match self.primitives[i] {
+            Primitive::Line { a, t, n, lo, hi, .. } => {
+                let r = p - a;
+                let u = r.dot(&t);
+                if u < lo || u > hi {
+                    return None;
+                }
+                Some(r.dot(&n))
+            }
+            Primitive::Arc {
+                c, r, d1, d2, convex, ..
+            } => {
+                let q = p - c;
+                let len = q.norm();
+                if len < 1e-12 {
+                    return None;
+                }
+                let dq = q / len;
+                let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
+                let s12 = cr(&d1, &d2);
+                if cr(&d1, &dq) * s12 < 0.0 || cr(&dq, &d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
+                    return None;
+                }
+                Some(if convex { len - r } else { r - len })
             }
         }
     }
