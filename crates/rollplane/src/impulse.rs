@@ -180,6 +180,79 @@ struct Body {
     omega: f64,
 }
 
+/// Distance from the ground beyond which a vertex need not be located, m:
+/// far above the impact loop's 1 µm and the bisection's 1 nm, and above the
+/// round-off of the distances (about 1e-14 m).
+const CLEAR: f64 = 1e-3;
+
+/// The vertices at one pose of the body: their ground positions (one sin/cos
+/// for all) and the locations of those that may be near the ground.
+///
+/// A vertex is located unless it is certainly more than [`CLEAR`] from the
+/// ground: its distance there, less how far it has moved since (exactly,
+/// from the two positions), exceeds `CLEAR`. That bound is the one the
+/// force–deflection model's idle points use (the located distance of a
+/// point in the air is its distance to the surface, which changes no faster
+/// than the point moves). Every decision of the model reads only distances
+/// below 1 µm, so it is the same as with every vertex located. Kept by the
+/// run and reused while the pose is unchanged (an impact changes only the
+/// velocities).
+struct Survey {
+    /// The pose surveyed (`None`: none yet).
+    pose: Option<(Vector2<f64>, f64)>,
+    /// Ground positions of the vertices at it.
+    pos: Vec<Vector2<f64>>,
+    /// Their locations; `None` for a vertex farther than [`CLEAR`] from the ground.
+    loc: Vec<Option<Location>>,
+    /// Per vertex: where it was last located and its distance there.
+    reference: Vec<(Vector2<f64>, f64)>,
+}
+
+impl Survey {
+    fn new(n: usize) -> Survey {
+        Survey {
+            pose: None,
+            pos: vec![Vector2::zeros(); n],
+            loc: vec![None; n],
+            reference: vec![(Vector2::zeros(), f64::NEG_INFINITY); n],
+        }
+    }
+
+    /// Survey the vertices at `b`'s pose (nothing to do if it is the last one).
+    fn at(&mut self, sim: &Sim, b: &Body) {
+        if self.pose == Some((b.g, b.theta)) {
+            return;
+        }
+        self.pose = Some((b.g, b.theta));
+        let axes = body_axes(b.theta);
+        for k in 0..self.pos.len() {
+            let p = sim.world_in(&b.g, &axes, k);
+            self.pos[k] = p;
+            let (q, d) = self.reference[k];
+            self.loc[k] = if d - (p - q).norm() > CLEAR {
+                None
+            } else {
+                let l = sim.terrain.locate(&p);
+                self.reference[k] = (p, l.distance);
+                Some(l)
+            };
+        }
+    }
+
+    /// The location of vertex `k` at the surveyed pose, located now if the
+    /// survey passed over it.
+    fn location(&mut self, sim: &Sim, k: usize) -> Location {
+        match self.loc[k] {
+            Some(l) => l,
+            None => {
+                let l = sim.terrain.locate(&self.pos[k]);
+                self.loc[k] = Some(l);
+                l
+            }
+        }
+    }
+}
+
 struct Sim<'a> {
     model: &'a RollPlaneModel,
     terrain: &'a TerrainProfile,
@@ -191,9 +264,13 @@ struct Sim<'a> {
 
 impl Sim<'_> {
     fn world(&self, b: &Body, k: usize) -> Vector2<f64> {
-        let (ea, eb) = body_axes(b.theta);
+        self.world_in(&b.g, &body_axes(b.theta), k)
+    }
+
+    /// [`Sim::world`] with the body axes already computed (the same operations).
+    fn world_in(&self, g: &Vector2<f64>, axes: &(Vector2<f64>, Vector2<f64>), k: usize) -> Vector2<f64> {
         let p = self.vertices[k].1;
-        b.g + ea * p.x + eb * p.y
+        g + axes.0 * p.x + axes.1 * p.y
     }
 
     fn mu(&self, k: usize, soil: usize) -> f64 {
@@ -206,22 +283,57 @@ impl Sim<'_> {
 
     /// Accelerations `(a_G, α)` and the reaction `(R_n, R_t)` in a mode.
     fn accel(&self, b: &Body, mode: Mode) -> (Vector2<f64>, f64, f64, f64) {
+        match mode {
+            Mode::Flight => (Vector2::new(0.0, -self.g), 0.0, 0.0, 0.0),
+            Mode::Contact { v, .. } => {
+                let p = self.world(b, v);
+                self.accel_on(b, mode, &p, &self.terrain.locate(&p))
+            }
+        }
+    }
+
+    /// The reaction of a sticking contact at offset `r` from the CoG: the
+    /// point does not accelerate, `K R = −(g − ω² r)`.
+    fn sticking_reaction(&self, b: &Body, r: &Vector2<f64>) -> Vector2<f64> {
+        let (m, i) = (self.model.mass, self.model.roll_inertia);
+        let grav = Vector2::new(0.0, -self.g);
+        let free = grav - r * (b.omega * b.omega);
+        compliance(m, i, r)
+            .try_inverse()
+            .map(|ki| -(ki * free))
+            .unwrap_or_else(Vector2::zeros)
+    }
+
+    /// The accelerations alone, for the Runge–Kutta stages: a sticking
+    /// contact's reaction does not depend on the surface's direction, so
+    /// the contact vertex is not located (the same values as [`Sim::accel`]).
+    fn rates(&self, b: &Body, mode: Mode) -> (Vector2<f64>, f64) {
+        match mode {
+            Mode::Contact { v, slide } if slide == 0.0 => {
+                let (m, i) = (self.model.mass, self.model.roll_inertia);
+                let r = self.world(b, v) - b.g;
+                let react = self.sticking_reaction(b, &r);
+                (react / m + Vector2::new(0.0, -self.g), roll_moment(&r, &react) / i)
+            }
+            _ => {
+                let (a, al, _, _) = self.accel(b, mode);
+                (a, al)
+            }
+        }
+    }
+
+    /// [`Sim::accel`] in a contact mode with the contact vertex's ground
+    /// position `p` and its location `s` known.
+    fn accel_on(&self, b: &Body, mode: Mode, p: &Vector2<f64>, s: &Location) -> (Vector2<f64>, f64, f64, f64) {
         let (m, i) = (self.model.mass, self.model.roll_inertia);
         let grav = Vector2::new(0.0, -self.g);
         match mode {
             Mode::Flight => (grav, 0.0, 0.0, 0.0),
-            Mode::Contact { v, slide } => {
-                let p = self.world(b, v);
-                let s = self.terrain.locate(&p);
+            Mode::Contact { slide, .. } => {
                 let r = p - b.g;
                 let (n, t) = (s.n, s.t);
                 let react = if slide == 0.0 {
-                    // The point does not accelerate: K R = −(g − ω² r).
-                    let free = grav - r * (b.omega * b.omega);
-                    compliance(m, i, &r)
-                        .try_inverse()
-                        .map(|ki| -(ki * free))
-                        .unwrap_or_else(Vector2::zeros)
+                    self.sticking_reaction(b, &r)
                 } else {
                     let c = n + t * slide;
                     let tc = roll_moment(&r, &c);
@@ -241,7 +353,7 @@ impl Sim<'_> {
 
     fn rk4(&self, b: &Body, mode: Mode, h: f64) -> Body {
         let d = |x: &Body| {
-            let (a, al, _, _) = self.accel(x, mode);
+            let (a, al) = self.rates(x, mode);
             (x.v, x.omega, a, al)
         };
         let add = |x: &Body, k: &(Vector2<f64>, f64, Vector2<f64>, f64), s: f64| Body {
@@ -263,14 +375,17 @@ impl Sim<'_> {
     }
 
     /// Deepest penetration among the vertices other than the contact vertex
-    /// (which is held on the surface): `(vertex, distance)`.
-    fn deepest(&self, b: &Body, mode: Mode, ignore: &[bool]) -> Option<(usize, f64)> {
+    /// (which is held on the surface): `(vertex, distance)`. A vertex the
+    /// survey finds clear of the ground is not in it.
+    fn deepest(&self, survey: &mut Survey, b: &Body, mode: Mode, ignore: &[bool]) -> Option<(usize, f64)> {
+        survey.at(self, b);
         let mut best: Option<(usize, f64)> = None;
         for (k, &skip) in ignore.iter().enumerate() {
             if skip || matches!(mode, Mode::Contact { v, .. } if v == k) {
                 continue;
             }
-            let d = self.terrain.distance(&self.world(b, k));
+            let Some(l) = &survey.loc[k] else { continue };
+            let d = l.distance;
             if d < 0.0 && best.is_none_or(|b| d < b.1) {
                 best = Some((k, d));
             }
@@ -281,7 +396,9 @@ impl Sim<'_> {
     /// Keep the contact vertex on its segment (and in place when sticking).
     fn project(&self, b: &mut Body, mode: Mode, anchor: &Vector2<f64>) {
         if let Mode::Contact { v, slide } = mode {
-            let p = self.world(b, v);
+            // The roll is not changed here: one set of body axes serves both positions.
+            let axes = body_axes(b.theta);
+            let p = self.world_in(&b.g, &axes, v);
             let s = self.terrain.locate(&p);
             b.g -= s.n * s.distance;
             if slide == 0.0 {
@@ -290,7 +407,7 @@ impl Sim<'_> {
             // Remove the point's normal (and, sticking, tangential) velocity by
             // an impulse through it: the correction of least kinetic energy, so
             // that the drift correction does not feed the energy balance.
-            let r = self.world(b, v) - b.g;
+            let r = self.world_in(&b.g, &axes, v) - b.g;
             let vp = point_velocity(&b.v, b.omega, &r);
             let k = compliance(self.model.mass, self.model.roll_inertia, &r);
             let j = if slide == 0.0 {
@@ -311,24 +428,30 @@ impl Sim<'_> {
         self.model.mass * self.g * (b.g.y - self.datum)
     }
 
-    /// The vertices on the ground (within 1 µm), with where they touch, into `out`.
-    fn touching(&self, b: &Body, out: &mut Vec<(usize, Location)>) {
+    /// The vertices on the ground (within 1 µm), with where they touch, into
+    /// `out` (a vertex the survey finds clear of the ground is not).
+    fn touching(&self, survey: &mut Survey, b: &Body, out: &mut Vec<(usize, Location)>) {
+        survey.at(self, b);
         out.clear();
-        out.extend((0..self.vertices.len()).filter_map(|k| {
-            let loc = self.terrain.locate(&self.world(b, k));
-            (loc.distance <= 1e-6).then_some((k, loc))
-        }));
+        out.extend(
+            survey
+                .loc
+                .iter()
+                .enumerate()
+                .filter_map(|(k, l)| l.filter(|l| l.distance <= 1e-6).map(|l| (k, l))),
+        );
     }
 
     /// Power of the friction force of a sliding contact (positive when it
     /// takes energy out) and the vertex it acts at.
-    fn friction_power(&self, b: &Body, mode: Mode) -> (f64, usize) {
+    fn friction_power(&self, survey: &mut Survey, b: &Body, mode: Mode) -> (f64, usize) {
         if let Mode::Contact { v, slide } = mode {
             if slide != 0.0 {
-                let (_, _, rn, rt) = self.accel(b, mode);
-                let p = self.world(b, v);
+                survey.at(self, b);
+                let (p, s) = (survey.pos[v], survey.location(self, v));
+                let (_, _, rn, rt) = self.accel_on(b, mode, &p, &s);
                 let r = p - b.g;
-                let vt = point_velocity(&b.v, b.omega, &r).dot(&self.terrain.locate(&p).t);
+                let vt = point_velocity(&b.v, b.omega, &r).dot(&s.t);
                 return (-rt * vt * f64::from(rn > 0.0), v);
             }
         }
@@ -351,12 +474,16 @@ impl Sim<'_> {
     /// `still` is a buffer (the vertices among them that do not separate).
     fn choose_mode(
         &self,
+        survey: &Survey,
         b: &Body,
         touching: &[(usize, Location)],
         still: &mut Vec<(usize, Location)>,
     ) -> Option<Mode> {
+        // The vertices' positions are the survey's (taken at `b`'s pose), their
+        // locations the touching list's: what `world` and `locate` give there.
+        let pos = &survey.pos;
         let sep = |k: usize, l: &Location| {
-            let r = self.world(b, k) - b.g;
+            let r = pos[k] - b.g;
             point_velocity(&b.v, b.omega, &r).dot(&l.n)
         };
         still.clear();
@@ -373,7 +500,7 @@ impl Sim<'_> {
                         return true;
                     }
                 }
-                let r = self.world(b, j) - b.g;
+                let r = pos[j] - b.g;
                 let ap = a + Vector2::new(al * r.y, -al * r.x) - r * (b.omega * b.omega);
                 ap.dot(&l.n) >= -1e-9
             })
@@ -386,7 +513,7 @@ impl Sim<'_> {
         for (k, l) in still {
             let k = *k;
             let stick = Mode::Contact { v: k, slide: 0.0 };
-            let (a, al, rn, rt) = self.accel(b, stick);
+            let (a, al, rn, rt) = self.accel_on(b, stick, &pos[k], l);
             if rn < 0.0 {
                 continue;
             }
@@ -398,13 +525,13 @@ impl Sim<'_> {
                     v: k,
                     slide: mu * rt.signum(),
                 };
-                let (_, _, rn2, _) = self.accel(b, m);
+                let (_, _, rn2, _) = self.accel_on(b, m, &pos[k], l);
                 if rn2 < 0.0 {
                     continue;
                 }
                 m
             };
-            let (a2, al2, _, _) = self.accel(b, mode);
+            let (a2, al2, _, _) = self.accel_on(b, mode, &pos[k], l);
             let _ = (a, al);
             if ok_others(mode, a2, al2) {
                 return Some(mode);
@@ -504,6 +631,8 @@ struct Run {
     touching: Vec<(usize, Location)>,
     still: Vec<(usize, Location)>,
     ignore: Vec<bool>,
+    /// The vertices at the last pose looked at.
+    survey: Survey,
 }
 
 impl Run {
@@ -518,10 +647,13 @@ impl Run {
         // Buffers of every step's touching vertices (sized for all of them: no allocation after this).
         let n = sim.vertices.len();
         let (mut touching, mut still) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        sim.touching(&b, &mut touching);
-        let mode = sim.choose_mode(&b, &touching, &mut still).unwrap_or(Mode::Flight);
+        let mut survey = Survey::new(n);
+        sim.touching(&mut survey, &b, &mut touching);
+        let mode = sim
+            .choose_mode(&survey, &b, &touching, &mut still)
+            .unwrap_or(Mode::Flight);
         if let Mode::Contact { v, .. } = mode {
-            anchor = sim.world(&b, v);
+            anchor = survey.pos[v];
         }
         let mut run = Run {
             b,
@@ -547,6 +679,7 @@ impl Run {
             touching,
             still,
             ignore: vec![false; n],
+            survey,
         };
         if let Some(dt) = settings.output_interval {
             run.samples.push(sim.sample(0.0, &b, 0.0));
@@ -560,7 +693,7 @@ impl Run {
     /// Returns the body, the step taken and the projection's work (the
     /// energy it took out).
     fn step_to_first_contact(&mut self, sim: &Sim, h: f64) -> (Body, f64, f64) {
-        let (saved, mode, anchor) = (self.b, self.mode, &self.anchor);
+        let (saved, mode, anchor) = (self.b, self.mode, &self.anchor.clone());
         let projected = |step: f64| {
             let mut nb = sim.rk4(&saved, mode, step);
             let mut work = sim.kinetic(&nb) + sim.potential(&nb);
@@ -571,11 +704,12 @@ impl Run {
         let (nb, work) = projected(h);
         // Points already in the ground at the start of the step (within the
         // contact tolerance) are the impact loop's business, not the bisection's.
-        for (k, skip) in self.ignore.iter_mut().enumerate() {
-            *skip = sim.terrain.distance(&sim.world(&saved, k)) < -1e-9;
+        self.survey.at(sim, &saved);
+        for (skip, l) in self.ignore.iter_mut().zip(&self.survey.loc) {
+            *skip = l.is_some_and(|l| l.distance < -1e-9);
         }
         let ignore = &self.ignore;
-        match sim.deepest(&nb, mode, ignore) {
+        match sim.deepest(&mut self.survey, &nb, mode, ignore) {
             Some((_, d)) if d < -1e-7 => {
                 let (mut lo, mut hi) = (0.0, h);
                 // 30 halvings locate the contact to 0.5 ms / 2³⁰, below a nanosecond.
@@ -583,7 +717,7 @@ impl Run {
                     let mid = 0.5 * (lo + hi);
                     let mut trial = sim.rk4(&saved, mode, mid);
                     sim.project(&mut trial, mode, anchor);
-                    match sim.deepest(&trial, mode, ignore) {
+                    match sim.deepest(&mut self.survey, &trial, mode, ignore) {
                         Some((_, d)) if d < -1e-9 => hi = mid,
                         _ => lo = mid,
                     }
@@ -607,7 +741,7 @@ impl Run {
                 self.projection_total += projection_work;
             }
         }
-        let (pw, fv) = sim.friction_power(nb, self.mode);
+        let (pw, fv) = sim.friction_power(&mut self.survey, nb, self.mode);
         let dw = 0.5 * (pw + self.friction_power_prev) * step;
         if dw != 0.0 {
             self.point_energy[sim.vertices[fv].0] += dw;
@@ -639,11 +773,11 @@ impl Run {
         let mut touching = std::mem::take(&mut self.touching);
         for _ in 0..32 {
             let b = &mut self.b;
-            sim.touching(b, &mut touching);
+            sim.touching(&mut self.survey, b, &mut touching);
             let mut struck = None;
             let mut worst = -1e-6;
             for (k, l) in &touching {
-                let r = sim.world(b, *k) - b.g;
+                let r = self.survey.pos[*k] - b.g;
                 let vn = point_velocity(&b.v, b.omega, &r).dot(&l.n);
                 if vn < worst {
                     worst = vn;
@@ -652,7 +786,7 @@ impl Run {
             }
             let Some((k, s)) = struck else { break };
             any_impact = true;
-            let r = sim.world(b, k) - b.g;
+            let r = self.survey.pos[k] - b.g;
             let ke = sim.kinetic(b);
             let before = ([b.v.x, b.v.y], b.omega);
             let (v, w, j) = impulse_at(
@@ -707,14 +841,13 @@ impl Run {
     fn choose_motion(&mut self, sim: &Sim, any_impact: bool) {
         let mut touching = std::mem::take(&mut self.touching);
         let b = &self.b;
-        sim.touching(b, &mut touching);
+        sim.touching(&mut self.survey, b, &mut touching);
         let need_choice = any_impact || {
             match self.mode {
                 Mode::Flight => false,
                 Mode::Contact { v, slide } => {
-                    let (_, _, rn, rt) = sim.accel(b, self.mode);
-                    let p = sim.world(b, v);
-                    let s = sim.terrain.locate(&p);
+                    let (p, s) = (self.survey.pos[v], self.survey.location(sim, v));
+                    let (_, _, rn, rt) = sim.accel_on(b, self.mode, &p, &s);
                     let r = p - b.g;
                     let vt = point_velocity(&b.v, b.omega, &r).dot(&s.t);
                     rn < 0.0
@@ -729,7 +862,7 @@ impl Run {
         }
         let old = self.mode;
         let mut still = std::mem::take(&mut self.still);
-        match sim.choose_mode(b, &touching, &mut still) {
+        match sim.choose_mode(&self.survey, b, &touching, &mut still) {
             Some(m) => self.mode = m,
             None => self.stop_on(sim, &touching),
         }
@@ -737,10 +870,10 @@ impl Run {
         self.still = still;
         if let Mode::Contact { v, slide, .. } = self.mode {
             if old != self.mode || slide == 0.0 {
-                self.anchor = sim.world(&self.b, v);
+                self.anchor = self.survey.pos[v];
             }
         }
-        self.friction_power_prev = sim.friction_power(&self.b, self.mode).0;
+        self.friction_power_prev = sim.friction_power(&mut self.survey, &self.b, self.mode).0;
     }
 
     /// Supported on two or more points with nothing to move it: rest.
