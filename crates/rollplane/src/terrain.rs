@@ -645,6 +645,12 @@ impl TerrainProfile {
     /// search and the pieces within the reach, O(log n) per point instead of
     /// a scan of every piece.
     pub fn locate(&self, p: &Vector2<f64>) -> Location {
+        self.locate_with(p, self.primitives.len() <= BLOCK)
+    }
+
+    /// [`TerrainProfile::locate`], the pieces near the point found by a scan
+    /// of all (`scan`) or through the index.
+    fn locate_with(&self, p: &Vector2<f64>, scan: bool) -> Location {
         if !(p.x.is_finite() && p.y.is_finite()) {
             return self.choose(0..self.primitives.len(), p, f64::INFINITY);
         }
@@ -662,7 +668,7 @@ impl TerrainProfile {
             // scanned: the index passes over only pieces that cannot change
             // the choice, so the scan within the reach chooses the same piece,
             // and without the index's bookkeeping it costs a third.
-            let near = if self.primitives.len() <= BLOCK {
+            let near = if scan {
                 self.choose_within(0..self.primitives.len(), p, reach)
             } else {
                 self.choose_near(p, reach)
@@ -802,7 +808,7 @@ impl TerrainProfile {
         let mut inside: Option<(f64, usize)> = None;
         let mut outside: Option<(f64, usize)> = None;
         for i in pieces {
-            let Some(d) = self.piece_distance(i, p) else {
+            let Some(d) = self.piece_distance(i, p, reach) else {
                 continue;
             };
             if d.abs() > reach {
@@ -873,9 +879,12 @@ impl TerrainProfile {
     }
 
     /// The signed distance of `piece_location(i, p)`, by the same
-    /// operations (so the same value), without the rest of the location.
+    /// operations (so the same value), without the rest of the location;
+    /// `None` too for an arc whose circle is certainly farther than `reach`
+    /// from `p` (its distance would exceed the reach: the margin of 1e-9
+    /// covers the rounding of the square root), before its square root.
     #[inline]
-    fn piece_distance(&self, i: usize, p: &Vector2<f64>) -> Option<f64> {
+    fn piece_distance(&self, i: usize, p: &Vector2<f64>, reach: f64) -> Option<f64> {
         match self.primitives[i] {
             Primitive::Line { a, t, n, lo, hi, .. } => {
                 let r = p - a;
@@ -889,6 +898,10 @@ impl TerrainProfile {
                 c, r, d1, d2, convex, ..
             } => {
                 let q = p - c;
+                let out = (r + reach) * (1.0 + 1e-9);
+                if q.norm_squared() > out * out {
+                    return None;
+                }
                 let len = q.norm();
                 if len < 1e-12 {
                     return None;
@@ -1008,6 +1021,121 @@ mod tests {
         for k in 0..400 {
             let p = Vector2::new(-4.0 + 0.02 * f64::from(k), 3.5 - 0.01 * f64::from(k));
             assert_eq!(bank.locate(&p), bank.locate_by_scan(&p), "at {p:?}");
+        }
+    }
+
+    /// The preset profiles and a valley-and-ridge profile, each of one
+    /// index block (the scan's case).
+    fn small_profiles() -> Vec<TerrainProfile> {
+        let mut v = Vec::new();
+        for (h, face, top, lower) in [
+            (3.0, 20.0, 0.0, 0.0),
+            (2.0, 0.0, 5.0, 0.0),
+            (4.0, 40.0, -10.0, 8.0),
+            (1.5, 80.0, 20.0, -15.0),
+        ] {
+            let mut b = BankProfile::new(h, f64::to_radians(face));
+            b.top_slope = f64::to_radians(top);
+            b.lower_slope = f64::to_radians(lower);
+            v.push(TerrainProfile::bank(&b, DeformableSoil::firm()).unwrap());
+        }
+        v.push(TerrainProfile::uniform_slope(25f64.to_radians(), 10.0, 25.0, DeformableSoil::soft()).unwrap());
+        let pts = [
+            [-10.0, 8.0],
+            [0.0, 0.0],
+            [0.3, -0.4],
+            [0.6, 0.0],
+            [8.0, 0.5],
+            [9.0, -3.0],
+            [30.0, -3.0],
+        ];
+        let pts: Vec<Vector2<f64>> = pts.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+        v.push(TerrainProfile::profile("ditch and ridge", pts, vec![DeformableSoil::firm()], &[0; 6]).unwrap());
+        for t in &v {
+            assert!(t.primitives.len() <= BLOCK);
+        }
+        v
+    }
+
+    /// Points near, above and below the surface of `t`, and far from it.
+    fn probe_points(t: &TerrainProfile, count: usize) -> Vec<Vector2<f64>> {
+        let (x0, x1) = (t.vertices[0].x, t.vertices[t.vertices.len() - 1].x);
+        let mut seed: u64 = 11;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..count)
+            .map(|k| {
+                let x = x0 - 3.0 + (x1 - x0 + 6.0) * next();
+                let offset = match k % 4 {
+                    0 => 20.0 * (next() - 0.5),
+                    1 => 3.0 * (next() - 0.5),
+                    _ => 0.6 * (next() - 0.5),
+                };
+                Vector2::new(x, t.surface_point(x).0.y + offset)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_scan_of_a_small_profile_chooses_as_the_index() {
+        for t in small_profiles() {
+            for p in probe_points(&t, 4000) {
+                assert_eq!(t.locate_with(&p, true), t.locate_with(&p, false), "{} at {p:?}", t.name);
+            }
+        }
+    }
+
+    /// The clearance bounds of the idle contact points and of the impulse
+    /// model's vertices rest on this: for a point in the air the located
+    /// distance is its distance to the (rounded) surface, which changes no
+    /// faster than the point moves. The surface distance here is the least
+    /// over the pieces of the distance to the nearest point of each (a
+    /// straight piece clamped to its ends, an arc to its end points outside
+    /// its sector).
+    #[test]
+    fn in_the_air_the_located_distance_is_the_distance_to_the_surface() {
+        for t in small_profiles() {
+            let exact = |p: &Vector2<f64>| {
+                t.primitives
+                    .iter()
+                    .map(|q| match *q {
+                        Primitive::Line { a, t, lo, hi, .. } => (p - (a + t * (p - a).dot(&t).clamp(lo, hi))).norm(),
+                        Primitive::Arc { c, r, d1, d2, .. } => {
+                            let e = (p - (c + d1 * r)).norm().min((p - (c + d2 * r)).norm());
+                            let dq = (p - c).normalize();
+                            let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
+                            let s12 = cr(&d1, &d2);
+                            let within =
+                                cr(&d1, &dq) * s12 >= 0.0 && cr(&dq, &d2) * s12 >= 0.0 && dq.dot(&(d1 + d2)) > 0.0;
+                            if within {
+                                e.min(((p - c).norm() - r).abs())
+                            } else {
+                                e
+                            }
+                        }
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let mut checked = 0;
+            for p in probe_points(&t, 4000) {
+                let l = t.locate(&p);
+                if l.distance > 0.0 {
+                    // 1e-9 m: round-off of the two computations.
+                    let e = exact(&p);
+                    assert!(
+                        (l.distance - e).abs() < 1e-9,
+                        "{} at {p:?}: {} against {e}",
+                        t.name,
+                        l.distance
+                    );
+                    checked += 1;
+                }
+            }
+            assert!(checked > 1000, "{}: {checked} points in the air", t.name);
         }
     }
 
