@@ -926,6 +926,8 @@ struct Run<'a> {
     work_changed: bool,
     /// The last `(absorbed, rops_work)`.
     works: (f64, f64),
+    /// Some point touched for the first time at the last solution.
+    first_contact_now: bool,
 }
 
 impl Run<'_> {
@@ -947,12 +949,14 @@ impl Run<'_> {
         let mut f = Vector2::zeros();
         let mut moment = 0.0;
         let moved = ((now.g - before.g).norm(), (now.theta - before.theta).abs());
+        self.first_contact_now = false;
         for i in 0..self.points.len() {
             let st = &mut self.points[i];
             let solved =
                 self.solver
                     .solve_point(i, st, &now, &before, moved, &v, omega, dt, time, &mut self.diagnostics)?;
             self.work_changed |= solved;
+            self.first_contact_now |= solved && st.first_contact == Some(time);
             if st.fn_ > 0.0 {
                 f += st.force;
                 moment += roll_moment(&(st.position - pose.g), &st.force);
@@ -1144,6 +1148,7 @@ pub fn simulate(
         last: None,
         work_changed: true,
         works: (0.0, 0.0),
+        first_contact_now: false,
     };
     let mut stepper = Stepper::start(&mut run, model, terrain, initial)?;
     let audit = EnergyAudit::new(model, settings.gravity, terrain.lowest(), &stepper, run.absorbed());
@@ -1330,7 +1335,8 @@ impl Course {
     /// entered at the step that resolves it.
     fn contacts(&mut self, run: &Run, t: f64) {
         let model = run.solver.model;
-        for (i, st) in run.points.iter().enumerate() {
+        // Only a point solved at this step can have touched for the first time.
+        for (i, st) in run.points.iter().enumerate().filter(|_| run.first_contact_now) {
             if st.first_contact == Some(t) {
                 if !self.impact && !self.initially[i] {
                     self.impact = true;
