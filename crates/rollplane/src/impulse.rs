@@ -206,6 +206,9 @@ struct Survey {
     loc: Vec<Option<Location>>,
     /// Per vertex: where it was last located and its distance there.
     reference: Vec<(Vector2<f64>, f64)>,
+    /// The last roll whose body axes were computed, and those axes (the
+    /// projection and the survey after it share one sin/cos).
+    axes: (f64, (Vector2<f64>, Vector2<f64>)),
 }
 
 impl Survey {
@@ -215,7 +218,16 @@ impl Survey {
             pos: vec![Vector2::zeros(); n],
             loc: vec![None; n],
             reference: vec![(Vector2::zeros(), f64::NEG_INFINITY); n],
+            axes: (f64::NAN, body_axes(0.0)),
         }
+    }
+
+    /// The body axes at roll `theta` (those of the last call if it was the same roll).
+    fn axes(&mut self, theta: f64) -> (Vector2<f64>, Vector2<f64>) {
+        if self.axes.0 != theta {
+            self.axes = (theta, body_axes(theta));
+        }
+        self.axes.1
     }
 
     /// Survey the vertices at `b`'s pose (nothing to do if it is the last one).
@@ -224,7 +236,7 @@ impl Survey {
             return;
         }
         self.pose = Some((b.g, b.theta));
-        let axes = body_axes(b.theta);
+        let axes = self.axes(b.theta);
         for k in 0..self.pos.len() {
             let p = sim.world_in(&b.g, &axes, k);
             self.pos[k] = p;
@@ -394,10 +406,10 @@ impl Sim<'_> {
     }
 
     /// Keep the contact vertex on its segment (and in place when sticking).
-    fn project(&self, b: &mut Body, mode: Mode, anchor: &Vector2<f64>) {
+    fn project(&self, survey: &mut Survey, b: &mut Body, mode: Mode, anchor: &Vector2<f64>) {
         if let Mode::Contact { v, slide } = mode {
             // The roll is not changed here: one set of body axes serves both positions.
-            let axes = body_axes(b.theta);
+            let axes = survey.axes(b.theta);
             let p = self.world_in(&b.g, &axes, v);
             let s = self.terrain.locate(&p);
             b.g -= s.n * s.distance;
@@ -694,14 +706,14 @@ impl Run {
     /// energy it took out).
     fn step_to_first_contact(&mut self, sim: &Sim, h: f64) -> (Body, f64, f64) {
         let (saved, mode, anchor) = (self.b, self.mode, &self.anchor.clone());
-        let projected = |step: f64| {
+        let projected = |survey: &mut Survey, step: f64| {
             let mut nb = sim.rk4(&saved, mode, step);
             let mut work = sim.kinetic(&nb) + sim.potential(&nb);
-            sim.project(&mut nb, mode, anchor);
+            sim.project(survey, &mut nb, mode, anchor);
             work -= sim.kinetic(&nb) + sim.potential(&nb);
             (nb, work)
         };
-        let (nb, work) = projected(h);
+        let (nb, work) = projected(&mut self.survey, h);
         // Points already in the ground at the start of the step (within the
         // contact tolerance) are the impact loop's business, not the bisection's.
         self.survey.at(sim, &saved);
@@ -716,14 +728,14 @@ impl Run {
                 for _ in 0..30 {
                     let mid = 0.5 * (lo + hi);
                     let mut trial = sim.rk4(&saved, mode, mid);
-                    sim.project(&mut trial, mode, anchor);
+                    sim.project(&mut self.survey, &mut trial, mode, anchor);
                     match sim.deepest(&mut self.survey, &trial, mode, ignore) {
                         Some((_, d)) if d < -1e-9 => hi = mid,
                         _ => lo = mid,
                     }
                 }
                 let step = hi.max(1e-9);
-                let (nb, work) = projected(step);
+                let (nb, work) = projected(&mut self.survey, step);
                 (nb, step, work)
             }
             _ => (nb, h, work),
