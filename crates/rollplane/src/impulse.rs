@@ -321,7 +321,7 @@ impl Sim<'_> {
     /// the contact vertex is not located (the same values as [`Sim::accel`]).
     fn rates(&self, b: &Body, mode: Mode) -> (Vector2<f64>, f64) {
         match mode {
-            Mode::Contact { v, slide } if slide == 0.0 => {
+            Mode::Contact { v, slide: 0.0 } => {
                 let (m, i) = (self.model.mass, self.model.roll_inertia);
                 let r = self.world(b, v) - b.g;
                 let react = self.sticking_reaction(b, &r);
