@@ -471,7 +471,9 @@ fn category_column(name: &str, unit: &Option<String>, values: Vec<InputValue>) -
 
 impl Pass for Plotter {
     fn wants_pass(&self) -> bool {
-        self.pass == 0 || self.outputs.iter().any(Distribution::wants_pass)
+        // The scatter plots take their points in the second pass, whatever the histograms need.
+        let points = self.pass == 1 && self.grid.is_none() && self.scatter.iter().flatten().any(|s| s.qualifying > 0);
+        self.pass == 0 || points || self.outputs.iter().any(Distribution::wants_pass)
     }
 
     fn row(&mut self, row: &Row) {
@@ -666,5 +668,62 @@ fn sensitivity(summary: &Value, stem: &str, name: &str) -> Option<crate::Artifac
             }
             .to_svg(),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use overturn_study::{finish_passes, summarize, BaseFiles, StudyFile};
+
+    fn artifacts(ys: impl Fn(u64) -> f64) -> Vec<crate::Artifact> {
+        let file = StudyFile::from_toml_str(
+            "schema = \"overturn.study.v1\"\nname = \"p\"\ntractor = \"t.toml\"\nanalysis = \"static\"\n\
+             samples = 300\nseed = 3\n[[vary]]\nkey = \"tractor:a\"\nnormal = { mean = 1.0, std = 0.1 }\n\
+             [[output]]\npath = \"y\"\n",
+        )
+        .unwrap();
+        let base = BaseFiles {
+            tractor: "a = 1.0\n".into(),
+            ..Default::default()
+        };
+        let study = Study::new(file, base).unwrap();
+        let rows: Vec<Row> = (0..study.case_count())
+            .map(|i| {
+                let case = study.case(i);
+                Row {
+                    case: i,
+                    inputs: case.values.clone(),
+                    outputs: vec![Some(ys(i))],
+                    status: Status::Ok,
+                    message: String::new(),
+                }
+            })
+            .collect();
+        let summary = summarize(&study, &rows).unwrap();
+        let mut p = Plotter::new(&study);
+        finish_passes(&mut rows.as_slice(), &mut [&mut p]).unwrap();
+        p.artifacts(&summary)
+    }
+
+    fn svg<'a>(a: &'a [crate::Artifact], suffix: &str) -> &'a str {
+        &a.iter().find(|a| a.path.ends_with(suffix)).unwrap().contents
+    }
+
+    /// Every case is a point of the scatter plot, whether the output varies
+    /// (the histogram takes passes of its own) or not (it takes none).
+    #[test]
+    fn scatter_plots_have_every_point_whatever_the_histogram_needs() {
+        for ys in [|i: u64| 40.0 + (i % 7) as f64, |_: u64| 40.0] {
+            let a = artifacts(ys);
+            let scatter = svg(&a, "-vs-tractor_a.svg");
+            assert_eq!(
+                scatter.matches("<circle").count(),
+                300 + 1,
+                "a point per case and the legend's"
+            );
+            let hist = svg(&a, "-histogram.svg");
+            assert!(hist.contains("distribution over 300 of 300 cases"));
+        }
     }
 }
