@@ -105,16 +105,26 @@ impl ClassicalInputs {
 
     /// Contact force of the upslope rear wheel at slope `theta` (Yang et al. 2024, eq 1), N.
     pub fn rear_force(&self, theta: f64, g: f64) -> f64 {
-        let c = self;
         let (s, co) = theta.sin_cos();
+        self.rear_force_sin_cos(s, co, g)
+    }
+
+    /// [`ClassicalInputs::rear_force`] from the slope's sine and cosine.
+    pub fn rear_force_sin_cos(&self, s: f64, co: f64, g: f64) -> f64 {
+        let c = self;
         c.m_r * g / c.d_rear
             * ((c.l1 / c.l) * (c.h * s - 0.5 * c.d_rear * co) - (c.h + c.a_ry) * s + (0.5 * c.d_rear - c.a_rx) * co)
     }
 
     /// Contact force of the upslope front wheel at slope `theta` (Yang et al. 2024, eq 2), N.
     pub fn front_force(&self, theta: f64, g: f64) -> f64 {
-        let c = self;
         let (s, co) = theta.sin_cos();
+        self.front_force_sin_cos(s, co, g)
+    }
+
+    /// [`ClassicalInputs::front_force`] from the slope's sine and cosine.
+    pub fn front_force_sin_cos(&self, s: f64, co: f64, g: f64) -> f64 {
+        let c = self;
         c.m_r * g / c.d_front * (c.l1 / c.l) * (0.5 * c.d_front * co - c.h * s)
             + c.m_f * g / c.d_front * ((0.5 * c.d_front - c.a_fx) * co - (c.h + c.a_fy) * s)
     }

@@ -101,15 +101,6 @@ impl TiltPath {
         }
     }
 
-    /// [`TiltPath::slope`] with `s_max = tan(max_slope)` given (a sweep computes it once).
-    pub(crate) fn slope_to(beta: f64, s_max: f64) -> Self {
-        TiltPath {
-            tau0: Vector2::zeros(),
-            dir: -Vector2::new(beta.sin(), beta.cos()),
-            s_max,
-        }
-    }
-
     /// The tilt vector at `s`.
     pub fn tau(&self, s: f64) -> Vector2<f64> {
         self.tau0 + self.dir * s
@@ -351,9 +342,84 @@ struct PivotModel {
     /// The phase-0 system's contact rows, eliminated once (`None`: the two
     /// first contacts are not both on the rear body; then [`solve4`]).
     phase0: Option<Solve4FixedTop>,
+    /// The phase-0 reactions as functions of the tilt, fitted when a path
+    /// first needs them.
+    poly: OnceLock<Phase0Poly>,
+}
+
+/// The phase-0 reactions of a pivoting axle as functions of the tilt vector:
+/// `R_i(τ) = N_i(τ)/D(τ_y)`. Only the moment row about the pivot depends on
+/// the tilt in its matrix (through the pivot's projected `y`, linear in τ_y),
+/// and the right-hand side is linear in τ, so by Cramer's rule `D` is linear
+/// in τ_y and each `N_i` a quadratic without a τ_x² term:
+/// `N_i = n₀ + n_x τ_x + n_y τ_y + n_xy τ_x τ_y + n_yy τ_y²`. Five solves fix
+/// the coefficients once per model; a path or a tilt then needs a few
+/// products instead of solves (docs/validation.md §7).
+#[derive(Debug, Clone, Copy)]
+struct Phase0Poly {
+    /// `[n₀, n_x, n_y, n_xy, n_yy]` of each contact.
+    n: [[f64; 5]; 4],
+    /// `D = d.0 + d.1 τ_y`.
+    d: (f64, f64),
+}
+
+impl Phase0Poly {
+    /// Fit from the solve `f(τ) = (R, D)` at five tilts.
+    fn fit(f: impl Fn(Vector2<f64>) -> ([f64; 4], f64)) -> Phase0Poly {
+        let at = |x: f64, y: f64| {
+            let (r, d) = f(Vector2::new(x, y));
+            (r.map(|ri| ri * d), d)
+        };
+        let (q00, d00) = at(0.0, 0.0);
+        let (q10, _) = at(1.0, 0.0);
+        let (q01, d01) = at(0.0, 1.0);
+        let (q0m, _) = at(0.0, -1.0);
+        let (q11, _) = at(1.0, 1.0);
+        let mut n = [[0.0; 5]; 4];
+        for (i, c) in n.iter_mut().enumerate() {
+            let n0 = q00[i];
+            let nx = q10[i] - n0;
+            let ny = 0.5 * (q01[i] - q0m[i]);
+            let nyy = 0.5 * (q01[i] + q0m[i]) - n0;
+            let nxy = q11[i] - n0 - nx - ny - nyy;
+            *c = [n0, nx, ny, nxy, nyy];
+        }
+        Phase0Poly { n, d: (d00, d01 - d00) }
+    }
+
+    /// The reactions at `tau` (N along gravity).
+    fn at(&self, tau: &Vector2<f64>) -> [f64; 4] {
+        let d = self.d.0 + self.d.1 * tau.y;
+        let (x, y) = (tau.x, tau.y);
+        self.n
+            .map(|c| (c[0] + c[1] * x + c[2] * y + (c[3] * x + c[4] * y) * y) / d)
+    }
+
+    /// The reactions along `path`, `q_i(s)/D(s)`.
+    fn along(&self, path: &TiltPath) -> Phase0Reactions {
+        let (x0, y0) = (path.tau0.x, path.tau0.y);
+        let (dx, dy) = (path.dir.x, path.dir.y);
+        let q = self.n.map(|c| {
+            [
+                c[0] + c[1] * x0 + c[2] * y0 + (c[3] * x0 + c[4] * y0) * y0,
+                c[1] * dx + c[2] * dy + c[3] * (x0 * dy + y0 * dx) + 2.0 * c[4] * y0 * dy,
+                (c[3] * dx + c[4] * dy) * dy,
+            ]
+        });
+        Phase0Reactions {
+            q,
+            d: (self.d.0 + self.d.1 * y0, self.d.1 * dy),
+        }
+    }
 }
 
 impl PivotModel {
+    /// The phase-0 reactions as functions of the tilt (see [`Phase0Poly`]).
+    fn poly(&self, m: &GeneralModel) -> &Phase0Poly {
+        self.poly
+            .get_or_init(|| Phase0Poly::fit(|tau| m.pivot_phase0(self, &tau)))
+    }
+
     /// The mechanism after `wheel` lifts (see [`mechanism`]).
     fn mechanism(&self, g: &Geometry, wheel: usize) -> Option<&Mechanism> {
         self.mech[wheel]
@@ -368,9 +434,10 @@ const INVERSE_CACHE: usize = 32;
 /// Buffers reused from one path to the next (a heading sweep, the
 /// contact-force curves), so that following a path allocates nothing, and
 /// what does not depend on the path's direction, computed once: the rigid
-/// inverse of each active set, the settled start of a rigid tractor and the
-/// phase-0 reactions at the start of a pivoting one. Every value is the one
-/// computed without it, bit for bit (the same function of the same inputs).
+/// inverse of each active set and the settled start of a rigid tractor (a
+/// pivoting one keeps its phase-0 reactions in the model, [`Phase0Poly`]).
+/// Every value is the one computed without it, bit for bit (the same
+/// function of the same inputs).
 #[derive(Debug, Clone)]
 pub(crate) struct Scratch {
     ev: PathEvents,
@@ -380,12 +447,13 @@ pub(crate) struct Scratch {
     inverses: Vec<(u64, Option<Matrix3<f64>>)>,
     /// The settled active set and solution at a start point (its bits).
     start: Option<SettledStart>,
-    /// The phase-0 solve at a start tilt (its bits).
-    phase0_start: Option<Phase0Start>,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
     /// Whether to keep the start's values for a next path (not for a single one).
     keep: bool,
+    /// The rigid loads' active set starts from the last call's (points
+    /// along one path: the settled set is the same, found in fewer steps).
+    warm: bool,
     loads: Vec<f64>,
     /// The model the cached values belong to (see [`Owner`]), kept with debug assertions only.
     owner: Option<Owner>,
@@ -418,11 +486,16 @@ impl Scratch {
     fn moved_to(&mut self, m: &GeneralModel) {
         debug_assert!(self.owner.is_none_or(|o| o.contacts == Owner::of(m).contacts));
         self.start = None;
-        self.phase0_start = None;
         self.hull_start = None;
         if cfg!(debug_assertions) {
             self.owner = Some(Owner::of(m));
         }
+    }
+
+    /// The rigid loads of the next calls are at points along one path:
+    /// each settles from the active set of the one before.
+    pub(crate) fn follow_path(&mut self) {
+        self.warm = true;
     }
 
     /// Checked in tests (debug assertions): the cached values are `m`'s.
@@ -437,19 +510,36 @@ impl Scratch {
 
 /// How far [`GeneralModel::events_in`] follows a path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Extent {
+pub(crate) enum Extent {
     /// Every event.
     All,
     /// A pivoting axle: to the first lift and every contact's phase-0 lift
-    /// (`first_lift`, `all_down_lift`), without the mechanism after it.
+    /// (`first_lift`, `all_down_lift`), without the mechanism after it; a
+    /// rigid tractor: every event (its `all_down_lift` is every group's lift).
     FirstLift,
+    /// The overturn and the first group lift (a heading of the sweep): a
+    /// pivoting axle every event, a rigid tractor's active set only to the
+    /// first group lift (its overturn is the hull's exit, found apart).
+    Sweep,
+    /// The first group lift alone: a pivoting axle as [`Extent::FirstLift`],
+    /// a rigid tractor as [`Extent::Sweep`].
+    FirstLiftOnly,
+}
+
+impl Extent {
+    /// A pivoting axle's path ends at the first lift.
+    fn pivot_to_first_lift(self) -> bool {
+        matches!(self, Extent::FirstLift | Extent::FirstLiftOnly)
+    }
+
+    /// A rigid tractor's active set is followed only to the first group lift.
+    fn rigid_to_first_lift(self) -> bool {
+        matches!(self, Extent::Sweep | Extent::FirstLiftOnly)
+    }
 }
 
 /// A rigid tractor's settled state at a start point: the point's bits, the active set and the solution.
 type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>);
-
-/// The phase-0 solve at a start tilt: the tilt's bits, the reactions and the determinant.
-type Phase0Start = ([u64; 2], ([f64; 4], f64));
 
 /// The hull's edges seen from a start point: its bits, whether it lies
 /// outside, and each edge vector with the point's distance inside it (times
@@ -514,6 +604,7 @@ impl GeneralModel {
                 limit,
                 mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
                 phase0,
+                poly: OnceLock::new(),
             }
         });
         GeneralModel {
@@ -571,9 +662,9 @@ impl GeneralModel {
             flips: Vec::with_capacity(rigid),
             inverses: Vec::with_capacity(inverses),
             start: None,
-            phase0_start: None,
             hull_start: None,
             keep: true,
+            warm: false,
             loads: vec![0.0; loads],
             owner: None,
         }
@@ -586,12 +677,12 @@ impl GeneralModel {
     }
 
     /// [`GeneralModel::events_in`] as far as `extent`.
-    fn events_to<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch, extent: Extent) -> &'s PathEvents {
+    pub(crate) fn events_to<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch, extent: Extent) -> &'s PathEvents {
         scratch.check_owner(self);
         scratch.ev.reset();
         match &self.pivot {
             Some(p) => self.pivot_events(p, path, scratch, extent),
-            None => self.rigid_events(path, scratch),
+            None => self.rigid_events(path, scratch, extent.rigid_to_first_lift()),
         }
         &scratch.ev
     }
@@ -633,10 +724,8 @@ impl GeneralModel {
         }
         let tau = path.tau(s);
         match (&self.pivot, events.phase) {
-            (Some(p), PivotPhase::None) => r.copy_from_slice(&self.pivot_phase0(p, &tau).0),
-            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => {
-                r.copy_from_slice(&self.pivot_phase0(p, &tau).0)
-            }
+            (Some(p), PivotPhase::None) => r.copy_from_slice(&p.poly(self).at(&tau)),
+            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => r.copy_from_slice(&p.poly(self).at(&tau)),
             (Some(p), PivotPhase::Lifted { wheel, s_stop, .. }) => {
                 let on_stop = s_stop.is_some_and(|ss| s >= ss);
                 let (cog, contacts, positions) = match p.mechanism(&self.geom, wheel).and_then(|m| m.stop.as_ref()) {
@@ -827,8 +916,16 @@ impl GeneralModel {
     fn rigid_loads(&self, tau: &Vector2<f64>, scratch: &mut Scratch, r: &mut [f64]) {
         let p = project(&self.geom.g, tau);
         let active = &mut scratch.active;
-        active.fill(true);
-        match self.rigid_settle(active, &p, &mut scratch.inverses) {
+        if !scratch.warm {
+            active.fill(true);
+        }
+        let mut settled = self.rigid_settle(active, &p, &mut scratch.inverses);
+        if settled.is_none() && scratch.warm {
+            // From where every contact is down, as without the warm start.
+            active.fill(true);
+            settled = self.rigid_settle(active, &p, &mut scratch.inverses);
+        }
+        match settled {
             Some(c) => {
                 for ((k, a), ri) in self.geom.contacts.iter().zip(active.iter()).zip(r.iter_mut()) {
                     *ri = if *a {
@@ -883,7 +980,10 @@ impl GeneralModel {
         best
     }
 
-    fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch) {
+    /// The events of a rigid tractor; with `to_first_lift`, the active set
+    /// is followed only until a group has lifted (every value found until
+    /// then is the one of the whole path).
+    fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch, to_first_lift: bool) {
         let n = self.geom.contacts.len();
         let ng = self.labels.len();
         let g = self.geom.g;
@@ -964,6 +1064,8 @@ impl GeneralModel {
         };
         if settled {
             record(ev, active, 0.0);
+        }
+        if settled && !(to_first_lift && ev.first_lift.is_some()) {
             for _ in 0..4 * n + 8 {
                 // For a fixed active set the coefficients are linear in s:
                 // c(s) = M⁻¹ W [1, P(s)], one inverse per active set.
@@ -998,7 +1100,7 @@ impl GeneralModel {
                 }
                 s = s_next;
                 record(ev, active, s);
-                if !active.iter().any(|a| *a) {
+                if !active.iter().any(|a| *a) || (to_first_lift && ev.first_lift.is_some()) {
                     break;
                 }
             }
@@ -1006,7 +1108,8 @@ impl GeneralModel {
         if ev.overturn.is_none() && s_over <= path.s_max {
             ev.overturn = Some(s_over);
         }
-        if let (Some(so), Some((_, e))) = (ev.overturn, exit) {
+        let done = to_first_lift && ev.first_lift.is_some();
+        if let (false, Some(so), Some((_, e))) = (done, ev.overturn, exit) {
             // Everything off the tipping edge lifts at the overturn.
             let a = self.hull[e];
             let b = self.hull[(e + 1) % self.hull.len()];
@@ -1048,7 +1151,7 @@ impl GeneralModel {
     }
 
     fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch, extent: Extent) {
-        let reactions = self.phase0_reactions(p, path, &mut scratch.phase0_start);
+        let reactions = p.poly(self).along(path);
         let ev = &mut scratch.ev;
         let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, ev) else {
             return; // stable over the whole path
@@ -1059,7 +1162,7 @@ impl GeneralModel {
             s_lift,
             s_stop: None,
         };
-        if extent == Extent::FirstLift {
+        if extent.pivot_to_first_lift() {
             return;
         }
         if self.body_leaves_the_ground(wheel, s_lift, &roots, ev) {
@@ -1084,41 +1187,6 @@ impl GeneralModel {
             s_stop: Some(s_stop),
         };
         self.overturn_on_stop(stop, s_stop, path, ev);
-    }
-
-    /// The phase-0 reactions along `path`: `q_i(s) = R_i(s)·D(s)` is
-    /// quadratic and `D(s)` linear in s (row 4 of the system is linear in s),
-    /// so three exact solves give every coefficient.
-    /// The solve at the start is kept in `start` (the same for every path
-    /// from the same tilt: every slope path starts level).
-    fn phase0_reactions(&self, p: &PivotModel, path: &TiltPath, start: &mut Option<Phase0Start>) -> Phase0Reactions {
-        let tau0 = path.tau(0.0);
-        let at_start = match start {
-            Some((k, r)) if *k == bits(&tau0) => *r,
-            _ => {
-                let r = self.pivot_phase0(p, &tau0);
-                *start = Some((bits(&tau0), r));
-                r
-            }
-        };
-        let samples: [([f64; 4], f64); 3] = [
-            at_start,
-            self.pivot_phase0(p, &path.tau(1.0)),
-            self.pivot_phase0(p, &path.tau(2.0)),
-        ];
-        let d = (samples[0].1, samples[1].1 - samples[0].1);
-        let mut q = [[0.0; 3]; 4];
-        for (i, c) in q.iter_mut().enumerate() {
-            let q = [
-                samples[0].0[i] * samples[0].1,
-                samples[1].0[i] * samples[1].1,
-                samples[2].0[i] * samples[2].1,
-            ];
-            c[2] = 0.5 * (q[2] - 2.0 * q[1] + q[0]);
-            c[1] = q[1] - q[0] - c[2];
-            c[0] = q[0];
-        }
-        Phase0Reactions { q, d }
     }
 
     /// The first contact to unload with all four down (`all_down_lift` of
@@ -1482,7 +1550,7 @@ impl GeneralModel {
         let n = base.contacts.len();
         let mut loads = std::mem::take(&mut scratch.loads);
         match (&self.pivot, all_down) {
-            (Some(p), true) => loads.copy_from_slice(&self.pivot_phase0(p, &path.tau(s)).0),
+            (Some(p), true) => loads.copy_from_slice(&p.poly(self).at(&path.tau(s))),
             _ => self.contact_loads_in(path, ev, s, scratch, &mut loads),
         }
         let tau = path.tau(s);
@@ -1665,7 +1733,9 @@ impl GeneralModel {
             .compliant_event(&path, false, Extent::All, |_, ev| ev.overturn)
             .map(f64::atan);
         let first = self
-            .compliant_event(&path, false, Extent::FirstLift, |_, ev| ev.first_lift.map(|(_, s)| s))
+            .compliant_event(&path, false, Extent::FirstLiftOnly, |_, ev| {
+                ev.first_lift.map(|(_, s)| s)
+            })
             .map(f64::atan);
         // Nothing lifts later than the overturn, and what is still down off
         // the tipping edge lifts at it (see `compliant_lateral`): a lift whose

@@ -7,7 +7,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use overturn_model::{Side, Tractor};
 
 use crate::classical::{self, ClassicalInputs, ClassicalSide};
-use crate::general::{GeneralModel, GeneralOptions, LateralResult, TiltPath};
+use nalgebra::Vector2;
+
+use crate::general::{Extent, GeneralModel, GeneralOptions, LateralResult, TiltPath};
 use crate::StabilityError;
 
 /// Options of the static analysis.
@@ -250,16 +252,65 @@ pub fn heading_sweep(model: &GeneralModel, step: f64, max_slope: f64) -> Vec<Hea
     // One set of buffers for every heading: the sweep allocates only its result.
     let mut scratch = model.scratch();
     let s_max = max_slope.tan();
+    let mut trig = SinCosSteps::new(step);
     heading_angles(step)
-        .map(|beta| {
-            let ev = model.events_in(&TiltPath::slope_to(beta, s_max), &mut scratch);
+        .enumerate()
+        .map(|(k, beta)| {
+            let (sin, cos) = trig.at(k);
+            let path = TiltPath {
+                tau0: Vector2::zeros(),
+                dir: -Vector2::new(sin, cos),
+                s_max,
+            };
+            let ev = model.events_to(&path, &mut scratch, Extent::Sweep);
+            let critical_slope = ev.overturn.map(f64::atan);
+            // The first lift is often the overturn itself: one arctangent.
+            let first_lift = match (ev.first_lift, ev.overturn) {
+                (Some((_, s)), Some(o)) if s == o => critical_slope,
+                (f, _) => f.map(|(_, s)| s.atan()),
+            };
             HeadingPoint {
                 heading: beta,
-                critical_slope: ev.overturn.map(f64::atan),
-                first_lift: ev.first_lift.map(|(_, s)| s.atan()),
+                critical_slope,
+                first_lift,
             }
         })
         .collect()
+}
+
+/// `sin` and `cos` of `k·step` for `k = 0, 1, 2, …` in increasing order:
+/// the library's at every 16th step, and between them by the angle-addition
+/// formulas from the 16 first steps' (a few units in the last place; the
+/// library's `sin_cos` was a fifth of a heading's cost).
+struct SinCosSteps {
+    small: [(f64, f64); 16],
+    step: f64,
+    /// `(j, sin, cos)` of `16·j·step`.
+    block: (usize, f64, f64),
+}
+
+impl SinCosSteps {
+    fn new(step: f64) -> SinCosSteps {
+        SinCosSteps {
+            small: std::array::from_fn(|i| (i as f64 * step).sin_cos()),
+            step,
+            block: (0, 0.0, 1.0),
+        }
+    }
+
+    fn at(&mut self, k: usize) -> (f64, f64) {
+        let (j, i) = (k / 16, k % 16);
+        if self.block.0 != j {
+            let (s, c) = ((16 * j) as f64 * self.step).sin_cos();
+            self.block = (j, s, c);
+        }
+        if i == 0 {
+            return (self.block.1, self.block.2);
+        }
+        let (_, sb, cb) = self.block;
+        let (si, ci) = self.small[i];
+        (sb * ci + cb * si, cb * ci - sb * si)
+    }
 }
 
 fn contact_curves(
@@ -281,13 +332,19 @@ fn contact_curves(
     // Each group's curve with its capacity (a cloned empty Vec would grow in the loop).
     let mut normal: Vec<Vec<f64>> = labels.iter().map(|_| Vec::with_capacity(slopes.len())).collect();
     let mut scratch = model.scratch();
+    // The points follow the path: each rigid point's active set starts from the last one's.
+    scratch.follow_path();
     let mut rigid = vec![0.0; labels.len()];
-    for &theta in &slopes {
+    let mut steps = SinCosSteps::new(options.curve_step);
+    let trig: Vec<(f64, f64)> = (0..slopes.len())
+        .map(|k| if k < n { steps.at(k) } else { end.sin_cos() })
+        .collect();
+    for (&theta, &(sin, cos)) in slopes.iter().zip(&trig) {
         // Just below the end point the loads are those of the standing tractor.
         let s = if theta >= end {
-            theta.tan() * (1.0 - 1e-12)
+            sin / cos * (1.0 - 1e-12)
         } else {
-            theta.tan()
+            sin / cos
         };
         let compliant;
         let loads = if options.general.compliance {
@@ -298,18 +355,13 @@ fn contact_curves(
             &rigid
         };
         for (g, l) in loads.iter().enumerate() {
-            normal[g].push(l * w * theta.cos());
+            normal[g].push(l * w * cos);
         }
     }
+    let g0 = options.general.gravity;
     let classical = ClassicalInputs::of(t, side).map(|c| {
-        let r = slopes
-            .iter()
-            .map(|&th| c.rear_force(th, options.general.gravity))
-            .collect();
-        let f = slopes
-            .iter()
-            .map(|&th| c.front_force(th, options.general.gravity))
-            .collect();
+        let r = trig.iter().map(|&(s, co)| c.rear_force_sin_cos(s, co, g0)).collect();
+        let f = trig.iter().map(|&(s, co)| c.front_force_sin_cos(s, co, g0)).collect();
         (r, f)
     });
     ContactCurves {
