@@ -539,12 +539,22 @@ impl Extent {
 }
 
 /// A rigid tractor's settled state at a start point: the point's bits, the active set and the solution.
-type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>);
+/// With the rates of every contact's load at the start, `[v₀, a, b]`: the
+/// load along a path from it is `v₀ + s (a d_x + b d_y)` until the first event.
+type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>, Vec<[f64; 3]>);
 
 /// The hull's edges seen from a start point: its bits, whether it lies
 /// outside, and each edge vector with the point's distance inside it (times
 /// the edge's length).
 type HullStart = ([u64; 2], bool, Vec<(Vector2<f64>, f64)>);
+
+/// Bit `i`: contact `i` active (at most 64 contacts).
+fn active_mask(active: &[bool]) -> u64 {
+    active
+        .iter()
+        .enumerate()
+        .fold(0u64, |m, (i, a)| m | (u64::from(*a) << i))
+}
 
 /// The bits of a 2-vector, to recognise the same input exactly.
 fn bits(v: &Vector2<f64>) -> [u64; 2] {
@@ -561,6 +571,8 @@ pub struct GeneralModel {
     group_end: Arc<[Option<End>]>,
     group_side: Arc<[Side]>,
     hull: Arc<[Vector2<f64>]>,
+    /// Bit `i` of entry `g`: contact `i` belongs to group `g` (at most 64 contacts).
+    group_masks: Arc<[u64]>,
     pivot: Option<PivotModel>,
     options: GeneralOptions,
 }
@@ -572,12 +584,19 @@ impl GeneralModel {
         let geom = geometry_of(t, &contacts);
         let groups = t.contact_groups();
         let hull = convex_hull(&geom.contacts.iter().map(|c| c.p).collect::<Vec<_>>()).into();
+        let mut group_masks = vec![0u64; groups.len()];
+        if geom.contacts.len() <= 64 {
+            for (i, c) in geom.contacts.iter().enumerate() {
+                group_masks[c.group] |= 1 << i;
+            }
+        }
         Ok(GeneralModel::from_geometry(
             geom,
             groups.iter().map(|g| g.label.clone()).collect(),
             groups.iter().map(|g| g.end).collect(),
             groups.iter().map(|g| g.side).collect(),
             hull,
+            group_masks.into(),
             options,
         ))
     }
@@ -588,6 +607,7 @@ impl GeneralModel {
         group_end: Arc<[Option<End>]>,
         group_side: Arc<[Side]>,
         hull: Arc<[Vector2<f64>]>,
+        group_masks: Arc<[u64]>,
         options: GeneralOptions,
     ) -> GeneralModel {
         let pivot = geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
@@ -613,6 +633,7 @@ impl GeneralModel {
             group_side,
             geom,
             hull,
+            group_masks,
             pivot,
             options,
         }
@@ -628,6 +649,7 @@ impl GeneralModel {
             self.group_end.clone(),
             self.group_side.clone(),
             self.hull.clone(),
+            self.group_masks.clone(),
             self.options,
         )
     }
@@ -847,10 +869,16 @@ impl GeneralModel {
         if active.len() > 64 {
             return self.rigid_inverse(active);
         }
-        let mask = active
-            .iter()
-            .enumerate()
-            .fold(0u64, |m, (i, a)| m | (u64::from(*a) << i));
+        self.rigid_inverse_of_mask(active_mask(active), active, cache)
+    }
+
+    /// [`GeneralModel::rigid_inverse_cached`] of the active set whose bits are `mask`.
+    fn rigid_inverse_of_mask(
+        &self,
+        mask: u64,
+        active: &[bool],
+        cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+    ) -> Option<Matrix3<f64>> {
         if let Some((_, inv)) = cache.iter().find(|(k, _)| *k == mask) {
             return *inv;
         }
@@ -984,6 +1012,9 @@ impl GeneralModel {
     /// is followed only until a group has lifted (every value found until
     /// then is the one of the whole path).
     fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch, to_first_lift: bool) {
+        if to_first_lift && self.rigid_first_step(path, scratch) {
+            return;
+        }
         let n = self.geom.contacts.len();
         let ng = self.labels.len();
         let g = self.geom.g;
@@ -1046,46 +1077,86 @@ impl GeneralModel {
             }
         };
         let w = self.geom.w;
-        // The settled start is the same for every path from the same point.
+        // The settled start is the same for every path from the same point,
+        // and so are its loads' rates along any direction.
         let settled = ev.overturn.is_none() && {
             let key = bits(&p0);
             match start {
                 _ if !*keep => self.rigid_settle(active, &p0, inverses).is_some(),
-                Some((k, a, c)) if *k == key => {
+                Some((k, a, c, _)) if *k == key => {
                     active.copy_from_slice(a);
                     c.is_some()
                 }
                 _ => {
                     let c = self.rigid_settle(active, &p0, inverses);
-                    *start = Some((key, active.clone(), c));
+                    let r = match (c, self.rigid_inverse_cached(active, inverses)) {
+                        (Some(_), Some(minv)) => {
+                            let c0 = minv * Vector3::new(w, w * p0.x, w * p0.y);
+                            let (cx, cy) = (minv.column(1) * (w * g.z), minv.column(2) * (w * g.z));
+                            let at = |c: &Vector3<f64>, q: &Vector2<f64>| c[0] + c[1] * q.x + c[2] * q.y;
+                            self.geom
+                                .contacts
+                                .iter()
+                                .map(|k| [at(&c0, &k.p), at(&cx, &k.p), at(&cy, &k.p)])
+                                .collect()
+                        }
+                        _ => Vec::new(),
+                    };
+                    *start = Some((key, active.clone(), c, r));
                     c.is_some()
                 }
             }
         };
+        let mut rates = match start {
+            Some((_, _, _, r)) if *keep && !r.is_empty() => Some(&r[..]),
+            _ => None,
+        };
         if settled {
             record(ev, active, 0.0);
         }
+        // Bits of the active set and of each group's contacts (more than 64
+        // contacts or groups: the active set recorded contact by contact).
+        let masks = n <= 64 && ng <= 64;
+        let mut act = if masks { active_mask(active) } else { 0 };
         if settled && !(to_first_lift && ev.first_lift.is_some()) {
             for _ in 0..4 * n + 8 {
-                // For a fixed active set the coefficients are linear in s:
-                // c(s) = M⁻¹ W [1, P(s)], one inverse per active set.
-                let Some(minv) = self.rigid_inverse_cached(active, inverses) else {
-                    break;
-                };
-                let ps = p_at(s);
-                let c0 = minv * Vector3::new(w, w * ps.x, w * ps.y);
-                let c1 = minv * Vector3::new(0.0, w * dp.x, w * dp.y);
                 let mut s_next = f64::INFINITY;
                 events.clear();
-                for i in 0..n {
-                    let q = self.geom.contacts[i].p;
-                    let v0 = c0[0] + c0[1] * q.x + c0[2] * q.y;
-                    let slope = c1[0] + c1[1] * q.x + c1[2] * q.y;
+                let mut hit = |i: usize, v0: f64, slope: f64, active: &[bool]| {
                     let hits = if active[i] { slope < 0.0 } else { slope > 0.0 };
                     if hits {
                         let ds = (-v0 / slope).max(0.0);
                         events.push((i, s + ds));
                         s_next = s_next.min(s + ds);
+                    }
+                };
+                if let Some(r) = rates.take() {
+                    // The first step from the kept start: its rates along this direction.
+                    for (i, [v0, a, b]) in r.iter().enumerate() {
+                        hit(i, *v0, a * path.dir.x + b * path.dir.y, active);
+                    }
+                } else {
+                    // For a fixed active set the coefficients are linear in s:
+                    // c(s) = M⁻¹ W [1, P(s)], one inverse per active set.
+                    let minv = if masks {
+                        self.rigid_inverse_of_mask(act, active, inverses)
+                    } else {
+                        self.rigid_inverse_cached(active, inverses)
+                    };
+                    let Some(minv) = minv else {
+                        break;
+                    };
+                    let ps = p_at(s);
+                    let c0 = minv * Vector3::new(w, w * ps.x, w * ps.y);
+                    let c1 = minv * Vector3::new(0.0, w * dp.x, w * dp.y);
+                    for i in 0..n {
+                        let q = self.geom.contacts[i].p;
+                        hit(
+                            i,
+                            c0[0] + c0[1] * q.x + c0[2] * q.y,
+                            c1[0] + c1[1] * q.x + c1[2] * q.y,
+                            active,
+                        );
                     }
                 }
                 if s_next >= s_over || s_next > path.s_max {
@@ -1093,14 +1164,26 @@ impl GeneralModel {
                 }
                 // Flip every contact whose event coincides (symmetric tractors).
                 let tol = 1e-12 * (1.0 + s_next);
+                let mut lifted = 0u64;
                 for &(i, se) in events.iter() {
                     if se <= s_next + tol {
                         active[i] = !active[i];
+                        if masks {
+                            act ^= 1 << i;
+                            if !active[i] {
+                                lifted |= 1 << i;
+                            }
+                        }
                     }
                 }
                 s = s_next;
-                record(ev, active, s);
-                if !active.iter().any(|a| *a) || (to_first_lift && ev.first_lift.is_some()) {
+                if masks {
+                    self.record_lifts(ev, act, lifted, s);
+                } else {
+                    record(ev, active, s);
+                }
+                let none_down = if masks { act == 0 } else { !active.iter().any(|a| *a) };
+                if none_down || (to_first_lift && ev.first_lift.is_some()) {
                     break;
                 }
             }
@@ -1123,6 +1206,105 @@ impl GeneralModel {
             record(ev, active, so);
         }
         ev.all_down_lift.clone_from(&ev.group_lift);
+    }
+
+    /// [`GeneralModel::rigid_events`] to the first group lift where that is
+    /// the first step from a kept start with every contact down (every
+    /// heading of a wheeled tractor's sweep): the overturn and the first lift
+    /// by the same operations, without the bookkeeping of the other contacts.
+    /// Returns whether it applied (else nothing is booked).
+    fn rigid_first_step(&self, path: &TiltPath, scratch: &mut Scratch) -> bool {
+        let g = self.geom.g;
+        let p0 = project(&g, &path.tau(0.0));
+        let Scratch {
+            ev,
+            start,
+            hull_start,
+            keep,
+            ..
+        } = scratch;
+        let Some((key, a0, Some(_), rates)) = start.as_ref() else {
+            return false;
+        };
+        let n = a0.len();
+        if !*keep || n > 64 || self.labels.len() > 64 || rates.is_empty() || *key != bits(&p0) || !a0.iter().all(|a| *a)
+        {
+            return false;
+        }
+        let dp = path.dir * g.z;
+        let Some((s_over, e)) = self.hull_exit(&p0, &dp, hull_start) else {
+            return false;
+        };
+        let mut s_next = f64::INFINITY;
+        for [v0, a, b] in rates {
+            let slope = a * path.dir.x + b * path.dir.y;
+            if slope < 0.0 {
+                s_next = s_next.min((-v0 / slope).max(0.0));
+            }
+        }
+        let overturn = (s_over <= path.s_max).then_some(s_over);
+        if s_next >= s_over || s_next > path.s_max {
+            // Nothing lifts before the overturn: what is off the tipping edge lifts at it.
+            let Some(so) = overturn else {
+                ev.overturn = None;
+                return true;
+            };
+            let a = self.hull[e];
+            let b = self.hull[(e + 1) % self.hull.len()];
+            let len = (b - a).norm();
+            let mut on_edge = 0u64;
+            for (i, c) in self.geom.contacts.iter().enumerate() {
+                if (cross2(&(b - a), &(c.p - a)) / len).abs() < 1e-9 * (1.0 + len) {
+                    on_edge |= 1 << i;
+                }
+            }
+            ev.overturn = overturn;
+            ev.first_lift = (0..self.labels.len())
+                .find(|&grp| self.group_masks[grp] & on_edge == 0)
+                .map(|grp| (grp, so));
+            return true;
+        }
+        let tol = 1e-12 * (1.0 + s_next);
+        let mut down = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        for (i, [v0, a, b]) in rates.iter().enumerate() {
+            let slope = a * path.dir.x + b * path.dir.y;
+            if slope < 0.0 && (-v0 / slope).max(0.0) <= s_next + tol {
+                down &= !(1 << i);
+            }
+        }
+        let Some(grp) = (0..self.labels.len()).find(|&grp| self.group_masks[grp] & down == 0) else {
+            return false;
+        };
+        ev.overturn = overturn;
+        ev.first_lift = Some((grp, s_next));
+        true
+    }
+
+    /// The contacts of `lifted` (bits) have just unloaded at `s`, `act` the
+    /// active set after it: [`rigid_events`]'s record of the active set, for
+    /// the changed contacts only (a group can lift only with one of its
+    /// contacts; groups are booked in their order, as there).
+    fn record_lifts(&self, ev: &mut PathEvents, act: u64, lifted: u64, s: f64) {
+        let mut groups = 0u64;
+        let mut m = lifted;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if ev.contact_lift[i].is_none() {
+                ev.contact_lift[i] = Some(s);
+            }
+            groups |= 1 << self.geom.contacts[i].group;
+        }
+        while groups != 0 {
+            let grp = groups.trailing_zeros() as usize;
+            groups &= groups - 1;
+            if ev.group_lift[grp].is_none() && self.group_masks[grp] & act == 0 {
+                ev.group_lift[grp] = Some(s);
+                if ev.first_lift.is_none() {
+                    ev.first_lift = Some((grp, s));
+                }
+            }
+        }
     }
 
     // ---------------------------------------------------------------- pivot
