@@ -111,7 +111,7 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
             ..options.general
         };
         let model = general::GeneralModel::new(t, compliant)?;
-        let [right, left] = Side::BOTH.map(|side| model.compliant_lateral(side).overturn);
+        let [right, left] = Side::BOTH.map(|side| model.compliant_overturn(side));
         doc.compliant_falling_angle = Some(report::FallingAngleDoc::new(report::COMPLIANT_LATERAL, right, left));
     }
     Ok(Run { analysis, doc })

@@ -345,6 +345,10 @@ struct PivotModel {
     /// The phase-0 reactions as functions of the tilt, fitted when a path
     /// first needs them.
     poly: OnceLock<Phase0Poly>,
+    /// A deflected model of the compliant method follows one path: its
+    /// phase-0 reactions are fitted along that path (three solves, not the
+    /// fit's five) and solved at a single tilt.
+    one_path: bool,
 }
 
 /// The phase-0 reactions of a pivoting axle as functions of the tilt vector:
@@ -418,6 +422,35 @@ impl PivotModel {
     fn poly(&self, m: &GeneralModel) -> &Phase0Poly {
         self.poly
             .get_or_init(|| Phase0Poly::fit(|tau| m.pivot_phase0(self, &tau)))
+    }
+
+    /// The phase-0 reactions at `tau` (N along gravity).
+    fn reactions_at(&self, m: &GeneralModel, tau: &Vector2<f64>) -> [f64; 4] {
+        if self.one_path {
+            m.pivot_phase0(self, tau).0
+        } else {
+            self.poly(m).at(tau)
+        }
+    }
+
+    /// The phase-0 reactions along `path`.
+    fn reactions_along(&self, m: &GeneralModel, path: &TiltPath) -> Phase0Reactions {
+        if !self.one_path {
+            return self.poly(m).along(path);
+        }
+        // q_i(s) = R_i(s)·D(s) is quadratic and D(s) linear in s: three solves.
+        let samples = [0.0, 1.0, 2.0].map(|s| m.pivot_phase0(self, &path.tau(s)));
+        let mut q = [[0.0; 3]; 4];
+        for (i, c) in q.iter_mut().enumerate() {
+            let v = samples.map(|(r, d)| r[i] * d);
+            c[2] = 0.5 * (v[2] - 2.0 * v[1] + v[0]);
+            c[1] = v[1] - v[0] - c[2];
+            c[0] = v[0];
+        }
+        Phase0Reactions {
+            q,
+            d: (samples[0].1, samples[1].1 - samples[0].1),
+        }
     }
 
     /// The mechanism after `wheel` lifts (see [`mechanism`]).
@@ -598,6 +631,7 @@ impl GeneralModel {
             hull,
             group_masks.into(),
             options,
+            false,
         ))
     }
 
@@ -609,6 +643,7 @@ impl GeneralModel {
         hull: Arc<[Vector2<f64>]>,
         group_masks: Arc<[u64]>,
         options: GeneralOptions,
+        one_path: bool,
     ) -> GeneralModel {
         let pivot = geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
             let c = &geom.contacts;
@@ -625,6 +660,7 @@ impl GeneralModel {
                 mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
                 phase0,
                 poly: OnceLock::new(),
+                one_path,
             }
         });
         GeneralModel {
@@ -651,6 +687,7 @@ impl GeneralModel {
             self.hull.clone(),
             self.group_masks.clone(),
             self.options,
+            true,
         )
     }
 
@@ -746,8 +783,10 @@ impl GeneralModel {
         }
         let tau = path.tau(s);
         match (&self.pivot, events.phase) {
-            (Some(p), PivotPhase::None) => r.copy_from_slice(&p.poly(self).at(&tau)),
-            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => r.copy_from_slice(&p.poly(self).at(&tau)),
+            (Some(p), PivotPhase::None) => r.copy_from_slice(&p.reactions_at(self, &tau)),
+            (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => {
+                r.copy_from_slice(&p.reactions_at(self, &tau))
+            }
             (Some(p), PivotPhase::Lifted { wheel, s_stop, .. }) => {
                 let on_stop = s_stop.is_some_and(|ss| s >= ss);
                 let (cog, contacts, positions) = match p.mechanism(&self.geom, wheel).and_then(|m| m.stop.as_ref()) {
@@ -1333,7 +1372,7 @@ impl GeneralModel {
     }
 
     fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch, extent: Extent) {
-        let reactions = p.poly(self).along(path);
+        let reactions = p.reactions_along(self, path);
         let ev = &mut scratch.ev;
         let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, ev) else {
             return; // stable over the whole path
@@ -1732,7 +1771,7 @@ impl GeneralModel {
         let n = base.contacts.len();
         let mut loads = std::mem::take(&mut scratch.loads);
         match (&self.pivot, all_down) {
-            (Some(p), true) => loads.copy_from_slice(&p.poly(self).at(&path.tau(s))),
+            (Some(p), true) => loads.copy_from_slice(&p.reactions_at(self, &path.tau(s))),
             _ => self.contact_loads_in(path, ev, s, scratch, &mut loads),
         }
         let tau = path.tau(s);
@@ -1798,60 +1837,205 @@ impl GeneralModel {
         extent: Extent,
         pick: impl Fn(&GeneralModel, &PathEvents) -> Option<f64>,
     ) -> Option<f64> {
-        // One set of buffers for the events and one for the loads.
-        let (mut events, mut loads) = (self.scratch(), self.scratch());
-        let mut model = self.clone();
-        let mut ev = model.events_to(path, &mut events, extent);
-        let mut s = pick(&model, ev)?;
-        for _ in 0..50 {
-            // The state just before the event: the loads are continuous up to it.
-            let at = s - 1e-9 * (1.0 + s);
-            model = self.with_geometry(model.deflected(&self.geom, path, ev, at, all_down, &mut loads));
-            events.moved_to(&model);
-            loads.moved_to(&model);
-            ev = model.events_to(path, &mut events, extent);
-            let next = pick(&model, ev)?;
-            let done = (next - s).abs() < 1e-10 * (1.0 + s);
-            s = next;
-            if done {
-                break;
+        let [s] = self.compliant_events(path, all_down, &[extent], |m, ev, out: &mut [Option<f64>; 1]| {
+            out[0] = pick(m, ev)
+        });
+        s
+    }
+
+    /// The fixed points of several events of one path (see
+    /// [`GeneralModel::compliant_event`]), `eval` giving every event's path
+    /// parameter from a model and its events, `extents[j]` how far event `j`
+    /// needs them. Each event's iterates are those of its own fixed point, bit
+    /// for bit: events whose iterates coincide share the models and their
+    /// events until they part (the first lift, the stop and the overturn of a
+    /// tractor that overturns as its first wheel lifts: one sequence instead
+    /// of several).
+    fn compliant_events<const N: usize>(
+        &self,
+        path: &TiltPath,
+        all_down: bool,
+        extents: &[Extent; N],
+        eval: impl Fn(&GeneralModel, &PathEvents, &mut [Option<f64>; N]),
+    ) -> [Option<f64>; N] {
+        /// Events sharing one sequence of iterates.
+        struct Track {
+            model: GeneralModel,
+            events: Scratch,
+            loads: Scratch,
+            s: f64,
+            /// Bit `j`: event `j` follows this track.
+            picks: u64,
+            steps: usize,
+        }
+        // The events to follow are at most as far as the farthest any of them needs.
+        let rank = |e: Extent| match e {
+            Extent::FirstLiftOnly => 0,
+            Extent::FirstLift | Extent::Sweep => 1,
+            Extent::All => 2,
+        };
+        let extent_of = |picks: u64| {
+            (0..N)
+                .filter(|&j| picks & (1 << j) != 0)
+                .map(|j| extents[j])
+                .max_by_key(|e| rank(*e))
+                .unwrap_or(Extent::All)
+        };
+        let mut out = [None; N];
+        let mut vals = [None; N];
+        let mut pending: Vec<Track> = Vec::new();
+        // Events with the same next iterate go on together; the first group in `t`.
+        let split = |t: &mut Track, vals: &[Option<f64>; N], pending: &mut Vec<Track>| {
+            let mut left = t.picks;
+            let mut first = true;
+            while left != 0 {
+                let j = left.trailing_zeros() as usize;
+                let Some(next) = vals[j] else {
+                    left &= !(1 << j);
+                    continue;
+                };
+                let same: u64 = (0..N)
+                    .filter(|&k| left & (1 << k) != 0 && vals[k].is_some_and(|v| v.to_bits() == next.to_bits()))
+                    .fold(0, |m, k| m | (1 << k));
+                left &= !same;
+                if first {
+                    t.s = next;
+                    t.picks = same;
+                    first = false;
+                } else {
+                    pending.push(Track {
+                        model: t.model.clone(),
+                        events: t.events.clone(),
+                        loads: t.loads.clone(),
+                        s: next,
+                        picks: same,
+                        steps: t.steps,
+                    });
+                }
+            }
+            if first {
+                t.picks = 0;
+            }
+        };
+        let all: u64 = (0..N).fold(0, |m, j| m | (1 << j));
+        let mut t = Track {
+            model: self.clone(),
+            events: self.scratch(),
+            loads: self.scratch(),
+            s: 0.0,
+            picks: all,
+            steps: 0,
+        };
+        t.model.events_to(path, &mut t.events, extent_of(all));
+        eval(&t.model, &t.events.ev, &mut vals);
+        split(&mut t, &vals, &mut pending);
+        pending.push(t);
+        while let Some(mut t) = pending.pop() {
+            while t.picks != 0 {
+                if t.steps == 50 {
+                    for (j, o) in out.iter_mut().enumerate() {
+                        if t.picks & (1 << j) != 0 {
+                            *o = Some(t.s);
+                        }
+                    }
+                    break;
+                }
+                // The state just before the event: the loads are continuous up to it.
+                let at = t.s - 1e-9 * (1.0 + t.s);
+                let geom = t
+                    .model
+                    .deflected(&self.geom, path, &t.events.ev, at, all_down, &mut t.loads);
+                t.model = self.with_geometry(geom);
+                t.events.moved_to(&t.model);
+                t.loads.moved_to(&t.model);
+                t.model.events_to(path, &mut t.events, extent_of(t.picks));
+                eval(&t.model, &t.events.ev, &mut vals);
+                t.steps += 1;
+                for (j, o) in out.iter_mut().enumerate() {
+                    if t.picks & (1 << j) != 0 {
+                        match vals[j] {
+                            None => t.picks &= !(1 << j),
+                            Some(next) if (next - t.s).abs() < 1e-10 * (1.0 + t.s) => {
+                                *o = Some(next);
+                                t.picks &= !(1 << j);
+                            }
+                            Some(_) => {}
+                        }
+                    }
+                }
+                let mut live = vals;
+                for (j, v) in live.iter_mut().enumerate() {
+                    if t.picks & (1 << j) == 0 {
+                        *v = None;
+                    }
+                }
+                split(&mut t, &live, &mut pending);
             }
         }
-        Some(s)
+        out
+    }
+
+    /// The fixed point of the compliant overturn for one side (the
+    /// `overturn` of [`GeneralModel::compliant_lateral`] alone), rad.
+    pub fn compliant_overturn(&self, side: Side) -> Option<f64> {
+        self.compliant_event(&self.side_path(side), false, Extent::All, |_, ev| ev.overturn)
+            .map(f64::atan)
     }
 
     /// The lateral analysis of one side with contact compliance: every angle
     /// is the fixed point of its own deflected state.
     pub fn compliant_lateral(&self, side: Side) -> LateralResult {
         let path = self.side_path(side);
-        let angle_to = |all_down: bool, extent: Extent, f: &dyn Fn(&LateralResult) -> Option<f64>| {
-            self.compliant_event(&path, all_down, extent, |m, ev| {
-                f(&m.lateral_from(side, ev)).map(f64::tan)
-            })
-            .map(f64::atan)
-        };
-        let angle = |all_down: bool, f: &dyn Fn(&LateralResult) -> Option<f64>| angle_to(all_down, Extent::All, f);
-        // The first lift and the phase-0 lifts are known before the mechanism moves.
-        let early =
-            |all_down: bool, f: &dyn Fn(&LateralResult) -> Option<f64>| angle_to(all_down, Extent::FirstLift, f);
         let mut r = self.lateral(side);
-        if let Some(e) = r.first_lift.as_mut() {
-            let label = e.contact.clone();
-            if let Some(a) = early(false, &|x| {
-                x.first_lift.as_ref().filter(|f| f.contact == label).map(|f| f.angle)
-            }) {
-                e.angle = a;
+        let label = r.first_lift.as_ref().map(|e| e.contact.clone());
+        let ng = r.group_lifts.len();
+        let tan = |a: Option<f64>| a.map(f64::tan);
+        let angle = |v: Option<f64>| v.map(f64::atan);
+        // Every angle of the side from one lateral result of each iterate (the
+        // first lift only where the rigid tractor has one), then the groups'.
+        let own = |x: &LateralResult| {
+            [
+                label
+                    .as_ref()
+                    .and_then(|l| x.first_lift.as_ref().filter(|f| &f.contact == l).map(|f| f.angle.tan())),
+                tan(x.rear_lift),
+                tan(x.front_lift),
+                tan(x.stop_contact),
+                tan(x.overturn),
+            ]
+        };
+        let extents = [Extent::FirstLift, Extent::All, Extent::All, Extent::All, Extent::All];
+        let [first, rear, front, stop, over] = self.compliant_events(&path, false, &extents, |m, ev, out| {
+            *out = own(&m.lateral_from(side, ev))
+        });
+        if let (Some(e), Some(a)) = (r.first_lift.as_mut(), angle(first)) {
+            e.angle = a;
+        }
+        r.rear_lift = angle(rear);
+        r.front_lift = angle(front);
+        r.stop_contact = angle(stop);
+        r.overturn = angle(over);
+        // The groups four at a time (a tractor has four wheels or two tracks).
+        for k0 in (0..ng).step_by(4) {
+            let lifts = self.compliant_events(&path, false, &[Extent::All; 4], |m, ev, out| {
+                let x = m.lateral_from(side, ev);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = x.group_lifts.get(k0 + i).and_then(|g| tan(g.1));
+                }
+            });
+            for (i, a) in lifts.into_iter().enumerate() {
+                if k0 + i < ng {
+                    r.group_lifts[k0 + i].1 = angle(a);
+                }
             }
         }
-        r.rear_lift = angle(false, &|x| x.rear_lift);
-        r.front_lift = angle(false, &|x| x.front_lift);
-        r.stop_contact = angle(false, &|x| x.stop_contact);
-        r.overturn = angle(false, &|x| x.overturn);
-        r.all_down_rear_lift = early(true, &|x| x.all_down_rear_lift);
-        r.all_down_front_lift = early(true, &|x| x.all_down_front_lift);
-        for k in 0..r.group_lifts.len() {
-            r.group_lifts[k].1 = angle(false, &|x| x.group_lifts[k].1);
-        }
+        // The phase-0 lifts are known before the mechanism moves.
+        let [rear, front] = self.compliant_events(&path, true, &[Extent::FirstLift; 2], |m, ev, out| {
+            let x = m.lateral_from(side, ev);
+            *out = [tan(x.all_down_rear_lift), tan(x.all_down_front_lift)];
+        });
+        r.all_down_rear_lift = angle(rear);
+        r.all_down_front_lift = angle(front);
         // Each angle is its own fixed point, and a lift's may lie beyond the
         // overturn's (a soft support tips the tractor over before the upslope
         // contacts unload): that state is never reached. As in the rigid
@@ -1911,14 +2095,11 @@ impl GeneralModel {
     /// Critical slope and first lift at heading `beta` with contact compliance, rad.
     pub fn compliant_heading(&self, beta: f64) -> (Option<f64>, Option<f64>) {
         let path = TiltPath::slope(beta, self.options.max_slope);
-        let over = self
-            .compliant_event(&path, false, Extent::All, |_, ev| ev.overturn)
-            .map(f64::atan);
-        let first = self
-            .compliant_event(&path, false, Extent::FirstLiftOnly, |_, ev| {
-                ev.first_lift.map(|(_, s)| s)
+        let [over, first] = self
+            .compliant_events(&path, false, &[Extent::All, Extent::FirstLiftOnly], |_, ev, out| {
+                *out = [ev.overturn, ev.first_lift.map(|(_, s)| s)];
             })
-            .map(f64::atan);
+            .map(|s| s.map(f64::atan));
         // Nothing lifts later than the overturn, and what is still down off
         // the tipping edge lifts at it (see `compliant_lateral`): a lift whose
         // own fixed point lies beyond the overturn is the overturn.
