@@ -323,9 +323,11 @@ impl Triangle {
 /// The 1-DOF motion after the first lift of a pivoting-axle tractor.
 #[derive(Debug, Clone)]
 struct Mechanism {
-    /// Derivatives of the rear and front CoG with respect to the mechanism
-    /// coordinate at sample points between level and the stop.
-    samples: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The potential's gradient with respect to the mechanism coordinate at
+    /// sample points between level and the stop, `[a, b_x, b_y]`: at the tilt
+    /// τ it is `a − τ_x b_x − τ_y b_y` (the bodies' weights times their CoGs'
+    /// derivatives, `a = Σ W ∂z`, `b = Σ W ∂(x, y)`).
+    grad: [[f64; 3]; MECH_SAMPLES],
     stop: Option<StopConfig>,
     /// The three other contacts in the level configuration.
     level: Triangle,
@@ -403,13 +405,20 @@ impl Phase0Poly {
     fn along(&self, path: &TiltPath) -> Phase0Reactions {
         let (x0, y0) = (path.tau0.x, path.tau0.y);
         let (dx, dy) = (path.dir.x, path.dir.y);
-        let q = self.n.map(|c| {
-            [
-                c[0] + c[1] * x0 + c[2] * y0 + (c[3] * x0 + c[4] * y0) * y0,
-                c[1] * dx + c[2] * dy + c[3] * (x0 * dy + y0 * dx) + 2.0 * c[4] * y0 * dy,
-                (c[3] * dx + c[4] * dy) * dy,
-            ]
-        });
+        let mut q = [[0.0; 3]; 4];
+        let level = x0 == 0.0 && y0 == 0.0;
+        for (qi, c) in q.iter_mut().zip(&self.n) {
+            // From level (every slope path) the terms in τ₀ vanish.
+            *qi = if level {
+                [c[0], c[1] * dx + c[2] * dy, (c[3] * dx + c[4] * dy) * dy]
+            } else {
+                [
+                    c[0] + c[1] * x0 + c[2] * y0 + (c[3] * x0 + c[4] * y0) * y0,
+                    c[1] * dx + c[2] * dy + c[3] * (x0 * dy + y0 * dx) + 2.0 * c[4] * y0 * dy,
+                    (c[3] * dx + c[4] * dy) * dy,
+                ]
+            };
+        }
         Phase0Reactions {
             q,
             d: (self.d.0 + self.d.1 * y0, self.d.1 * dy),
@@ -1420,10 +1429,16 @@ impl GeneralModel {
         ev: &mut PathEvents,
     ) -> Option<(usize, f64, [Option<f64>; 4])> {
         let n = self.geom.contacts.len();
-        let start_lifted = (0..n)
-            .filter(|&i| r.at(i, 0.0) <= 0.0)
-            .min_by(|&a, &b| r.at(a, 0.0).total_cmp(&r.at(b, 0.0)));
+        // The most negative reaction at the start (the first of equals), if any.
+        let mut start_lifted: Option<(usize, f64)> = None;
+        for i in 0..n {
+            let r0 = r.at(i, 0.0);
+            if r0 <= 0.0 && start_lifted.is_none_or(|(_, m)| r0.total_cmp(&m).is_lt()) {
+                start_lifted = Some((i, r0));
+            }
+        }
         let mut roots = [None; 4];
+        let mut first: Option<(usize, f64)> = None;
         for (i, root) in roots.iter_mut().enumerate() {
             let q = r.q[i];
             let mut cands = quadratic_roots(q[0], q[1], q[2]);
@@ -1432,21 +1447,25 @@ impl GeneralModel {
                     cands = [Some(b), Some(a)];
                 }
             }
-            *root = cands
-                .into_iter()
-                .flatten()
-                .filter(|s| *s > 1e-12 && *s <= path.s_max)
-                .find(|&s| {
+            for s in cands.into_iter().flatten() {
+                if s > 1e-12 && s <= path.s_max {
                     let h = 1e-7 * (1.0 + s);
-                    r.at(i, s + h) < 0.0 && r.at(i, (s - h).max(0.0)) >= -1e-12 * self.geom.w
-                });
+                    if r.at(i, s + h) < 0.0 && r.at(i, (s - h).max(0.0)) >= -1e-12 * self.geom.w {
+                        *root = Some(s);
+                        break;
+                    }
+                }
+            }
             ev.all_down_lift[self.geom.contacts[i].group] = *root;
+            if let Some(s) = *root {
+                if first.is_none_or(|(_, m)| s.total_cmp(&m).is_lt()) {
+                    first = Some((i, s));
+                }
+            }
         }
         let (wheel, s_lift) = match start_lifted {
-            Some(i) => (i, 0.0),
-            None => (0..n)
-                .filter_map(|i| roots[i].map(|s| (i, s)))
-                .min_by(|a, b| a.1.total_cmp(&b.1))?,
+            Some((i, _)) => (i, 0.0),
+            None => first?,
         };
         Some((wheel, s_lift, roots))
     }
@@ -1476,10 +1495,10 @@ impl GeneralModel {
     fn mechanism_to_stop(&self, mech: &Mechanism, s_lift: f64, path: &TiltPath, ev: &mut PathEvents) -> Option<f64> {
         let tau_l = path.tau(s_lift);
         let du = |k: usize, tau: &Vector2<f64>| {
-            let (dr, df) = mech.samples[k];
-            self.geom.wr * (dr.z - tau.x * dr.x - tau.y * dr.y) + self.geom.wf * (df.z - tau.x * df.x - tau.y * df.y)
+            let [a, bx, by] = mech.grad[k];
+            a - tau.x * bx - tau.y * by
         };
-        let nk = mech.samples.len();
+        let nk = MECH_SAMPLES;
         let snaps = (0..nk).all(|k| du(k, &tau_l) < 0.0);
         // While the mechanism moves slowly toward the stop, the tractor stands on the
         // three remaining contacts; it overturns if its CoG leaves their triangle
@@ -1494,8 +1513,9 @@ impl GeneralModel {
         } else {
             // Equilibrium moves toward the stop as s grows: it is reached where
             // the potential gradient at the stop changes sign (linear in s).
-            let a = du(nk - 1, &path.tau(0.0));
-            let b = du(nk - 1, &path.tau(1.0)) - a;
+            let [_, bx, by] = mech.grad[nk - 1];
+            let a = du(nk - 1, &path.tau0);
+            let b = -(path.dir.x * bx + path.dir.y * by);
             (b < 0.0).then(|| (-a / b).max(s_lift)).filter(|s| *s <= path.s_max)
         };
         match (s_stop, moving_exit) {
@@ -1599,6 +1619,17 @@ fn geometry_of(t: &Tractor, contacts: &[GroundContact]) -> Geometry {
     }
 }
 
+/// The potential's gradient at each sample from the rear and front CoGs' derivatives.
+fn gradients(g: &Geometry, samples: &[(Vector3<f64>, Vector3<f64>); MECH_SAMPLES]) -> [[f64; 3]; MECH_SAMPLES] {
+    samples.map(|(dr, df)| {
+        [
+            g.wr * dr.z + g.wf * df.z,
+            g.wr * dr.x + g.wf * df.x,
+            g.wr * dr.y + g.wf * df.y,
+        ]
+    })
+}
+
 /// Number of sample points of the potential gradient between level and the stop.
 const MECH_SAMPLES: usize = 8;
 
@@ -1616,21 +1647,12 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let sigma = if u0.cross(&(cw3 - a3)).z >= 0.0 { 1.0 } else { -1.0 };
             let u = u0 * sigma;
             let phi_stop = roll_stop_angle(&u, limit);
-            let phis: Vec<f64> = match phi_stop {
-                Some(ps) => (1..=MECH_SAMPLES)
-                    .map(|k| ps * k as f64 / MECH_SAMPLES as f64)
-                    .collect(),
-                None => (1..=MECH_SAMPLES)
-                    .map(|k| 1.5 * k as f64 / MECH_SAMPLES as f64)
-                    .collect(),
-            };
-            let samples = phis
-                .iter()
-                .map(|&phi| {
-                    let r = rotation_about(&u, phi);
-                    (u.cross(&(r * (g.gr - a3))), Vector3::zeros())
-                })
-                .collect();
+            let end = phi_stop.unwrap_or(1.5);
+            let samples = std::array::from_fn(|k| {
+                let phi = end * (k + 1) as f64 / MECH_SAMPLES as f64;
+                let r = rotation_about(&u, phi);
+                (u.cross(&(r * (g.gr - a3))), Vector3::zeros())
+            });
             let stop = phi_stop.map(|ps| {
                 let r = rotation_about(&u, ps);
                 let gr = a3 + r * (g.gr - a3);
@@ -1646,7 +1668,7 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                 }
             });
             Some(Mechanism {
-                samples,
+                grad: gradients(g, &samples),
                 stop,
                 level: level_triangle(c, w),
             })
@@ -1669,15 +1691,13 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                 |(rx, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * (q + rx * (r - q));
             let rear_point = |(_, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * r;
             let h = 1e-6;
-            let samples = (1..=MECH_SAMPLES)
-                .map(|k| {
-                    let psi = limit * k as f64 / MECH_SAMPLES as f64;
-                    let (plus, minus) = (config(psi + h), config(psi - h));
-                    let dr = (rear_point(&plus, &g.gr) - rear_point(&minus, &g.gr)) / (2.0 * h);
-                    let df = (front_point(&plus, &g.gf) - front_point(&minus, &g.gf)) / (2.0 * h);
-                    (dr, df)
-                })
-                .collect();
+            let samples: [(Vector3<f64>, Vector3<f64>); MECH_SAMPLES] = std::array::from_fn(|k| {
+                let psi = limit * (k + 1) as f64 / MECH_SAMPLES as f64;
+                let (plus, minus) = (config(psi + h), config(psi - h));
+                let dr = (rear_point(&plus, &g.gr) - rear_point(&minus, &g.gr)) / (2.0 * h);
+                let df = (front_point(&plus, &g.gf) - front_point(&minus, &g.gf)) / (2.0 * h);
+                (dr, df)
+            });
             let at_stop = config(limit);
             let gr = rear_point(&at_stop, &g.gr);
             let gf = front_point(&at_stop, &g.gf);
@@ -1685,7 +1705,7 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let rears: Vec<usize> = (0..c.len()).filter(|&i| c[i].body == Body::Rear).collect();
             let idx = [rears[0], rears[1], b_idx];
             Some(Mechanism {
-                samples,
+                grad: gradients(g, &samples),
                 stop: Some({
                     let positions = [c[idx[0]].p, c[idx[1]].p, Vector2::new(bpos.x, bpos.y)];
                     StopConfig {
