@@ -632,72 +632,34 @@ impl GeneralModel {
                 group_masks[c.group] |= 1 << i;
             }
         }
-        Ok(GeneralModel::from_geometry(
-            geom,
-            groups.iter().map(|g| g.label.clone()).collect(),
-            groups.iter().map(|g| g.end).collect(),
-            groups.iter().map(|g| g.side).collect(),
-            hull,
-            group_masks.into(),
-            options,
-            false,
-        ))
-    }
-
-    fn from_geometry(
-        geom: Geometry,
-        labels: Arc<[String]>,
-        group_end: Arc<[Option<End>]>,
-        group_side: Arc<[Side]>,
-        hull: Arc<[Vector2<f64>]>,
-        group_masks: Arc<[u64]>,
-        options: GeneralOptions,
-        one_path: bool,
-    ) -> GeneralModel {
-        let pivot = geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
-            let c = &geom.contacts;
-            let phase0 = (c.len() == 4 && c[0].body != Body::Front && c[1].body != Body::Front).then(|| {
-                Solve4FixedTop::new([
-                    [1.0, 1.0, 1.0, 1.0],
-                    [c[0].p.x, c[1].p.x, c[2].p.x, c[3].p.x],
-                    [c[0].p.y, c[1].p.y, c[2].p.y, c[3].p.y],
-                ])
-            });
-            PivotModel {
-                q,
-                limit,
-                mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
-                phase0,
-                poly: OnceLock::new(),
-                one_path,
-            }
-        });
-        GeneralModel {
-            labels,
-            group_end,
-            group_side,
+        let pivot = pivot_model(&geom, None, false);
+        Ok(GeneralModel {
+            labels: groups.iter().map(|g| g.label.clone()).collect(),
+            group_end: groups.iter().map(|g| g.end).collect(),
+            group_side: groups.iter().map(|g| g.side).collect(),
             geom,
             hull,
-            group_masks,
+            group_masks: group_masks.into(),
             pivot,
             options,
-        }
+        })
     }
 
     /// The model of a deflected geometry: the contacts are those of this
-    /// model (only the bodies move), so is their hull.
+    /// model (only the bodies move), so are their hull and the phase-0
+    /// system's contact rows.
     fn with_geometry(&self, geom: Geometry) -> GeneralModel {
         debug_assert!(Arc::ptr_eq(&geom.contacts, &self.geom.contacts));
-        GeneralModel::from_geometry(
+        GeneralModel {
+            labels: self.labels.clone(),
+            group_end: self.group_end.clone(),
+            group_side: self.group_side.clone(),
+            hull: self.hull.clone(),
+            group_masks: self.group_masks.clone(),
+            pivot: pivot_model(&geom, self.pivot.as_ref().map(|p| p.phase0), true),
             geom,
-            self.labels.clone(),
-            self.group_end.clone(),
-            self.group_side.clone(),
-            self.hull.clone(),
-            self.group_masks.clone(),
-            self.options,
-            true,
-        )
+            options: self.options,
+        }
     }
 
     /// Labels of the contact groups, in the order of every per-group output.
@@ -1558,6 +1520,32 @@ impl GeneralModel {
             self.geom.contacts[tri.idx[(e + 1) % 3]].group,
         ]);
     }
+}
+
+/// The pivoting axle of a geometry (`None`: no pivot, or a zero oscillation
+/// limit), with the phase-0 system's contact rows eliminated (`phase0`:
+/// those of a model with the same contacts) and its mechanisms to be built.
+fn pivot_model(geom: &Geometry, phase0: Option<Option<Solve4FixedTop>>, one_path: bool) -> Option<PivotModel> {
+    geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
+        let c = &geom.contacts;
+        let phase0 = phase0.unwrap_or_else(|| {
+            (c.len() == 4 && c[0].body != Body::Front && c[1].body != Body::Front).then(|| {
+                Solve4FixedTop::new([
+                    [1.0, 1.0, 1.0, 1.0],
+                    [c[0].p.x, c[1].p.x, c[2].p.x, c[3].p.x],
+                    [c[0].p.y, c[1].p.y, c[2].p.y, c[3].p.y],
+                ])
+            })
+        });
+        PivotModel {
+            q,
+            limit,
+            mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
+            phase0,
+            poly: OnceLock::new(),
+            one_path,
+        }
+    })
 }
 
 /// The three contacts other than `wheel` where they stand level.
