@@ -2153,3 +2153,44 @@ pub fn require_compliance_data(t: &Tractor) -> Result<(), StabilityError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use overturn_testkit as tk;
+
+    /// The fitted phase-0 reactions (`Phase0Poly`, five solves) against the
+    /// 4×4 solve at each tilt, and the reactions along a path against both,
+    /// at tilts up to the 89° slope in every direction, on the pivoting
+    /// examples. Tolerance 1e-10 of the weight: the fit's round-off on
+    /// samples at |τ| ≤ √2, grown by at most |τ|² ≈ 3 300 at 89°.
+    #[test]
+    fn the_phase0_fit_is_the_solve() {
+        let (mut worst, mut models): (f64, usize) = (0.0, 0);
+        for text in [tk::REFERENCE_4WD, tk::NARROW_TRACK_4WD, tk::FIAT_666DT] {
+            let m = GeneralModel::new(&tk::tractor(text), GeneralOptions::default()).unwrap();
+            let Some(p) = m.pivot.as_ref() else {
+                continue;
+            };
+            models += 1;
+            let w = m.geom.w;
+            for k in 0..720 {
+                let beta = f64::from(k) * 0.5f64.to_radians();
+                let path = TiltPath::slope(beta, 89f64.to_radians());
+                let along = p.poly(&m).along(&path);
+                for j in 0..=40 {
+                    let s = path.s_max * f64::from(j) / 40.0;
+                    let tau = path.tau(s);
+                    let solved = m.pivot_phase0(p, &tau).0;
+                    let fitted = p.poly(&m).at(&tau);
+                    for i in 0..4 {
+                        worst = worst.max((fitted[i] - solved[i]).abs() / w);
+                        worst = worst.max((along.at(i, s) - solved[i]).abs() / w);
+                    }
+                }
+            }
+        }
+        assert!(models >= 2, "pivoting examples: {models}");
+        assert!(worst < 1e-10, "largest difference {worst:e} of the weight");
+    }
+}
