@@ -263,12 +263,11 @@ fn pct(pred: Option<f64>, meas: f64) -> Option<f64> {
 
 fn comparisons(t: &Tractor, a: &StaticAnalysis) -> Vec<ComparisonDoc> {
     let m = &t.measured;
-    // The side the measurement was made on, or else the lower (governing)
-    // side; sides equal to round-off (a mirror-symmetric tractor) are the right.
+    // The side the measurement was made on, or else the lower (governing) side.
     let side = m.falling_side.unwrap_or_else(|| {
         let r = a.side(Side::Right).general.overturn.unwrap_or(f64::INFINITY);
         let l = a.side(Side::Left).general.overturn.unwrap_or(f64::INFINITY);
-        if r <= l + 1e-12 * (1.0 + l) {
+        if r <= l {
             Side::Right
         } else {
             Side::Left

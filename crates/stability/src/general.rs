@@ -349,7 +349,8 @@ struct PivotModel {
     poly: OnceLock<Phase0Poly>,
     /// A deflected model of the compliant method follows one path: its
     /// phase-0 reactions are fitted along that path (three solves, not the
-    /// fit's five) and solved at a single tilt.
+    /// fit's five) and solved at a single tilt, as are those of any model
+    /// followed along one path only (see [`Scratch::keep`]).
     one_path: bool,
 }
 
@@ -433,9 +434,10 @@ impl PivotModel {
             .get_or_init(|| Phase0Poly::fit(|tau| m.pivot_phase0(self, &tau)))
     }
 
-    /// The phase-0 reactions at `tau` (N along gravity).
-    fn reactions_at(&self, m: &GeneralModel, tau: &Vector2<f64>) -> [f64; 4] {
-        if self.one_path {
+    /// The phase-0 reactions at `tau` (N along gravity); `many`: the model
+    /// serves many paths or points (the fit pays).
+    fn reactions_at(&self, m: &GeneralModel, tau: &Vector2<f64>, many: bool) -> [f64; 4] {
+        if self.one_path || !many {
             m.pivot_phase0(self, tau).0
         } else {
             self.poly(m).at(tau)
@@ -443,8 +445,8 @@ impl PivotModel {
     }
 
     /// The phase-0 reactions along `path`.
-    fn reactions_along(&self, m: &GeneralModel, path: &TiltPath) -> Phase0Reactions {
-        if !self.one_path {
+    fn reactions_along(&self, m: &GeneralModel, path: &TiltPath, many: bool) -> Phase0Reactions {
+        if !self.one_path && many {
             return self.poly(m).along(path);
         }
         // q_i(s) = R_i(s)·D(s) is quadratic and D(s) linear in s: three solves.
@@ -491,7 +493,9 @@ pub(crate) struct Scratch {
     start: Option<SettledStart>,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
-    /// Whether to keep the start's values for a next path (not for a single one).
+    /// Whether to keep the start's values for a next path (not for a single
+    /// one), and whether a pivoting axle's phase-0 reactions are taken from
+    /// the model's fit ([`Phase0Poly`]) rather than fitted along the path.
     keep: bool,
     /// The rigid loads' active set starts from the last call's (points
     /// along one path: the settled set is the same, found in fewer steps).
@@ -532,6 +536,13 @@ impl Scratch {
         if cfg!(debug_assertions) {
             self.owner = Some(Owner::of(m));
         }
+    }
+
+    /// Buffers for a model followed along one path only (a compliant
+    /// iterate's): nothing kept for a next path.
+    fn for_one_path(mut self) -> Scratch {
+        self.keep = false;
+        self
     }
 
     /// The rigid loads of the next calls are at points along one path:
@@ -754,9 +765,9 @@ impl GeneralModel {
         }
         let tau = path.tau(s);
         match (&self.pivot, events.phase) {
-            (Some(p), PivotPhase::None) => r.copy_from_slice(&p.reactions_at(self, &tau)),
+            (Some(p), PivotPhase::None) => r.copy_from_slice(&p.reactions_at(self, &tau, scratch.keep)),
             (Some(p), PivotPhase::Lifted { s_lift, .. }) if s < s_lift => {
-                r.copy_from_slice(&p.reactions_at(self, &tau))
+                r.copy_from_slice(&p.reactions_at(self, &tau, scratch.keep))
             }
             (Some(p), PivotPhase::Lifted { wheel, s_stop, .. }) => {
                 let on_stop = s_stop.is_some_and(|ss| s >= ss);
@@ -1343,7 +1354,7 @@ impl GeneralModel {
     }
 
     fn pivot_events(&self, p: &PivotModel, path: &TiltPath, scratch: &mut Scratch, extent: Extent) {
-        let reactions = p.reactions_along(self, path);
+        let reactions = p.reactions_along(self, path, scratch.keep);
         let ev = &mut scratch.ev;
         let Some((wheel, s_lift, roots)) = self.first_pivot_lift(&reactions, path, ev) else {
             return; // stable over the whole path
@@ -1779,7 +1790,7 @@ impl GeneralModel {
         let n = base.contacts.len();
         let mut loads = std::mem::take(&mut scratch.loads);
         match (&self.pivot, all_down) {
-            (Some(p), true) => loads.copy_from_slice(&p.reactions_at(self, &path.tau(s))),
+            (Some(p), true) => loads.copy_from_slice(&p.reactions_at(self, &path.tau(s), false)),
             _ => self.contact_loads_in(path, ev, s, scratch, &mut loads),
         }
         let tau = path.tau(s);
@@ -1928,8 +1939,8 @@ impl GeneralModel {
         let all: u64 = (0..N).fold(0, |m, j| m | (1 << j));
         let mut t = Track {
             model: self.clone(),
-            events: self.scratch(),
-            loads: self.scratch(),
+            events: self.scratch().for_one_path(),
+            loads: self.scratch().for_one_path(),
             s: 0.0,
             picks: all,
             steps: 0,
@@ -2072,7 +2083,7 @@ impl GeneralModel {
     /// with contact compliance: the geometry deflected by its own loads,
     /// iterated to a fixed point (CoG moving less than 1e-12 m).
     pub fn compliant_group_loads(&self, path: &TiltPath, s: f64) -> Vec<f64> {
-        let (mut events, mut loads) = (self.scratch(), self.scratch());
+        let (mut events, mut loads) = (self.scratch().for_one_path(), self.scratch().for_one_path());
         // Below the first lift the loads are those of phase 0 whatever
         // follows it: the mechanism after the lift is followed only beyond it.
         let events_at = |model: &GeneralModel, events: &mut Scratch| {
