@@ -553,6 +553,134 @@ impl Sim<'_> {
     }
 }
 
+/// The state a step starts from, bit for bit: the body, the motion, the
+/// anchor and the step size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct StepKey([u64; 11]);
+
+impl StepKey {
+    fn of(run: &Run, h: f64) -> StepKey {
+        let b = &run.b;
+        let (kind, v, slide) = match run.mode {
+            Mode::Flight => (0, 0, 0.0),
+            Mode::Contact { v, slide } => (1, v as u64, slide),
+        };
+        StepKey([
+            b.g.x.to_bits(),
+            b.g.y.to_bits(),
+            b.theta.to_bits(),
+            b.v.x.to_bits(),
+            b.v.y.to_bits(),
+            b.omega.to_bits(),
+            kind | (v << 1),
+            slide.to_bits(),
+            run.anchor.x.to_bits(),
+            run.anchor.y.to_bits(),
+            h.to_bits(),
+        ])
+    }
+
+    fn slot(&self) -> usize {
+        let mut x = 0u64;
+        for w in self.0 {
+            x = (x ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+        (x >> 57) as usize
+    }
+}
+
+/// What a step did, as a function of the state it started from.
+#[derive(Debug, Clone)]
+struct StepRecord {
+    key: Option<StepKey>,
+    /// The body at the step's end (before its impacts), the step taken and
+    /// the projection's work.
+    end: Body,
+    step: f64,
+    projection_work: f64,
+    /// The friction power at the step's end and its vertex.
+    friction: (f64, usize),
+    /// The impacts (their times are the step's).
+    impacts: Vec<Impact>,
+    /// The body after the impacts and the motion chosen: mode, anchor and
+    /// friction power.
+    after: Body,
+    motion: (Mode, Vector2<f64>, f64),
+}
+
+/// The outcomes of recent steps cut short by an impact, by their starting
+/// state (128 slots, the last step in a slot kept).
+///
+/// A step is a function of the state it starts from (the body, the motion,
+/// the anchor, the step size): everything else the run keeps is booked from
+/// its outcome. A rigid body settling by many small impacts falls into a
+/// cycle of states that repeat bit for bit (in the reference tractor's 8-s
+/// bank fall, 5098 of 5167 impacts are at a state of the previous 50 steps);
+/// from a state seen before, the step's outcome is taken from here and booked
+/// by the same operations in the same order, instead of computed again.
+struct StepMemo {
+    records: Vec<StepRecord>,
+}
+
+impl StepMemo {
+    const SLOTS: usize = 128;
+
+    fn new() -> StepMemo {
+        let empty = || StepRecord {
+            key: None,
+            end: Body {
+                g: Vector2::zeros(),
+                theta: 0.0,
+                v: Vector2::zeros(),
+                omega: 0.0,
+            },
+            step: 0.0,
+            projection_work: 0.0,
+            friction: (0.0, 0),
+            // A step strikes at most 32 impacts (`Run::strike_impacts`).
+            impacts: Vec::with_capacity(32),
+            after: Body {
+                g: Vector2::zeros(),
+                theta: 0.0,
+                v: Vector2::zeros(),
+                omega: 0.0,
+            },
+            motion: (Mode::Flight, Vector2::zeros(), 0.0),
+        };
+        StepMemo {
+            records: (0..Self::SLOTS).map(|_| empty()).collect(),
+        }
+    }
+
+    fn get(&self, key: &StepKey) -> Option<&StepRecord> {
+        let r = &self.records[key.slot()];
+        (r.key.as_ref() == Some(key)).then_some(r)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn put(
+        &mut self,
+        key: StepKey,
+        end: Body,
+        step: f64,
+        projection_work: f64,
+        friction: (f64, usize),
+        run: &Run,
+        impacts: &[Impact],
+    ) {
+        let r = &mut self.records[key.slot()];
+        r.key = Some(key);
+        r.end = end;
+        r.step = step;
+        r.projection_work = projection_work;
+        r.friction = friction;
+        r.impacts.clear();
+        r.impacts.extend_from_slice(impacts);
+        r.after = run.b;
+        r.motion = (run.mode, run.anchor, run.friction_power_prev);
+    }
+}
+
 /// Run the plastic-impulse model from `initial` (undeflected) on `terrain`.
 pub fn simulate(
     model: &RollPlaneModel,
@@ -569,16 +697,36 @@ pub fn simulate(
         datum: terrain.lowest(),
     };
     let mut run = Run::start(&sim, initial, settings);
+    let mut memo = StepMemo::new();
     while run.t < settings.duration - 1e-12 {
         let h = settings.step.min(settings.duration - run.t);
-        let (nb, step, projection_work) = run.step_to_first_contact(&sim, h);
-        run.book_step_work(&sim, &nb, step, projection_work);
-        let theta_old = run.b.theta;
-        run.b = nb;
-        run.t += step;
-        run.count_half_rolls(theta_old, step);
-        let any_impact = run.strike_impacts(&sim, settings.restitution);
-        run.choose_motion(&sim, any_impact);
+        let key = StepKey::of(&run, h);
+        if let Some(rec) = memo.get(&key) {
+            // The step from this state was taken before: its outcome again.
+            run.book_step_work_with(&sim, rec.step, rec.projection_work, rec.friction.0, rec.friction.1);
+            let theta_old = run.b.theta;
+            run.b = rec.end;
+            run.t += rec.step;
+            run.count_half_rolls(theta_old, rec.step);
+            run.replay_impacts(&sim, &rec.impacts);
+            run.b = rec.after;
+            (run.mode, run.anchor, run.friction_power_prev) = rec.motion;
+        } else {
+            let (nb, step, projection_work) = run.step_to_first_contact(&sim, h);
+            let friction = run.book_step_work(&sim, &nb, step, projection_work);
+            let theta_old = run.b.theta;
+            run.b = nb;
+            run.t += step;
+            run.count_half_rolls(theta_old, step);
+            let before = run.impacts.len();
+            let any_impact = run.strike_impacts(&sim, settings.restitution);
+            run.choose_motion(&sim, any_impact);
+            // Only steps cut short by an impact are kept (the costly ones:
+            // 31 Runge–Kutta steps each), and none that ended at rest.
+            if step < h && run.end != ImpactEndReason::Rest {
+                memo.put(key, nb, step, projection_work, friction, &run, &run.impacts[before..]);
+            }
+        }
         let e = sim.kinetic(&run.b) + sim.potential(&run.b);
         run.max_error = run.max_error.max((e + run.absorbed - run.e0).abs());
         run.record_sample(&sim, settings);
@@ -745,7 +893,14 @@ impl Run {
     /// The projection's work (booked at the contact vertex: it is the
     /// ground's work on the body, so that the balance measures the
     /// integration alone) and the friction work over the step (trapezoidal).
-    fn book_step_work(&mut self, sim: &Sim, nb: &Body, step: f64, projection_work: f64) {
+    fn book_step_work(&mut self, sim: &Sim, nb: &Body, step: f64, projection_work: f64) -> (f64, usize) {
+        let (pw, fv) = sim.friction_power(&mut self.survey, nb, self.mode);
+        self.book_step_work_with(sim, step, projection_work, pw, fv);
+        (pw, fv)
+    }
+
+    /// [`Run::book_step_work`] with the friction power at the step's end and its vertex known.
+    fn book_step_work_with(&mut self, sim: &Sim, step: f64, projection_work: f64, pw: f64, fv: usize) {
         if let Mode::Contact { v, .. } = self.mode {
             if projection_work != 0.0 {
                 self.point_energy[sim.vertices[v].0] += projection_work;
@@ -753,7 +908,6 @@ impl Run {
                 self.projection_total += projection_work;
             }
         }
-        let (pw, fv) = sim.friction_power(&mut self.survey, nb, self.mode);
         let dw = 0.5 * (pw + self.friction_power_prev) * step;
         if dw != 0.0 {
             self.point_energy[sim.vertices[fv].0] += dw;
@@ -845,6 +999,31 @@ impl Run {
         }
         self.touching = touching;
         any_impact
+    }
+
+    /// The bookkeeping of [`Run::strike_impacts`] for impacts already
+    /// computed (`rec`, their times to be this step's): the same additions in
+    /// the same order.
+    fn replay_impacts(&mut self, sim: &Sim, rec: &[Impact]) {
+        for i in rec {
+            let pi = i.point;
+            self.point_energy[pi] += i.energy;
+            self.absorbed += i.energy;
+            if sim.model.points[pi].is_rops() {
+                self.rops_energy += i.energy;
+                if self.half_rolls_at_rops.is_none() {
+                    self.half_rolls_at_rops = Some(self.half_rolls);
+                    self.events.push(ImpactEvent {
+                        time: self.t,
+                        kind: ImpactEventKind::FirstRopsContact { point: pi },
+                    });
+                }
+            }
+            self.impacts.push(Impact {
+                time: self.t,
+                ..i.clone()
+            });
+        }
     }
 
     /// The motion that follows: chosen anew after an impact or at a
