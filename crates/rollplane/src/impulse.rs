@@ -637,8 +637,9 @@ impl StepMemo {
             step: 0.0,
             projection_work: 0.0,
             friction: (0.0, 0),
-            // A step strikes at most 32 impacts (`Run::strike_impacts`).
-            impacts: Vec::with_capacity(32),
+            // Room for the usual one or two impacts of a step; a record of
+            // more grows once (a step strikes at most 32, `Run::strike_impacts`).
+            impacts: Vec::with_capacity(4),
             after: Body {
                 g: Vector2::zeros(),
                 theta: 0.0,
