@@ -472,7 +472,11 @@ impl PivotModel {
     }
 }
 
-/// Most active sets whose rigid inverse a [`Scratch`] keeps.
+/// Up to this many contacts a [`Scratch`] keeps the rigid inverse of every
+/// active set in a slot of its own (2⁸ slots of 88 bytes).
+const DIRECT_INVERSES: usize = 8;
+
+/// Most active sets whose rigid inverse a [`Scratch`] keeps (more contacts).
 const INVERSE_CACHE: usize = 32;
 
 /// Buffers reused from one path to the next (a heading sweep, the
@@ -601,6 +605,14 @@ type SettledStart = ([u64; 2], Vec<bool>, Option<[f64; 3]>, Vec<[f64; 3]>);
 /// the edge's length).
 type HullStart = ([u64; 2], bool, Vec<(Vector2<f64>, f64)>);
 
+/// `m v`, written out (nalgebra's generic product of a 3×3 matrix and a
+/// vector was half of a tracked tractor's sweep).
+#[inline]
+fn mul3(m: &Matrix3<f64>, v: [f64; 3]) -> [f64; 3] {
+    let row = |r: usize| m[(r, 0)] * v[0] + m[(r, 1)] * v[1] + m[(r, 2)] * v[2];
+    [row(0), row(1), row(2)]
+}
+
 /// Bit `i`: contact `i` active (at most 64 contacts).
 fn active_mask(active: &[bool]) -> u64 {
     active
@@ -701,7 +713,12 @@ impl GeneralModel {
             ev: PathEvents::none(n, self.labels.len()),
             active: vec![true; rigid],
             flips: Vec::with_capacity(rigid),
-            inverses: Vec::with_capacity(inverses),
+            // Up to DIRECT_INVERSES contacts a slot for every active set.
+            inverses: if inverses > 0 && n <= DIRECT_INVERSES {
+                vec![(u64::MAX, None); 1 << n]
+            } else {
+                Vec::with_capacity(inverses)
+            },
             start: None,
             hull_start: None,
             keep: true,
@@ -900,6 +917,14 @@ impl GeneralModel {
         active: &[bool],
         cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
     ) -> Option<Matrix3<f64>> {
+        if active.len() <= DIRECT_INVERSES && cache.len() == 1 << active.len() {
+            // One slot per active set (empty: a key no set has).
+            let slot = &mut cache[mask as usize];
+            if slot.0 != mask {
+                *slot = (mask, self.rigid_inverse(active));
+            }
+            return slot.1;
+        }
         if let Some((_, inv)) = cache.iter().find(|(k, _)| *k == mask) {
             return *inv;
         }
@@ -918,8 +943,8 @@ impl GeneralModel {
         cache: &mut Vec<(u64, Option<Matrix3<f64>>)>,
     ) -> Option<[f64; 3]> {
         let w = self.geom.w;
-        let c = self.rigid_inverse_cached(active, cache)? * Vector3::new(w, w * p.x, w * p.y);
-        Some([c[0], c[1], c[2]])
+        let minv = self.rigid_inverse_cached(active, cache)?;
+        Some(mul3(&minv, [w, w * p.x, w * p.y]))
     }
 
     /// Consistent active set at a projected CoG `p`, starting from `active`.
@@ -936,22 +961,28 @@ impl GeneralModel {
                 let q = self.geom.contacts[i].p;
                 c[0] + c[1] * q.x + c[2] * q.y
             };
-            // Most negative active deflection (load), most positive inactive gap closure.
+            // Most negative active deflection (load; the first of equals),
+            // most positive inactive gap closure (the last of equals), in one pass.
             let scale = c[0].abs() + 1e-300;
-            let worst_active = (0..n)
-                .filter(|&i| active[i])
-                .min_by(|&a, &b| defl(a).total_cmp(&defl(b)));
-            if let Some(i) = worst_active {
-                if defl(i) < -1e-12 * scale {
+            let (mut worst_active, mut worst_inactive): (Option<(usize, f64)>, Option<(usize, f64)>) = (None, None);
+            for (i, a) in active.iter().enumerate() {
+                let d = defl(i);
+                if *a {
+                    if worst_active.is_none_or(|(_, m)| d.total_cmp(&m).is_lt()) {
+                        worst_active = Some((i, d));
+                    }
+                } else if worst_inactive.is_none_or(|(_, m)| d.total_cmp(&m).is_ge()) {
+                    worst_inactive = Some((i, d));
+                }
+            }
+            if let Some((i, d)) = worst_active {
+                if d < -1e-12 * scale {
                     active[i] = false;
                     continue;
                 }
             }
-            let worst_inactive = (0..n)
-                .filter(|&i| !active[i])
-                .max_by(|&a, &b| defl(a).total_cmp(&defl(b)));
-            if let Some(j) = worst_inactive {
-                if defl(j) > 1e-12 * scale {
+            if let Some((j, d)) = worst_inactive {
+                if d > 1e-12 * scale {
                     active[j] = true;
                     continue;
                 }
@@ -1168,8 +1199,8 @@ impl GeneralModel {
                         break;
                     };
                     let ps = p_at(s);
-                    let c0 = minv * Vector3::new(w, w * ps.x, w * ps.y);
-                    let c1 = minv * Vector3::new(0.0, w * dp.x, w * dp.y);
+                    let c0 = mul3(&minv, [w, w * ps.x, w * ps.y]);
+                    let c1 = mul3(&minv, [0.0, w * dp.x, w * dp.y]);
                     for i in 0..n {
                         let q = self.geom.contacts[i].p;
                         hit(
