@@ -964,7 +964,8 @@ impl GeneralModel {
             // Most negative active deflection (load; the first of equals),
             // most positive inactive gap closure (the last of equals), in one pass.
             let scale = c[0].abs() + 1e-300;
-            let (mut worst_active, mut worst_inactive): (Option<(usize, f64)>, Option<(usize, f64)>) = (None, None);
+            let mut worst_active: Option<(usize, f64)> = None;
+            let mut worst_inactive: Option<(usize, f64)> = None;
             for (i, a) in active.iter().enumerate() {
                 let d = defl(i);
                 if *a {
