@@ -339,8 +339,9 @@ struct PivotModel {
     limit: f64,
     /// The mechanism after each wheel's lift, built when a path first needs
     /// it: a compliant fixed point rebuilds the model for every iterate and
-    /// follows one wheel, a study reading the two sides needs at most two.
-    mech: Vec<OnceLock<Option<Mechanism>>>,
+    /// follows one wheel, a study reading the two sides needs at most two
+    /// (one per contact of the four; in place, not allocated per iterate).
+    mech: [OnceLock<Option<Mechanism>>; 4],
     /// The phase-0 system's contact rows, eliminated once (`None`: the two
     /// first contacts are not both on the rear body; then [`solve4`]).
     phase0: Option<Solve4FixedTop>,
@@ -466,7 +467,8 @@ impl PivotModel {
 
     /// The mechanism after `wheel` lifts (see [`mechanism`]).
     fn mechanism(&self, g: &Geometry, wheel: usize) -> Option<&Mechanism> {
-        self.mech[wheel]
+        self.mech
+            .get(wheel)?
             .get_or_init(|| mechanism(g, self.q, self.limit, wheel))
             .as_ref()
     }
@@ -713,11 +715,12 @@ impl GeneralModel {
             ev: PathEvents::none(n, self.labels.len()),
             active: vec![true; rigid],
             flips: Vec::with_capacity(rigid),
-            // Up to DIRECT_INVERSES contacts a slot for every active set.
-            inverses: if inverses > 0 && n <= DIRECT_INVERSES {
-                vec![(u64::MAX, None); 1 << n]
-            } else {
-                Vec::with_capacity(inverses)
+            // Up to DIRECT_INVERSES contacts a slot for every active set; the
+            // rigid method's only (none for a pivoting axle's compliant iterates).
+            inverses: match (self.pivot.is_none(), inverses > 0) {
+                (true, true) if n <= DIRECT_INVERSES => vec![(u64::MAX, None); 1 << n],
+                (true, _) => Vec::with_capacity(inverses),
+                (false, _) => Vec::new(),
             },
             start: None,
             hull_start: None,
@@ -1583,7 +1586,7 @@ fn pivot_model(geom: &Geometry, phase0: Option<Option<Solve4FixedTop>>, one_path
         PivotModel {
             q,
             limit,
-            mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
+            mech: Default::default(),
             phase0,
             poly: OnceLock::new(),
             one_path,
@@ -1650,6 +1653,12 @@ fn geometry_of(t: &Tractor, contacts: &[GroundContact]) -> Geometry {
     }
 }
 
+/// The first two contacts on `body`, in order (`None`: fewer).
+fn first_two(c: &[Contact], body: Body) -> Option<[usize; 2]> {
+    let mut on = (0..c.len()).filter(|&i| c[i].body == body);
+    Some([on.next()?, on.next()?])
+}
+
 /// The potential's gradient at each sample from the rear and front CoGs' derivatives.
 fn gradients(g: &Geometry, samples: &[(Vector3<f64>, Vector3<f64>); MECH_SAMPLES]) -> [[f64; 3]; MECH_SAMPLES] {
     samples.map(|(dr, df)| {
@@ -1678,6 +1687,7 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let sigma = if u0.cross(&(cw3 - a3)).z >= 0.0 { 1.0 } else { -1.0 };
             let u = u0 * sigma;
             let phi_stop = roll_stop_angle(&u, limit);
+            let fronts = first_two(c, Body::Front)?;
             let end = phi_stop.unwrap_or(1.5);
             let samples = std::array::from_fn(|k| {
                 let phi = end * (k + 1) as f64 / MECH_SAMPLES as f64;
@@ -1688,7 +1698,6 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                 let r = rotation_about(&u, ps);
                 let gr = a3 + r * (g.gr - a3);
                 let cog = (gr * g.wr + g.gf * g.wf) / g.w;
-                let fronts: Vec<usize> = (0..c.len()).filter(|&i| c[i].body == Body::Front).collect();
                 let idx = [a_idx, fronts[0], fronts[1]];
                 let positions = [c[idx[0]].p, c[idx[1]].p, c[idx[2]].p];
                 StopConfig {
@@ -1733,8 +1742,8 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let gr = rear_point(&at_stop, &g.gr);
             let gf = front_point(&at_stop, &g.gf);
             let bpos = front_point(&at_stop, &b3);
-            let rears: Vec<usize> = (0..c.len()).filter(|&i| c[i].body == Body::Rear).collect();
-            let idx = [rears[0], rears[1], b_idx];
+            let [r0, r1] = first_two(c, Body::Rear)?;
+            let idx = [r0, r1, b_idx];
             Some(Mechanism {
                 grad: gradients(g, &samples),
                 stop: Some({
