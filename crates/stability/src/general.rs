@@ -339,9 +339,11 @@ struct PivotModel {
     limit: f64,
     /// The mechanism after each wheel's lift, built when a path first needs
     /// it: a compliant fixed point rebuilds the model for every iterate and
-    /// follows one wheel, a study reading the two sides needs at most two
-    /// (one per contact of the four; in place, not allocated per iterate).
-    mech: [OnceLock<Option<Mechanism>>; 4],
+    /// follows one wheel, a study reading the two sides needs at most two.
+    /// (A vector, not four slots in place: the model is moved and copied
+    /// several times an iterate, and 2.4 kB in place made the compliant
+    /// analysis 1.5 times slower for 3 % fewer instructions.)
+    mech: Vec<OnceLock<Option<Mechanism>>>,
     /// The phase-0 system's contact rows, eliminated once (`None`: the two
     /// first contacts are not both on the rear body; then [`solve4`]).
     phase0: Option<Solve4FixedTop>,
@@ -1586,7 +1588,7 @@ fn pivot_model(geom: &Geometry, phase0: Option<Option<Solve4FixedTop>>, one_path
         PivotModel {
             q,
             limit,
-            mech: Default::default(),
+            mech: (0..c.len()).map(|_| OnceLock::new()).collect(),
             phase0,
             poly: OnceLock::new(),
             one_path,
