@@ -3,10 +3,8 @@
 //! makes and runs the cases without knowing the analysis; this is where the
 //! two meet.
 
-use overturn_model::Problem;
+use overturn_model::{Problem, TractorFile};
 use overturn_study::{Case, CaseFailure, CaseInputs, Study, StudyError};
-
-use overturn_model::TractorFile;
 
 use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, Reads};
 

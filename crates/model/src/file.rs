@@ -63,17 +63,17 @@ pub struct TractorFile {
 }
 
 impl TractorFile {
-    /// This file with its top-level key `key` read from `value` instead: what
+    /// The file with its top-level key `key` read from `value` instead: what
     /// parsing the whole file with that entry replaced gives, since each
     /// top-level entry is read on its own (a study edits a few blocks of a
     /// file and reads only those again). `None` where `key` is not one of the
     /// file's keys; an error as the entry's own parse gives it.
-    pub fn with_entry(&self, key: &str, value: toml::Value) -> Option<Result<TractorFile, toml::de::Error>> {
+    pub fn with_entry(self, key: &str, value: toml::Value) -> Option<Result<TractorFile, toml::de::Error>> {
         fn read<T: serde::de::DeserializeOwned>(v: toml::Value, field: &mut T) -> Result<(), toml::de::Error> {
             *field = T::deserialize(v)?;
             Ok(())
         }
-        let mut f = self.clone();
+        let mut f = self;
         let r = match key {
             "schema" => read(value, &mut f.schema),
             "name" => read(value, &mut f.name),

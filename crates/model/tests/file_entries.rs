@@ -33,7 +33,7 @@ fn an_entry_read_again_is_the_whole_file_read_with_it() {
             for v in [value.clone(), scaled] {
                 let mut whole = tree.clone();
                 whole.as_table_mut().unwrap().insert(key.clone(), v.clone());
-                let entry = base.with_entry(key, v).expect("a key of the file");
+                let entry = base.clone().with_entry(key, v).expect("a key of the file");
                 match (parse(&whole), entry) {
                     (Ok(a), Ok(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}"), "{key}"),
                     (Err(_), Err(_)) => {}
@@ -41,7 +41,10 @@ fn an_entry_read_again_is_the_whole_file_read_with_it() {
                 }
             }
         }
-        assert!(base.with_entry("no_such_block", toml::Value::Integer(1)).is_none());
+        assert!(base
+            .clone()
+            .with_entry("no_such_block", toml::Value::Integer(1))
+            .is_none());
         // A wrong type is an error of the entry, as of the whole file.
         assert!(base.with_entry("mass", toml::Value::Integer(1)).unwrap().is_err());
     }
