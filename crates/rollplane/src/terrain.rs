@@ -854,17 +854,7 @@ impl TerrainProfile {
                 convex,
                 soil,
             } => {
-                let q = p - c;
-                let len = q.norm();
-                if len < 1e-12 {
-                    return None;
-                }
-                let dq = q / len;
-                let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
-                let s12 = cr(&d1, &d2);
-                if cr(&d1, &dq) * s12 < 0.0 || cr(&dq, &d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
-                    return None;
-                }
+                let (dq, len) = arc_direction(p - c, &d1, &d2)?;
                 let (d, n) = if convex { (len - r, dq) } else { (r - len, -dq) };
                 Some(Location {
                     piece: i,
@@ -902,16 +892,7 @@ impl TerrainProfile {
                 if q.norm_squared() > out * out {
                     return None;
                 }
-                let len = q.norm();
-                if len < 1e-12 {
-                    return None;
-                }
-                let dq = q / len;
-                let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
-                let s12 = cr(&d1, &d2);
-                if cr(&d1, &dq) * s12 < 0.0 || cr(&dq, &d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
-                    return None;
-                }
+                let (_, len) = arc_direction(q, &d1, &d2)?;
                 Some(if convex { len - r } else { r - len })
             }
         }
@@ -926,6 +907,24 @@ impl TerrainProfile {
     pub fn lowest(&self) -> f64 {
         self.vertices.iter().map(|v| v.y).fold(f64::INFINITY, f64::min)
     }
+}
+
+/// The unit direction of `q` (a point less an arc's centre) and its length,
+/// where the point lies in the arc's wedge between the end directions `d1`
+/// and `d2`; `None` at the centre or outside the wedge.
+#[inline]
+fn arc_direction(q: Vector2<f64>, d1: &Vector2<f64>, d2: &Vector2<f64>) -> Option<(Vector2<f64>, f64)> {
+    let len = q.norm();
+    if len < 1e-12 {
+        return None;
+    }
+    let dq = q / len;
+    let cr = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
+    let s12 = cr(d1, d2);
+    if cr(d1, &dq) * s12 < 0.0 || cr(&dq, d2) * s12 < 0.0 || dq.dot(&(d1 + d2)) <= 0.0 {
+        return None;
+    }
+    Some((dq, len))
 }
 
 #[cfg(test)]
