@@ -526,6 +526,8 @@ pub struct Summarizer<'a> {
     next_case: u64,
     in_order: bool,
     statuses: [u64; 3],
+    /// Cases per base sample of a Sobol design (k + 2); `None` without one.
+    sobol_width: Option<u64>,
     /// Per input, whether every value is a number.
     numeric: Vec<bool>,
     /// Per output, over the summary's cases (a Sobol design's A and B rows).
@@ -549,6 +551,7 @@ impl<'a> Summarizer<'a> {
             next_case: 0,
             in_order: true,
             statuses: [0; 3],
+            sobol_width: study.is_sobol().then_some(k as u64 + 2),
             numeric: vec![true; k],
             stats: outputs.iter().map(|o| Stats::new(o.below, o.above)).collect(),
             src: (study.file().sensitivity != crate::file::Sensitivity::None)
@@ -568,7 +571,7 @@ impl<'a> Summarizer<'a> {
 
     /// Whether case `i` is one the statistics run over: a Sobol design's A and B rows, or any.
     fn counted(&self, i: u64) -> bool {
-        !self.study.is_sobol() || i % (self.study.inputs().len() as u64 + 2) < 2
+        self.sobol_width.is_none_or(|w| i % w < 2)
     }
 
     fn first_pass(&mut self, row: &Row) {
@@ -582,11 +585,10 @@ impl<'a> Summarizer<'a> {
             Status::Ok => row.outputs[o],
             _ => None,
         };
-        if let Some(sobol) = &mut self.sobol {
-            let w = self.study.inputs().len() + 2;
+        if let (Some(sobol), Some(w)) = (&mut self.sobol, self.sobol_width) {
             for (o, s) in sobol.iter_mut().enumerate() {
                 s.group.push(value(o));
-                if s.group.len() == w {
+                if s.group.len() as u64 == w {
                     if let Some(v) = std::mem::take(&mut s.group).into_iter().collect::<Option<Vec<f64>>>() {
                         s.fa.push(v[0]);
                         s.fb.push(v[1]);
