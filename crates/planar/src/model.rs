@@ -11,7 +11,7 @@ use super::scenario::{Axles, Differential, DriveInput, Scenario, Steering};
 use super::table::LinearPiece;
 use super::terramechanics::{
     dslip_dtraction, gross_traction_coefficient, rolling_resistance_ratio, slip_for_traction, wheel_numeric,
-    DEFAULT_FRICTION,
+    DEFAULT_FRICTION, MAX_GROSS_TRACTION,
 };
 use super::PlanarError;
 use crate::lateral::{limited_cubic, seed_cubic, LateralForceModel, DEFAULT_CORNERING_STIFFNESS};
@@ -67,6 +67,8 @@ const LOAD_TOLERANCE: f64 = 1e-12;
 /// residual reported with the run (`HandlingRun::approximate_load_evaluations`,
 /// `max_load_residual`), so that no answer rests on it silently.
 pub const LOAD_FALLBACK_TOLERANCE: f64 = 1e-3;
+/// Load-transfer fixed point: most maps of the exact Newton phase.
+const EXACT_NEWTON_ITERATIONS: usize = 6;
 /// Load-transfer fixed point: most accelerated iterations before switching to Newton.
 const ANDERSON_ITERATIONS: usize = 30;
 /// Load-transfer fixed point: most Newton iterations before the damped iteration.
@@ -208,6 +210,51 @@ impl LoadModel {
         ]
     }
 
+    /// Rates of the acting loads of [`LoadModel::solve`] with the
+    /// accelerations and the front tyres' side force, `∂N_i/∂(a_x, a_y,
+    /// F_y,front, a_y,front)`, on the support of `lifted`: the loads are
+    /// affine in them.
+    fn rates(&self, lifted: Option<usize>) -> [[f64; 4]; 4] {
+        let mh = -self.mass * self.cog.z;
+        let mut out = [[0.0; 4]; 4];
+        match (lifted, &self.support) {
+            (Some(j), _) => {
+                let mut k = 0;
+                for (i, row) in out.iter_mut().enumerate() {
+                    if i != j {
+                        *row = [self.three[j][(k, 1)] * mh, self.three[j][(k, 2)] * mh, 0.0, 0.0];
+                        k += 1;
+                    }
+                }
+            }
+            (None, Support::Pivot { height, mass, cog }) => {
+                let d_front = [
+                    0.0,
+                    0.0,
+                    -2.0 * height / self.front_track,
+                    -2.0 * mass * (cog.z - height) / self.front_track,
+                ];
+                let front = [mh / self.wheelbase, 0.0, 0.0, 0.0];
+                let d_rear: [f64; 4] = std::array::from_fn(|c| {
+                    let b2 = if c == 1 { mh } else { 0.0 };
+                    2.0 * (b2 - 0.5 * self.front_track * d_front[c]) / self.rear_track
+                });
+                for c in 0..4 {
+                    out[0][c] = 0.5 * (-front[c] - d_rear[c]);
+                    out[1][c] = 0.5 * (-front[c] + d_rear[c]);
+                    out[2][c] = 0.5 * (front[c] - d_front[c]);
+                    out[3][c] = 0.5 * (front[c] + d_front[c]);
+                }
+            }
+            (None, Support::Elastic { map }) => {
+                for (row, m) in out.iter_mut().zip(map) {
+                    *row = [m[1] * mh, m[2] * mh, 0.0, 0.0];
+                }
+            }
+        }
+        out
+    }
+
     /// Loads for CoG accelerations `a_x, a_y` (vehicle axes, m/s²), the lateral
     /// force of the front tyres `fy_front` (N, vehicle y) and the lateral
     /// acceleration of the front body's CoG (m/s²).
@@ -322,6 +369,8 @@ pub struct TyreForces {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct InputValues {
     pub steer: [f64; 4],
+    /// `(sin δ, cos δ)` of each wheel's steer angle.
+    pub sin_cos: [(f64, f64); 4],
     pub brake: f64,
     pub drive: f64,
 }
@@ -336,35 +385,44 @@ pub(crate) struct StepInputs {
     drive: LinearPiece,
 }
 
-/// History of the Anderson acceleration of the load iteration (depth 3).
+/// History of the Anderson acceleration of the load iteration (depth 3), in
+/// fixed arrays: the iteration runs at every evaluation and must not allocate.
 #[derive(Default)]
 struct Anderson {
     /// Previous loads and map values.
     last: Option<([f64; 4], [f64; 4])>,
-    /// Recent changes of the residual and of the map, newest last.
-    df: Vec<[f64; 4]>,
-    dg: Vec<[f64; 4]>,
+    /// Recent changes of the residual and of the map, oldest first (`len` of them).
+    df: [[f64; 4]; Anderson::DEPTH + 1],
+    dg: [[f64; 4]; Anderson::DEPTH + 1],
+    len: usize,
 }
 
 impl Anderson {
     const DEPTH: usize = 3;
 
+    /// Drops the oldest change.
+    fn drop_oldest(&mut self) {
+        self.df.copy_within(1..self.len, 0);
+        self.dg.copy_within(1..self.len, 0);
+        self.len -= 1;
+    }
+
     /// The next loads from the current loads `x` and their map `g = G(x)`.
     fn next(&mut self, x: &[f64; 4], g: &[f64; 4]) -> [f64; 4] {
         let f: [f64; 4] = std::array::from_fn(|i| g[i] - x[i]);
         if let Some((xp, gp)) = self.last {
-            self.df.push(std::array::from_fn(|i| f[i] - (gp[i] - xp[i])));
-            self.dg.push(std::array::from_fn(|i| g[i] - gp[i]));
-            if self.df.len() > Self::DEPTH {
-                self.df.remove(0);
-                self.dg.remove(0);
+            self.df[self.len] = std::array::from_fn(|i| f[i] - (gp[i] - xp[i]));
+            self.dg[self.len] = std::array::from_fn(|i| g[i] - gp[i]);
+            self.len += 1;
+            if self.len > Self::DEPTH {
+                self.drop_oldest();
             }
         }
         self.last = Some((*x, *g));
         // Least squares min |f − ΔF γ| by the normal equations; drop the
         // oldest columns while they are ill-conditioned.
-        while !self.df.is_empty() {
-            let m = self.df.len();
+        while self.len > 0 {
+            let m = self.len;
             let mut a = [[0.0f64; 3]; 3];
             let mut b = [0.0f64; 3];
             for p in 0..m {
@@ -382,8 +440,7 @@ impl Anderson {
                 }
                 return out;
             }
-            self.df.remove(0);
-            self.dg.remove(0);
+            self.drop_oldest();
         }
         *g
     }
@@ -477,6 +534,10 @@ pub(crate) struct Vehicle {
     /// Warm start of each axle's open-differential solve (rear, front): the
     /// last solution's wheel speed over the equal-slip one.
     differential_guess: [std::cell::Cell<f64>; 2],
+    /// The last input's steer key (Ackermann angle, or left and right), the
+    /// four steer angles and their `(sin, cos)` (see [`Vehicle::input_values`]).
+    #[allow(clippy::type_complexity)]
+    steer_cache: std::cell::Cell<Option<([f64; 2], [f64; 4], [(f64, f64); 4])>>,
     pub static_loads: [f64; 4],
     pub assumptions: Vec<String>,
 }
@@ -632,6 +693,7 @@ impl Vehicle {
             drive_kind,
             differential: s.drive.differential,
             differential_guess: [std::cell::Cell::new(1.0), std::cell::Cell::new(1.0)],
+            steer_cache: std::cell::Cell::new(None),
             static_loads,
             assumptions,
         })
@@ -658,13 +720,32 @@ impl Vehicle {
     /// Input values at time `t` on the step whose pieces are `p`.
     #[inline]
     pub fn input_values(&self, p: &StepInputs, t: f64) -> InputValues {
-        let (dl, dr) = if p.ackermann {
-            ackermann(p.steer[0].at(t), 0.5 * self.front_track / self.wheelbase)
+        // The steer angles and their sines and cosines are kept for the last
+        // input: steering is held constant over most of a manoeuvre, and the
+        // same input gives the same values (no need for tan, atan2, sin, cos).
+        let key = if p.ackermann {
+            [p.steer[0].at(t), 0.0]
         } else {
-            (p.steer[0].at(t), p.steer[1].at(t))
+            [p.steer[0].at(t), p.steer[1].at(t)]
+        };
+        let (steer, sin_cos) = match self.steer_cache.get() {
+            // Bit for bit (a steer of −0 keeps its sign in the outputs).
+            Some((k, steer, sc)) if k.map(f64::to_bits) == key.map(f64::to_bits) => (steer, sc),
+            _ => {
+                let (dl, dr) = if p.ackermann {
+                    ackermann(key[0], 0.5 * self.front_track / self.wheelbase)
+                } else {
+                    (key[0], key[1])
+                };
+                let steer = [0.0, 0.0, dr, dl];
+                let sc = steer.map(f64::sin_cos);
+                self.steer_cache.set(Some((key, steer, sc)));
+                (steer, sc)
+            }
         };
         InputValues {
-            steer: [0.0, 0.0, dr, dl],
+            steer,
+            sin_cos,
             brake: p.brake.at(t).max(0.0),
             drive: p.drive.at(t),
         }
@@ -735,7 +816,14 @@ impl Vehicle {
     ) -> Result<Evaluation, PlanarError> {
         let mut problem = LoadProblem::new(self, y, inp);
         let mut n = *guess;
-        let mut solved = problem.anderson(&mut n);
+        let mut solved = problem.exact_newton(&mut n);
+        if solved.is_none() {
+            // The iteration phases from the same start, as if the exact
+            // Newton step had not been tried (its maps are counted).
+            problem.restart();
+            n = *guess;
+            solved = problem.anderson(&mut n);
+        }
         if solved.is_none() {
             solved = problem.newton(&mut n);
         }
@@ -774,7 +862,7 @@ impl Vehicle {
             a_y,
             loads,
             tyres,
-            iterations: problem.iterations,
+            iterations: problem.iterations + problem.exact_iterations,
             load_residual,
             resolved,
         })
@@ -791,7 +879,6 @@ impl Vehicle {
     /// (the trace of the damping). Wheel speeds below
     /// [`LOW_SPEED_REGULARISATION`] count as that speed, as in the slip angle.
     pub fn decay_rate_bound(&self, y: &State, inp: &InputValues, e: &Evaluation) -> f64 {
-        let k = self.kinematics(y, inp);
         let mut rate = 0.0;
         for i in 0..4 {
             let n = e.loads.active[i];
@@ -799,7 +886,7 @@ impl Vehicle {
                 continue;
             }
             let (rx, ry) = self.rho[i];
-            let u_w = k.u_w[i].max(LOW_SPEED_REGULARISATION);
+            let u_w = self.wheel_speed(y, inp, i).max(LOW_SPEED_REGULARISATION);
             rate += self.cornering[i] * n / u_w * (1.0 / self.mass + rx * rx / self.izz);
             if self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0 {
                 let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
@@ -813,6 +900,14 @@ impl Vehicle {
 
     /// Wheel kinematics: they do not depend on the loads, so they are
     /// computed once per evaluation, outside the load iteration.
+    /// Forward speed of wheel `i` along its heading, m/s (as in [`Vehicle::kinematics`]).
+    #[inline]
+    fn wheel_speed(&self, y: &State, inp: &InputValues, i: usize) -> f64 {
+        let [u, v, r, ..] = *y;
+        let (sd, cd) = inp.sin_cos[i];
+        (u - r * self.rho[i].1) * cd + (v + r * self.rho[i].0) * sd
+    }
+
     fn kinematics(&self, y: &State, inp: &InputValues) -> Kinematics {
         let [u, v, r, ..] = *y;
         let mut k = Kinematics {
@@ -822,7 +917,7 @@ impl Vehicle {
             mu_c: [0.0; 4],
         };
         for i in 0..4 {
-            let (sd, cd) = inp.steer[i].sin_cos();
+            let (sd, cd) = inp.sin_cos[i];
             let vx = u - r * self.rho[i].1;
             let vy = v + r * self.rho[i].0;
             let u_w = vx * cd + vy * sd;
@@ -884,6 +979,229 @@ impl Vehicle {
             tf.fy = fxw * sd + fyw * cd;
         }
         out
+    }
+
+    /// The Jacobian `∂G_i/∂n_k` of the load map at `n`, whose trial gave
+    /// `loads` and `tyres`: the tyre forces' rates (`Vehicle::tyre_rates`)
+    /// carried through the accelerations to the loads, which are affine in
+    /// them (`LoadModel::rates`). On a friction limit or a clamp the rate of
+    /// the side the value was taken on.
+    fn load_jacobian(
+        &self,
+        y: &State,
+        k: &Kinematics,
+        inp: &InputValues,
+        n: &[f64; 4],
+        loads: &Loads,
+        tyres: &[TyreForces; 4],
+    ) -> [[f64; 4]; 4] {
+        let [u, v, r, ..] = *y;
+        let (dfx, dfy) = self.tyre_rates(k, inp, n, tyres);
+        // The forward acceleration held at zero at rest (see `load_map`).
+        let held = u == 0.0 && {
+            let fx: f64 = tyres.iter().map(|t| t.fx).sum();
+            fx / self.mass + v * r < 0.0
+        };
+        let dx_front = match &self.loads.support {
+            Support::Pivot { cog, .. } => cog.x - self.cog.x,
+            Support::Elastic { .. } => 0.0,
+        };
+        let rates = self.loads.rates(loads.lifted);
+        let mut jac = [[0.0; 4]; 4];
+        for c in 0..4 {
+            let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+            for i in 0..4 {
+                fx += dfx[i][c];
+                fy += dfy[i][c];
+                mz += self.rho[i].0 * dfy[i][c] - self.rho[i].1 * dfx[i][c];
+            }
+            let a_x = if held { 0.0 } else { fx / self.mass };
+            let a_y = fy / self.mass;
+            let r_dot = mz / self.izz;
+            let q = [a_x, a_y, dfy[2][c] + dfy[3][c], a_y + r_dot * dx_front];
+            for (row, rate) in jac.iter_mut().zip(&rates) {
+                row[c] = rate[0] * q[0] + rate[1] * q[1] + rate[2] * q[2] + rate[3] * q[3];
+            }
+        }
+        jac
+    }
+
+    /// Rates of the tyre forces in vehicle axes with the loads,
+    /// `(∂F_x,i/∂n_k, ∂F_y,i/∂n_k)`, at the trial `tyres` of the loads `n`
+    /// (the same branches as `Vehicle::tyre_forces`).
+    fn tyre_rates(
+        &self,
+        k: &Kinematics,
+        inp: &InputValues,
+        n: &[f64; 4],
+        tyres: &[TyreForces; 4],
+    ) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+        let dt = self.traction_rates(k, inp, n, tyres);
+        let mut dfx = [[0.0; 4]; 4];
+        let mut dfy = [[0.0; 4]; 4];
+        for i in 0..4 {
+            let ni = n[i].max(0.0);
+            if ni <= 0.0 {
+                continue;
+            }
+            let tf = &tyres[i];
+            let mu = self.friction[i];
+            let limit = mu * ni;
+            let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
+            // R = (1.2/C_n + 0.04) N with C_n ∝ 1/N.
+            let dr = 2.4 / cn + 0.04;
+            let db = if self.braked[i] && inp.brake / self.n_braked > limit {
+                mu
+            } else {
+                0.0
+            };
+            let raw = tf.traction - tf.resistance - tf.brake;
+            let mut dfxw = [0.0; 4];
+            if raw > limit {
+                dfxw[i] = mu;
+            } else if raw < -limit {
+                dfxw[i] = -mu;
+            } else {
+                dfxw = dt[i];
+                dfxw[i] -= dr + db;
+            }
+            // Side-force capacity `limit·c(|x|)`, x = F_x,w/limit.
+            let x = tf.longitudinal / limit;
+            let a = x.abs();
+            let slope = if a >= 1.0 {
+                0.0
+            } else if a <= CIRCLE_CHORD_START {
+                -a / (1.0 - a * a).sqrt()
+            } else {
+                -(1.0 - CIRCLE_CHORD_START * CIRCLE_CHORD_START).sqrt() / (1.0 - CIRCLE_CHORD_START)
+            };
+            let capacity = side_force_capacity(x);
+            let lat_limit = limit * capacity;
+            let free = -k.mu_c[i] * ni;
+            let (sd, cd) = k.sin_cos[i];
+            for m in 0..4 {
+                let own = if m == i { 1.0 } else { 0.0 };
+                let dlat = mu * capacity * own + slope * x.signum() * (dfxw[m] - x * mu * own);
+                let dfyw = if free > lat_limit {
+                    dlat
+                } else if free < -lat_limit {
+                    -dlat
+                } else {
+                    -k.mu_c[i] * own
+                };
+                dfx[i][m] = dfxw[m] * cd - dfyw * sd;
+                dfy[i][m] = dfxw[m] * sd + dfyw * cd;
+            }
+        }
+        (dfx, dfy)
+    }
+
+    /// Rates of the gross tractions with the loads, `∂T_i/∂n_k`, at the
+    /// trial `tyres` of the loads `n` (the same branches as `Vehicle::drive_forces`).
+    fn traction_rates(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], tyres: &[TyreForces; 4]) -> [[f64; 4]; 4] {
+        let mut dt = [[0.0; 4]; 4];
+        let cn = |i: usize| wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
+        // T = μ_T(C_n, s) N at a fixed slip, C_n ∝ 1/N:
+        // ∂T/∂N = T/N − 0.3 s C_n (0.75 − |T|/N).
+        let at_slip = |i: usize, s: f64, t: f64| t / n[i] - 0.3 * s * cn(i) * (MAX_GROSS_TRACTION - t.abs() / n[i]);
+        match self.drive_kind {
+            DriveKind::None => {}
+            DriveKind::Slip => {
+                for i in 0..4 {
+                    if self.driven[i] && n[i] > 0.0 {
+                        dt[i][i] = at_slip(i, inp.drive, tyres[i].traction);
+                    }
+                }
+            }
+            DriveKind::Torque => {
+                for axle in [[0usize, 1], [2, 3]] {
+                    if !self.driven[axle[0]] {
+                        continue;
+                    }
+                    // Limited by the wheel with less grip: the rate of its limit.
+                    let per_wheel = inp.drive / self.n_driven;
+                    let mut cap = (f64::INFINITY, None);
+                    for &i in &axle {
+                        let c = if n[i] > 0.0 {
+                            gross_traction_coefficient(cn(i), 1.0) * n[i] * self.rolling_radius[i]
+                        } else {
+                            0.0
+                        };
+                        if c < cap.0 {
+                            cap = (c, (n[i] > 0.0).then_some(i));
+                        }
+                    }
+                    if let (true, Some(m)) = (per_wheel.abs() > cap.0, cap.1) {
+                        let t = cap.0 / self.rolling_radius[m];
+                        let dq = per_wheel.signum() * at_slip(m, 1.0, t) * self.rolling_radius[m];
+                        for &i in &axle {
+                            if n[i] > 0.0 {
+                                dt[i][m] = dq / self.rolling_radius[i];
+                            }
+                        }
+                    }
+                }
+            }
+            DriveKind::WheelSpeed => {
+                for axle in [[0usize, 1], [2, 3]] {
+                    if !self.driven[axle[0]] {
+                        continue;
+                    }
+                    let [a, b] = axle;
+                    let open = self.differential == Differential::Open;
+                    if open && k.u_w[a] > 0.0 && k.u_w[b] > 0.0 {
+                        if n[a] <= 0.0 || n[b] <= 0.0 || inp.drive <= 0.0 {
+                            continue;
+                        }
+                        let (l, h) = if n[a] <= n[b] { (a, b) } else { (b, a) };
+                        let (sl, sh) = (tyres[l].slip, tyres[h].slip);
+                        let t = tyres[l].traction;
+                        // The light wheel's traction at its fixed slip.
+                        let tl_n = at_slip(l, sl, t);
+                        if sl.abs() >= 1.0 {
+                            // At the slip limit (or skidding): its speed does not move the traction.
+                            dt[a][l] = tl_n;
+                            dt[b][l] = tl_n;
+                            continue;
+                        }
+                        let (cl, ch) = (cn(l), cn(h));
+                        // Ground speeds; the light wheel's circumferential speed w = v/(1 − s).
+                        let (v_l, v_h) = (k.u_w[l], k.u_w[h]);
+                        let w = v_l / (1.0 - sl);
+                        let c = 0.3 * cl;
+                        // dT/dw of the light wheel.
+                        let tw = c * (MAX_GROSS_TRACTION - t.abs() / n[l]) * n[l] * v_l / (w * w);
+                        // The heavy wheel's speed V_H(T, N_h) = v_h/(1 − s_h).
+                        let one_minus = (1.0 - sh).max(1e-12);
+                        let f = t.abs() / (MAX_GROSS_TRACTION * n[h]);
+                        let (v_t, v_n) = if f >= 1.0 || sh.abs() >= 1.0 {
+                            (0.0, 0.0)
+                        } else {
+                            let ds_dt = dslip_dtraction(ch, t / n[h]) / n[h];
+                            let ds_dn = (sh - (f / (0.3 * ch * (1.0 - f))).copysign(t)) / n[h];
+                            let k = v_h / (one_minus * one_minus);
+                            (k * ds_dt, k * ds_dn)
+                        };
+                        // g(w) = (w + V_H(T_L(w)))/2 − rω = 0.
+                        let g_w = 0.5 * (1.0 + v_t * tw);
+                        let w_l = -0.5 * v_t * tl_n / g_w;
+                        let w_h = -0.5 * v_n / g_w;
+                        let (t_l, t_h) = (tl_n + tw * w_l, tw * w_h);
+                        for i in [a, b] {
+                            dt[i][l] = t_l;
+                            dt[i][h] = t_h;
+                        }
+                    } else {
+                        for i in [a, b] {
+                            if n[i] > 0.0 {
+                                dt[i][i] = at_slip(i, tyres[i].slip, tyres[i].traction);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        dt
     }
 
     /// Gross traction and slip of each wheel.
@@ -1006,8 +1324,12 @@ struct LoadProblem<'a> {
     inp: &'a InputValues,
     /// The convergence tolerance on the loads, N.
     tol: f64,
-    /// Iterations of every phase together.
+    /// Iterations of every phase together (after the exact Newton phase).
     iterations: usize,
+    /// Maps of the exact Newton phase.
+    exact_iterations: usize,
+    /// The open differentials' warm starts at the start of the evaluation.
+    differential_start: [f64; 2],
     /// The lifted wheel of the first trial.
     first_lifted: Option<Option<usize>>,
     /// A trial had no feasible support, or its lifted wheel differed from the first's.
@@ -1025,6 +1347,8 @@ impl<'a> LoadProblem<'a> {
             inp,
             tol: LOAD_TOLERANCE * vehicle.loads.weight,
             iterations: 0,
+            exact_iterations: 0,
+            differential_start: vehicle.differential_guess.each_ref().map(|c| c.get()),
             first_lifted: None,
             support_changed: false,
             closest: (f64::INFINITY, None),
@@ -1047,6 +1371,58 @@ impl<'a> LoadProblem<'a> {
             self.support_changed = true;
         }
         out
+    }
+
+    /// Newton's method with the Jacobian of the load map in closed form
+    /// (`Vehicle::load_jacobian`): the loads are affine in the accelerations
+    /// and the front tyres' side force, and each tyre's forces are smooth in
+    /// its own load away from the friction limits, so from the last
+    /// evaluation's loads it reaches the tolerance in two or three maps where
+    /// the accelerated iteration takes three to five. `None` (the other
+    /// phases then start afresh) where the support changes, a step does not
+    /// halve the residual (a friction limit's kink) or the iterations run out.
+    fn exact_newton(&mut self, n: &mut [f64; 4]) -> Option<Trial> {
+        let v = self.vehicle;
+        let mut lifted = None;
+        let mut last = f64::INFINITY;
+        for _ in 0..EXACT_NEWTON_ITERATIONS {
+            self.exact_iterations += 1;
+            let (loads, tyres, acc) = v.load_map(self.y, &self.kin, self.inp, n);
+            if !loads.feasible || lifted.is_some_and(|l| l != loads.lifted) {
+                return None;
+            }
+            lifted = Some(loads.lifted);
+            let change = max_change(&loads.active, n);
+            if change <= self.tol {
+                return Some((loads, tyres, acc));
+            }
+            if !change.is_finite() || change > 0.5 * last {
+                return None;
+            }
+            last = change;
+            let jac = v.load_jacobian(self.y, &self.kin, self.inp, n, &loads, &tyres);
+            let a: [[f64; 4]; 4] =
+                std::array::from_fn(|i| std::array::from_fn(|k| if i == k { 1.0 } else { 0.0 } - jac[i][k]));
+            let b: [f64; 4] = std::array::from_fn(|i| loads.active[i] - n[i]);
+            let step = solve(&a, &b, Pivoting::Partial { min_pivot: 1e-12 }, RowFactor::Quotient)?;
+            for (x, d) in n.iter_mut().zip(step) {
+                *x += d;
+            }
+        }
+        None
+    }
+
+    /// Forget the trials of the exact Newton phase (see [`LoadProblem::exact_newton`]):
+    /// the record, the iteration count and the differentials' warm starts
+    /// are those of a fresh problem.
+    fn restart(&mut self) {
+        self.iterations = 0;
+        self.first_lifted = None;
+        self.support_changed = false;
+        self.closest = (f64::INFINITY, None);
+        for (c, v) in self.vehicle.differential_guess.iter().zip(self.differential_start) {
+            c.set(v);
+        }
     }
 
     /// The residual `G(n) − n` and the trial at `n`.
@@ -1418,6 +1794,76 @@ mod tests {
             }
         }
         assert!(both_negative > 100, "{both_negative}");
+    }
+
+    /// The closed-form Jacobian of the load map against central differences
+    /// of the map, at the fixed point of states in turns: every drive
+    /// (none, slip, torque, wheel speed with a locked and an open
+    /// differential, one and both axles), braking, both supports.
+    #[test]
+    fn load_jacobian_matches_differences() {
+        use crate::scenario::{Axles, Differential, DriveInput, Preset, PresetOptions};
+        use crate::table::PiecewiseLinear;
+        use crate::terramechanics::TractionSoil;
+        let mut worst: f64 = 0.0;
+        let mut compared = 0;
+        for file in ["reference_4wd.toml", "rigid_box.toml", "narrow_track_4wd.toml"] {
+            let text = std::fs::read_to_string(format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+            let t = Tractor::from_toml_str(&text, file).unwrap();
+            for case in 0..12 {
+                let mut s = Scenario::preset(Preset::JTurn, &t, &PresetOptions::default());
+                s.soil = TractionSoil::preset(if case % 2 == 0 { "firm_soil" } else { "tilled_soil" }).unwrap();
+                let (input, differential) = match case / 2 {
+                    0 => (DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)), Differential::Locked),
+                    1 => (DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)), Differential::Open),
+                    2 => (DriveInput::Slip(PiecewiseLinear::constant(0.08)), Differential::Open),
+                    3 => (DriveInput::Torque(PiecewiseLinear::constant(9000.0)), Differential::Open),
+                    4 => (DriveInput::Torque(PiecewiseLinear::constant(90000.0)), Differential::Open),
+                    _ => (DriveInput::None, Differential::Open),
+                };
+                s.drive.input = input;
+                s.drive.differential = differential;
+                s.drive.axles = if case % 3 == 0 { Axles::All } else { Axles::Rear };
+                if case == 10 || case == 11 {
+                    s.braking.force = PiecewiseLinear::constant(0.2 * t.mass * 9.81);
+                }
+                let veh = Vehicle::new(&t, &s).unwrap();
+                let p = veh.step_inputs(&s, 2.0);
+                let inp = veh.input_values(&p, 2.0);
+                for (u, v, r) in [(6.0, -0.2, 0.5), (6.2, 0.1, -0.3), (4.0, -0.4, 0.9)] {
+                    let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
+                    let mut guess = veh.static_loads;
+                    let e = veh.evaluate(0.0, &y, &inp, &mut guess).unwrap();
+                    let kin = veh.kinematics(&y, &inp);
+                    // Just off the fixed point.
+                    let n: [f64; 4] = std::array::from_fn(|i| e.loads.active[i] * (1.0 + 1e-4 * (i as f64 - 1.5)));
+                    let (loads, tyres, _) = veh.load_map(&y, &kin, &inp, &n);
+                    if loads.lifted.is_some() {
+                        continue;
+                    }
+                    let jac = veh.load_jacobian(&y, &kin, &inp, &n, &loads, &tyres);
+                    let scale = 1.0 + jac.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+                    for k in 0..4 {
+                        let h = 1e-3;
+                        let at = |d: f64| {
+                            let mut m = n;
+                            m[k] += d;
+                            veh.load_map(&y, &kin, &inp, &m).0.active
+                        };
+                        let (plus, minus) = (at(h), at(-h));
+                        for i in 0..4 {
+                            let fd = (plus[i] - minus[i]) / (2.0 * h);
+                            let d = (fd - jac[i][k]).abs() / scale;
+                            assert!(d < 1e-5, "{file} case {case} ({u}, {v}, {r}): J[{i}][{k}] {} vs {fd}", jac[i][k]);
+                            worst = worst.max(d);
+                        }
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 60, "{compared}");
+        eprintln!("{compared} states, largest difference {worst:.1e} of the largest entry");
     }
 
     #[test]
