@@ -14,11 +14,22 @@ tracked tractor, a steering lock) so that the failures are compared too.
 `braking_fit.json` is the `--fit-braking` document of the FIAT 666DT.
 
 `diff` walks both documents side by side: the structure, every string and
-every null must be the same; a number is compared relative to its size. In
+every null must be the same; a number is compared relative to its size,
+except an overturn margin (a fraction of the critical acceleration:
+absolute), a wheel load (relative to that wheel's static load: a lifted
+wheel's smallest load is zero to round-off) and the time of an extreme whose
+value is the same in both within the tolerance (a plateau: the step where
+the extreme is reached to the last digit may differ; counted as a tie). In
 the time series a column is compared relative to its largest value (a force
-passing through zero is compared with the forces of its column). It prints
-the largest difference of each run and fails above 1e-9 relative
-(docs/validation.md §9, Speed).
+passing through zero is compared with the forces of its column); a wheel's
+slip and traction are skipped in a row where its load is within 1e-6 of its
+column's largest of zero in either build (the instant of a lift or landing,
+where the wheel's slip is undefined), and its slip where the traction is at
+the Wismer–Luth limit 0.75 N to 1e-6 in either build (a wheel spinning at
+its grip: the slip's rate with the traction grows as 1/(0.75 − T/N), so a
+traction the same to 1e-12 leaves the slip free by up to its size); the
+slips that differ there are counted. It prints the largest
+difference of each run and fails above 1e-9 (docs/validation.md §9, Speed).
 """
 
 import csv
@@ -78,13 +89,38 @@ def dump(binary, out):
     (out / "braking_fit.json").write_text(r.stdout)
 
 
+# The time of an extreme and the extreme's key.
+EXTREMES = {"max_lateral_accel_time_s": "max_lateral_accel_m_s2", "min_overturn_margin_time_s": "min_overturn_margin"}
+
+
+def number(a, b, where, worst, scale=None):
+    d = abs(a - b) / (scale if scale is not None else max(abs(a), abs(b), 1e-300))
+    if d > worst["relative"][0]:
+        worst["relative"] = (d, where, a, b)
+
+
 def walk(a, b, where, worst):
     if isinstance(a, dict) and isinstance(b, dict):
         if a.keys() != b.keys():
             worst["structure"].append(f"{where}: keys {sorted(a)} vs {sorted(b)}")
             return
         for k in a:
-            walk(a[k], b[k], f"{where}.{k}", worst)
+            at = f"{where}.{k}"
+            x, y = a[k], b[k]
+            if not all(isinstance(v, float) for v in (x, y)):
+                walk(x, y, at, worst)
+            elif k in EXTREMES and x != y:
+                v, w = a[EXTREMES[k]], b[EXTREMES[k]]
+                if abs(v - w) <= REL_TOL * max(abs(v), abs(w), 1.0):
+                    worst["ties"].append(f"{at}: {x!r} -> {y!r}")
+                else:
+                    number(x, y, at, worst)
+            elif "margin" in k:
+                number(x, y, at, worst, 1.0)
+            elif k.endswith("_load_n") and "static_load_n" in a:
+                number(x, y, at, worst, abs(a["static_load_n"]))
+            else:
+                number(x, y, at, worst)
     elif isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             worst["structure"].append(f"{where}: {len(a)} vs {len(b)} entries")
@@ -92,9 +128,7 @@ def walk(a, b, where, worst):
         for i, (x, y) in enumerate(zip(a, b)):
             walk(x, y, f"{where}[{i}]", worst)
     elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        d = abs(a - b) / max(abs(a), abs(b), 1e-300)
-        if d > worst["relative"][0]:
-            worst["relative"] = (d, where, a, b)
+        number(a, b, where, worst)
     elif a != b:
         worst["structure"].append(f"{where}: {a!r} vs {b!r}")
 
@@ -104,14 +138,39 @@ def walk_csv(p, q, where, worst):
     if len(a) != len(b) or a[0] != b[0]:
         worst["structure"].append(f"{where}: header or length differs ({len(a)} vs {len(b)} rows)")
         return
-    for j, name in enumerate(a[0]):
-        xs = [float(r[j]) for r in a[1:] if r[j] != ""]
-        ys = [float(r[j]) for r in b[1:] if r[j] != ""]
-        if len(xs) != len(ys):
-            worst["structure"].append(f"{where}.{name}: empty cells differ")
-            continue
+    header = a[0]
+    # Rows where a wheel's load is zero to round-off in either build.
+    lifting = {}
+    for j, name in enumerate(header):
+        if name.endswith("_normal_n"):
+            wheel = name[: -len("_normal_n")]
+            col = [abs(float(r[j])) for r in a[1:] + b[1:] if r[j] != ""]
+            top = max(col + [1e-300])
+            t = header.index(f"{wheel}_traction_n")
+            lifting[wheel] = {
+                k
+                for k, (r, s) in enumerate(zip(a[1:], b[1:]))
+                if min(abs(float(r[j])), abs(float(s[j]))) <= 1e-6 * top
+                or any(abs(float(x[t])) >= 0.75 * (1.0 - 1e-6) * abs(float(x[j])) > 0.0 for x in (r, s))
+            }
+    for j, name in enumerate(header):
+        if any(v == "" for v in (r[j] for r in a[1:] + b[1:])):
+            if [r[j] == "" for r in a[1:]] != [r[j] == "" for r in b[1:]]:
+                worst["structure"].append(f"{where}.{name}: empty cells differ")
+                continue
+        rows = [k for k, r in enumerate(a[1:]) if r[j] != ""]
+        skip = set()
+        for wheel, ks in lifting.items():
+            if name in (f"{wheel}_slip", f"{wheel}_traction_n"):
+                skip = ks
+        xs = [float(a[1 + k][j]) for k in rows]
+        ys = [float(b[1 + k][j]) for k in rows]
+        if name.endswith("_slip"):
+            worst["lifting"] += sum(1 for k, (x, y) in zip(rows, zip(xs, ys)) if k in skip and x != y)
         scale = max([abs(v) for v in xs + ys] + [1e-300])
-        for k, (x, y) in enumerate(zip(xs, ys)):
+        for k, (x, y) in zip(rows, zip(xs, ys)):
+            if k in skip:
+                continue
             d = abs(x - y) / scale
             if d > worst["series"][0]:
                 worst["series"] = (d, f"{where}.{name}[{k}]", x, y)
@@ -124,6 +183,8 @@ def diff(before, after):
     total = {"relative": empty, "series": empty}
     identical = 0
     count = 0
+    ties = 0
+    lifting = 0
     for p in sorted(before.glob("*.json")):
         count += 1
         q = after / p.name
@@ -131,7 +192,7 @@ def diff(before, after):
             print(f"{p.name}: missing after")
             failed = True
             continue
-        worst = {"relative": empty, "series": empty, "structure": []}
+        worst = {"relative": empty, "series": empty, "structure": [], "ties": [], "lifting": 0}
         walk(json.loads(p.read_text()), json.loads(q.read_text()), p.stem, worst)
         c, d = before / f"{p.stem}.csv", after / f"{p.stem}.csv"
         if c.exists() != d.exists():
@@ -143,6 +204,10 @@ def diff(before, after):
         for s in worst["structure"]:
             print(f"differs: {s}")
             failed = True
+        for s in worst["ties"]:
+            print(f"tie: {s}")
+        ties += len(worst["ties"])
+        lifting += worst["lifting"]
         print(
             f"{p.stem:60} document {worst['relative'][0]:.3e}  series {worst['series'][0]:.3e}"
             + ("  (same bytes)" if same else "")
@@ -150,7 +215,7 @@ def diff(before, after):
         for k in total:
             if worst[k][0] > total[k][0]:
                 total[k] = worst[k]
-    print(f"{identical} of {count} runs the same bytes")
+    print(f"{identical} of {count} runs the same bytes; {ties} times of an extreme on a plateau; {lifting} slips that differ at a lift, a landing or the traction limit skipped")
     for k in total:
         d, where, a, b = total[k]
         print(f"largest {k} difference: {d:.3e} at {where} ({a!r} -> {b!r})")
