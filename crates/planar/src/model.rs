@@ -504,6 +504,27 @@ pub(crate) struct Evaluation {
     pub resolved: bool,
 }
 
+impl Evaluation {
+    /// A placeholder to be filled by [`Vehicle::evaluate_into`].
+    pub fn empty() -> Evaluation {
+        Evaluation {
+            deriv: [0.0; 7],
+            a_x: 0.0,
+            a_y: 0.0,
+            loads: Loads {
+                four: [0.0; 4],
+                active: [0.0; 4],
+                lifted: None,
+                feasible: true,
+            },
+            tyres: [TyreForces::default(); 4],
+            iterations: 0,
+            load_residual: 0.0,
+            resolved: false,
+        }
+    }
+}
+
 /// The handling model of one tractor in one scenario.
 #[derive(Debug, Clone)]
 pub(crate) struct Vehicle {
@@ -753,16 +774,24 @@ impl Vehicle {
 
     /// The load map of the load-transfer problem: tyre forces for the loads
     /// `n`, the accelerations they give, and the loads those accelerations give.
-    #[allow(clippy::too_many_arguments)]
-    fn load_map(
+    fn load_map(&self, y: &State, k: &Kinematics, inp: &InputValues, n: &[f64; 4]) -> Trial {
+        let mut tyres = [TyreForces::default(); 4];
+        let (loads, acc) = self.load_map_into(y, k, inp, n, &mut tyres);
+        (loads, tyres, acc)
+    }
+
+    /// [`Vehicle::load_map`] with the tyre forces written to `tyres` (no copies in the hot loop).
+    #[inline]
+    fn load_map_into(
         &self,
         y: &State,
         k: &Kinematics,
         inp: &InputValues,
         n: &[f64; 4],
-    ) -> (Loads, [TyreForces; 4], [f64; 3]) {
+        tyres: &mut [TyreForces; 4],
+    ) -> (Loads, [f64; 3]) {
         let [u, v, r, ..] = *y;
-        let tyres = self.tyre_forces(k, inp, n);
+        self.tyre_forces(k, inp, n, tyres);
         let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
         for (tf, rho) in tyres.iter().zip(&self.rho) {
             fx += tf.fx;
@@ -789,7 +818,7 @@ impl Vehicle {
             }
             Support::Elastic { .. } => self.loads.solve(self.g, a_x, a_y, 0.0, 0.0),
         };
-        (loads, tyres, [a_x, a_y, r_dot])
+        (loads, [a_x, a_y, r_dot])
     }
 
     /// The state derivative with loads and tyre forces. The loads depend on
@@ -814,58 +843,75 @@ impl Vehicle {
         inp: &InputValues,
         guess: &mut [f64; 4],
     ) -> Result<Evaluation, PlanarError> {
+        let mut e = Evaluation::empty();
+        self.evaluate_into(time, y, inp, guess, &mut e)?;
+        Ok(e)
+    }
+
+    /// [`Vehicle::evaluate`] into `out` (an evaluation is large; the
+    /// integrator keeps one for its stages instead of moving a new one).
+    pub fn evaluate_into(
+        &self,
+        time: f64,
+        y: &State,
+        inp: &InputValues,
+        guess: &mut [f64; 4],
+        out: &mut Evaluation,
+    ) -> Result<(), PlanarError> {
         let mut problem = LoadProblem::new(self, y, inp);
         let mut n = *guess;
-        let mut solved = problem.exact_newton(&mut n);
-        if solved.is_none() {
-            // The iteration phases from the same start, as if the exact
-            // Newton step had not been tried (its maps are counted).
-            problem.restart();
-            n = *guess;
-            solved = problem.anderson(&mut n);
-        }
-        if solved.is_none() {
-            solved = problem.newton(&mut n);
-        }
-        if solved.is_none() {
-            solved = problem.damped(&mut n);
-        }
-        let mut fallback_residual = None;
-        if solved.is_none() && !problem.support_changed {
-            if let Some((size, trial)) = problem.closest_within(LOAD_FALLBACK_TOLERANCE * self.loads.weight) {
-                fallback_residual = Some(size / self.loads.weight);
-                solved = Some(trial);
-            }
-        }
-        let resolved = solved.is_some();
-        let load_residual = fallback_residual.unwrap_or(0.0);
-        let (loads, tyres, [a_x, a_y, r_dot]) = match solved {
-            Some(x) => {
-                *guess = x.0.active;
-                x
-            }
-            None if problem.support_changed => problem.map(&n),
-            None => {
-                let [u, v, r, ..] = *y;
-                return Err(PlanarError::Numerical {
-                    time,
-                    what: format!(
-                        "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)",
-                        problem.closest.0 / self.loads.weight
-                    ),
-                });
-            }
-        };
-        Ok(Evaluation {
-            deriv: state_derivative(y, a_x, a_y, r_dot),
-            a_x,
-            a_y,
-            loads,
-            tyres,
-            iterations: problem.iterations + problem.exact_iterations,
-            load_residual,
-            resolved,
-        })
+        let (loads, [a_x, a_y, r_dot], resolved, load_residual) =
+            if let Some((loads, acc)) = problem.exact_newton(&mut n, &mut out.tyres) {
+                *guess = loads.active;
+                (loads, acc, true, 0.0)
+            } else {
+                // The iteration phases from the same start, as if the exact
+                // Newton step had not been tried (its maps are counted).
+                problem.restart();
+                n = *guess;
+                let mut solved = problem.anderson(&mut n);
+                if solved.is_none() {
+                    solved = problem.newton(&mut n);
+                }
+                if solved.is_none() {
+                    solved = problem.damped(&mut n);
+                }
+                let mut fallback_residual = None;
+                if solved.is_none() && !problem.support_changed {
+                    if let Some((size, trial)) = problem.closest_within(LOAD_FALLBACK_TOLERANCE * self.loads.weight) {
+                        fallback_residual = Some(size / self.loads.weight);
+                        solved = Some(trial);
+                    }
+                }
+                let resolved = solved.is_some();
+                let (loads, tyres, acc) = match solved {
+                    Some(x) => {
+                        *guess = x.0.active;
+                        x
+                    }
+                    None if problem.support_changed => problem.map(&n),
+                    None => {
+                        let [u, v, r, ..] = *y;
+                        return Err(PlanarError::Numerical {
+                            time,
+                            what: format!(
+                                "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)",
+                                problem.closest.0 / self.loads.weight
+                            ),
+                        });
+                    }
+                };
+                out.tyres = tyres;
+                (loads, acc, resolved, fallback_residual.unwrap_or(0.0))
+            };
+        out.deriv = state_derivative(y, a_x, a_y, r_dot);
+        out.a_x = a_x;
+        out.a_y = a_y;
+        out.loads = loads;
+        out.iterations = problem.iterations + problem.exact_iterations;
+        out.load_residual = load_residual;
+        out.resolved = resolved;
+        Ok(())
     }
 
     /// Upper bound of the fastest decay rate `λ` of the tyre dynamics at this
@@ -938,8 +984,7 @@ impl Vehicle {
     }
 
     /// Tyre forces for given normal loads.
-    fn tyre_forces(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4]) -> [TyreForces; 4] {
-        let mut out = [TyreForces::default(); 4];
+    fn tyre_forces(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], out: &mut [TyreForces; 4]) {
         let mut cn = [0.0; 4];
         for i in 0..4 {
             cn[i] = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
@@ -953,6 +998,14 @@ impl Vehicle {
             tf.slip_angle = k.alpha[i];
             tf.slip = slip[i];
             if ni <= 0.0 {
+                // A wheel off the ground carries nothing.
+                tf.traction = 0.0;
+                tf.resistance = 0.0;
+                tf.brake = 0.0;
+                tf.longitudinal = 0.0;
+                tf.lateral = 0.0;
+                tf.fx = 0.0;
+                tf.fy = 0.0;
                 continue;
             }
             let limit = self.friction[i] * ni;
@@ -978,7 +1031,6 @@ impl Vehicle {
             tf.fx = fxw * cd - fyw * sd;
             tf.fy = fxw * sd + fyw * cd;
         }
-        out
     }
 
     /// The Jacobian `∂G_i/∂n_k` of the load map at `n`, whose trial gave
@@ -1381,26 +1433,26 @@ impl<'a> LoadProblem<'a> {
     /// the accelerated iteration takes three to five. `None` (the other
     /// phases then start afresh) where the support changes, a step does not
     /// halve the residual (a friction limit's kink) or the iterations run out.
-    fn exact_newton(&mut self, n: &mut [f64; 4]) -> Option<Trial> {
+    fn exact_newton(&mut self, n: &mut [f64; 4], tyres: &mut [TyreForces; 4]) -> Option<(Loads, [f64; 3])> {
         let v = self.vehicle;
         let mut lifted = None;
         let mut last = f64::INFINITY;
         for _ in 0..EXACT_NEWTON_ITERATIONS {
             self.exact_iterations += 1;
-            let (loads, tyres, acc) = v.load_map(self.y, &self.kin, self.inp, n);
+            let (loads, acc) = v.load_map_into(self.y, &self.kin, self.inp, n, tyres);
             if !loads.feasible || lifted.is_some_and(|l| l != loads.lifted) {
                 return None;
             }
             lifted = Some(loads.lifted);
             let change = max_change(&loads.active, n);
             if change <= self.tol {
-                return Some((loads, tyres, acc));
+                return Some((loads, acc));
             }
             if !change.is_finite() || change > 0.5 * last {
                 return None;
             }
             last = change;
-            let jac = v.load_jacobian(self.y, &self.kin, self.inp, n, &loads, &tyres);
+            let jac = v.load_jacobian(self.y, &self.kin, self.inp, n, &loads, tyres);
             let a: [[f64; 4]; 4] =
                 std::array::from_fn(|i| std::array::from_fn(|k| if i == k { 1.0 } else { 0.0 } - jac[i][k]));
             let b: [f64; 4] = std::array::from_fn(|i| loads.active[i] - n[i]);

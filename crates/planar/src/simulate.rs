@@ -418,11 +418,8 @@ fn run(
         limit,
         criterion,
         guess: veh.static_loads,
-        max_iterations: 0,
-        evaluations: 0,
-        total_iterations: 0,
-        approximate_loads: 0,
-        max_load_residual: 0.0,
+        scratch: Evaluation::empty(),
+        stats: Stats::default(),
     }
     .run()
 }
@@ -568,11 +565,49 @@ struct Integrator<'a> {
     limit: &'a OverturnLimit,
     criterion: Option<&'a dyn TipOverCriterion>,
     guess: [f64; 4],
+    /// The evaluation the RK4 stages are computed into.
+    scratch: Evaluation,
+    stats: Stats,
+}
+
+/// The load solutions' record over a run.
+#[derive(Default)]
+struct Stats {
     max_iterations: usize,
     evaluations: usize,
     total_iterations: usize,
     approximate_loads: usize,
     max_load_residual: f64,
+}
+
+impl Stats {
+    /// Evaluate the model at `(t, y)` into `e` from the loads `guess`, and book it.
+    fn eval_into(
+        &mut self,
+        veh: &Vehicle,
+        guess: &mut [f64; 4],
+        t: f64,
+        y: &State,
+        p: &StepInputs,
+        e: &mut Evaluation,
+    ) -> Result<InputValues, PlanarError> {
+        if y.iter().any(|x| !x.is_finite()) {
+            return Err(PlanarError::Numerical {
+                time: t,
+                what: "the state is no longer finite (step too large for the tyre dynamics?)".into(),
+            });
+        }
+        let inp = veh.input_values(p, t);
+        veh.evaluate_into(t, y, &inp, guess, e)?;
+        self.max_iterations = self.max_iterations.max(e.iterations);
+        self.evaluations += 1;
+        self.total_iterations += e.iterations;
+        if e.load_residual > 0.0 {
+            self.approximate_loads += 1;
+            self.max_load_residual = self.max_load_residual.max(e.load_residual);
+        }
+        Ok(inp)
+    }
 }
 
 /// The event indicators at one state.
@@ -634,22 +669,20 @@ struct StepEnd {
 
 impl Integrator<'_> {
     fn eval(&mut self, t: f64, y: &State, p: &StepInputs) -> Result<(Evaluation, InputValues), PlanarError> {
-        if y.iter().any(|x| !x.is_finite()) {
-            return Err(PlanarError::Numerical {
-                time: t,
-                what: "the state is no longer finite (step too large for the tyre dynamics?)".into(),
-            });
-        }
-        let inp = self.veh.input_values(p, t);
-        let e = self.veh.evaluate(t, y, &inp, &mut self.guess)?;
-        self.max_iterations = self.max_iterations.max(e.iterations);
-        self.evaluations += 1;
-        self.total_iterations += e.iterations;
-        if e.load_residual > 0.0 {
-            self.approximate_loads += 1;
-            self.max_load_residual = self.max_load_residual.max(e.load_residual);
-        }
+        let mut e = Evaluation::empty();
+        let inp = self.eval_into(t, y, p, &mut e)?;
         Ok((e, inp))
+    }
+
+    /// An RK4 stage: its slope, `None` where its loads were unresolved.
+    fn stage(&mut self, t: f64, y: &State, p: &StepInputs) -> Result<Option<State>, PlanarError> {
+        let e = &mut self.scratch;
+        self.stats.eval_into(self.veh, &mut self.guess, t, y, p, e)?;
+        Ok(e.resolved.then_some(e.deriv))
+    }
+
+    fn eval_into(&mut self, t: f64, y: &State, p: &StepInputs, e: &mut Evaluation) -> Result<InputValues, PlanarError> {
+        self.stats.eval_into(self.veh, &mut self.guess, t, y, p, e)
     }
 
     /// One RK4 step of length `h` from `(t, y)` with the known first slope
@@ -663,19 +696,15 @@ impl Integrator<'_> {
             }
             o
         };
-        let e2 = self.eval(t + 0.5 * h, &add(y, k1, 0.5 * h), p)?.0;
-        if !e2.resolved {
+        let Some(k2) = self.stage(t + 0.5 * h, &add(y, k1, 0.5 * h), p)? else {
             return Ok((*y, false));
-        }
-        let e3 = self.eval(t + 0.5 * h, &add(y, &e2.deriv, 0.5 * h), p)?.0;
-        if !e3.resolved {
+        };
+        let Some(k3) = self.stage(t + 0.5 * h, &add(y, &k2, 0.5 * h), p)? else {
             return Ok((*y, false));
-        }
-        let e4 = self.eval(t + h, &add(y, &e3.deriv, h), p)?.0;
-        if !e4.resolved {
+        };
+        let Some(k4) = self.stage(t + h, &add(y, &k3, h), p)? else {
             return Ok((*y, false));
-        }
-        let (k2, k3, k4) = (e2.deriv, e3.deriv, e4.deriv);
+        };
         let mut o = *y;
         for i in 0..7 {
             o[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
@@ -992,11 +1021,11 @@ impl Integrator<'_> {
             step: h_nom,
             steps,
             shortened_steps,
-            max_load_iterations: self.max_iterations,
-            evaluations: self.evaluations,
-            mean_load_iterations: self.total_iterations as f64 / self.evaluations.max(1) as f64,
-            approximate_load_evaluations: self.approximate_loads,
-            max_load_residual: self.max_load_residual,
+            max_load_iterations: self.stats.max_iterations,
+            evaluations: self.stats.evaluations,
+            mean_load_iterations: self.stats.total_iterations as f64 / self.stats.evaluations.max(1) as f64,
+            approximate_load_evaluations: self.stats.approximate_loads,
+            max_load_residual: self.stats.max_load_residual,
             static_loads: veh.static_loads,
             soil: s.soil.clone(),
             friction: veh.friction,
