@@ -120,6 +120,8 @@ struct LoadModel {
     support: Support,
     /// Inverse of the 3×3 equilibrium matrix of the three contacts left when wheel j lifts.
     three: [Matrix3<f64>; 4],
+    /// [`LoadModel::compute_rates`] on four wheels and with each wheel lifted.
+    rates: [[[f64; 4]; 4]; 5],
     weight: f64,
     mass: f64,
     cog: Vector3<f64>,
@@ -185,16 +187,21 @@ impl LoadModel {
                 what: "three wheels lie on a line".into(),
             })?;
         }
-        Ok(LoadModel {
+        let mut model = LoadModel {
             support,
             three,
+            rates: [[[0.0; 4]; 4]; 5],
             weight: t.mass * g,
             mass: t.mass,
             cog: t.cog,
             front_track: tf,
             rear_track: tr,
             wheelbase: l,
-        })
+        };
+        for (k, r) in [None, Some(0), Some(1), Some(2), Some(3)].into_iter().enumerate() {
+            model.rates[k] = model.compute_rates(r);
+        }
+        Ok(model)
     }
 
     /// Right-hand side of the three rigid-body equations: vertical force,
@@ -214,7 +221,7 @@ impl LoadModel {
     /// accelerations and the front tyres' side force, `∂N_i/∂(a_x, a_y,
     /// F_y,front, a_y,front)`, on the support of `lifted`: the loads are
     /// affine in them.
-    fn rates(&self, lifted: Option<usize>) -> [[f64; 4]; 4] {
+    fn compute_rates(&self, lifted: Option<usize>) -> [[f64; 4]; 4] {
         let mh = -self.mass * self.cog.z;
         let mut out = [[0.0; 4]; 4];
         match (lifted, &self.support) {
@@ -540,6 +547,10 @@ pub(crate) struct Vehicle {
     pub layout: WheelLayout,
     width: [f64; 4],
     diameter: [f64; 4],
+    /// `CI·b·d` of each tyre: the wheel numeric is this over the load.
+    numeric_scale: [f64; 4],
+    /// The front body's CoG ahead of the tractor's, m (0 for rigid axles).
+    front_dx: f64,
     rolling_radius: [f64; 4],
     cornering: [f64; 4],
     pub friction: [f64; 4],
@@ -701,6 +712,12 @@ impl Vehicle {
             layout,
             width: tyres.map(|ty| ty.width),
             diameter: tyres.map(|ty| 2.0 * ty.radius),
+            // As `wheel_numeric` multiplies them, so that C_n is the same to the bit.
+            numeric_scale: tyres.map(|ty| s.soil.cone_index * ty.width * (2.0 * ty.radius)),
+            front_dx: match t.front_axle {
+                Some(a) => a.cog.x - t.cog.x,
+                None => 0.0,
+            },
             rolling_radius: tyres.map(|ty| ty.rolling_radius),
             cornering,
             friction,
@@ -987,7 +1004,11 @@ impl Vehicle {
     fn tyre_forces(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], out: &mut [TyreForces; 4]) {
         let mut cn = [0.0; 4];
         for i in 0..4 {
-            cn[i] = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
+            cn[i] = if n[i] > 0.0 {
+                self.numeric_scale[i] / n[i]
+            } else {
+                f64::INFINITY
+            };
         }
         let (traction, slip) = self.drive_forces(inp.drive, &k.u_w, n, &cn);
         for i in 0..4 {
@@ -1054,43 +1075,42 @@ impl Vehicle {
             let fx: f64 = tyres.iter().map(|t| t.fx).sum();
             fx / self.mass + v * r < 0.0
         };
-        let dx_front = match &self.loads.support {
-            Support::Pivot { cog, .. } => cog.x - self.cog.x,
-            Support::Elastic { .. } => 0.0,
-        };
-        let rates = self.loads.rates(loads.lifted);
+        let rates = &self.loads.rates[loads.lifted.map_or(0, |j| j + 1)];
         let mut jac = [[0.0; 4]; 4];
         for c in 0..4 {
-            let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
-            for i in 0..4 {
-                fx += dfx[i][c];
-                fy += dfy[i][c];
-                mz += self.rho[i].0 * dfy[i][c] - self.rho[i].1 * dfx[i][c];
-            }
+            // A load moves the forces of its own tyre and of the other
+            // wheel of its axle (a differential).
+            let o = c ^ 1;
+            let fx = dfx[c][0] + dfx[o][1];
+            let fy = dfy[c][0] + dfy[o][1];
+            let mz = self.rho[c].0 * dfy[c][0] - self.rho[c].1 * dfx[c][0] + self.rho[o].0 * dfy[o][1]
+                - self.rho[o].1 * dfx[o][1];
             let a_x = if held { 0.0 } else { fx / self.mass };
             let a_y = fy / self.mass;
             let r_dot = mz / self.izz;
-            let q = [a_x, a_y, dfy[2][c] + dfy[3][c], a_y + r_dot * dx_front];
-            for (row, rate) in jac.iter_mut().zip(&rates) {
+            let front = if c >= 2 { fy } else { 0.0 };
+            let q = [a_x, a_y, front, a_y + r_dot * self.front_dx];
+            for (row, rate) in jac.iter_mut().zip(rates) {
                 row[c] = rate[0] * q[0] + rate[1] * q[1] + rate[2] * q[2] + rate[3] * q[3];
             }
         }
         jac
     }
 
-    /// Rates of the tyre forces in vehicle axes with the loads,
-    /// `(∂F_x,i/∂n_k, ∂F_y,i/∂n_k)`, at the trial `tyres` of the loads `n`
-    /// (the same branches as `Vehicle::tyre_forces`).
+    /// Rates of the tyre forces in vehicle axes with the loads at the trial
+    /// `tyres` of the loads `n` (the same branches as `Vehicle::tyre_forces`):
+    /// `(∂F_x,i/∂n_i, ∂F_x,i/∂n_o)` and the same of `F_y,i`, `o` the other
+    /// wheel of the axle.
     fn tyre_rates(
         &self,
         k: &Kinematics,
         inp: &InputValues,
         n: &[f64; 4],
         tyres: &[TyreForces; 4],
-    ) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+    ) -> ([[f64; 2]; 4], [[f64; 2]; 4]) {
         let dt = self.traction_rates(k, inp, n, tyres);
-        let mut dfx = [[0.0; 4]; 4];
-        let mut dfy = [[0.0; 4]; 4];
+        let mut dfx = [[0.0; 2]; 4];
+        let mut dfy = [[0.0; 2]; 4];
         for i in 0..4 {
             let ni = n[i].max(0.0);
             if ni <= 0.0 {
@@ -1099,69 +1119,71 @@ impl Vehicle {
             let tf = &tyres[i];
             let mu = self.friction[i];
             let limit = mu * ni;
-            let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
-            // R = (1.2/C_n + 0.04) N with C_n ∝ 1/N.
-            let dr = 2.4 / cn + 0.04;
+            // R = (1.2/C_n + 0.04) N with C_n ∝ 1/N: ∂R/∂N = 2.4/C_n + 0.04.
+            let dr = 2.4 * ni / self.numeric_scale[i] + 0.04;
             let db = if self.braked[i] && inp.brake / self.n_braked > limit {
                 mu
             } else {
                 0.0
             };
             let raw = tf.traction - tf.resistance - tf.brake;
-            let mut dfxw = [0.0; 4];
-            if raw > limit {
-                dfxw[i] = mu;
+            let dfxw = if raw > limit {
+                [mu, 0.0]
             } else if raw < -limit {
-                dfxw[i] = -mu;
+                [-mu, 0.0]
             } else {
-                dfxw = dt[i];
-                dfxw[i] -= dr + db;
-            }
+                [dt[i][0] - dr - db, dt[i][1]]
+            };
             // Side-force capacity `limit·c(|x|)`, x = F_x,w/limit.
             let x = tf.longitudinal / limit;
             let a = x.abs();
+            let capacity = side_force_capacity(x);
             let slope = if a >= 1.0 {
                 0.0
             } else if a <= CIRCLE_CHORD_START {
-                -a / (1.0 - a * a).sqrt()
+                -a / capacity
             } else {
                 -(1.0 - CIRCLE_CHORD_START * CIRCLE_CHORD_START).sqrt() / (1.0 - CIRCLE_CHORD_START)
-            };
-            let capacity = side_force_capacity(x);
+            } * x.signum();
             let lat_limit = limit * capacity;
             let free = -k.mu_c[i] * ni;
+            let dlat = [
+                mu * capacity + slope * (dfxw[0] - x * mu),
+                slope * dfxw[1],
+            ];
+            let dfyw = if free > lat_limit {
+                dlat
+            } else if free < -lat_limit {
+                [-dlat[0], -dlat[1]]
+            } else {
+                [-k.mu_c[i], 0.0]
+            };
             let (sd, cd) = k.sin_cos[i];
-            for m in 0..4 {
-                let own = if m == i { 1.0 } else { 0.0 };
-                let dlat = mu * capacity * own + slope * x.signum() * (dfxw[m] - x * mu * own);
-                let dfyw = if free > lat_limit {
-                    dlat
-                } else if free < -lat_limit {
-                    -dlat
-                } else {
-                    -k.mu_c[i] * own
-                };
-                dfx[i][m] = dfxw[m] * cd - dfyw * sd;
-                dfy[i][m] = dfxw[m] * sd + dfyw * cd;
+            for m in 0..2 {
+                dfx[i][m] = dfxw[m] * cd - dfyw[m] * sd;
+                dfy[i][m] = dfxw[m] * sd + dfyw[m] * cd;
             }
         }
         (dfx, dfy)
     }
 
-    /// Rates of the gross tractions with the loads, `∂T_i/∂n_k`, at the
-    /// trial `tyres` of the loads `n` (the same branches as `Vehicle::drive_forces`).
-    fn traction_rates(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], tyres: &[TyreForces; 4]) -> [[f64; 4]; 4] {
-        let mut dt = [[0.0; 4]; 4];
-        let cn = |i: usize| wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n[i]);
+    /// Rates of the gross tractions with the loads at the trial `tyres` of
+    /// the loads `n` (the same branches as `Vehicle::drive_forces`):
+    /// `(∂T_i/∂n_i, ∂T_i/∂n_o)`, `o` the other wheel of the axle.
+    fn traction_rates(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], tyres: &[TyreForces; 4]) -> [[f64; 2]; 4] {
+        let mut dt = [[0.0; 2]; 4];
         // T = μ_T(C_n, s) N at a fixed slip, C_n ∝ 1/N:
         // ∂T/∂N = T/N − 0.3 s C_n (0.75 − |T|/N).
-        let at_slip = |i: usize, s: f64, t: f64| t / n[i] - 0.3 * s * cn(i) * (MAX_GROSS_TRACTION - t.abs() / n[i]);
+        let at_slip = |i: usize, s: f64, t: f64| {
+            let cn = self.numeric_scale[i] / n[i];
+            t / n[i] - 0.3 * s * cn * (MAX_GROSS_TRACTION - t.abs() / n[i])
+        };
         match self.drive_kind {
             DriveKind::None => {}
             DriveKind::Slip => {
                 for i in 0..4 {
                     if self.driven[i] && n[i] > 0.0 {
-                        dt[i][i] = at_slip(i, inp.drive, tyres[i].traction);
+                        dt[i][0] = at_slip(i, inp.drive, tyres[i].traction);
                     }
                 }
             }
@@ -1175,7 +1197,7 @@ impl Vehicle {
                     let mut cap = (f64::INFINITY, None);
                     for &i in &axle {
                         let c = if n[i] > 0.0 {
-                            gross_traction_coefficient(cn(i), 1.0) * n[i] * self.rolling_radius[i]
+                            gross_traction_coefficient(self.numeric_scale[i] / n[i], 1.0) * n[i] * self.rolling_radius[i]
                         } else {
                             0.0
                         };
@@ -1188,7 +1210,7 @@ impl Vehicle {
                         let dq = per_wheel.signum() * at_slip(m, 1.0, t) * self.rolling_radius[m];
                         for &i in &axle {
                             if n[i] > 0.0 {
-                                dt[i][m] = dq / self.rolling_radius[i];
+                                dt[i][usize::from(i != m)] = dq / self.rolling_radius[i];
                             }
                         }
                     }
@@ -1205,48 +1227,46 @@ impl Vehicle {
                         if n[a] <= 0.0 || n[b] <= 0.0 || inp.drive <= 0.0 {
                             continue;
                         }
+                        // Both wheels carry the traction of the light one, `l`.
                         let (l, h) = if n[a] <= n[b] { (a, b) } else { (b, a) };
                         let (sl, sh) = (tyres[l].slip, tyres[h].slip);
                         let t = tyres[l].traction;
                         // The light wheel's traction at its fixed slip.
                         let tl_n = at_slip(l, sl, t);
-                        if sl.abs() >= 1.0 {
+                        let (t_l, t_h) = if sl.abs() >= 1.0 {
                             // At the slip limit (or skidding): its speed does not move the traction.
-                            dt[a][l] = tl_n;
-                            dt[b][l] = tl_n;
-                            continue;
-                        }
-                        let (cl, ch) = (cn(l), cn(h));
-                        // Ground speeds; the light wheel's circumferential speed w = v/(1 − s).
-                        let (v_l, v_h) = (k.u_w[l], k.u_w[h]);
-                        let w = v_l / (1.0 - sl);
-                        let c = 0.3 * cl;
-                        // dT/dw of the light wheel.
-                        let tw = c * (MAX_GROSS_TRACTION - t.abs() / n[l]) * n[l] * v_l / (w * w);
-                        // The heavy wheel's speed V_H(T, N_h) = v_h/(1 − s_h).
-                        let one_minus = (1.0 - sh).max(1e-12);
-                        let f = t.abs() / (MAX_GROSS_TRACTION * n[h]);
-                        let (v_t, v_n) = if f >= 1.0 || sh.abs() >= 1.0 {
-                            (0.0, 0.0)
+                            (tl_n, 0.0)
                         } else {
-                            let ds_dt = dslip_dtraction(ch, t / n[h]) / n[h];
-                            let ds_dn = (sh - (f / (0.3 * ch * (1.0 - f))).copysign(t)) / n[h];
-                            let k = v_h / (one_minus * one_minus);
-                            (k * ds_dt, k * ds_dn)
+                            let ch = self.numeric_scale[h] / n[h];
+                            let cl = self.numeric_scale[l] / n[l];
+                            // Ground speeds; the light wheel's circumferential speed w = v/(1 − s).
+                            let (v_l, v_h) = (k.u_w[l], k.u_w[h]);
+                            let w = v_l / (1.0 - sl);
+                            // dT/dw of the light wheel.
+                            let tw = 0.3 * cl * (MAX_GROSS_TRACTION - t.abs() / n[l]) * n[l] * v_l / (w * w);
+                            // The heavy wheel's speed V_H(T, N_h) = v_h/(1 − s_h).
+                            let one_minus = (1.0 - sh).max(1e-12);
+                            let f = t.abs() / (MAX_GROSS_TRACTION * n[h]);
+                            let (v_t, v_n) = if f >= 1.0 || sh.abs() >= 1.0 {
+                                (0.0, 0.0)
+                            } else {
+                                let ds_dt = dslip_dtraction(ch, t / n[h]) / n[h];
+                                let ds_dn = (sh - (f / (0.3 * ch * (1.0 - f))).copysign(t)) / n[h];
+                                let k = v_h / (one_minus * one_minus);
+                                (k * ds_dt, k * ds_dn)
+                            };
+                            // g(w) = (w + V_H(T_L(w)))/2 − rω = 0 moves w with the loads.
+                            let g_w = 0.5 * (1.0 + v_t * tw);
+                            let w_l = -0.5 * v_t * tl_n / g_w;
+                            let w_h = -0.5 * v_n / g_w;
+                            (tl_n + tw * w_l, tw * w_h)
                         };
-                        // g(w) = (w + V_H(T_L(w)))/2 − rω = 0.
-                        let g_w = 0.5 * (1.0 + v_t * tw);
-                        let w_l = -0.5 * v_t * tl_n / g_w;
-                        let w_h = -0.5 * v_n / g_w;
-                        let (t_l, t_h) = (tl_n + tw * w_l, tw * w_h);
-                        for i in [a, b] {
-                            dt[i][l] = t_l;
-                            dt[i][h] = t_h;
-                        }
+                        dt[l] = [t_l, t_h];
+                        dt[h] = [t_h, t_l];
                     } else {
                         for i in [a, b] {
                             if n[i] > 0.0 {
-                                dt[i][i] = at_slip(i, tyres[i].slip, tyres[i].traction);
+                                dt[i][0] = at_slip(i, tyres[i].slip, tyres[i].traction);
                             }
                         }
                     }
