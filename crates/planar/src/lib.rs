@@ -57,6 +57,7 @@
 //! assert!(run.summary.inner_wheel_lift.is_none());
 //! ```
 
+mod arctan;
 mod braking_fit;
 mod file;
 mod lateral;

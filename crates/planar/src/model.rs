@@ -14,6 +14,7 @@ use super::terramechanics::{
     DEFAULT_FRICTION, MAX_GROSS_TRACTION,
 };
 use super::PlanarError;
+use crate::arctan::atan2_right;
 use crate::lateral::{limited_cubic, seed_cubic, LateralForceModel, DEFAULT_CORNERING_STIFFNESS};
 
 /// The four wheels as the tractor model names and places them
@@ -985,7 +986,7 @@ impl Vehicle {
             let vy = v + r * self.rho[i].0;
             let u_w = vx * cd + vy * sd;
             let v_w = -vx * sd + vy * cd;
-            let alpha = v_w.atan2(u_w.max(LOW_SPEED_REGULARISATION));
+            let alpha = atan2_right(v_w, u_w.max(LOW_SPEED_REGULARISATION));
             let mu = self.friction[i];
             k.u_w[i] = u_w;
             k.sin_cos[i] = (sd, cd);
