@@ -1765,19 +1765,20 @@ fn open_differential(
         let dv = v[h] / (one_minus * one_minus) * dslip_dtraction(cn[h], t / n[h]) / n[h];
         (s, speed, dv)
     };
-    let g = |w: f64| -> (f64, f64, f64, [f64; 2]) {
+    // g(w), g'(w), the traction, the slips, dT/dw.
+    let g = |w: f64| -> (f64, f64, f64, [f64; 2], f64) {
         let (t, dt, sl) = light(w);
         let (sh, vh, dv) = heavy(t);
         let mut slips = [0.0; 2];
         slips[l] = sl;
         slips[h] = sh;
-        (0.5 * (w + vh) - rw, 0.5 * (1.0 + dv * dt), t, slips)
+        (0.5 * (w + vh) - rw, 0.5 * (1.0 + dv * dt), t, slips, dt)
     };
     let (mut lo, mut hi) = (0.5 * v[l], 2.0 * rw);
     // Skidding at the slip limit is possible only when the wheels turn well
     // below the ground speed (at lo the heavy wheel is slower than the ground).
     if hi <= lo || rw < 0.5 * (0.5 * v[l] + v[h]) {
-        let (g_lo, _, t_lo, s_lo) = g(lo);
+        let (g_lo, _, t_lo, s_lo, _) = g(lo);
         if hi <= lo || g_lo >= 0.0 {
             return ([t_lo; 2], s_lo);
         }
@@ -1788,7 +1789,7 @@ fn open_differential(
     let mut w = (equal * guess.get()).clamp(lo, hi);
     let mut out = g(w);
     for _ in 0..100 {
-        let (val, der, _, _) = out;
+        let (val, der, t, slips, dt) = out;
         if val == 0.0 {
             break;
         }
@@ -1802,12 +1803,25 @@ fn open_differential(
         if !newton {
             next = 0.5 * (lo + hi);
         }
-        let step = (next - w).abs();
+        let step = next - w;
+        if newton && step.abs() <= 1e-8 * rw {
+            // After a Newton step below 1e-8 of the speed the error, of the
+            // order of its square, is at round-off, and so is that of the
+            // traction and slips taken there to first order (no exponential
+            // and logarithm more).
+            let t1 = t + dt * step;
+            let mut s1 = slips;
+            s1[l] = (1.0 - v[l] / next).clamp(-1.0, 1.0);
+            if slips[h].abs() < 1.0 {
+                s1[h] = (slips[h] + dslip_dtraction(cn[h], t / n[h]) / n[h] * (t1 - t)).clamp(-1.0, 1.0);
+            }
+            w = next;
+            out = (0.0, der, t1, s1, dt);
+            break;
+        }
         w = next;
         out = g(w);
-        // After a Newton step below 1e-8 of the speed the error, of the order
-        // of its square, is at round-off.
-        if (newton && step <= 1e-8 * rw) || hi - lo <= 4.0 * f64::EPSILON * rw {
+        if hi - lo <= 4.0 * f64::EPSILON * rw {
             break;
         }
     }
