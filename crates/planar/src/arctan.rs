@@ -121,9 +121,18 @@ mod tests {
             worst = worst.max(ulps(a, b));
         }
         assert!(worst <= 1, "{worst} ulps");
-        for (y, x) in [(0.0, 1.0), (-0.0, 1.0), (1e300, 1e-300), (-1e300, 1e-300), (1e-320, 1.0)] {
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (1e300, 1e-300),
+            (-1e300, 1e-300),
+            (1e-320, 1.0),
+        ] {
             assert!(ulps(atan2_right(y, x), f64::atan2(y, x)) <= 1, "{y} {x}");
-            assert_eq!(atan2_right(y, x).is_sign_negative(), f64::atan2(y, x).is_sign_negative());
+            assert_eq!(
+                atan2_right(y, x).is_sign_negative(),
+                f64::atan2(y, x).is_sign_negative()
+            );
         }
         assert!(atan2_right(f64::NAN, 1.0).is_nan());
     }

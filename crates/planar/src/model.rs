@@ -878,50 +878,51 @@ impl Vehicle {
     ) -> Result<(), PlanarError> {
         let mut problem = LoadProblem::new(self, y, inp);
         let mut n = *guess;
-        let (loads, [a_x, a_y, r_dot], resolved, load_residual) =
-            if let Some((loads, acc)) = problem.exact_newton(&mut n, &mut out.tyres) {
-                *guess = loads.active;
-                (loads, acc, true, 0.0)
-            } else {
-                // The iteration phases from the same start, as if the exact
-                // Newton step had not been tried (its maps are counted).
-                problem.restart();
-                n = *guess;
-                let mut solved = problem.anderson(&mut n);
-                if solved.is_none() {
-                    solved = problem.newton(&mut n);
+        let (loads, [a_x, a_y, r_dot], resolved, load_residual) = if let Some((loads, acc)) =
+            problem.exact_newton(&mut n, &mut out.tyres)
+        {
+            *guess = loads.active;
+            (loads, acc, true, 0.0)
+        } else {
+            // The iteration phases from the same start, as if the exact
+            // Newton step had not been tried (its maps are counted).
+            problem.restart();
+            n = *guess;
+            let mut solved = problem.anderson(&mut n);
+            if solved.is_none() {
+                solved = problem.newton(&mut n);
+            }
+            if solved.is_none() {
+                solved = problem.damped(&mut n);
+            }
+            let mut fallback_residual = None;
+            if solved.is_none() && !problem.support_changed {
+                if let Some((size, trial)) = problem.closest_within(LOAD_FALLBACK_TOLERANCE * self.loads.weight) {
+                    fallback_residual = Some(size / self.loads.weight);
+                    solved = Some(trial);
                 }
-                if solved.is_none() {
-                    solved = problem.damped(&mut n);
+            }
+            let resolved = solved.is_some();
+            let (loads, tyres, acc) = match solved {
+                Some(x) => {
+                    *guess = x.0.active;
+                    x
                 }
-                let mut fallback_residual = None;
-                if solved.is_none() && !problem.support_changed {
-                    if let Some((size, trial)) = problem.closest_within(LOAD_FALLBACK_TOLERANCE * self.loads.weight) {
-                        fallback_residual = Some(size / self.loads.weight);
-                        solved = Some(trial);
-                    }
-                }
-                let resolved = solved.is_some();
-                let (loads, tyres, acc) = match solved {
-                    Some(x) => {
-                        *guess = x.0.active;
-                        x
-                    }
-                    None if problem.support_changed => problem.map(&n),
-                    None => {
-                        let [u, v, r, ..] = *y;
-                        return Err(PlanarError::Numerical {
+                None if problem.support_changed => problem.map(&n),
+                None => {
+                    let [u, v, r, ..] = *y;
+                    return Err(PlanarError::Numerical {
                             time,
                             what: format!(
                                 "the load-transfer iteration did not converge (u = {u:.4} m/s, v = {v:.4} m/s, r = {r:.4} rad/s; residual {:.1e} of the weight)",
                                 problem.closest.0 / self.loads.weight
                             ),
                         });
-                    }
-                };
-                out.tyres = tyres;
-                (loads, acc, resolved, fallback_residual.unwrap_or(0.0))
+                }
             };
+            out.tyres = tyres;
+            (loads, acc, resolved, fallback_residual.unwrap_or(0.0))
+        };
         out.deriv = state_derivative(y, a_x, a_y, r_dot);
         out.a_x = a_x;
         out.a_y = a_y;
@@ -1148,10 +1149,7 @@ impl Vehicle {
             } * x.signum();
             let lat_limit = limit * capacity;
             let free = -k.mu_c[i] * ni;
-            let dlat = [
-                mu * capacity + slope * (dfxw[0] - x * mu),
-                slope * dfxw[1],
-            ];
+            let dlat = [mu * capacity + slope * (dfxw[0] - x * mu), slope * dfxw[1]];
             let dfyw = if free > lat_limit {
                 dlat
             } else if free < -lat_limit {
@@ -1171,7 +1169,13 @@ impl Vehicle {
     /// Rates of the gross tractions with the loads at the trial `tyres` of
     /// the loads `n` (the same branches as `Vehicle::drive_forces`):
     /// `(∂T_i/∂n_i, ∂T_i/∂n_o)`, `o` the other wheel of the axle.
-    fn traction_rates(&self, k: &Kinematics, inp: &InputValues, n: &[f64; 4], tyres: &[TyreForces; 4]) -> [[f64; 2]; 4] {
+    fn traction_rates(
+        &self,
+        k: &Kinematics,
+        inp: &InputValues,
+        n: &[f64; 4],
+        tyres: &[TyreForces; 4],
+    ) -> [[f64; 2]; 4] {
         let mut dt = [[0.0; 2]; 4];
         // T = μ_T(C_n, s) N at a fixed slip, C_n ∝ 1/N:
         // ∂T/∂N = T/N − 0.3 s C_n (0.75 − |T|/N).
@@ -1198,7 +1202,9 @@ impl Vehicle {
                     let mut cap = (f64::INFINITY, None);
                     for &i in &axle {
                         let c = if n[i] > 0.0 {
-                            gross_traction_coefficient(self.numeric_scale[i] / n[i], 1.0) * n[i] * self.rolling_radius[i]
+                            gross_traction_coefficient(self.numeric_scale[i] / n[i], 1.0)
+                                * n[i]
+                                * self.rolling_radius[i]
                         } else {
                             0.0
                         };
@@ -1894,18 +1900,39 @@ mod tests {
         use crate::terramechanics::TractionSoil;
         let mut worst: f64 = 0.0;
         let mut compared = 0;
-        for file in ["reference_4wd.toml", "rigid_box.toml", "narrow_track_4wd.toml"] {
-            let text = std::fs::read_to_string(format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
-            let t = Tractor::from_toml_str(&text, file).unwrap();
+        for (file, text) in [
+            (
+                "reference_4wd.toml",
+                include_str!("../../../examples/reference_4wd.toml"),
+            ),
+            ("rigid_box.toml", include_str!("../../../examples/rigid_box.toml")),
+            (
+                "narrow_track_4wd.toml",
+                include_str!("../../../examples/narrow_track_4wd.toml"),
+            ),
+        ] {
+            let t = Tractor::from_toml_str(text, file).unwrap();
             for case in 0..12 {
                 let mut s = Scenario::preset(Preset::JTurn, &t, &PresetOptions::default());
                 s.soil = TractionSoil::preset(if case % 2 == 0 { "firm_soil" } else { "tilled_soil" }).unwrap();
                 let (input, differential) = match case / 2 {
-                    0 => (DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)), Differential::Locked),
-                    1 => (DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)), Differential::Open),
+                    0 => (
+                        DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)),
+                        Differential::Locked,
+                    ),
+                    1 => (
+                        DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)),
+                        Differential::Open,
+                    ),
                     2 => (DriveInput::Slip(PiecewiseLinear::constant(0.08)), Differential::Open),
-                    3 => (DriveInput::Torque(PiecewiseLinear::constant(9000.0)), Differential::Open),
-                    4 => (DriveInput::Torque(PiecewiseLinear::constant(90000.0)), Differential::Open),
+                    3 => (
+                        DriveInput::Torque(PiecewiseLinear::constant(9000.0)),
+                        Differential::Open,
+                    ),
+                    4 => (
+                        DriveInput::Torque(PiecewiseLinear::constant(90000.0)),
+                        Differential::Open,
+                    ),
                     _ => (DriveInput::None, Differential::Open),
                 };
                 s.drive.input = input;
@@ -1941,7 +1968,15 @@ mod tests {
                         for i in 0..4 {
                             let fd = (plus[i] - minus[i]) / (2.0 * h);
                             let d = (fd - jac[i][k]).abs() / scale;
-                            assert!(d < 1e-5, "{file} case {case} ({u}, {v}, {r}): J[{i}][{k}] {} vs {fd}", jac[i][k]);
+                            // 1e-6 of the largest entry: the differences' round-off is
+                            // about 1e-16 of a load (3e4 N) over h (1e-3 N), 3e-9, and
+                            // their truncation smaller (obtained 4.8e-9); a wrong
+                            // term of the Jacobian shows at 1e-4 or more.
+                            assert!(
+                                d < 1e-6,
+                                "{file} case {case} ({u}, {v}, {r}): J[{i}][{k}] {} vs {fd}",
+                                jac[i][k]
+                            );
                             worst = worst.max(d);
                         }
                     }
@@ -1949,8 +1984,8 @@ mod tests {
                 }
             }
         }
-        assert!(compared > 60, "{compared}");
-        eprintln!("{compared} states, largest difference {worst:.1e} of the largest entry");
+        // 96 states compared (validation.md §9); fewer means the states lifted a wheel.
+        assert!(compared > 60, "{compared} states, largest difference {worst:.1e}");
     }
 
     #[test]
