@@ -841,8 +841,11 @@ impl Vehicle {
 
     /// The state derivative with loads and tyre forces. The loads depend on
     /// the accelerations, which depend on the tyre forces, which depend on the
-    /// loads: the fixed point is found from `guess` (which is updated) in
-    /// phases, each taken only where the one before found none: Anderson
+    /// loads: the fixed point is found from `guess` (which is updated) by
+    /// Newton's method with the Jacobian in closed form
+    /// (`LoadProblem::exact_newton`, docs/methods.md §9), and where that finds
+    /// none, from `guess` again in phases, each taken only where the one
+    /// before found none: Anderson
     /// acceleration of the plain iteration, Newton's method with a
     /// finite-difference Jacobian and backtracking (needed where a driven
     /// wheel works on its friction circle and plain iteration oscillates), a
@@ -1456,8 +1459,9 @@ impl<'a> LoadProblem<'a> {
     /// (`Vehicle::load_jacobian`): the loads are affine in the accelerations
     /// and the front tyres' side force, and each tyre's forces are smooth in
     /// its own load away from the friction limits, so from the last
-    /// evaluation's loads it reaches the tolerance in two or three maps where
-    /// the accelerated iteration takes three to five. `None` (the other
+    /// evaluation's loads it reaches the tolerance in two maps in nearly
+    /// every evaluation, where the accelerated iteration took three or four
+    /// (docs/validation.md §9, Speed). `None` (the other
     /// phases then start afresh) where the support changes, a step does not
     /// halve the residual (a friction limit's kink) or the iterations run out.
     fn exact_newton(&mut self, n: &mut [f64; 4], tyres: &mut [TyreForces; 4]) -> Option<(Loads, [f64; 3])> {
