@@ -1,12 +1,13 @@
-//! Speed of the roll-plane impact model: a 5-s bank overturn at Chisholm's
-//! steps (1 ms before the first impact, 0.5 ms after), no time series
-//! recorded, as a sweep would run it; and the impulse model on the same case.
+//! Speed of the roll-plane impact model: a 5-s bank overturn under the
+//! default adaptive step control and at Chisholm's fixed steps (1 ms before
+//! the first impact, 0.5 ms after), no time series recorded, as a sweep would
+//! run it; and the impulse model on the same case.
 //!
 //! `cargo bench -p overturn-rollplane --bench rollplane`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use overturn_model::Tractor;
-use overturn_rollplane::{ImpactScenario, RollPlaneModel};
+use overturn_rollplane::{ImpactScenario, RollPlaneModel, StepControl};
 
 fn reference() -> Tractor {
     overturn_testkit::example_tractor("reference_4wd.toml")
@@ -28,8 +29,13 @@ fn bench(c: &mut Criterion) {
     let model = RollPlaneModel::from_tractor(&tractor, scenario.side);
     let mut g = c.benchmark_group("rollplane");
     g.sample_size(20);
-    g.bench_function("bank_3m_5s_seed_steps", |b| {
+    g.bench_function("bank_3m_5s", |b| {
         b.iter(|| black_box(scenario.run(black_box(&model)).expect("run")))
+    });
+    let mut fixed = scenario.clone();
+    fixed.settings.step_control = StepControl::Fixed;
+    g.bench_function("bank_3m_5s_seed_steps", |b| {
+        b.iter(|| black_box(fixed.run(black_box(&model)).expect("run")))
     });
     g.bench_function("bank_3m_impulse_model", |b| {
         b.iter(|| black_box(scenario.run_impulse(black_box(&model)).expect("run")))

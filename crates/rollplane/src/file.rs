@@ -27,8 +27,9 @@
 //! lateral_velocity_m_s = 0.0
 //!
 //! [integration]
-//! step_before_impact_s = 0.001
-//! step_after_impact_s = 0.0005
+//! step_control = "adaptive"      # adaptive | fixed (Chisholm's steps throughout); default adaptive
+//! step_before_impact_s = 0.001   # adaptive: the shortest step before the first impact
+//! step_after_impact_s = 0.0005   # adaptive: the shortest step after it
 //!
 //! [impulse_model]
 //! restitution = 0.0
@@ -46,7 +47,9 @@ use crate::scenario::{
     ImpactScenario, Start, TerrainSpec, DEFAULT_EDGE_DISTANCE, DEFAULT_FORWARD_SPEED, DEFAULT_ROLL_RATE, DEFAULT_SLOPE,
     IMPACT_SCENARIO_SCHEMA,
 };
-use crate::{BankProfile, DeformableSoil, ImpulseSettings, RollPlaneError, SimulationSettings, TerrainProfile};
+use crate::{
+    BankProfile, DeformableSoil, ImpulseSettings, RollPlaneError, SimulationSettings, StepControl, TerrainProfile,
+};
 
 /// The ranges of a scenario's quantities, `(lowest, highest)` in the file's
 /// units: the file's keys and the command-line options that override them
@@ -206,15 +209,22 @@ struct StartBlock {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct IntegrationBlock {
-    /// Step before the first impact, s (1e-6 to 0.01). Default 0.001.
+    /// Step before the first impact, s (1e-6 to 0.01). Default 0.001; the
+    /// shortest under the adaptive step control.
     #[serde(default)]
     step_before_impact_s: Option<f64>,
-    /// Step once the first impact approaches, s (1e-6 to 0.01). Default 0.0005.
+    /// Step once the first impact approaches, s (1e-6 to 0.01). Default
+    /// 0.0005; the shortest under the adaptive step control.
     #[serde(default)]
     step_after_impact_s: Option<f64>,
     /// Interval of the recorded time series, s (1e-4 to 10). Default 0.01.
     #[serde(default)]
     output_interval_s: Option<f64>,
+    /// `adaptive`: steps of their own length where the motion allows, the
+    /// steps above the shortest (docs/methods.md §10); `fixed`: the steps above
+    /// throughout (Chisholm 1979). Default adaptive.
+    #[serde(default)]
+    step_control: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -531,7 +541,7 @@ fn start(c: &mut Checker, sb: Option<&StartBlock>, kind: TerrainKind) -> Start {
 
 /// `duration_s`, `[integration]` and `[impulse_model]`.
 fn settings(c: &mut Checker, f: &ScenarioFile) -> (SimulationSettings, ImpulseSettings) {
-    let mut settings = SimulationSettings::seed();
+    let mut settings = SimulationSettings::default();
     if let Some(d) = f.duration_s {
         c.in_range("duration_s", d, DURATION_S.0, DURATION_S.1);
         settings.duration = d;
@@ -548,6 +558,15 @@ fn settings(c: &mut Checker, f: &ScenarioFile) -> (SimulationSettings, ImpulseSe
         if let Some(o) = ib.output_interval_s {
             c.in_range("integration.output_interval_s", o, 1e-4, 10.0);
             settings.output_interval = Some(o);
+        }
+        match ib.step_control.as_deref() {
+            None | Some("adaptive") => {}
+            Some("fixed") => settings.step_control = StepControl::Fixed,
+            Some(other) => c.push(
+                "integration.step_control",
+                format!("{other:?}"),
+                "must be one of adaptive, fixed",
+            ),
         }
     }
     let mut imp = ImpulseSettings::default();
@@ -629,5 +648,23 @@ roll_rate_deg_s = 10.0
         .unwrap_err()
         .to_string();
         assert!(e.contains("unknown key"), "{e}");
+    }
+
+    #[test]
+    fn the_step_control_is_adaptive_unless_fixed_is_asked() {
+        let file = |extra: &str| {
+            format!("schema = \"overturn.impact-scenario.v1\"\n[terrain]\nkind = \"bank\"\n[integration]\n{extra}\n")
+        };
+        let s = ImpactScenario::from_toml_str(&file(""), "s.toml").unwrap();
+        assert_eq!(s.settings.step_control, StepControl::adaptive());
+        let s = ImpactScenario::from_toml_str(&file("step_control = \"fixed\""), "s.toml").unwrap();
+        assert_eq!(s.settings.step_control, StepControl::Fixed);
+        let e = ImpactScenario::from_toml_str(&file("step_control = \"rk45\""), "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("integration.step_control") && e.contains("rk45") && e.contains("adaptive, fixed"),
+            "{e}"
+        );
     }
 }

@@ -55,7 +55,7 @@ pub use impulse::{ImpulseRun, ImpulseSettings};
 pub use scenario::{ImpactScenario, Start, TerrainSpec};
 pub use simulate::{
     simulate, EnergySummary, ImpactEndReason, ImpactEvent, ImpactEventKind, InitialState, PointResult, RollOutcome,
-    RollPlaneRun, SimulationSettings,
+    RollPlaneRun, SimulationSettings, StepControl,
 };
 pub use terrain::{BankProfile, DeformableSoil, Segment, TerrainProfile};
 

@@ -148,7 +148,7 @@ impl ImpactScenario {
                 lateral_velocity: 0.0,
             },
             forward_speed: DEFAULT_FORWARD_SPEED,
-            settings: SimulationSettings::seed(),
+            settings: SimulationSettings::default(),
             impulse: ImpulseSettings::default(),
         }
     }

@@ -5,9 +5,12 @@
 //! The integrator is our own because the contact characteristics change line
 //! (elastic, plastic, recovery, contact made or lost) at almost every step
 //! after impact, and damping and friction use values of the previous step
-//! (Chisholm 1979, §5.2): a one-evaluation-per-step method with a step that can
-//! change at the first impact is what the model needs, and an adaptive
-//! Runge–Kutta would only refine its step at every discontinuity.
+//! (Chisholm 1979, §5.2): a one-evaluation-per-step method is what the model
+//! needs, and an adaptive Runge–Kutta would only refine its step at every
+//! discontinuity. Its step is Chisholm's (fixed) or, by default, chosen at
+//! every step from the step's error estimate, its energy balance, the
+//! contacts' stiffness and friction and the approach of the points off the
+//! ground, never shorter than Chisholm's (docs/methods.md §10).
 
 use nalgebra::Vector2;
 use overturn_model::rollplane::PointKind;
@@ -46,10 +49,60 @@ pub struct SimulationSettings {
     pub rest_time: f64,
     /// `impact.gravity`: gravity, m/s², positive. Default 9.80665.
     pub gravity: f64,
+    /// `integration.step_control`: Chisholm's fixed steps, or steps of
+    /// their own length where the motion allows (docs/methods.md §10).
+    /// Default [`StepControl::adaptive`].
+    pub step_control: StepControl,
+}
+
+/// How the force–deflection integration chooses its steps.
+///
+/// ```
+/// use overturn_rollplane::{SimulationSettings, StepControl};
+/// assert_eq!(SimulationSettings::seed().step_control, StepControl::Fixed);
+/// assert_eq!(SimulationSettings::default().step_control, StepControl::adaptive());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepControl {
+    /// The step before the first impact, then the step after it (Chisholm
+    /// 1979, §5.3), every step.
+    Fixed,
+    /// Those steps are the shortest: a step is longer where the local error
+    /// estimate of the Adams–Bashforth step (the predictor against the
+    /// trapezoidal rule on the same derivatives) stays within `tolerance`,
+    /// the contacts' and the friction's stiffness let the explicit step
+    /// follow them, and no point that is off the ground can reach it within
+    /// the step; never longer than `largest_step`.
+    Adaptive {
+        /// Local error allowed per step: metres of CoG position (the roll
+        /// times 1 m), and this divided by 0.1 s in m/s of velocity.
+        tolerance: f64,
+        /// Change of the energy balance error allowed in a step, as a
+        /// fraction of the work the contacts do in it (plus that fraction of
+        /// the weight times 10 µm).
+        energy_tolerance: f64,
+        /// The longest step, s.
+        largest_step: f64,
+    },
+}
+
+impl StepControl {
+    /// The default adaptive control: 1 µm a step, a step's balance change
+    /// 1e-4 of its contact work, steps up to 20 ms (docs/validation.md §10:
+    /// chosen so that every example whose ROPS energy converges at Chisholm's
+    /// steps keeps it within 0.5 %).
+    pub fn adaptive() -> Self {
+        StepControl::Adaptive {
+            tolerance: 1e-6,
+            energy_tolerance: 1e-4,
+            largest_step: 0.02,
+        }
+    }
 }
 
 impl SimulationSettings {
-    /// The steps of Chisholm 1979 (1 ms before the first impact, 0.5 ms after).
+    /// The steps of Chisholm 1979 (1 ms before the first impact, 0.5 ms
+    /// after), fixed.
     pub fn seed() -> Self {
         SimulationSettings {
             step_before_impact: 1e-3,
@@ -60,22 +113,42 @@ impl SimulationSettings {
             rest_roll_rate: 0.05,
             rest_time: 0.3,
             gravity: STANDARD_GRAVITY,
+            step_control: StepControl::Fixed,
         }
     }
 
-    /// The same with both steps divided by `f` (for convergence checks).
+    /// The same with both steps divided by `f` (for convergence checks);
+    /// an adaptive control's longest step too, its tolerance by `f³` (the
+    /// local error of a step of `h` is of order `h³`) and its energy
+    /// tolerance by `f²` (that error against the work of a step, of order `h`).
     pub fn refined(self, f: f64) -> Self {
         SimulationSettings {
             step_before_impact: self.step_before_impact / f,
             step_after_impact: self.step_after_impact / f,
+            step_control: match self.step_control {
+                StepControl::Fixed => StepControl::Fixed,
+                StepControl::Adaptive {
+                    tolerance,
+                    energy_tolerance,
+                    largest_step,
+                } => StepControl::Adaptive {
+                    tolerance: tolerance / (f * f * f),
+                    energy_tolerance: energy_tolerance / (f * f),
+                    largest_step: largest_step / f,
+                },
+            },
             ..self
         }
     }
 }
 
+/// Chisholm's steps under the adaptive step control.
 impl Default for SimulationSettings {
     fn default() -> Self {
-        Self::seed()
+        SimulationSettings {
+            step_control: StepControl::adaptive(),
+            ..Self::seed()
+        }
     }
 }
 
@@ -347,6 +420,10 @@ struct PointState {
     idle: bool,
     /// Lower bound of the distance to the ground while idle, m.
     clearance: f64,
+    /// The step at which this contact's stiffness or friction outruns the
+    /// explicit step (the stiff-step diagnostics' thresholds), s; infinite
+    /// when unloaded.
+    step_limit: f64,
 }
 
 impl PointState {
@@ -378,6 +455,7 @@ impl PointState {
             first_contact: None,
             idle: false,
             clearance: 0.0,
+            step_limit: f64::INFINITY,
         }
     }
 }
@@ -439,6 +517,9 @@ pub(crate) struct ContactSolver<'a> {
     /// Per point: how far it can move per radian of roll, plus a metre for
     /// its deflection (`|base| + 1`), for the idle points' clearance bound.
     pub reach: Vec<f64>,
+    /// Keep each loaded point's step limit (`PointState::step_limit`) for
+    /// the adaptive step control.
+    pub step_limits: bool,
 }
 
 /// Outcome of solving one point.
@@ -499,6 +580,7 @@ impl<'a> ContactSolver<'a> {
             soils: terrain.soils.iter().map(|s| Characteristic::new(&s.normal)).collect(),
             forward_speed,
             reach: model.points.iter().map(|p| p.base.norm() + 1.0).collect(),
+            step_limits: false,
         }
     }
 
@@ -612,11 +694,16 @@ impl<'a> ContactSolver<'a> {
         // c·h ≈ m_t (m_t the body's effective mass for a push along the
         // surface at the point) the explicit step cannot follow it and μ
         // chatters from step to step. Count such steps for the user.
+        let mut step_limit = f64::INFINITY;
         if old_fn > 0.0 && dt < 1.0 {
             let q = Vector2::new(r_est.y, -r_est.x).dot(&t);
             let m_t = 1.0 / (1.0 / self.model.mass + q * q / self.model.roll_inertia);
-            if old_fn * law.max_slope(mu_max) * dt > m_t {
+            let c = old_fn * law.max_slope(mu_max);
+            if c * dt > m_t {
                 diagnostics[2] += 1;
+            }
+            if self.step_limits {
+                step_limit = FRICTION_FRACTION * m_t / c;
             }
         }
         let sol = self.solve_lines(p, st, soil_c, [na, nb, ta, tb], gap0, mu_in, old_xi, old_w, dt);
@@ -651,7 +738,11 @@ impl<'a> ContactSolver<'a> {
             if d > 0.0 && dt * dt > 0.25 * m_n * d {
                 diagnostics[3] += 1;
             }
+            if d > 0.0 && self.step_limits {
+                step_limit = step_limit.min(CONTACT_FRACTION * 0.5 * (m_n * d).sqrt());
+            }
         }
+        st.step_limit = if sol.fn_ > 0.0 { step_limit } else { f64::INFINITY };
         // Commit the lines (advance the plastic maxima).
         p.lateral.commit(&mut st.lat, sol.la, sol.xi[0]);
         p.vertical.commit(&mut st.vert, sol.lb, sol.xi[1]);
@@ -1027,6 +1118,61 @@ impl Run<'_> {
         self.points.iter().map(|s| s.work.iter().sum::<f64>()).sum()
     }
 
+    /// The shortest of the loaded contacts' step limits at the last solution, s.
+    fn step_limit(&self) -> f64 {
+        self.points.iter().map(|s| s.step_limit).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The longest step, up to `longest`, in which no point off the ground
+    /// can reach it (its distance against its approach speed and a bound on
+    /// its acceleration), s: a point comes down to the ground in steps that
+    /// shrink to the phase's fixed step (`Control::next`), and enters it as
+    /// at that step.
+    fn approach_limit(&self, y: &State, f: &State, longest: f64) -> f64 {
+        let g = Vector2::new(y[0], y[1]);
+        let v = Vector2::new(y[3], y[4]);
+        let omega = y[5];
+        let accel = (f[3] * f[3] + f[4] * f[4]).sqrt();
+        // Bounds on any point's speed and acceleration, per metre of reach.
+        let speed = v.norm();
+        let spin = f[5].abs() + omega * omega;
+        let mut h = longest;
+        for (i, st) in self.points.iter().enumerate() {
+            if st.fn_ != 0.0 {
+                continue;
+            }
+            // A point that cannot reach the ground within `h` at its fastest
+            // (the CoG's speed and the roll's, at its reach) sets no limit.
+            let reach = self.solver.reach[i];
+            if (speed + omega.abs() * reach) * h + 0.5 * (accel + spin * reach) * h * h < st.clearance {
+                continue;
+            }
+            let (gap, r, c) = if st.idle {
+                // Its position is not kept (`Run::position`), its clearance is
+                // a lower bound, its surface unknown: the distance to the
+                // ground changes no faster than the point moves.
+                let r = self.position(i) - g;
+                (st.clearance, r, point_velocity(&v, omega, &r).norm())
+            } else {
+                // Located at the last solution: its approach along the
+                // normal there. Below the surface, unloaded, it is in its
+                // crater: the soil carries it again at the crater's bottom.
+                let gap = if st.clearance > 0.0 {
+                    st.clearance
+                } else {
+                    st.clearance + st.w
+                };
+                let r = st.position - g;
+                (gap, r, (-point_velocity(&v, omega, &r).dot(&st.normal)).max(0.0))
+            };
+            // c h + a h²/2 = gap, the root written without cancellation.
+            let a = accel + spin * r.norm();
+            let room = gap.max(0.0);
+            h = h.min(2.0 * room / (c + (c * c + 2.0 * a * room).sqrt()));
+        }
+        h
+    }
+
     fn rops_work(&self) -> f64 {
         self.solver
             .model
@@ -1118,8 +1264,10 @@ pub const MAX_SAMPLES: f64 = 1e6;
 /// `x_{n+1} = x_n + h_n ẋ_n + (ẋ_n − ẋ_{n−1}) h_n² / (2 h_{n−1})`.
 /// The step changes from `step_before_impact` to `step_after_impact` as the
 /// first impact approaches (a point that was clear at the start comes within
-/// 0.1 m of the ground) — Chisholm 1979 changes it at the impact. The run ends
-/// at rest or at the duration; an overturn is a result, never an error.
+/// 0.1 m of the ground) — Chisholm 1979 changes it at the impact. Under
+/// [`StepControl::Adaptive`] those are the shortest steps and the step is
+/// chosen anew after every step (`Control::next`). The run ends at rest or at
+/// the duration; an overturn is a result, never an error.
 ///
 /// A step is a sequence of named phases: the Adams–Bashforth step with the
 /// contact solve (`Stepper::advance`), the contact events
@@ -1140,8 +1288,10 @@ pub fn simulate(
             constraint: "mass and roll inertia must be greater than zero".into(),
         });
     }
+    let mut solver = ContactSolver::new(model, terrain, initial.forward_speed);
+    solver.step_limits = settings.step_control != StepControl::Fixed;
     let mut run = Run {
-        solver: ContactSolver::new(model, terrain, initial.forward_speed),
+        solver,
         points: model.points.iter().map(|_| PointState::new()).collect(),
         settings: *settings,
         diagnostics: [0; 4],
@@ -1159,18 +1309,27 @@ pub fn simulate(
         course.next_output = dt;
     }
     let mut end = ImpactEndReason::Duration;
+    let mut control = Control::new(settings);
+    control.balance = course.balance;
+    control.weight_work = model.mass * settings.gravity * 1e-5;
     while stepper.t < settings.duration - 1e-12 {
-        let h = if course.fine {
+        let shortest = if course.fine {
             settings.step_after_impact
         } else {
             settings.step_before_impact
-        }
-        .min(settings.duration - stepper.t);
+        };
+        let h = match settings.step_control {
+            StepControl::Fixed => shortest.min(settings.duration - stepper.t),
+            StepControl::Adaptive { .. } => control.next(&run, &stepper, shortest, course.next_output),
+        };
         let theta_old = stepper.y[2];
         stepper.advance(&mut run, h)?;
         course.contacts(&run, stepper.t);
         course.half_rolls(stepper.y[2], theta_old, stepper.t, h);
         course.audit(&mut run, &audit, &stepper)?;
+        if settings.step_control != StepControl::Fixed {
+            control.observe(course.balance);
+        }
         if course.at_rest(settings, &stepper) {
             end = ImpactEndReason::Rest;
             break;
@@ -1189,6 +1348,9 @@ struct Stepper {
     f: State,
     f_prev: State,
     h_prev: f64,
+    /// Local error estimate of the last step: `[position, velocity]`
+    /// (`m`, the roll times 1 m; `m/s`, the roll rate times 1 m).
+    error: [f64; 2],
 }
 
 impl Stepper {
@@ -1226,6 +1388,7 @@ impl Stepper {
             f,
             f_prev: f,
             h_prev: run.settings.step_before_impact,
+            error: [0.0; 2],
         })
     }
 
@@ -1251,11 +1414,121 @@ impl Stepper {
             theta: y_new[2],
         };
         let f_new = run.derivative(&y_new, &old_pose, h, self.t)?;
+        if !matches!(run.settings.step_control, StepControl::Fixed) {
+            // Milne's device: the trapezoidal rule on the same derivatives
+            // has the local error −h³y‴/12, the variable-step predictor
+            // y‴(h³/6 + h_prev h²/4); their difference estimates the latter.
+            let scale = (2.0 * h + 3.0 * self.h_prev) / (3.0 * (h + self.h_prev));
+            let mut e = [0.0f64; 6];
+            for k in 0..6 {
+                e[k] = (self.y[k] + 0.5 * h * (self.f[k] + f_new[k]) - y_new[k]).abs() * scale;
+            }
+            self.error = [e[0].max(e[1]).max(e[2]), e[3].max(e[4]).max(e[5])];
+        }
         self.f_prev = self.f;
         self.f = f_new;
         self.h_prev = h;
         self.y = y_new;
         Ok(())
+    }
+}
+
+/// The adaptive control's longest step on a loaded contact, as a fraction
+/// of the step at which the contact is stiffer than the step resolves (ω h =
+/// 0.5, the `stiff_contact_steps` threshold): ω h ≤ 0.25, about 25 steps a
+/// period, where the explicit step with the elements' damping is stable.
+const CONTACT_FRACTION: f64 = 0.5;
+
+/// … and of the step at which friction is stiffer than the step follows
+/// (`F_n · dμ/dv · h` = the effective mass, the `stiff_friction_steps`
+/// threshold): a tenth. Friction holding a point (a tipping tyre, a
+/// sliding roof) is a damper whose explicit lag changes the motion well
+/// before it is unstable: at half its time constant the FIAT 666DT tipping
+/// off the 2 m wall made its first impact 19 ms early and took 4 % more
+/// ROPS energy; at a tenth both are within the seed steps' own convergence.
+const FRICTION_FRACTION: f64 = 0.1;
+
+/// Largest growth of the step from one step to the next.
+const MAX_GROWTH: f64 = 1.5;
+
+/// The adaptive step control (`StepControl::Adaptive`): the next step from
+/// the last one's error estimate, the contacts' limits and the approach of
+/// the points off the ground, never shorter than the phase's fixed step
+/// (except to land on an output time or the end), landing on the output
+/// times and the duration.
+struct Control {
+    tolerance: f64,
+    largest: f64,
+    duration: f64,
+    recording: bool,
+    /// The step the control chose last, before landing.
+    chosen: f64,
+    /// The energy balance error and the work absorbed after the last step, J.
+    balance: (f64, f64),
+    /// The last step's change of the balance error against what it may be:
+    /// `energy_tolerance` of the work done in the step, plus that fraction of
+    /// the weight times 10 µm.
+    energy_error: f64,
+    energy_tolerance: f64,
+    weight_work: f64,
+}
+
+impl Control {
+    fn new(s: &SimulationSettings) -> Control {
+        let (tolerance, energy_tolerance, largest) = match s.step_control {
+            StepControl::Adaptive {
+                tolerance,
+                energy_tolerance,
+                largest_step,
+            } => (tolerance, energy_tolerance, largest_step),
+            StepControl::Fixed => (f64::INFINITY, f64::INFINITY, 0.0),
+        };
+        Control {
+            tolerance,
+            largest,
+            duration: s.duration,
+            recording: s.output_interval.is_some(),
+            chosen: 0.0,
+            balance: (0.0, 0.0),
+            energy_error: 0.0,
+            energy_tolerance,
+            weight_work: 0.0,
+        }
+    }
+
+    /// The energy balance after a step: its change against the work done in it.
+    fn observe(&mut self, balance: (f64, f64)) {
+        let defect = (balance.0 - self.balance.0).abs();
+        let work = (balance.1 - self.balance.1).abs();
+        self.energy_error = defect / (self.energy_tolerance * (work + self.weight_work));
+        self.balance = balance;
+    }
+
+    fn next(&mut self, run: &Run, s: &Stepper, shortest: f64, next_output: f64) -> f64 {
+        let e = (s.error[0] / self.tolerance)
+            .max(s.error[1] * 0.1 / self.tolerance)
+            .max(self.energy_error);
+        // 0.9 e^(-1/3), at most MAX_GROWTH (no root needed below (0.9/MAX_GROWTH)³).
+        let grow = if e > 0.216 { 0.9 / e.cbrt() } else { MAX_GROWTH };
+        let base = if s.steps == 0 { shortest } else { self.chosen };
+        let h = (base * grow).min(self.largest).min(run.step_limit());
+        let h = run.approach_limit(&s.y, &s.f, h).max(shortest);
+        self.chosen = h;
+        // Land on the next output time and on the end: a step that would
+        // leave less than itself before it is halved.
+        let target = if self.recording {
+            next_output.min(self.duration)
+        } else {
+            self.duration
+        };
+        let left = target - s.t;
+        if left <= h * (1.0 + 1e-9) {
+            left
+        } else if left < 2.0 * h {
+            0.5 * left
+        } else {
+            h
+        }
     }
 }
 
@@ -1306,6 +1579,8 @@ struct Course {
     half_rolls_at_rops: Option<u32>,
     max_roll: f64,
     max_error: f64,
+    /// The energy balance error and the work absorbed at the last audit, J.
+    balance: (f64, f64),
     rops_max: f64,
     samples: Vec<ImpactSample>,
     next_output: f64,
@@ -1323,6 +1598,7 @@ impl Course {
             half_rolls_at_rops: None,
             max_roll: start.y[2],
             max_error: 0.0,
+            balance: (0.0, run.absorbed()),
             rops_max: 0.0,
             samples: Vec::new(),
             next_output: 0.0,
@@ -1394,6 +1670,7 @@ impl Course {
         }
         let (absorbed, rops) = run.works();
         let error = e.0 + e.1 + absorbed - audit.initial;
+        self.balance = (error, absorbed);
         self.max_error = self.max_error.max(error.abs());
         self.rops_max = self.rops_max.max(rops);
         if let Some(dt) = run.settings.output_interval {

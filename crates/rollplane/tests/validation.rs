@@ -10,7 +10,7 @@ use overturn_model::{Side, STANDARD_GRAVITY};
 use overturn_rollplane::impulse::impulse_at;
 use overturn_rollplane::{
     point_velocity, simulate, Characteristic, ContactPointModel, DeformableSoil, ImpactScenario, InitialState,
-    RollPlaneModel, SimulationSettings, TerrainProfile, TyreSideForce,
+    RollPlaneModel, SimulationSettings, StepControl, TerrainProfile, TyreSideForce,
 };
 
 use overturn_testkit::example_tractor as tractor;
@@ -325,21 +325,33 @@ fn halving_the_steps_changes_the_rops_energy_by_less_than_one_percent() {
     }
 }
 
-/// Rolling to the left with the mirrored tractor is the same overturn.
+/// Rolling to the left with the mirrored tractor is the same overturn: at
+/// fixed steps to round-off; under the adaptive step control to the control's
+/// tolerance.
 #[test]
 fn mirrored_tractor_rolling_left_is_the_same_overturn() {
     let t = tractor("narrow_track_4wd.toml");
-    let mut s = scenario("bank_3m");
-    let right = s.run(&RollPlaneModel::from_tractor(&t, Side::Right)).expect("run");
-    s.side = Side::Left;
-    let left = s
-        .run(&RollPlaneModel::from_tractor(&t.mirrored(), Side::Left))
-        .expect("run");
-    // 1e-9 relative: the points are summed in another order (round-off only).
-    assert!((right.rops_energy - left.rops_energy).abs() < 1e-9 * right.rops_energy);
-    assert_eq!(right.outcome.half_rolls, left.outcome.half_rolls);
-    for k in 0..2 {
-        assert!((right.final_position[k] - left.final_position[k]).abs() < 1e-9);
+    for control in [StepControl::Fixed, StepControl::adaptive()] {
+        let mut s = scenario("bank_3m");
+        s.settings.step_control = control;
+        let right = s.run(&RollPlaneModel::from_tractor(&t, Side::Right)).expect("run");
+        s.side = Side::Left;
+        let left = s
+            .run(&RollPlaneModel::from_tractor(&t.mirrored(), Side::Left))
+            .expect("run");
+        // 1e-9 relative: the points are summed in another order (round-off only).
+        assert!((right.rops_energy - left.rops_energy).abs() < 1e-9 * right.rops_energy);
+        assert_eq!(right.outcome.half_rolls, left.outcome.half_rolls);
+        // Fixed steps: 1e-9 m, round-off. Adaptive: the round-off can put a
+        // step on either side of one of the control's thresholds, after
+        // which the two runs take other steps (5985 against 5975 here) and
+        // differ by the local error the control allows; at rest the final
+        // position moves by up to the rest speed times a step: 1 mm.
+        let tol = if control == StepControl::Fixed { 1e-9 } else { 1e-3 };
+        for k in 0..2 {
+            let d = (right.final_position[k] - left.final_position[k]).abs();
+            assert!(d < tol, "{control:?}: final position differs by {d:.2e} m");
+        }
     }
 }
 
@@ -378,4 +390,45 @@ fn an_impact_on_a_terrain_of_16000_points_runs_to_its_end() {
         "impulse model ended at {} s",
         imp.outcome.end_time
     );
+}
+
+/// docs/validation.md §10: the adaptive step control (the default) against
+/// Chisholm's fixed steps on the example scenarios whose ROPS energy
+/// converges at those steps (halving them moves it by less than 0.1 %): the
+/// same outcome, the ROPS energy within 0.5 % (the speed targets' tolerance,
+/// docs/validation.md §7), the energy balance below 0.1 % (where the fixed
+/// steps have it), in fewer steps.
+#[test]
+fn adaptive_steps_keep_the_fixed_steps_answers() {
+    for file in ["bank_3m", "bank_2m_vertical"] {
+        for name in ["reference_4wd.toml", "narrow_track_4wd.toml"] {
+            let s = scenario(file);
+            assert_eq!(s.settings.step_control, StepControl::adaptive(), "the default");
+            let model = RollPlaneModel::from_tractor(&tractor(name), s.side);
+            let adaptive = s.run(&model).expect("run");
+            let mut f = s.clone();
+            f.settings.step_control = StepControl::Fixed;
+            let fixed = f.run(&model).expect("run");
+            let change = (adaptive.rops_energy - fixed.rops_energy).abs() / fixed.rops_energy;
+            assert!(
+                change < 5e-3,
+                "{file}, {name}: ROPS energy {} (fixed) against {} ({:.3} %)",
+                fixed.rops_energy,
+                adaptive.rops_energy,
+                100.0 * change
+            );
+            assert_eq!(adaptive.outcome.half_rolls, fixed.outcome.half_rolls, "{file}, {name}");
+            assert_eq!(adaptive.outcome.end, fixed.outcome.end, "{file}, {name}");
+            let e = adaptive.outcome.energy.error_fraction.expect("energy absorbed");
+            assert!(e < 1e-3, "{file}, {name}: energy balance error {e:.2e}");
+            // In about half the steps (46–56 % on these four; the tipping
+            // start's friction holds the step near the fixed one).
+            assert!(
+                10 * adaptive.steps < 6 * fixed.steps,
+                "{file}, {name}: {} steps against {}",
+                adaptive.steps,
+                fixed.steps
+            );
+        }
+    }
 }
