@@ -33,7 +33,7 @@ from . import StudyResult, _native
 
 
 def _run_shard(bundle: str, index: int, count: int, threads: Optional[int]) -> bytes:
-    """One shard on a worker: its chunks as JSON bytes."""
+    """One shard on a worker: its chunks, as bytes for the merge."""
     if threads is None:
         threads = _worker_threads()
     return _native.run_shard(bundle, index, count, threads)

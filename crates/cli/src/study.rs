@@ -141,11 +141,14 @@ fn runner(study: &Study, m: &Manifest) -> anyhow::Result<CaseRunner> {
 }
 
 fn chunk_file_name(shard: ShardSpec, ordinal: u64) -> String {
-    format!("shard-{}-of-{}-chunk-{ordinal:08}.json", shard.index, shard.count)
+    format!("shard-{}-of-{}-chunk-{ordinal:08}.bin", shard.index, shard.count)
 }
 
+/// The shard and ordinal a chunk file's name gives: `.bin` (`Chunk::to_bytes`),
+/// or `.json` as earlier versions wrote them, which are still read.
 fn parse_chunk_file_name(name: &str) -> Option<(ShardSpec, u64)> {
-    let rest = name.strip_prefix("shard-")?.strip_suffix(".json")?;
+    let stem = name.strip_prefix("shard-")?;
+    let rest = stem.strip_suffix(".bin").or_else(|| stem.strip_suffix(".json"))?;
     let (i, rest) = rest.split_once("-of-")?;
     let (n, o) = rest.split_once("-chunk-")?;
     Some((
@@ -184,7 +187,10 @@ impl FileStore {
 
     fn read(path: &Path) -> anyhow::Result<Chunk> {
         let bytes = fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_slice(&bytes).with_context(|| format!("{}: not a study chunk", path.display()))
+        if path.extension().is_some_and(|e| e == "json") {
+            return serde_json::from_slice(&bytes).with_context(|| format!("{}: not a study chunk", path.display()));
+        }
+        Chunk::from_bytes(&bytes).map_err(|e| anyhow!("{}: not a study chunk: {e}", path.display()))
     }
 
     /// The chunk files of the given shard (all shards with `None`).
@@ -211,7 +217,7 @@ impl ChunkSink for FileStore {
     }
 
     fn store(&mut self, chunk: Chunk) -> Result<(), StudyError> {
-        let bytes = serde_json::to_vec(&chunk).map_err(|e| StudyError::Sink(e.to_string()))?;
+        let bytes = chunk.to_bytes();
         let path = self.dir.join(chunk_file_name(chunk.shard, chunk.ordinal));
         write_atomic(&path, &bytes).map_err(|e| StudyError::Sink(format!("{e:#}")))
     }
@@ -552,6 +558,40 @@ mod tests {
     fn chunk_names_round_trip() {
         let s = ShardSpec { index: 3, count: 7 };
         assert_eq!(parse_chunk_file_name(&chunk_file_name(s, 42)), Some((s, 42)));
-        assert_eq!(parse_chunk_file_name(".shard-0-of-1-chunk-00000001.json.123.tmp"), None);
+        assert_eq!(parse_chunk_file_name(".shard-0-of-1-chunk-00000001.bin.123.tmp"), None);
+        assert_eq!(
+            parse_chunk_file_name("shard-3-of-7-chunk-00000042.json"),
+            Some((s, 42)),
+            "an earlier version's name"
+        );
+    }
+
+    /// A study directory of an earlier version, whose chunks are JSON, is
+    /// still read: its chunks and the new binary ones give the same rows.
+    #[test]
+    fn json_chunks_of_earlier_versions_are_read() {
+        let dir = std::env::temp_dir().join(format!("overturn-chunks-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let chunk = |ordinal| Chunk {
+            study_hash: "0f".repeat(32),
+            shard: ShardSpec::ALL,
+            ordinal,
+            rows: vec![overturn_study::Row {
+                case: ordinal * 1024,
+                inputs: vec![overturn_study::InputValue::Number(0.1 + ordinal as f64)],
+                outputs: vec![Some(1.0 / 3.0), None],
+                status: overturn_study::Status::Ok,
+                message: String::new(),
+            }],
+        };
+        let legacy = dir.join("shard-0-of-1-chunk-00000000.json");
+        fs::write(&legacy, serde_json::to_vec(&chunk(0)).unwrap()).unwrap();
+        let mut store = FileStore { dir: dir.clone() };
+        store.store(chunk(1)).unwrap();
+        let files = store.chunk_files(None).unwrap();
+        let read: Vec<Chunk> = files.iter().map(|(_, p)| FileStore::read(p).unwrap()).collect();
+        fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(read, vec![chunk(0), chunk(1)]);
+        assert_eq!(files[1].1.extension().unwrap(), "bin");
     }
 }

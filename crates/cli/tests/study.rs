@@ -355,7 +355,7 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
     // Kill + resume: a run that lost its middle chunk recomputes only that one.
-    std::fs::remove_file(dir.join("t2/chunks/shard-0-of-1-chunk-00000001.json")).unwrap();
+    std::fs::remove_file(dir.join("t2/chunks/shard-0-of-1-chunk-00000001.bin")).unwrap();
     std::fs::remove_file(dir.join("t2/cases.csv")).unwrap();
     std::fs::remove_file(dir.join("t2/cases.parquet")).unwrap();
     let text = run_ok(&["study", s, "--out", &d("t2"), "--resume", "--quiet"]);

@@ -410,14 +410,13 @@ fn gear_inside_envelope(c: &mut Checker, gear: &RunningGear, envelope: &Envelope
                     format!("must not exceed envelope.length_m = {}", envelope.length),
                 );
             }
-            for (end, track, tyre) in [
-                ("front", w.front_track, &w.front_tyre),
-                ("rear", w.rear_track, &w.rear_tyre),
+            for (end, key, track, tyre) in [
+                ("front", "wheels.front_track_m", w.front_track, &w.front_tyre),
+                ("rear", "wheels.rear_track_m", w.rear_track, &w.rear_tyre),
             ] {
-                let key = format!("wheels.{end}_track_m");
                 if track > envelope.width {
                     c.push(
-                        &key,
+                        key,
                         track,
                         format!("must not exceed envelope.width_m = {}", envelope.width),
                     );

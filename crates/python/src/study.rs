@@ -260,7 +260,8 @@ fn run_study<'py>(
 }
 
 /// Run shard `index` of `count` (the cases with case index mod count = index,
-/// as `overturn study --shard index/count`): its chunks as JSON bytes.
+/// as `overturn study --shard index/count`): its chunks' bytes
+/// (`overturn_study::chunks_to_bytes`).
 #[pyfunction]
 #[pyo3(signature = (bundle, index, count, threads = None))]
 fn run_shard<'py>(
@@ -273,8 +274,7 @@ fn run_shard<'py>(
     let b = Bundle::from_json(py, bundle)?;
     let shard = ShardSpec::parse(&format!("{index}/{count}")).map_err(|p| errors::problem(py, &p))?;
     let (_, chunks, _) = run_chunks(py, &b, shard, threads, None)?;
-    let bytes = serde_json::to_vec(&chunks).map_err(|e| errors::internal(py, e.to_string()))?;
-    Ok(PyBytes::new(py, &bytes))
+    Ok(PyBytes::new(py, &overturn_study::chunks_to_bytes(&chunks)))
 }
 
 /// The case indices of shard `index` of `count` in the study.
@@ -302,7 +302,7 @@ fn merge_shards<'py>(
     let study = b.study(py)?;
     let mut chunks: Vec<Chunk> = Vec::new();
     for s in &shards {
-        let c: Vec<Chunk> = serde_json::from_slice(s)
+        let c = overturn_study::chunks_from_bytes(s)
             .map_err(|e| errors::input_error(py, format!("not the chunks of a shard: {e}"), None))?;
         chunks.extend(c);
     }

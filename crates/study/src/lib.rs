@@ -60,6 +60,7 @@
 //! [`table`] turns the rows into the CSV (and Parquet) bytes; the command line
 //! writes them to disk.
 
+mod codec;
 mod design;
 mod dist;
 mod error;
@@ -74,6 +75,7 @@ mod summary;
 pub mod table;
 mod texts;
 
+pub use codec::{chunks_from_bytes, chunks_to_bytes};
 pub use design::{BaseFiles, Case, InputInfo, InputValue, Study, MAX_CASES};
 pub use dist::{normal_cdf, normal_quantile, Marginal};
 pub use error::{Problem, StudyError};

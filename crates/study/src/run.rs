@@ -186,7 +186,8 @@ pub struct Chunk {
 }
 
 /// Where finished chunks go (the command line: atomically written files).
-pub trait ChunkSink {
+/// [`run`] stores them from a thread of its own, while the next chunk is computed.
+pub trait ChunkSink: Send {
     /// The ordinals of the chunks of `shard` already stored for the study with
     /// this hash (for resuming; empty for a fresh run). A store that holds
     /// another study's chunks refuses with an error.
@@ -336,34 +337,59 @@ where
         .sum();
     report.resumed = resumed;
     progress.start(report.shard_cases, resumed);
-    for ordinal in (0..chunks).filter(|o| !done.contains(o)) {
-        let cases: Vec<u64> = shard.chunk_cases(total, ordinal).collect();
-        let rows: Vec<Row> = cases
-            .par_iter()
-            .map(|&i| {
-                let r = run_case(study, i, &analysis);
-                progress.case_done(r.status);
-                r
-            })
-            .collect();
-        for r in &rows {
-            match r.status {
-                Status::Ok => report.ok += 1,
-                Status::Invalid => report.invalid += 1,
-                Status::Failed => report.failed += 1,
+    let pending: Vec<u64> = (0..chunks).filter(|o| !done.contains(o)).collect();
+    // A thread of its own stores each chunk while the next one is computed: a
+    // store serialises the chunk and waits for the disk (a chunk file is synced
+    // before it is renamed into place), and the cores would idle meanwhile.
+    // The hand-over holds no chunk (a rendezvous), so at most two are in
+    // memory: the one being stored and the one being computed.
+    std::thread::scope(|scope| {
+        let (hand_over, handed) = std::sync::mpsc::sync_channel::<Chunk>(0);
+        let writer = scope.spawn(move || -> Result<u64, StudyError> {
+            let mut stored = 0;
+            for chunk in handed {
+                let ordinal = chunk.ordinal;
+                sink.store(chunk)?;
+                stored += 1;
+                progress.chunk_stored(ordinal);
+            }
+            Ok(stored)
+        });
+        for &ordinal in &pending {
+            let cases: Vec<u64> = shard.chunk_cases(total, ordinal).collect();
+            let rows: Vec<Row> = cases
+                .par_iter()
+                .map(|&i| {
+                    let r = run_case(study, i, &analysis);
+                    progress.case_done(r.status);
+                    r
+                })
+                .collect();
+            for r in &rows {
+                match r.status {
+                    Status::Ok => report.ok += 1,
+                    Status::Invalid => report.invalid += 1,
+                    Status::Failed => report.failed += 1,
+                }
+            }
+            report.computed += rows.len() as u64;
+            let chunk = Chunk {
+                study_hash: study.hash().to_string(),
+                shard,
+                ordinal,
+                rows,
+            };
+            // Refused only when the writer has stopped on an error, which
+            // its result below carries.
+            if hand_over.send(chunk).is_err() {
+                break;
             }
         }
-        report.computed += rows.len() as u64;
-        sink.store(Chunk {
-            study_hash: study.hash().to_string(),
-            shard,
-            ordinal,
-            rows,
-        })?;
-        report.chunks_stored += 1;
-        progress.chunk_stored(ordinal);
-    }
-    Ok(report)
+        drop(hand_over);
+        let stored = writer.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+        report.chunks_stored = stored;
+        Ok(report)
+    })
 }
 
 #[cfg(test)]
