@@ -8,7 +8,8 @@
 //! - `study`: `overturn_study::run` with the command's case runner
 //!   (`CaseRunner`): the TOML edit, the edited entries read again, the
 //!   validation and the tractor's construction, the analysis, the output
-//!   extraction and the chunk (serialised to JSON as the command stores it);
+//!   extraction and the chunk (encoded as the command stores it, on the
+//!   thread that `overturn_study::run` stores chunks from);
 //!
 //! each with 1 and 2 rayon threads.
 
@@ -47,17 +48,15 @@ path = "sides.right.general.overturn_deg"
     .unwrap()
 }
 
-/// Serialises every chunk as the command's store does, keeps nothing.
-struct JsonSink(usize);
+/// Encodes every chunk as the command's store does, keeps nothing.
+struct BytesSink(usize);
 
-impl ChunkSink for JsonSink {
+impl ChunkSink for BytesSink {
     fn stored(&self, _: &str, _: ShardSpec) -> Result<std::collections::BTreeSet<u64>, StudyError> {
         Ok(Default::default())
     }
     fn store(&mut self, chunk: Chunk) -> Result<(), StudyError> {
-        self.0 += serde_json::to_vec(&chunk)
-            .map_err(|e| StudyError::Sink(e.to_string()))?
-            .len();
+        self.0 += chunk.to_bytes().len();
         Ok(())
     }
 }
@@ -72,7 +71,7 @@ fn bench(c: &mut Criterion) {
             overturn_model::Tractor::from_file(&f).unwrap()
         })
         .collect();
-    let paths = s.output_paths();
+    let paths = overturn_analysis::ReadPaths::new(&s.output_paths());
     let options = s.base_options().clone();
     let runner = CaseRunner::new(&s, "").unwrap();
     let mut g = c.benchmark_group("static_cases");
@@ -103,7 +102,7 @@ fn bench(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("study", threads), &threads, |b, _| {
             b.iter(|| {
                 pool.install(|| {
-                    let mut sink = JsonSink(0);
+                    let mut sink = BytesSink(0);
                     overturn_study::run(&s, ShardSpec::ALL, |c| runner.document(c), &mut sink, &NoProgress).unwrap();
                     sink.0
                 })

@@ -3,22 +3,35 @@
 //! makes and runs the cases without knowing the analysis; this is where the
 //! two meet.
 
+use std::sync::Mutex;
+
 use overturn_model::{Problem, TractorFile};
 use overturn_study::{Case, CaseFailure, CaseInputs, Study, StudyError};
 
-use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, Reads};
+use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
 
 /// The analysis of every case of a study: the edited trees through the
 /// normal parse and validation, then the same code the subcommand runs.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct CaseRunner {
     analysis: Analysis,
     scenario_name: String,
     /// The study's output paths: the analysis may skip what none of them reads.
-    outputs: Vec<String>,
+    outputs: ReadPaths,
     /// The base tractor file, read once: a case reads again only the entries
     /// it edits (`TractorFile::with_entry`). `None` if it does not parse.
     base_file: Option<TractorFile>,
+    /// Copies of the base file with some entries edited, about one per thread
+    /// running cases: a case that edits the same entries (in a study, every
+    /// case does) replaces those in a copy instead of copying the whole file.
+    copies: Mutex<Vec<EditedCopy>>,
+}
+
+/// The base tractor file with the entries `edited` replaced.
+#[derive(Debug)]
+struct EditedCopy {
+    edited: Vec<String>,
+    file: TractorFile,
 }
 
 /// Why a study's base files (no value varied) give no document it can read.
@@ -51,8 +64,9 @@ impl CaseRunner {
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
-            outputs: study.output_paths(),
+            outputs: ReadPaths::new(&study.output_paths()),
             base_file: study.base_tractor().clone().try_into().ok(),
+            copies: Mutex::new(Vec::new()),
         })
     }
 
@@ -67,13 +81,16 @@ impl CaseRunner {
         // The base file with the edited entries read again; where one does not
         // parse, the whole tree, whose parse gives the message.
         let file = self.base_file.as_ref().and_then(|base| {
-            c.tractor_entries
+            let (copy, edited) = self.edited_copy(base, &c.tractor_entries);
+            let file = c
+                .tractor_entries
                 .iter()
-                .try_fold(base.clone(), |f, (k, v)| f.with_entry(k, v.clone())?.ok())
+                .try_fold(copy, |f, (k, v)| f.with_entry(k, v.clone())?.ok())?;
+            Some(EditedCopy { edited, file })
         });
         let (scenario, options) = (c.scenario.as_ref(), &c.options);
-        match file {
-            Some(f) => document_from_file(self.analysis, &f, scenario, &self.scenario_name, options, reads),
+        let document = match &file {
+            Some(f) => document_from_file(self.analysis, &f.file, scenario, &self.scenario_name, options, reads),
             None => document_from_trees(
                 self.analysis,
                 c.tractor(),
@@ -89,7 +106,29 @@ impl CaseRunner {
             } else {
                 CaseFailure::failed(format!("{e:#}"))
             }
-        })
+        });
+        if let Some(copy) = file {
+            self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
+        }
+        document
+    }
+
+    /// A copy of `base` to edit `entries` in, and the keys it will have
+    /// edited: a kept copy whose edited keys are these (each is read again
+    /// whole, so the previous case's values do not remain), else the base file.
+    fn edited_copy(&self, base: &TractorFile, entries: &toml::Table) -> (TractorFile, Vec<String>) {
+        let kept = self.copies.lock().unwrap_or_else(|p| p.into_inner()).pop();
+        match kept {
+            Some(c)
+                if c.edited
+                    .iter()
+                    .map(String::as_str)
+                    .eq(entries.keys().map(String::as_str)) =>
+            {
+                (c.file, c.edited)
+            }
+            _ => (base.clone(), entries.keys().cloned().collect()),
+        }
     }
 
     /// Run the base files once, so that the options and every output path
@@ -113,5 +152,66 @@ impl CaseRunner {
             )
             .map_err(BaseError::Failed)?;
         study.check_outputs(&doc).map_err(BaseError::Outputs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use overturn_study::{BaseFiles, StudyFile};
+
+    fn study(vary: &str) -> Study {
+        let file = StudyFile::from_toml_str(&format!(
+            "schema = \"overturn.study.v1\"\nname = \"t\"\ntractor = \"t.toml\"\nanalysis = \"static\"\n\
+             samples = 8\nseed = 3\n{vary}\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"
+        ))
+        .unwrap();
+        let tractor = overturn_testkit::example_text("reference_4wd.toml");
+        Study::new(
+            file,
+            BaseFiles {
+                tractor,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
+    fn document(runner: &CaseRunner, study: &Study, i: u64) -> Result<serde_json::Value, CaseFailure> {
+        let case = study.case(i);
+        let (tractor_entries, scenario, options) = study.case_entries(&case).unwrap();
+        runner.document(CaseInputs {
+            case: &case,
+            tractor_entries,
+            base_tractor: study.base_tractor(),
+            scenario,
+            options,
+        })
+    }
+
+    /// A case gets the document of its own files whatever ran before on the
+    /// same runner: the kept copies of the base file hold earlier cases' edits,
+    /// of the same entries or of others.
+    #[test]
+    fn earlier_cases_leave_nothing_in_a_later_one() {
+        let mass = study("[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nnormal = { mean = 0.95, std = 0.05 }");
+        let wheels = study("[[vary]]\nkey = \"tractor:wheels.rear_track_m\"\nuniform = { min = 1.4, max = 1.9 }");
+        let shared = CaseRunner::new(&mass, "").unwrap();
+        let mut seen = std::collections::BTreeSet::new();
+        for (s, i) in [
+            (&mass, 0),
+            (&mass, 1),
+            (&wheels, 0),
+            (&mass, 2),
+            (&wheels, 1),
+            (&wheels, 2),
+            (&mass, 3),
+        ] {
+            let fresh = CaseRunner::new(s, "").unwrap();
+            let (a, b) = (document(&shared, s, i).unwrap(), document(&fresh, s, i).unwrap());
+            assert_eq!(a, b, "case {i}");
+            seen.insert(a.to_string());
+        }
+        assert_eq!(seen.len(), 7, "every case its own angle");
     }
 }

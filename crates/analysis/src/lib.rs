@@ -199,7 +199,33 @@ pub enum Reads<'a> {
     /// what no path reaches (the static analysis's heading sweep,
     /// [`statics::parts_for_paths`]); the values at the paths are the same,
     /// bit for bit.
-    Paths(&'a [String]),
+    Paths(&'a ReadPaths),
+}
+
+/// Dotted document paths, parsed once for the many documents read along them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadPaths {
+    texts: Vec<String>,
+    /// `None` where a text does not parse: its reader gets the whole document.
+    parsed: Option<Vec<Vec<overturn_study::Segment>>>,
+}
+
+impl ReadPaths {
+    /// Parse `texts` (such as `sides.right.general.overturn_deg`).
+    pub fn new<S: AsRef<str>>(texts: &[S]) -> ReadPaths {
+        ReadPaths {
+            texts: texts.iter().map(|t| t.as_ref().to_string()).collect(),
+            parsed: texts
+                .iter()
+                .map(|t| overturn_study::parse_path("output", t.as_ref()).ok())
+                .collect(),
+        }
+    }
+
+    /// The paths as given.
+    pub fn texts(&self) -> &[String] {
+        &self.texts
+    }
 }
 
 /// [`document`] for a caller that reads only `reads` of it.
@@ -215,7 +241,7 @@ pub fn document_reading(
         Analysis::Static => {
             let mut o: statics::Options = options_from_table(analysis, options)?;
             if let Reads::Paths(p) = reads {
-                o.parts = statics::parts_for_paths(p);
+                o.parts = statics::parts_for_paths(p.texts());
             }
             let run = statics::run(tractor, &o).map_err(|e| rename_options(e, statics::OPTION_KEYS))?;
             value_reading(r::statics::SCHEMA, &run.doc, reads)
@@ -262,12 +288,8 @@ pub fn document_reading(
 /// path that it does not reach gets the whole document, so that the reader's
 /// message lists the paths the document has.
 fn value_reading<D: Serialize>(schema: &str, doc: &D, reads: Reads<'_>) -> serde_json::Value {
-    if let Reads::Paths(texts) = reads {
-        let paths: Option<Vec<_>> = texts
-            .iter()
-            .map(|t| overturn_study::parse_path("output", t).ok())
-            .collect();
-        let pruned = paths.as_ref().and_then(|p| {
+    if let Reads::Paths(paths) = reads {
+        let pruned = paths.parsed.as_ref().and_then(|p| {
             overturn_report::document_value_at(schema, doc, p)
                 .filter(|v| p.iter().all(|p| overturn_study::json_at(v, p).is_some()))
         });
@@ -585,7 +607,14 @@ mod tests {
                     continue;
                 };
                 for reads in [&sides[..], &compliant, &heading] {
-                    let part = document_reading(Analysis::Static, &t, None, &options, Reads::Paths(reads)).unwrap();
+                    let part = document_reading(
+                        Analysis::Static,
+                        &t,
+                        None,
+                        &options,
+                        Reads::Paths(&ReadPaths::new(reads)),
+                    )
+                    .unwrap();
                     for p in reads {
                         let (a, b) = (at(&part, p), at(&full, p));
                         assert_eq!(a.map(|v| v.to_string()), b.map(|v| v.to_string()), "{name}: {p}");
@@ -621,8 +650,8 @@ mod tests {
             // Every 7th leaf (the static document has thousands), and the last.
             let some: Vec<String> = paths.iter().step_by(7).chain(paths.last()).cloned().collect();
             for p in &some {
-                let part =
-                    document_reading(analysis, &t, None, &options, Reads::Paths(std::slice::from_ref(p))).unwrap();
+                let one = ReadPaths::new(std::slice::from_ref(p));
+                let part = document_reading(analysis, &t, None, &options, Reads::Paths(&one)).unwrap();
                 assert_eq!(
                     at(&part, p).map(|v| v.to_string()),
                     at(&full, p).map(|v| v.to_string()),
@@ -633,12 +662,12 @@ mod tests {
                     "{analysis:?}: {p} pruned"
                 );
             }
-            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&some)).unwrap();
+            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&ReadPaths::new(&some))).unwrap();
             for p in &some {
                 assert_eq!(at(&part, p), at(&full, p), "{analysis:?}: {p} among all");
             }
             let missing = ["no.such[3].path".to_string()];
-            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&missing)).unwrap();
+            let part = document_reading(analysis, &t, None, &options, Reads::Paths(&ReadPaths::new(&missing))).unwrap();
             let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
             assert_eq!(keys(&part), keys(&full), "{analysis:?}: the whole document");
         }

@@ -492,6 +492,11 @@ impl Tractor {
 
     /// Support polygon on level ground (convex hull of the ground contacts).
     pub fn support_polygon(&self) -> SupportPolygon {
+        // The wheels' corners are the ground contacts' points, in their order,
+        // without the contacts' labels (every case of a study validates this).
+        if let Some(corners) = self.corners() {
+            return SupportPolygon::from_points(&corners.map(|c| Vector2::new(c.position.x, c.position.y)));
+        }
         let pts: Vec<Vector2<f64>> = self
             .ground_contacts()
             .iter()

@@ -1281,14 +1281,18 @@ impl Study {
             .iter()
             .enumerate()
             .map(|(i, o)| {
-                let key = format!("output[{i}].path");
-                let v = paths::json_get(doc, &o.path, &key)?;
+                // The key is formatted only for a message: this runs for every case.
+                let key = || format!("output[{i}].path");
+                let v = match paths::json_at(doc, &o.path) {
+                    Some(v) => v,
+                    None => paths::json_get(doc, &o.path, &key())?,
+                };
                 match v {
                     serde_json::Value::Null => Ok(None),
                     serde_json::Value::Bool(b) => Ok(Some(if *b { 1.0 } else { 0.0 })),
                     serde_json::Value::Number(n) => Ok(n.as_f64()),
                     other => Err(Problem::new(
-                        key,
+                        key(),
                         format!("\"{}\"", o.path_text),
                         format!(
                             "is {} in the analysis document, not a number",
