@@ -1054,7 +1054,8 @@ impl RunCtx {
                     None => self.last_settled = Some(snapshot(sim)),
                 }
             }
-            self.upslope_loaded = gf.iter().map(|f| *f > 0.0).collect();
+            self.upslope_loaded.clear();
+            self.upslope_loaded.extend(gf.iter().map(|f| *f > 0.0));
         }
         let a = sim.terrain.angle;
         let disp = if self.start_up.is_empty() {

@@ -206,6 +206,9 @@ pub struct Simulation<T: Terrain> {
     last_patch_power: f64,
     audit_started: bool,
     overturn_clearance: f64,
+    /// The static corrector's saved configurations (its start, and the state
+    /// before a trial iteration), kept so that a correction allocates nothing.
+    corrector_saved: [Configuration; 2],
 }
 
 /// Safety factor on the stiffest contact mode: `h = 0.3/ω_max` (the default
@@ -294,6 +297,7 @@ impl<T: Terrain> Simulation<T> {
             last_patch_power: 0.0,
             audit_started: false,
             overturn_clearance: clearance,
+            corrector_saved: Default::default(),
         };
         if sim.model.front.is_none() {
             sim.rigid_inverse = Some(

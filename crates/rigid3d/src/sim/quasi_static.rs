@@ -253,12 +253,29 @@ impl<T: Terrain> Simulation<T> {
     /// change of stored energy is booked as work of the ground, as in
     /// [`Simulation::set_configuration`]. Returns the residual reached.
     pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
-        let (mut q, mut k) = self.static_residual();
+        let (q, k) = self.static_residual();
         let r0 = self.residual_size(&q);
         if r0 < target || max_iterations == 0 {
             return r0;
         }
-        let start = self.configuration();
+        let [mut start, mut before] = std::mem::take(&mut self.corrector_saved);
+        self.configuration_into(&mut start);
+        let r = self.correct_from(&start, &mut before, (q, k, r0), max_iterations, target, max_move);
+        self.corrector_saved = [start, before];
+        r
+    }
+
+    /// [`Simulation::correct_to_equilibrium`] from the configuration `start`
+    /// with its residual `(q, k, r0)`; `before` holds each trial's starting state.
+    fn correct_from(
+        &mut self,
+        start: &Configuration,
+        before: &mut Configuration,
+        (mut q, mut k, r0): (Vec7, Mat7, f64),
+        max_iterations: usize,
+        target: f64,
+        max_move: f64,
+    ) -> f64 {
         let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
         for _ in 0..max_iterations {
@@ -271,12 +288,12 @@ impl<T: Terrain> Simulation<T> {
             if !reach.is_finite() || reach > max_move {
                 break;
             }
-            let before = self.configuration();
+            self.configuration_into(before);
             self.displace(&dq);
             let (q1, k1) = self.static_residual();
             let r1 = self.residual_size(&q1);
             if !(r1.is_finite() && r1 < r) {
-                self.restore(&before);
+                self.restore(before);
                 break;
             }
             (q, k, r) = (q1, k1, r1);
@@ -285,7 +302,7 @@ impl<T: Terrain> Simulation<T> {
             }
         }
         if r >= r0 {
-            self.restore(&start);
+            self.restore(start);
             return r0;
         }
         self.come_to_rest_by_ground_work(e0);
