@@ -14,8 +14,9 @@
 //! ROPS strikes).
 //!
 //! Between events the motion is integrated with the classical fourth-order
-//! Runge–Kutta method at a fixed step (it is smooth there); impacts are
-//! located by bisection of the step.
+//! Runge–Kutta method (it is smooth there), at a fixed step near the ground
+//! and at longer steps where no vertex can reach it within the step
+//! (`Run::next_step`); impacts are located by bisection of the step.
 
 use nalgebra::{Matrix2, Vector2};
 use overturn_model::rollplane::PointKind;
@@ -32,8 +33,13 @@ pub struct ImpulseSettings {
     /// at an impact, in [0, 1]. Default 0 (plastic).
     pub restitution: f64,
     /// `impact.impulse_step`: Runge–Kutta step between impacts, s, in (0, 0.01].
-    /// Default 0.5 ms.
+    /// Default 0.5 ms. The shortest step when `largest_step` is longer.
     pub step: f64,
+    /// Longest step, s: in flight and while the body rotates about a
+    /// sticking contact the step grows up to this where no other vertex
+    /// can reach the ground within it (docs/methods.md §11); `step` or less
+    /// keeps every step at `step` (the model before 2026-12). Default 10 ms.
+    pub largest_step: f64,
     /// Longest simulated time, s. Default 8.
     pub duration: f64,
     /// Gravity, m/s². Default 9.80665.
@@ -47,6 +53,7 @@ impl Default for ImpulseSettings {
         ImpulseSettings {
             restitution: 0.0,
             step: 5e-4,
+            largest_step: 0.01,
             duration: 8.0,
             gravity: STANDARD_GRAVITY,
             output_interval: Some(0.01),
@@ -700,8 +707,8 @@ pub fn simulate(
     let mut run = Run::start(&sim, initial, settings);
     let mut memo = StepMemo::new();
     while run.t < settings.duration - 1e-12 {
-        let h = settings.step.min(settings.duration - run.t);
-        let key = StepKey::of(&run, h);
+        let mut h = run.next_step(&sim, settings);
+        let mut key = StepKey::of(&run, h);
         if let Some(rec) = memo.get(&key) {
             // The step from this state was taken before: its outcome again.
             run.book_step_work_with(&sim, rec.step, rec.projection_work, rec.friction.0, rec.friction.1);
@@ -713,7 +720,17 @@ pub fn simulate(
             run.b = rec.after;
             (run.mode, run.anchor, run.friction_power_prev) = rec.motion;
         } else {
-            let (nb, step, projection_work) = run.step_to_first_contact(&sim, h);
+            let mut taken = run.step_to_first_contact(&sim, h);
+            // A long step over which the sticking contact would have begun to
+            // slide or lift is taken again at the shortest step, so that the
+            // change of motion is found as before.
+            let short = settings.step.min(settings.duration - run.t);
+            if h > short && taken.1 == h && run.leaves_motion(&sim, &taken.0) {
+                h = short;
+                key = StepKey::of(&run, h);
+                taken = run.step_to_first_contact(&sim, h);
+            }
+            let (nb, step, projection_work) = taken;
             let friction = run.book_step_work(&sim, &nb, step, projection_work);
             let theta_old = run.b.theta;
             run.b = nb;
@@ -847,6 +864,94 @@ impl Run {
             run.next_output = dt;
         }
         run
+    }
+
+    /// The next step: `settings.step`, or longer (up to
+    /// `settings.largest_step`) in flight and while rotating about a
+    /// sticking contact where no other vertex can reach the ground within
+    /// it — its distance (located, or a lower bound from where it was last
+    /// located) against its speed and a bound on its acceleration — so that
+    /// every impact is still met by a step of `settings.step` and located by
+    /// the same bisection; a long step lands on the next output time.
+    fn next_step(&mut self, sim: &Sim, settings: &ImpulseSettings) -> f64 {
+        let shortest = settings.step.min(settings.duration - self.t);
+        let longest = settings.largest_step.min(settings.duration - self.t);
+        if longest <= shortest {
+            return shortest;
+        }
+        let b = self.b;
+        let held = match self.mode {
+            Mode::Flight => None,
+            Mode::Contact { v, slide: 0.0 } => Some(v),
+            // Sliding: the friction work is booked by the trapezoidal rule
+            // over the step; kept at the step it was checked at.
+            Mode::Contact { .. } => return shortest,
+        };
+        self.survey.at(sim, &b);
+        let grav = Vector2::new(0.0, -sim.g);
+        let (a_g, alpha) = match held {
+            None => (grav, 0.0),
+            Some(v) => {
+                let r = self.survey.pos[v] - b.g;
+                let react = sim.sticking_reaction(&b, &r);
+                (
+                    react / sim.model.mass + grav,
+                    roll_moment(&r, &react) / sim.model.roll_inertia,
+                )
+            }
+        };
+        let (accel, spin) = (a_g.norm(), alpha.abs() + b.omega * b.omega);
+        let mut h = longest;
+        for k in 0..self.survey.pos.len() {
+            if held == Some(k) {
+                continue;
+            }
+            let p = self.survey.pos[k];
+            let d = match &self.survey.loc[k] {
+                Some(l) => l.distance,
+                None => {
+                    let (q, d) = self.survey.reference[k];
+                    d - (p - q).norm()
+                }
+            };
+            let r = p - b.g;
+            let c = point_velocity(&b.v, b.omega, &r).norm();
+            // Twice the acceleration's bound now: the roll rate and the
+            // reaction change over the step.
+            let a = 2.0 * (accel + spin * r.norm());
+            let room = d.max(0.0);
+            // c h + a h²/2 = room, the root written without cancellation.
+            h = h.min(2.0 * room / (c + (c * c + 2.0 * a * room).sqrt()));
+        }
+        if h <= shortest {
+            return shortest;
+        }
+        // Land on the next output time (a step that would leave less than
+        // itself before it is halved), never below the shortest step.
+        if settings.output_interval.is_some() {
+            let left = self.next_output - self.t;
+            if left > 0.0 && left <= h {
+                h = left;
+            } else if left > h && left < 2.0 * h {
+                h = 0.5 * left;
+            }
+        }
+        h.max(shortest)
+    }
+
+    /// Whether the sticking contact of the current motion would slide or
+    /// lift at `nb` (the test of [`Run::choose_motion`]).
+    fn leaves_motion(&mut self, sim: &Sim, nb: &Body) -> bool {
+        let Mode::Contact { v, slide } = self.mode else {
+            return false;
+        };
+        if slide != 0.0 {
+            return false;
+        }
+        self.survey.at(sim, nb);
+        let (p, s) = (self.survey.pos[v], self.survey.location(sim, v));
+        let (_, _, rn, rt) = sim.accel_on(nb, self.mode, &p, &s);
+        rn < 0.0 || rt.abs() > sim.mu(v, s.soil) * rn
     }
 
     /// One Runge–Kutta step of `h` in the current motion, projected onto the
