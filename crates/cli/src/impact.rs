@@ -81,9 +81,10 @@ pub struct Args {
     /// Longest simulated time, s [default 8]; the run ends earlier at rest.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Step before the first impact, s [default 0.001, after Chisholm 1979; with both steps left to their
-    /// defaults they are halved (at most 6 times) while the run reports contacts stiffer than its
-    /// step and an energy balance error above 1 %].
+    /// Step before the first impact, s [default 0.001, after Chisholm 1979; the shortest step of the
+    /// adaptive step control, the step itself with `integration.step_control = "fixed"` in a scenario
+    /// file; with both steps left to their defaults they are halved (at most 6 times) while the run
+    /// reports contacts stiffer than its step and an energy balance error above 1 %].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step_before: Option<f64>,
     /// Step once the first impact approaches (a point within 0.1 m of the ground), s [default 0.0005, after Chisholm 1979; see --step-before].
