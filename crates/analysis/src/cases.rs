@@ -27,6 +27,19 @@ pub struct CaseRunner {
     copies: Mutex<Vec<EditedCopy>>,
 }
 
+impl Clone for CaseRunner {
+    /// The same runner, with no kept copies of its own yet.
+    fn clone(&self) -> Self {
+        CaseRunner {
+            analysis: self.analysis,
+            scenario_name: self.scenario_name.clone(),
+            outputs: self.outputs.clone(),
+            base_file: self.base_file.clone(),
+            copies: Mutex::new(Vec::new()),
+        }
+    }
+}
+
 /// The base tractor file with the entries `edited` replaced.
 #[derive(Debug)]
 struct EditedCopy {

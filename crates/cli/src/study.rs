@@ -1,8 +1,8 @@
 //! `overturn study STUDY.toml` and `overturn study merge DIR... --out DIR`.
 //!
 //! The study directory: `study.json` (the study and its base files' texts, so
-//! that a merge or a resume needs nothing else), `chunks/` (one JSON file per
-//! finished chunk, written whole or not at all), and the outputs `cases.csv`,
+//! that a merge or a resume needs nothing else), `chunks/` (one binary file
+//! per finished chunk, `Chunk::to_bytes`, written whole or not at all), and the outputs `cases.csv`,
 //! `cases.parquet`, `summary.json` and the plots (`*.svg`), written once every
 //! case of the study is there.
 
@@ -151,13 +151,8 @@ fn parse_chunk_file_name(name: &str) -> Option<(ShardSpec, u64)> {
     let rest = stem.strip_suffix(".bin").or_else(|| stem.strip_suffix(".json"))?;
     let (i, rest) = rest.split_once("-of-")?;
     let (n, o) = rest.split_once("-chunk-")?;
-    Some((
-        ShardSpec {
-            index: i.parse().ok()?,
-            count: n.parse().ok()?,
-        },
-        o.parse().ok()?,
-    ))
+    let shard = ShardSpec::parse(&format!("{i}/{n}")).ok()?;
+    Some((shard, o.parse().ok()?))
 }
 
 /// Chunks as files in DIR/chunks, each written atomically (temporary file,
@@ -559,6 +554,9 @@ mod tests {
         let s = ShardSpec { index: 3, count: 7 };
         assert_eq!(parse_chunk_file_name(&chunk_file_name(s, 42)), Some((s, 42)));
         assert_eq!(parse_chunk_file_name(".shard-0-of-1-chunk-00000001.bin.123.tmp"), None);
+        // Not a shard: such a name is no chunk of any run.
+        assert_eq!(parse_chunk_file_name("shard-0-of-0-chunk-00000001.bin"), None);
+        assert_eq!(parse_chunk_file_name("shard-3-of-2-chunk-00000001.bin"), None);
         assert_eq!(
             parse_chunk_file_name("shard-3-of-7-chunk-00000042.json"),
             Some((s, 42)),

@@ -13,11 +13,14 @@
 //!   inputs u32, each: 0 + f64 | 1 + str | 2 + u8 (false 0, true 1)
 //!   outputs u32, each: 0 (missing) | 1 + f64
 //!   status u8 (ok 0, invalid 1, failed 2), message: str
+//! check u64: FNV-1a (64 bits) of every byte before it
 //! str = length u32 + UTF-8 bytes
 //! ```
 //!
-//! A file that ends early, has bytes left over, or holds a tag, a status or
-//! text that is none of these is refused: a chunk is whole or not a chunk.
+//! A file whose check does not match (a byte changed on the disk), that ends
+//! early, has bytes left over, or holds a shard, a tag, a status or text that
+//! is none of these is refused. The rows' widths are checked against the
+//! study where the chunks are read (`merge`).
 
 use crate::design::InputValue;
 use crate::run::{Chunk, Row, ShardSpec, Status};
@@ -72,38 +75,50 @@ impl Chunk {
             });
             w.str(&r.message);
         }
+        let check = fnv1a(&w.0);
+        w.u64(check);
         w.0
     }
 
     /// A chunk from its bytes ([`Chunk::to_bytes`]); the error says what is wrong.
     pub fn from_bytes(bytes: &[u8]) -> Result<Chunk, String> {
-        let mut r = Reader { bytes, at: 0 };
-        if r.take(MAGIC.len())? != MAGIC {
+        if bytes.get(..MAGIC.len()) != Some(MAGIC) {
             return Err("not a study chunk (no OVTCHUNK header)".into());
         }
-        let version = r.u32()?;
+        let version = Reader { bytes, at: 8 }.u32()?;
         if version != VERSION {
             return Err(format!(
                 "chunk format version {version}: this build reads version {VERSION}"
             ));
         }
+        let Some(body_len) = bytes.len().checked_sub(8).filter(|&n| n >= 12) else {
+            return Err("ends before its check".into());
+        };
+        let (body, check) = bytes.split_at(body_len);
+        if fnv1a(body).to_le_bytes() != check {
+            return Err("its check does not match its bytes (a damaged file)".into());
+        }
+        let mut r = Reader { bytes: body, at: 12 };
         let study_hash = r.str()?;
         let shard = ShardSpec {
             index: r.u64()?,
             count: r.u64()?,
         };
+        if shard.count == 0 || shard.index >= shard.count {
+            return Err(format!("shard {shard}: not a shard (I/N with I < N)"));
+        }
         let ordinal = r.u64()?;
         let n = r.u64()?;
         // Every row takes at least 21 bytes: a count beyond that is a damaged file,
         // not a reason to reserve memory.
-        if n > (bytes.len() as u64) / 21 {
-            return Err(format!("{n} rows do not fit in {} bytes", bytes.len()));
+        if n > (body.len() as u64) / 21 {
+            return Err(format!("{n} rows do not fit in {} bytes", body.len()));
         }
         let mut rows = Vec::with_capacity(n as usize);
         for _ in 0..n {
             let case = r.u64()?;
             let n_in = r.u32()? as usize;
-            let mut inputs = Vec::with_capacity(n_in.min(r.left()));
+            let mut inputs = Vec::with_capacity(n_in.min(r.left() / 2));
             for _ in 0..n_in {
                 inputs.push(match r.u8()? {
                     0 => InputValue::Number(r.f64()?),
@@ -174,6 +189,13 @@ pub fn chunks_from_bytes(bytes: &[u8]) -> Result<Vec<Chunk>, String> {
         out.push(Chunk::from_bytes(r.take(n)?)?);
     }
     Ok(out)
+}
+
+/// FNV-1a, 64 bits: a damaged byte anywhere changes it.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 struct Writer(Vec<u8>);
@@ -315,26 +337,59 @@ mod tests {
         assert_eq!(chunks_from_bytes(&[]).unwrap(), vec![]);
     }
 
+    /// `bytes` with its check made to match again: the structural checks
+    /// behind the check, reached.
+    fn resealed(mut bytes: Vec<u8>) -> Vec<u8> {
+        let n = bytes.len() - 8;
+        let check = fnv1a(&bytes[..n]);
+        bytes[n..].copy_from_slice(&check.to_le_bytes());
+        bytes
+    }
+
     #[test]
     fn a_damaged_chunk_is_refused() {
         let bytes = sample().to_bytes();
-        // Every truncation, and one byte too many.
+        let refused = |b: &[u8], why: &str| {
+            let e = Chunk::from_bytes(b).map(|_| ()).expect_err(why);
+            assert!(e.contains(why), "{e} (wanted: {why})");
+        };
+        // Every truncation, every byte changed.
         for n in 0..bytes.len() {
             assert!(Chunk::from_bytes(&bytes[..n]).is_err(), "truncated to {n} bytes");
+            let mut b = bytes.clone();
+            b[n] ^= 0x10;
+            assert!(Chunk::from_bytes(&b).is_err(), "byte {n} changed");
         }
-        let mut longer = bytes.clone();
-        longer.push(0);
-        assert!(Chunk::from_bytes(&longer).unwrap_err().contains("after the last row"));
         let mut other = bytes.clone();
         other[0] = b'X';
-        assert!(Chunk::from_bytes(&other).unwrap_err().contains("header"));
+        refused(&other, "header");
         let mut version = bytes.clone();
         version[8] = 9;
-        assert!(Chunk::from_bytes(&version).unwrap_err().contains("version 9"));
-        // A row count far beyond the file's size reserves nothing.
-        let rows_at = 8 + 4 + 4 + 64 + 24;
-        let mut huge = bytes;
-        huge[rows_at..rows_at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
-        assert!(Chunk::from_bytes(&huge).unwrap_err().contains("do not fit"));
+        refused(&version, "version 9");
+        refused(&resealed([&bytes[..], &[0; 8][..]].concat()), "after the last row");
+        let mut flipped = bytes.clone();
+        flipped[40] ^= 1;
+        refused(&flipped, "check does not match");
+        // Behind a matching check: the shard, the row count, each tag and text.
+        let (count_at, rows_at) = (8 + 4 + 68 + 8, 8 + 4 + 68 + 24);
+        let text_at = bytes.windows(9).position(|w| w == b"clay, wet").unwrap();
+        let (number_tag, bool_byte) = (text_at - 14, text_at + 10);
+        let output_tag = bool_byte + 5;
+        let status = output_tag + 19;
+        let set = |at: usize, v: &[u8]| {
+            let mut b = bytes.clone();
+            b[at..at + v.len()].copy_from_slice(v);
+            resealed(b)
+        };
+        refused(&set(count_at, &0u64.to_le_bytes()), "not a shard");
+        refused(&set(count_at, &2u64.to_le_bytes()), "not a shard");
+        refused(&set(rows_at, &u64::MAX.to_le_bytes()), "do not fit");
+        refused(&set(number_tag, &[9]), "input tag 9");
+        refused(&set(bool_byte, &[7]), "boolean byte 7");
+        refused(&set(output_tag, &[3]), "output tag 3");
+        refused(&set(status, &[5]), "status byte 5");
+        refused(&set(text_at, &[0xff]), "not UTF-8");
+        // The offsets are the sample's: unchanged, they read back.
+        assert_eq!(Chunk::from_bytes(&set(status, &[0])).unwrap(), sample());
     }
 }

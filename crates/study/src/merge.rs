@@ -48,7 +48,7 @@ pub fn merge_owned_chunks(study: &Study, chunks: impl IntoIterator<Item = Chunk>
     let total = study.case_count();
     let mut rows: Vec<Row> = Vec::new();
     for c in chunks {
-        check_hash(study, &c)?;
+        check_chunk(study, &c)?;
         rows.extend(c.rows);
     }
     rows.sort_by_key(|r| r.case);
@@ -151,7 +151,7 @@ pub fn rows_in_case_order(
         if pending.last().is_some_and(|id| id.first_case() == case) {
             let id = pending.pop().expect("checked");
             let chunk = load(id)?;
-            check_hash(study, &chunk)?;
+            check_chunk(study, &chunk)?;
             if ChunkId::of(&chunk) != id
                 || !chunk
                     .rows
@@ -192,12 +192,34 @@ pub fn rows_in_case_order(
     Ok(())
 }
 
-fn check_hash(study: &Study, c: &Chunk) -> Result<(), StudyError> {
+/// A chunk of this study (its hash) whose rows have this study's inputs and
+/// outputs, so that the tables can index them.
+fn check_chunk(study: &Study, c: &Chunk) -> Result<(), StudyError> {
+    let name = || format!("chunk {} of shard {}", c.ordinal, c.shard);
     if c.study_hash != study.hash() {
         return Err(StudyError::invalid(
-            format!("chunk {} of shard {}", c.ordinal, c.shard),
+            name(),
             &c.study_hash,
             format!("comes from another study (this study's hash is {})", study.hash()),
+        ));
+    }
+    let (n_in, n_out) = (study.inputs().len(), study.output_names().len());
+    if let Some(r) = c
+        .rows
+        .iter()
+        .find(|r| r.inputs.len() != n_in || r.outputs.len() != n_out)
+    {
+        return Err(StudyError::invalid(
+            name(),
+            format!(
+                "case {}: {} inputs, {} outputs",
+                r.case,
+                r.inputs.len(),
+                r.outputs.len()
+            ),
+            format!(
+                "must have the study's {n_in} inputs and {n_out} outputs (a damaged chunk file): run its shard again"
+            ),
         ));
     }
     Ok(())

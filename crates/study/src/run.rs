@@ -2,6 +2,7 @@
 
 use std::collections::BTreeSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -342,10 +343,20 @@ where
     // store serialises the chunk and waits for the disk (a chunk file is synced
     // before it is renamed into place), and the cores would idle meanwhile.
     // The hand-over holds no chunk (a rendezvous), so at most two are in
-    // memory: the one being stored and the one being computed.
+    // memory: the one being stored and the one being computed. When the
+    // writer stops (an error, a panic), the chunk being computed would never
+    // be stored: its remaining cases are skipped.
+    let writer_stopped = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let (hand_over, handed) = std::sync::mpsc::sync_channel::<Chunk>(0);
-        let writer = scope.spawn(move || -> Result<u64, StudyError> {
+        let writer = scope.spawn(|| -> Result<u64, StudyError> {
+            struct Stopped<'a>(&'a AtomicBool);
+            impl Drop for Stopped<'_> {
+                fn drop(&mut self) {
+                    self.0.store(true, Ordering::Relaxed);
+                }
+            }
+            let _stopped = Stopped(&writer_stopped);
             let mut stored = 0;
             for chunk in handed {
                 let ordinal = chunk.ordinal;
@@ -357,14 +368,20 @@ where
         });
         for &ordinal in &pending {
             let cases: Vec<u64> = shard.chunk_cases(total, ordinal).collect();
-            let rows: Vec<Row> = cases
+            let rows: Vec<Option<Row>> = cases
                 .par_iter()
                 .map(|&i| {
+                    if writer_stopped.load(Ordering::Relaxed) {
+                        return None;
+                    }
                     let r = run_case(study, i, &analysis);
                     progress.case_done(r.status);
-                    r
+                    Some(r)
                 })
                 .collect();
+            let Some(rows) = rows.into_iter().collect::<Option<Vec<Row>>>() else {
+                break;
+            };
             for r in &rows {
                 match r.status {
                     Status::Ok => report.ok += 1,
@@ -379,8 +396,8 @@ where
                 ordinal,
                 rows,
             };
-            // Refused only when the writer has stopped on an error, which
-            // its result below carries.
+            // Refused only when the writer has stopped, which its result
+            // below carries.
             if hand_over.send(chunk).is_err() {
                 break;
             }

@@ -986,3 +986,81 @@ fn edited_entries_over_the_base_file_are_the_whole_edited_tree() {
         s.case_trees(&case).unwrap_err().to_string()
     );
 }
+
+/// A store that fails, or panics, at its `fail_at`-th chunk (counted from 1).
+struct Failing {
+    inner: MemorySink,
+    stores: usize,
+    fail_at: usize,
+    panic: bool,
+}
+
+impl ChunkSink for Failing {
+    fn stored(&self, hash: &str, shard: ShardSpec) -> Result<std::collections::BTreeSet<u64>, StudyError> {
+        self.inner.stored(hash, shard)
+    }
+    fn store(&mut self, chunk: overturn_study::Chunk) -> Result<(), StudyError> {
+        self.stores += 1;
+        if self.stores == self.fail_at {
+            if self.panic {
+                panic!("the store panics on purpose");
+            }
+            return Err(StudyError::Sink("the disk is full".into()));
+        }
+        self.inner.store(chunk)
+    }
+}
+
+/// A store that fails ends the run with its error; what was stored before
+/// stays, and a resume into a working store completes the same rows as one
+/// run. A store that panics ends the run with its panic, and nothing hangs.
+#[test]
+fn a_failing_store_ends_the_run_and_keeps_what_it_stored() {
+    let s = mixed_study();
+    let (rows, _) = run_all(&s, lever);
+    let mut sink = Failing {
+        inner: MemorySink::default(),
+        stores: 0,
+        fail_at: 2,
+        panic: false,
+    };
+    let e = run(&s, ShardSpec::ALL, lever, &mut sink, &NoProgress).unwrap_err();
+    assert!(e.to_string().contains("the disk is full"), "{e}");
+    let kept: Vec<u64> = sink.inner.chunks.iter().map(|c| c.ordinal).collect();
+    assert_eq!(kept, vec![0], "the first chunk is stored, the failed one is not");
+    let mut store = sink.inner;
+    let report = run(&s, ShardSpec::ALL, lever, &mut store, &NoProgress).unwrap();
+    assert_eq!((report.resumed, report.chunks_stored), (1024, 2));
+    assert_eq!(merge_chunks(&s, &store.chunks).unwrap(), rows);
+
+    let mut panicking = Failing {
+        inner: MemorySink::default(),
+        stores: 0,
+        fail_at: 1,
+        panic: true,
+    };
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run(&s, ShardSpec::ALL, lever, &mut panicking, &NoProgress)
+    }));
+    assert!(outcome.is_err(), "the store's panic reaches the caller");
+    assert!(panicking.inner.chunks.is_empty());
+}
+
+/// A chunk whose rows do not have the study's inputs and outputs (a damaged
+/// file) is refused by the merge and by the streamed reading, not indexed.
+#[test]
+fn a_chunk_with_rows_of_the_wrong_width_is_refused() {
+    let s = mixed_study();
+    let mut sink = MemorySink::default();
+    run(&s, ShardSpec::ALL, lever, &mut sink, &NoProgress).unwrap();
+    let mut chunks = sink.chunks.clone();
+    chunks[1].rows[7].outputs.pop();
+    let e = merge_chunks(&s, &chunks).unwrap_err();
+    assert!(e.to_string().contains("damaged chunk"), "{e}");
+    let ids: Vec<ChunkId> = chunks.iter().map(ChunkId::of).collect();
+    let e = rows_in_case_order(&s, &ids, |id| Ok(chunks[id.ordinal as usize].clone()), |_| Ok(())).unwrap_err();
+    assert!(e.to_string().contains("damaged chunk"), "{e}");
+    chunks[1].rows[7].outputs.push(None);
+    chunks[2].rows[0].inputs.push(InputValue::Bool(true));
+    assert!(merge_chunks(&s, &chunks).unwrap_err().to_string().contains("inputs"));
+}

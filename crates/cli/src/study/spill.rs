@@ -1,6 +1,6 @@
 //! The rows of a study as a temporary binary file beside its outputs, for the
 //! passes of the summary and the plots after the first (docs/studies.md):
-//! reading it again costs a few bytes a case instead of the chunks' JSON, and
+//! reading it again costs a few bytes a case instead of the whole chunks, and
 //! memory stays what one row needs.
 //!
 //! A row is its status (one byte), each input as a tag byte and a number
