@@ -570,7 +570,7 @@ pub(crate) struct Vehicle {
     /// The last input's steer key (Ackermann angle, or left and right), the
     /// four steer angles and their `(sin, cos)` (see [`Vehicle::input_values`]).
     #[allow(clippy::type_complexity)]
-    steer_cache: std::cell::Cell<Option<([f64; 2], [f64; 4], [(f64, f64); 4])>>,
+    steer_cache: std::cell::Cell<Option<([f64; 3], [f64; 4], [(f64, f64); 4])>>,
     pub static_loads: [f64; 4],
     pub assumptions: Vec<String>,
 }
@@ -762,10 +762,11 @@ impl Vehicle {
         // The steer angles and their sines and cosines are kept for the last
         // input: steering is held constant over most of a manoeuvre, and the
         // same input gives the same values (no need for tan, atan2, sin, cos).
+        // The last entry tells Ackermann steering (1) from a steer per side (0).
         let key = if p.ackermann {
-            [p.steer[0].at(t), 0.0]
+            [p.steer[0].at(t), 0.0, 1.0]
         } else {
-            [p.steer[0].at(t), p.steer[1].at(t)]
+            [p.steer[0].at(t), p.steer[1].at(t), 0.0]
         };
         let (steer, sin_cos) = match self.steer_cache.get() {
             // Bit for bit (a steer of −0 keeps its sign in the outputs).
@@ -1988,8 +1989,10 @@ mod tests {
                 }
             }
         }
-        // 96 states compared (validation.md §9); fewer means the states lifted a wheel.
-        assert!(compared > 60, "{compared} states, largest difference {worst:.1e}");
+        // 96 states compared (validation.md §9): a change of the cases that
+        // lifts a wheel (skipped: the lifted supports' rates are not compared
+        // here) shows as another count.
+        assert_eq!(compared, 96, "states compared; largest difference {worst:.1e}");
     }
 
     #[test]
