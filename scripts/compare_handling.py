@@ -139,19 +139,22 @@ def walk_csv(p, q, where, worst):
         worst["structure"].append(f"{where}: header or length differs ({len(a)} vs {len(b)} rows)")
         return
     header = a[0]
-    # Rows where a wheel's load is zero to round-off in either build.
-    lifting = {}
+    # Rows where a wheel's load is zero to round-off in either build (its slip
+    # and traction skipped), and rows where its traction is at the limit in
+    # either build (its slip skipped).
+    lifting, at_limit = {}, {}
     for j, name in enumerate(header):
         if name.endswith("_normal_n"):
             wheel = name[: -len("_normal_n")]
             col = [abs(float(r[j])) for r in a[1:] + b[1:] if r[j] != ""]
             top = max(col + [1e-300])
             t = header.index(f"{wheel}_traction_n")
-            lifting[wheel] = {
+            pairs = list(enumerate(zip(a[1:], b[1:])))
+            lifting[wheel] = {k for k, (r, s) in pairs if min(abs(float(r[j])), abs(float(s[j]))) <= 1e-6 * top}
+            at_limit[wheel] = {
                 k
-                for k, (r, s) in enumerate(zip(a[1:], b[1:]))
-                if min(abs(float(r[j])), abs(float(s[j]))) <= 1e-6 * top
-                or any(abs(float(x[t])) >= 0.75 * (1.0 - 1e-6) * abs(float(x[j])) > 0.0 for x in (r, s))
+                for k, (r, s) in pairs
+                if any(abs(float(x[t])) >= 0.75 * (1.0 - 1e-6) * abs(float(x[j])) > 0.0 for x in (r, s))
             }
     for j, name in enumerate(header):
         if any(v == "" for v in (r[j] for r in a[1:] + b[1:])):
@@ -161,7 +164,9 @@ def walk_csv(p, q, where, worst):
         rows = [k for k, r in enumerate(a[1:]) if r[j] != ""]
         skip = set()
         for wheel, ks in lifting.items():
-            if name in (f"{wheel}_slip", f"{wheel}_traction_n"):
+            if name == f"{wheel}_slip":
+                skip = ks | at_limit[wheel]
+            elif name == f"{wheel}_traction_n":
                 skip = ks
         xs = [float(a[1 + k][j]) for k in rows]
         ys = [float(b[1 + k][j]) for k in rows]
