@@ -1897,14 +1897,15 @@ mod tests {
     /// The closed-form Jacobian of the load map against central differences
     /// of the map, at the fixed point of states in turns: every drive
     /// (none, slip, torque, wheel speed with a locked and an open
-    /// differential, one and both axles), braking, both supports.
+    /// differential, one and both axles), braking, both supports, on four
+    /// wheels and on three (a wheel lifted).
     #[test]
     fn load_jacobian_matches_differences() {
         use crate::scenario::{Axles, Differential, DriveInput, Preset, PresetOptions};
         use crate::table::PiecewiseLinear;
         use crate::terramechanics::TractionSoil;
         let mut worst: f64 = 0.0;
-        let mut compared = 0;
+        let (mut compared, mut lifted) = (0, 0);
         for (file, text) in [
             (
                 "reference_4wd.toml",
@@ -1949,7 +1950,13 @@ mod tests {
                 let veh = Vehicle::new(&t, &s).unwrap();
                 let p = veh.step_inputs(&s, 2.0);
                 let inp = veh.input_values(&p, 2.0);
-                for (u, v, r) in [(6.0, -0.2, 0.5), (6.2, 0.1, -0.3), (4.0, -0.4, 0.9)] {
+                for (u, v, r) in [
+                    (6.0, -0.2, 0.5),
+                    (6.2, 0.1, -0.3),
+                    (4.0, -0.4, 0.9),
+                    (8.0, -1.6, 1.4),
+                    (9.0, 1.8, -1.5),
+                ] {
                     let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
                     let mut guess = veh.static_loads;
                     let e = veh.evaluate(0.0, &y, &inp, &mut guess).unwrap();
@@ -1958,11 +1965,15 @@ mod tests {
                     let n: [f64; 4] = std::array::from_fn(|i| e.loads.active[i] * (1.0 + 1e-4 * (i as f64 - 1.5)));
                     let (loads, tyres, _) = veh.load_map(&y, &kin, &inp, &n);
                     if loads.lifted.is_some() {
-                        continue;
+                        lifted += 1;
                     }
                     let jac = veh.load_jacobian(&y, &kin, &inp, &n, &loads, &tyres);
                     let scale = 1.0 + jac.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-                    for k in 0..4 {
+                    // A lifted wheel's load is zero at the fixed point, where its
+                    // tyre's forces have a kink (none below zero load): the
+                    // differences across it are no derivative, so its column is
+                    // not compared.
+                    for k in (0..4).filter(|&k| loads.lifted != Some(k)) {
                         let h = 1e-3;
                         let at = |d: f64| {
                             let mut m = n;
@@ -1989,10 +2000,13 @@ mod tests {
                 }
             }
         }
-        // 96 states compared (validation.md §9): a change of the cases that
-        // lifts a wheel (skipped: the lifted supports' rates are not compared
-        // here) shows as another count.
-        assert_eq!(compared, 96, "states compared; largest difference {worst:.1e}");
+        // 180 states compared, 20 of them on three wheels (validation.md §9): a
+        // change of the cases shows as other counts.
+        assert_eq!(
+            (compared, lifted),
+            (180, 20),
+            "states compared, lifted; largest difference {worst:.1e}"
+        );
     }
 
     #[test]
