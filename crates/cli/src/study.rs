@@ -2,9 +2,9 @@
 //!
 //! The study directory: `study.json` (the study and its base files' texts, so
 //! that a merge or a resume needs nothing else), `chunks/` (one binary file
-//! per finished chunk, `Chunk::to_bytes`, written whole or not at all), and the outputs `cases.csv`,
-//! `cases.parquet`, `summary.json` and the plots (`*.svg`), written once every
-//! case of the study is there.
+//! per finished chunk, `Chunk::to_bytes`, written whole or not at all), and
+//! the outputs `cases.csv`, `cases.parquet`, `summary.json` and the plots
+//! (`*.svg`), written once every case of the study is there.
 
 use std::collections::BTreeSet;
 use std::fs;
