@@ -38,21 +38,15 @@ import pathlib
 import subprocess
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from compare_common import ROOT, example_files, main
+
 REL_TOL = 1e-9
 PRESETS = ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"]
 
 
-def files(schemas):
-    for p in sorted((ROOT / "examples").glob("*.toml")):
-        text = p.read_text()
-        if any(f'schema = "{s}"' in text for s in schemas):
-            yield p
-
-
 def runs():
-    scenarios = list(files(["overturn.handling-scenario.v1"]))
-    for t in files(["overturn.tractor.v1", "overturn.configuration.v1"]):
+    scenarios = list(example_files(["overturn.handling-scenario.v1"]))
+    for t in example_files():
         for p in PRESETS:
             yield f"{t.stem}.{p}", [str(t), "--scenario", p]
         for s in scenarios:
@@ -229,9 +223,4 @@ def diff(before, after):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "dump":
-        dump(sys.argv[2], sys.argv[3])
-    elif len(sys.argv) == 4 and sys.argv[1] == "diff":
-        diff(sys.argv[2], sys.argv[3])
-    else:
-        sys.exit(__doc__)
+    main(__doc__, dump, diff)

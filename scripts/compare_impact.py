@@ -28,16 +28,10 @@ import pathlib
 import subprocess
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from compare_common import ROOT, example_files, main
+
 ROPS_TOL = 5e-3
 BALANCE_TOL = 1e-3
-
-
-def examples():
-    for p in sorted((ROOT / "examples").glob("*.toml")):
-        text = p.read_text()
-        if "overturn.tractor.v1" in text or "overturn.configuration.v1" in text:
-            yield p
 
 
 def scenarios():
@@ -50,7 +44,7 @@ def scenarios():
 def dump(binary, out):
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    for p in examples():
+    for p in example_files():
         for tag, sc in scenarios():
             for imp, extra in (("", []), (".imp", ["--compare-impulse"])):
                 r = subprocess.run(
@@ -164,6 +158,4 @@ def diff(before, after):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4 or sys.argv[1] not in ("dump", "diff"):
-        sys.exit(__doc__)
-    (dump if sys.argv[1] == "dump" else diff)(sys.argv[2], sys.argv[3])
+    main(__doc__, dump, diff)

@@ -24,22 +24,16 @@ import pathlib
 import subprocess
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from compare_common import example_files, main
+
 ANGLE_TOL = 1e-9
 REL_TOL = 1e-9
-
-
-def examples():
-    for p in sorted((ROOT / "examples").glob("*.toml")):
-        text = p.read_text()
-        if "overturn.tractor.v1" in text or "overturn.configuration.v1" in text:
-            yield p
 
 
 def dump(binary, out):
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    for p in examples():
+    for p in example_files():
         for tag, extra in (("static", []), ("comp", ["--compliance"])):
             curves = out / f"{p.stem}.{tag}"
             r = subprocess.run(
@@ -131,9 +125,4 @@ def diff(before, after):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "dump":
-        dump(sys.argv[2], sys.argv[3])
-    elif len(sys.argv) == 4 and sys.argv[1] == "diff":
-        diff(sys.argv[2], sys.argv[3])
-    else:
-        sys.exit(__doc__)
+    main(__doc__, dump, diff)
