@@ -37,6 +37,13 @@ def test_threads_do_not_change_the_result():
     assert a.summary == b.summary and a.to_parquet_bytes() == b.to_parquet_bytes()
 
 
+@pytest.mark.parametrize("threads", [0, 100_000])
+def test_impossible_thread_counts_are_refused(threads):
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(STUDIES / "rear_ballast_sweep.toml", threads=threads, progress=False)
+    assert e.value.key == "threads" and e.value.value == str(threads)
+
+
 def test_a_study_as_a_dict(tmp_path):
     tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     path = STUDIES / "rear_ballast_sweep.toml"

@@ -74,6 +74,7 @@ impl CaseRunner {
     pub fn new(study: &Study, scenario_name: &str) -> Result<CaseRunner, AnalysisError> {
         let analysis = study.file().analysis;
         check_options(analysis, study.base_options())?;
+        check_varied_options(analysis, study)?;
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
@@ -168,6 +169,37 @@ impl CaseRunner {
     }
 }
 
+/// Each `option:` key a study varies names an option of its analysis, and
+/// the first case's value there has the option's type: checked before any
+/// case runs, since a misspelt option would make every case invalid. (Values
+/// out of range stay the cases' own: they are invalid rows.)
+fn check_varied_options(analysis: Analysis, study: &Study) -> Result<(), AnalysisError> {
+    if study.case_count() == 0 {
+        return Ok(());
+    }
+    let Ok((_, _, first)) = study.case_entries(&study.case(0)) else {
+        return Ok(());
+    };
+    for input in study.inputs() {
+        let Some(path) = input.key.strip_prefix("option:") else {
+            continue;
+        };
+        let name = path.split(['.', '[']).next().unwrap_or(path);
+        let mut options = study.base_options().clone();
+        if let Some(v) = first.get(name) {
+            options.insert(name.to_string(), v.clone());
+        }
+        if let Err(m) = crate::options_parse(analysis, &options) {
+            return Err(AnalysisError::option(
+                &input.key,
+                format!("\"{name}\""),
+                format!("is not an option of {} as varied: {m}", analysis.name()),
+            ));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,6 +232,29 @@ mod tests {
             scenario,
             options,
         })
+    }
+
+    /// A varied option that the analysis does not have, or of the wrong
+    /// type, is refused before any case runs, naming the key and the valid
+    /// options; a value out of range is the case's own (an invalid row).
+    #[test]
+    fn varied_options_are_checked_before_any_case() {
+        let typo = study("[[vary]]\nkey = \"option:heading_stp_deg\"\nuniform = { min = 5.0, max = 10.0 }");
+        let m = CaseRunner::new(&typo, "").unwrap_err().to_string();
+        assert!(
+            m.contains("option:heading_stp_deg") && m.contains("heading_step_deg"),
+            "{m}"
+        );
+        let cog = "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nnormal = { mean = 0.95, std = 0.01 }";
+        let kind = study(&format!(
+            "{cog}\n[[vary]]\nkey = \"option:heading_step_deg\"\nvalues = [\"five\"]"
+        ));
+        let m = CaseRunner::new(&kind, "").unwrap_err().to_string();
+        assert!(m.contains("option:heading_step_deg") && m.contains("five"), "{m}");
+        let range = study("[[vary]]\nkey = \"option:heading_step_deg\"\nuniform = { min = -5.0, max = -1.0 }");
+        let runner = CaseRunner::new(&range, "").unwrap();
+        let e = document(&runner, &range, 0).unwrap_err();
+        assert!(e.message.contains("heading_step_deg"), "{}", e.message);
     }
 
     /// A case gets the document of its own files whatever ran before on the

@@ -116,14 +116,15 @@ impl Options {
         if tracks && (self.left_track_kmh.is_none() || self.right_track_kmh.is_none()) {
             return bad("left_track_kmh, right_track_kmh", "give both track speeds (km/h)");
         }
+        let missing = |key: &str, constraint: &str| Err(AnalysisError::option(key, "(none)", constraint));
         if wheels && self.speed_kmh.is_none() {
-            return bad("speed_kmh", "give a wheel speed (km/h) with steer_deg or full_lock");
+            return missing("speed_kmh", "give a wheel speed (km/h) with steer_deg or full_lock");
         }
         if self.full_lock && self.steer_deg.is_some() {
             return bad("steer_deg", "give steer_deg or full_lock, not both");
         }
         if self.test.is_none() && !tracks && !wheels {
-            return bad("test", "nothing to drive: give test = \"min-turning-radius\", or left_track_kmh and right_track_kmh, or speed_kmh with steer_deg or full_lock");
+            return missing("test", "nothing to drive: give test = \"min-turning-radius\", or left_track_kmh and right_track_kmh, or speed_kmh with steer_deg or full_lock");
         }
         Ok(())
     }

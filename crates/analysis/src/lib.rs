@@ -151,9 +151,28 @@ pub struct ScenarioText<'a> {
 /// Options of an analysis from a TOML table (the study file's `options`):
 /// unknown keys and wrong types refused with the key and the valid keys.
 pub fn options_from_table<T: DeserializeOwned>(analysis: Analysis, table: &toml::Table) -> Result<T, AnalysisError> {
+    deserialize_options(table).map_err(|m| AnalysisError::Invalid(format!("options of {}: {m}", analysis.name())))
+}
+
+fn deserialize_options<T: DeserializeOwned>(table: &toml::Table) -> Result<T, String> {
     toml::Value::Table(table.clone())
         .try_into::<T>()
-        .map_err(|e| AnalysisError::Invalid(format!("options of {}: {}", analysis.name(), e.message().trim())))
+        .map_err(|e| e.message().trim().to_string())
+}
+
+/// Whether a table has only keys of the analysis's options, each of its type
+/// (no range checks): the serde message, which lists the valid keys, if not.
+pub fn options_parse(analysis: Analysis, table: &toml::Table) -> Result<(), String> {
+    match analysis {
+        Analysis::Static => deserialize_options::<statics::Options>(table).map(drop),
+        Analysis::Turn => deserialize_options::<turn::Options>(table).map(drop),
+        Analysis::Backward => deserialize_options::<backward::Options>(table).map(drop),
+        Analysis::Scale => deserialize_options::<scale::Options>(table).map(drop),
+        Analysis::Tilt => deserialize_options::<tilt::Options>(table).map(drop),
+        Analysis::Drive => deserialize_options::<drive::Options>(table).map(drop),
+        Analysis::Handling => deserialize_options::<handling::Options>(table).map(drop),
+        Analysis::Impact => deserialize_options::<impact::Options>(table).map(drop),
+    }
 }
 
 /// The JSON document of a command (`schema` first), as the command prints it.

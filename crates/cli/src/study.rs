@@ -416,8 +416,8 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         Some(s) => ShardSpec::parse(s).map_err(|p| anyhow!("{p}"))?,
         None => ShardSpec::ALL,
     };
-    if a.threads == Some(0) {
-        bail!("--threads = 0: must be at least 1");
+    if let Some(n) = a.threads {
+        overturn_study::check_threads("--threads", n).map_err(|p| anyhow!("{p}"))?;
     }
     let runner = runner(&study, &m)?;
     let dir = a.out.clone().unwrap_or_else(|| {

@@ -419,10 +419,16 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
         "bad_key.toml",
         &study_text("[[vary]]\nkey = \"tractor:mass.cog[2]\"\nvalues = [0.8]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
     );
+    let bad_varied_option = write(
+        &dir,
+        "bad_varied_option.toml",
+        &study_text("[[vary]]\nkey = \"option:heading_stp_deg\"\nvalues = [5.0, 10.0]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
+    );
     for (f, expect) in [
         (&bad_output, "overturn_deg"),
         (&bad_option, "heading_step_deg"),
         (&bad_key, "cog_m"),
+        (&bad_varied_option, "heading_step_deg"),
     ] {
         let r = run(&["study", f.to_str().unwrap(), "--out", o, "--quiet"]);
         assert_eq!(r.status.code(), Some(2), "{}", f.display());
@@ -434,6 +440,10 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
     let r = run(&["study", good.to_str().unwrap(), "--out", o, "--shard", "3/2"]);
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("--shard"));
+    // A thread count no machine has is refused before any thread starts.
+    let r = run(&["study", good.to_str().unwrap(), "--out", o, "--threads", "100000"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("at most 1024"));
     // A directory of another study is refused.
     let grid = write(
         &dir,

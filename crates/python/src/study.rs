@@ -137,9 +137,8 @@ fn run_chunks(
 ) -> PyResult<(Study, Vec<Chunk>, RunReport)> {
     let study = b.study(py)?;
     let runner = case_runner(py, &study, b)?;
-    if threads == Some(0) {
-        let p = overturn_model::Problem::new("threads", 0, "must be at least 1");
-        return Err(errors::problem(py, &p));
+    if let Some(n) = threads {
+        overturn_study::check_threads("threads", n).map_err(|p| errors::problem(py, &p))?;
     }
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {

@@ -13,6 +13,35 @@ fn num(v: &Value, digits: usize) -> String {
         .unwrap_or_else(|| "—".into())
 }
 
+/// How the cases were made, e.g. "13 grid points", "10000 Latin hypercube
+/// samples", "4 grid points × 500 Monte Carlo samples", "a Sobol design of
+/// 1000 base samples"; `None` for a single case.
+fn design_in_words(d: &Value) -> Option<String> {
+    let count = |key: &str| d[key].as_u64().unwrap_or(0);
+    let sampling = match d["sampling"].as_str() {
+        Some("lhs") => "Latin hypercube",
+        _ => "Monte Carlo",
+    };
+    let (grid, samples) = (count("grid_points"), count("samples"));
+    if d["sobol"].as_bool() == Some(true) {
+        return Some(format!(
+            "a Sobol design of {} ({sampling})",
+            plural(samples, "base sample", "base samples")
+        ));
+    }
+    let drawn = plural(samples, &format!("{sampling} sample"), &format!("{sampling} samples"));
+    match (grid, samples) {
+        (1, 1) => None,
+        (_, 1) => Some(plural(grid, "grid point", "grid points")),
+        (1, _) => Some(drawn),
+        _ => Some(format!("{} × {drawn}", plural(grid, "grid point", "grid points"))),
+    }
+}
+
+fn plural(n: u64, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// The summary as text: the design, the case counts, one line per output
 /// (count, mean, std, quantiles, range), the exceedance probabilities with
 /// their 95 % intervals, and the sensitivities.
@@ -22,17 +51,10 @@ pub fn text(summary: &Value) -> String {
     let d = &summary["design"];
     s += &format!("Study: {name}\n");
     s += &format!(
-        "analysis {}, {} cases ({} grid points × {} samples, {}{})\n",
+        "analysis {}, {}{}\n",
         summary["analysis"].as_str().unwrap_or(""),
-        d["cases"],
-        d["grid_points"],
-        d["samples"],
-        d["sampling"].as_str().unwrap_or(""),
-        if d["sobol"].as_bool() == Some(true) {
-            ", Sobol design"
-        } else {
-            ""
-        }
+        plural(d["cases"].as_u64().unwrap_or(0), "case", "cases"),
+        design_in_words(d).map(|w| format!(" ({w})")).unwrap_or_default()
     );
     let c = &summary["cases"];
     s += &format!(
@@ -116,4 +138,33 @@ pub fn text(summary: &Value) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The design line names what the study varied, in words.
+    #[test]
+    fn the_design_in_words() {
+        let words = |grid: u64, samples: u64, sampling: &str, sobol: bool| {
+            design_in_words(&serde_json::json!({
+                "grid_points": grid, "samples": samples, "sampling": sampling, "sobol": sobol
+            }))
+        };
+        assert_eq!(words(13, 1, "mc", false).as_deref(), Some("13 grid points"));
+        assert_eq!(
+            words(1, 500, "lhs", false).as_deref(),
+            Some("500 Latin hypercube samples")
+        );
+        assert_eq!(
+            words(4, 2, "mc", false).as_deref(),
+            Some("4 grid points × 2 Monte Carlo samples")
+        );
+        assert_eq!(
+            words(1, 1000, "mc", true).as_deref(),
+            Some("a Sobol design of 1000 base samples (Monte Carlo)")
+        );
+        assert_eq!(words(1, 1, "mc", false), None);
+    }
 }

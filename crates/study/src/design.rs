@@ -359,6 +359,38 @@ impl Study {
         }
     }
 
+    /// The entry with `add_mass.mass_kg` as its `values` grid, where the
+    /// block gives the masses; `None` where it does not.
+    fn masses_as_values(at: &str, v: &VaryBlock) -> Result<Option<VaryBlock>, Problem> {
+        let Some(masses) = v.add_mass.as_ref().and_then(|m| m.mass_kg.as_ref()) else {
+            return Ok(None);
+        };
+        let other = [
+            ("values", v.values.is_some()),
+            ("linspace", v.linspace.is_some()),
+            ("logspace", v.logspace.is_some()),
+            ("normal", v.normal.is_some()),
+            ("uniform", v.uniform.is_some()),
+            ("triangular", v.triangular.is_some()),
+            ("lognormal", v.lognormal.is_some()),
+        ];
+        if let Some((name, _)) = other.iter().find(|(_, given)| *given) {
+            return Err(Problem::new(
+                format!("{at}.add_mass.mass_kg"),
+                masses,
+                format!("gives the entry's masses, and so does `{name}`: give one of them"),
+            ));
+        }
+        let values = match masses {
+            toml::Value::Array(list) => list.clone(),
+            one => vec![one.clone()],
+        };
+        Ok(Some(VaryBlock {
+            values: Some(values),
+            ..v.clone()
+        }))
+    }
+
     /// Exactly one source of values, and `truncate` only on a distribution.
     fn check_source(at: &str, v: &VaryBlock) -> Result<(), Problem> {
         let sources = [
@@ -508,6 +540,8 @@ impl Study {
 
     fn add_vary(&mut self, i: usize, v: &VaryBlock, seen: &mut HashSet<(Target, Vec<Segment>)>) -> Result<(), Problem> {
         let at = format!("vary[{i}]");
+        let with_masses = Self::masses_as_values(&at, v)?;
+        let v = with_masses.as_ref().unwrap_or(v);
         Self::check_source(&at, v)?;
         let (edit, key, base, default_name) = self.vary_edit(i, v, seen)?;
         let factor_of = if v.relative {

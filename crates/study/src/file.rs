@@ -129,6 +129,10 @@ pub struct MinModeMax {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AddMassBlock {
+    /// The masses, kg, written in the block instead of the entry's `values`:
+    /// one mass (an implement carried in every case) or a list of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<toml::Value>,
     /// Where the mass is added, vehicle axes, m.
     #[serde(deserialize_with = "overturn_model::exact::array")]
     pub at_m: [f64; 3],

@@ -14,6 +14,27 @@ use crate::error::{Problem, StudyError};
 /// writes. Fixed, so that a resumed run cuts its shard into the same chunks.
 pub const CHUNK_CASES: u64 = 1024;
 
+/// The most worker threads a run may ask for. Each thread holds its own
+/// buffers and stack, and a study gains nothing from more threads than cores:
+/// a mistyped count (`--threads 100000`) would otherwise start them all.
+pub const MAX_THREADS: usize = 1024;
+
+/// Check a requested worker-thread count; `key` names it in the message
+/// (`--threads` on the command line, `threads` in Python).
+pub fn check_threads(key: &str, threads: usize) -> Result<(), Problem> {
+    if threads == 0 {
+        return Err(Problem::new(key, threads, "must be at least 1"));
+    }
+    if threads > MAX_THREADS {
+        return Err(Problem::new(
+            key,
+            threads,
+            format!("must be at most {MAX_THREADS}: more threads than cores make a study no faster"),
+        ));
+    }
+    Ok(())
+}
+
 /// `--shard I/N`: this run computes the cases with `i mod N = I`.
 ///
 /// Round-robin rather than contiguous blocks, so that every shard gets a fair

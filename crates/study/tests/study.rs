@@ -752,6 +752,37 @@ fn add_mass_moves_cog_and_inertia_by_the_parallel_axis_theorem() {
     assert_eq!(f(&t["mass"]["total_kg"]), 4100.0);
 }
 
+/// `add_mass = { mass_kg = ... }` is the entry's `values` written in the
+/// block: the same cases as the `values` grid, and refused beside another
+/// source of values.
+#[test]
+fn add_mass_masses_in_the_block_are_its_values() {
+    let with = |entry: &str| study(&format!("[[vary]]\n{entry}\n{OUT}"));
+    let in_block = with("add_mass = { mass_kg = [0.0, 250, 500.0], at_m = [-0.6, 0.0, 0.7] }");
+    let as_values = with("add_mass = { at_m = [-0.6, 0.0, 0.7] }\nvalues = [0.0, 250, 500.0]");
+    assert_eq!(in_block.case_count(), 3);
+    for i in 0..3 {
+        assert_eq!(
+            in_block.case_trees(&in_block.case(i)).unwrap(),
+            as_values.case_trees(&as_values.case(i)).unwrap()
+        );
+    }
+    let one = with("add_mass = { mass_kg = 400, at_m = [-0.6, 0.0, 0.7] }");
+    assert_eq!(one.case_count(), 1);
+    let (t, _, _) = one.case_trees(&one.case(0)).unwrap();
+    assert_eq!(f(&t["mass"]["total_kg"]), 3400.0);
+    let both = study_with(
+        &format!("[[vary]]\nadd_mass = {{ mass_kg = 400, at_m = [0.0, 0.0, 0.5] }}\nvalues = [1.0]\n{OUT}"),
+        TRACTOR,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        both.contains("vary[0].add_mass.mass_kg") && both.contains("`values`"),
+        "{both}"
+    );
+}
+
 #[test]
 fn add_mass_on_a_parts_tractor_adds_a_point_part() {
     let tractor = format!(
