@@ -337,7 +337,7 @@ impl Study {
             return Err(Problem::new(
                 format!("vary[{i}].key"),
                 format!("\"{key}\""),
-                "the study names no scenario file (`scenario = \"...\"`)",
+                "the study names no scenario file (`scenario = \"...\"`): name one, or vary the preset through its options (`option:bank_height_m`, `option:speed_m_s`, …: the options of `overturn impact` and `overturn handling`)",
             ));
         }
         Ok((t, parse_path(key, rest)?, what))
