@@ -119,3 +119,10 @@ def test_a_panic_is_an_internal_error():
     assert "a bug" in str(e.value)
     # The interpreter goes on.
     assert overturn.Tractor.from_file(EXAMPLES / "rigid_box.toml").check()["schema"] == "overturn.check.v1"
+
+
+def test_an_option_of_the_wrong_type_names_it(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.static(heading_step_deg="5")
+    assert e.value.key == "heading_step_deg"
+    assert str(e.value).startswith('`heading_step_deg` = "5": ')

@@ -86,33 +86,12 @@ pub fn table(py: Python<'_>, analysis: Analysis, kwargs: Option<&Bound<'_, PyDic
     for (k, v) in &table {
         let mut one = toml::Table::new();
         one.insert(k.clone(), v.clone());
-        if let Err(e) = check_typed(analysis, &one) {
-            let text = e.to_string();
-            let constraint = text
-                .strip_prefix(&format!("options of {}: ", analysis.name()))
-                .unwrap_or(&text)
-                .to_string();
+        if let Err(constraint) = overturn_analysis::options_parse(analysis, &one) {
             let p = overturn_model::Problem::new(k, repr(v), constraint);
-            return Err(errors::input_error(py, e.to_string(), Some(&p)));
+            return Err(errors::problem(py, &p));
         }
     }
     Ok(table)
-}
-
-/// Only the types of the keys (the ranges are the analysis's to check, with
-/// the tractor).
-fn check_typed(analysis: Analysis, one: &toml::Table) -> Result<(), overturn_analysis::AnalysisError> {
-    use overturn_analysis::*;
-    match analysis {
-        Analysis::Static => options_from_table::<statics::Options>(analysis, one).map(|_| ()),
-        Analysis::Turn => options_from_table::<turn::Options>(analysis, one).map(|_| ()),
-        Analysis::Backward => options_from_table::<backward::Options>(analysis, one).map(|_| ()),
-        Analysis::Scale => options_from_table::<scale::Options>(analysis, one).map(|_| ()),
-        Analysis::Tilt => options_from_table::<tilt::Options>(analysis, one).map(|_| ()),
-        Analysis::Drive => options_from_table::<drive::Options>(analysis, one).map(|_| ()),
-        Analysis::Handling => options_from_table::<handling::Options>(analysis, one).map(|_| ()),
-        Analysis::Impact => options_from_table::<impact::Options>(analysis, one).map(|_| ()),
-    }
 }
 
 /// A study's refused base options (before any case runs) as an `InputError`.
