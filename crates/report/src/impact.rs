@@ -9,7 +9,7 @@ use overturn_model::geometry::convex_hull;
 use overturn_model::rollplane::PointKind;
 use overturn_model::STANDARD_GRAVITY;
 use overturn_rollplane::impulse::ImpulseRun;
-use overturn_rollplane::{ImpactEndReason, ImpactEventKind, RollPlaneModel, RollPlaneRun, TerrainProfile};
+use overturn_rollplane::{ImpactEndReason, ImpactEventKind, RollPlaneModel, RollPlaneRun, StepControl, TerrainProfile};
 use serde::Serialize;
 
 use crate::svg::{escape, LinePlot, Series, Svg};
@@ -186,6 +186,9 @@ pub struct ImpactDoc {
     pub end_time_s: f64,
     /// Integration steps.
     pub steps: usize,
+    /// `adaptive` (the steps below are the shortest) or `fixed` (every step
+    /// is one of them): the scenario's `integration.step_control`.
+    pub step_control: String,
     /// Step before the first impact, s.
     pub step_before_impact_s: f64,
     /// Step after the first impact, s.
@@ -328,6 +331,11 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
         end: end_name(run.outcome.end).into(),
         end_time_s: run.outcome.end_time,
         steps: run.steps,
+        step_control: match run.step_control {
+            StepControl::Fixed => "fixed",
+            StepControl::Adaptive { .. } => "adaptive",
+        }
+        .into(),
         step_before_impact_s: run.steps_used[0],
         step_after_impact_s: run.steps_used[1],
         events,
@@ -405,10 +413,15 @@ pub fn text(d: &ImpactDoc) -> String {
     );
     let _ = writeln!(
         s,
-        "  run              ended at {} after {} s, {} steps ({} ms before the first impact, {} ms after)",
+        "  run              ended at {} after {} s, {} steps ({}{} ms before the first impact, {} ms after)",
         d.end,
         f(d.end_time_s, 3),
         d.steps,
+        if d.step_control == "fixed" {
+            "fixed: "
+        } else {
+            "chosen by the step control, the shortest "
+        },
         f(1000.0 * d.step_before_impact_s, 3),
         f(1000.0 * d.step_after_impact_s, 3)
     );

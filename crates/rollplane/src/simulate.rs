@@ -377,8 +377,11 @@ pub struct RollPlaneRun {
     /// (`ω h > 0.5`, ω from the normal stiffness on the body's effective mass
     /// at the point): a sign to use smaller steps.
     pub stiff_contact_steps: usize,
-    /// Steps used before and after the first impact, s.
+    /// Steps used before and after the first impact, s (the shortest under
+    /// the adaptive step control).
     pub steps_used: [f64; 2],
+    /// The step control the run used.
+    pub step_control: StepControl,
 }
 
 /// State of one contact point between steps.
@@ -1747,6 +1750,7 @@ fn finish(run: &Run, audit: &EnergyAudit, s: &Stepper, mut course: Course, end: 
         stiff_friction_steps: run.diagnostics[2],
         stiff_contact_steps: run.diagnostics[3],
         steps_used: [run.settings.step_before_impact, run.settings.step_after_impact],
+        step_control: run.settings.step_control,
     }
 }
 
