@@ -982,6 +982,15 @@ impl Svg {
         ));
     }
 
+    /// Text with a white halo, legible where it crosses a drawn shape (a
+    /// label beside a marker on a picture).
+    pub fn halo_text(&mut self, x: f64, y: f64, text: &str, anchor: &str, size: f64, weight: &str) {
+        self.raw(&format!(
+            "<text x=\"{x:.2}\" y=\"{y:.2}\" font-size=\"{size}\" font-weight=\"{weight}\" text-anchor=\"{anchor}\" font-family=\"sans-serif\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"4\" stroke-linejoin=\"round\">{}</text>",
+            escape(text)
+        ));
+    }
+
     /// The finished document.
     pub fn finish(self) -> String {
         format!(

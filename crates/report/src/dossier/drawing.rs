@@ -36,7 +36,7 @@ fn cog_symbol(svg: &mut Svg, (x, y): (f64, f64), label: &str, right: bool) {
         y + r
     ));
     let (tx, anchor) = if right { (x + 12.0, "start") } else { (x - 12.0, "end") };
-    svg.text(tx, y - 8.0, label, anchor, 12.0, "bold");
+    svg.halo_text(tx, y - 8.0, label, anchor, 12.0, "bold");
 }
 
 fn dashed_rect(svg: &mut Svg, a: (f64, f64), b: (f64, f64)) {
@@ -196,8 +196,8 @@ fn draw_tracks(svg: &mut Svg, rsvg: &mut Svg, side: &Frame, rear: &Frame, ground
     dimension(rsvg, a.0, b.0, ground + 16.0, &format!("gauge {}", m(tr.gauge)), false);
 }
 
-/// Side view (from the left, forward to the right) and rear view (from
-/// behind), each its own SVG, at one scale, with the CoG, the main dimensions
+/// Side view (from the right, so forward is to the right: x forward, y to
+/// the left) and rear view (from behind, the tractor's left on the left), each its own SVG, at one scale, with the CoG, the main dimensions
 /// and a 1 m scale bar.
 pub(crate) fn views(t: &Tractor) -> (String, String) {
     let e = &t.envelope;
@@ -223,7 +223,7 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
         s,
         dir: -1.0,
     };
-    svg.text(PAD, 20.0, "side view (from the left), to scale", "start", 13.0, "bold");
+    svg.text(PAD, 20.0, "side view (from the right), to scale", "start", 13.0, "bold");
     rsvg.text(
         rear_cx,
         20.0,
