@@ -41,6 +41,15 @@ import sys
 from compare_common import ROOT, example_files, main
 
 REL_TOL = 1e-9
+# The fine fixed step of the accuracy comparison's reference, ms.
+REFERENCE_STEP_MS = 0.25
+# How much further from the reference than the old build the new one may be,
+# as a fraction of the number's size or unit (`distance`: 1 nm, 1 nm/s, 1 ns,
+# 1e-9 g, 1e-9 of a static load, a margin's 1e-9).
+ACCURACY_SLACK = 1e-9
+# ... and as a fraction of the old build's own difference (a number neither
+# build converges, such as a wheel spinning at its grip: both 1e-3 away).
+UNCONVERGED_SLACK = 1e-6
 PRESETS = ["straight-acceleration", "braking", "step-steer", "j-turn", "steady-circle"]
 
 
@@ -54,10 +63,14 @@ def runs():
             yield f"{t.stem}.{s.stem}.5ms", [str(t), "--scenario", str(s), "--step-ms", "5"]
 
 
-def dump(binary, out):
+def dump(binary, out, step_ms=None):
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for name, args in runs():
+        if step_ms is not None:
+            if "--step-ms" in args:
+                continue
+            args = [*args, "--step-ms", str(step_ms)]
         series = out / name
         r = subprocess.run(
             [binary, "handling", *args, "--format", "json", "--out", str(series)],
@@ -222,5 +235,121 @@ def diff(before, after):
     sys.exit(1 if failed else 0)
 
 
+# Step diagnostics, not results: left out of the accuracy comparison.
+DIAGNOSTICS = {
+    "step_s",
+    "steps",
+    "rejected_steps",
+    "shortened_steps",
+    "approximate_load_evaluations",
+    "max_load_residual_fraction",
+    "step_control",
+    "largest_step_s",
+}
+
+
+def leaves(doc, where=""):
+    """Every leaf of a document by path, with the unit its differences are measured in:
+    a margin absolutely, a wheel load against its static load, an acceleration against g,
+    else against its own size or one unit (m, m/s, s, degree), whichever is larger."""
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            if k in DIAGNOSTICS:
+                continue
+            at = f"{where}.{k}"
+            if isinstance(v, (dict, list)):
+                yield from leaves(v, at)
+            elif "margin" in k:
+                yield at, v, 1.0
+            elif k.endswith("_load_n") and "static_load_n" in doc:
+                yield at, v, abs(doc["static_load_n"])
+            elif k.endswith("_m_s2"):
+                yield at, v, 9.80665
+            else:
+                yield at, v, None
+    elif isinstance(doc, list):
+        yield f"{where}.len", len(doc), "count"
+        for i, v in enumerate(doc):
+            yield from leaves(v, f"{where}[{i}]")
+    else:
+        yield where, doc, None
+
+
+def distance(ref, x, unit):
+    """The difference of a leaf from the reference's, as a fraction of the larger of the
+    reference's size and the leaf's unit; 0 or inf for strings, counts and nulls."""
+    if unit == "count" or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (ref, x)):
+        return 0.0 if ref == x else float("inf")
+    return abs(ref - x) / max(abs(ref), unit if unit is not None else 1.0)
+
+
+def accuracy(ref_dir, old_dir, new_dir):
+    """Every summary number of OLD and NEW against REF (finer steps): NEW must be at
+    least as close as OLD, up to ACCURACY_SLACK of the number's size or unit (`distance`)."""
+    ref_dir, old_dir, new_dir = map(pathlib.Path, (ref_dir, old_dir, new_dir))
+    failed = False
+    worst = {"old": (0.0, None), "new": (0.0, None)}
+    worst_series = {"old": (0.0, None), "new": (0.0, None)}
+    count = ties = 0
+    for r in sorted(ref_dir.glob("*.json")):
+        if r.name == "braking_fit.json":
+            continue
+        count += 1
+        docs = [json.loads((d / r.name).read_text()) for d in (ref_dir, old_dir, new_dir)]
+        flat = [dict((k, (v, sc)) for k, v, sc in leaves(d)) for d in docs]
+        run_worst = {"old": 0.0, "new": 0.0}
+        for key, (v_ref, sc) in flat[0].items():
+            if key not in flat[1] or key not in flat[2]:
+                print(f"{r.stem}: {key} missing in old or new")
+                failed = True
+                continue
+            leaf = key.rsplit(".", 1)[-1]
+            if leaf in EXTREMES:
+                value_key = key[: -len(leaf)] + EXTREMES[leaf]
+                v, w = flat[0][value_key][0], flat[2][value_key][0]
+                if abs(v - w) <= REL_TOL * max(abs(v), abs(w), 1.0):
+                    ties += flat[2][key][0] != v_ref
+                    continue
+            d_old = distance(v_ref, flat[1][key][0], sc)
+            d_new = distance(v_ref, flat[2][key][0], sc)
+            for name, d, x in (("old", d_old, flat[1][key][0]), ("new", d_new, flat[2][key][0])):
+                run_worst[name] = max(run_worst[name], d)
+                if d > worst[name][0]:
+                    worst[name] = (d, f"{r.stem}{key} ({v_ref!r} -> {x!r})")
+            if d_new > d_old * (1.0 + UNCONVERGED_SLACK) + ACCURACY_SLACK:
+                print(f"further: {r.stem}{key}: reference {v_ref!r}, old {flat[1][key][0]!r} ({d_old:.2e}), new {flat[2][key][0]!r} ({d_new:.2e})")
+                failed = True
+        series = {}
+        c = ref_dir / f"{r.stem}.csv"
+        if c.exists():
+            for name, d in (("old", old_dir), ("new", new_dir)):
+                w = {"relative": (0.0, None, None, None), "series": (0.0, None, None, None), "structure": [], "ties": [], "lifting": 0}
+                walk_csv(c, d / f"{r.stem}.csv", r.stem, w)
+                # Rows differ where an event moves an output time across a grid point.
+                series[name] = w["series"][0] if not w["structure"] else float("nan")
+                if series[name] > worst_series[name][0]:
+                    worst_series[name] = (series[name], w["series"][1])
+            if series["new"] != series["new"] and series["old"] == series["old"]:
+                print(f"further: {r.stem} time series: rows differ from the reference's (the old build's do not)")
+                failed = True
+            elif series["new"] > series["old"] * (1.0 + UNCONVERGED_SLACK) + ACCURACY_SLACK:
+                print(f"further: {r.stem} time series: old {series['old']:.2e}, new {series['new']:.2e}")
+                failed = True
+        line = f"{r.stem:60} document old {run_worst['old']:.2e} new {run_worst['new']:.2e}"
+        if series:
+            line += f"  series old {series['old']:.2e} new {series['new']:.2e}"
+        print(line)
+    print(f"{count} runs; {ties} times of an extreme on a plateau not compared")
+    for name in ("old", "new"):
+        print(f"largest {name} difference from the reference: document {worst[name][0]:.3e} at {worst[name][1]}")
+        print(f"largest {name} difference from the reference: series {worst_series[name][0]:.3e} at {worst_series[name][1]}")
+    sys.exit(1 if failed else 0)
+
+
 if __name__ == "__main__":
-    main(__doc__, dump, diff)
+    if len(sys.argv) == 4 and sys.argv[1] == "reference":
+        dump(sys.argv[2], sys.argv[3], REFERENCE_STEP_MS)
+    elif len(sys.argv) == 5 and sys.argv[1] == "accuracy":
+        accuracy(*sys.argv[2:])
+    else:
+        main(__doc__, dump, diff)

@@ -16,7 +16,7 @@ use overturn_model::{OverturnLimit, Tractor};
 
 use super::lateral::LateralForceModel;
 use super::model::Vehicle;
-use super::scenario::{Axles, Braking, Differential, DriveInput, Driveline, Scenario, Steering};
+use super::scenario::{Axles, Braking, Differential, DriveInput, Driveline, Scenario, Steering, StepControl};
 use super::simulate::simulate;
 use super::table::PiecewiseLinear;
 use super::terramechanics::TractionSoil;
@@ -217,6 +217,7 @@ fn braking_scenario(s: &BrakingSurface, mu: f64, u0: f64, t_expected: f64, tract
         duration: (3.0 * t_expected + 1.0).min(600.0),
         initial_speed: u0,
         step: 1e-3,
+        step_control: StepControl::adaptive(),
         output_interval: 0.05,
         gravity: g,
         soil,

@@ -11,6 +11,7 @@
 //! duration_s = 5.0
 //! initial_speed_m_s = 6.0
 //! # step_s = 0.001             # RK4 step, default 0.001
+//! # step_control = "adaptive"  # adaptive | fixed (steps of step_s throughout); default adaptive
 //! # output_interval_s = 0.01   # time-series spacing, default 0.01
 //!
 //! [soil]
@@ -33,8 +34,8 @@ use serde::Deserialize;
 use crate::braking_fit::{BrakingSurface, BrakingTests, BRAKING_TESTS_SCHEMA};
 use crate::lateral::LateralForceModel;
 use crate::scenario::{
-    Axles, Braking, Differential, DriveInput, Driveline, Scenario, Steering, DEFAULT_OUTPUT_INTERVAL, DEFAULT_STEP,
-    HANDLING_SCENARIO_SCHEMA,
+    Axles, Braking, Differential, DriveInput, Driveline, Scenario, Steering, StepControl, DEFAULT_OUTPUT_INTERVAL,
+    DEFAULT_STEP, HANDLING_SCENARIO_SCHEMA,
 };
 use crate::table::PiecewiseLinear;
 use crate::terramechanics::TractionSoil;
@@ -53,8 +54,10 @@ struct ScenarioFile {
     /// Forward speed at the start, m/s. Default 0.
     #[serde(default)]
     initial_speed_m_s: f64,
-    /// Nominal RK4 step, s. Default 0.001 (shortened where the tyre dynamics need it).
+    /// RK4 step, s: the fixed step, or the grid of the adaptive steps (1e-5 to 0.005). Default 0.001 (shortened where the tyre dynamics need it).
     step_s: Option<f64>,
+    /// `adaptive`: steps of whole multiples of `step_s`, up to 5 ms, where the local error estimate allows, events and extremes found on the `step_s` grid (docs/methods.md §9); `fixed`: steps of `step_s` throughout. Default adaptive.
+    step_control: Option<String>,
     /// Interval of the recorded time series, s. Default 0.01.
     output_interval_s: Option<f64>,
     /// Gravity, m/s². Default 9.80665 (0.1 to 30).
@@ -273,12 +276,21 @@ impl Scenario {
                 }
             },
         };
+        let step_control = match f.step_control.as_deref() {
+            None | Some("adaptive") => StepControl::adaptive(),
+            Some("fixed") => StepControl::Fixed,
+            Some(other) => {
+                c.push("step_control", format!("{other:?}"), "must be one of adaptive, fixed");
+                StepControl::adaptive()
+            }
+        };
         c.checkpoint()?;
         let s = Scenario {
             name: f.name.clone(),
             duration: f.duration_s,
             initial_speed: f.initial_speed_m_s,
             step: f.step_s.unwrap_or(DEFAULT_STEP),
+            step_control,
             output_interval: f.output_interval_s.unwrap_or(DEFAULT_OUTPUT_INTERVAL),
             gravity: f.gravity_m_s2.unwrap_or(STANDARD_GRAVITY),
             soil,
@@ -494,6 +506,25 @@ slip = [[0.0, 0.1]]
             Steering::Ackermann(a) => assert!((a.value(1.0) - 10f64.to_radians()).abs() < 1e-15),
             _ => panic!("ackermann expected"),
         }
+    }
+
+    #[test]
+    fn the_step_control_is_adaptive_unless_fixed_is_asked() {
+        let s = Scenario::from_toml_str(FILE, "t.toml").unwrap();
+        assert_eq!(s.step_control, StepControl::adaptive());
+        let fixed = FILE.replace(
+            "initial_speed_m_s = 4.0",
+            "initial_speed_m_s = 4.0\nstep_control = \"fixed\"",
+        );
+        let s = Scenario::from_toml_str(&fixed, "t.toml").unwrap();
+        assert_eq!(s.step_control, StepControl::Fixed);
+        let e = Scenario::from_toml_str(&fixed.replace("\"fixed\"", "\"rk45\""), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("step_control") && e.contains("rk45") && e.contains("adaptive, fixed"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -76,8 +76,8 @@ pub use lateral::{LateralForceModel, DEFAULT_CORNERING_STIFFNESS};
 pub use model::{steady_turn_loads, TyreForces, LOAD_FALLBACK_TOLERANCE, LOW_SPEED_REGULARISATION};
 pub use overturn_model::{OverturnLimit, TiltVector, TipOverCriterion};
 pub use scenario::{
-    Axles, Braking, Differential, DriveInput, Driveline, Preset, PresetOptions, Scenario, Steering,
-    DEFAULT_OUTPUT_INTERVAL, DEFAULT_STEP, HANDLING_SCENARIO_SCHEMA, MAX_STEP,
+    Axles, Braking, Differential, DriveInput, Driveline, Preset, PresetOptions, Scenario, Steering, StepControl,
+    DEFAULT_OUTPUT_INTERVAL, DEFAULT_STEP, DEFAULT_STEP_TOLERANCE, HANDLING_SCENARIO_SCHEMA, MAX_STEP,
 };
 pub use simulate::{
     simulate, simulate_with_criterion, BrakingResult, HandlingEndReason, HandlingEvent, HandlingEventKind, HandlingRun,

@@ -12,7 +12,8 @@ use super::terramechanics::{TractionSoil, DEFAULT_FRICTION};
 /// The schema tag every handling scenario file must carry.
 pub const HANDLING_SCENARIO_SCHEMA: &str = "overturn.handling-scenario.v1";
 
-/// Default RK4 step, s (1 ms).
+/// Default RK4 step, s (1 ms): the fixed step, or the grid of the adaptive
+/// steps ([`StepControl`]).
 pub const DEFAULT_STEP: f64 = 1e-3;
 /// Default spacing of the output time series, s (10 ms).
 pub const DEFAULT_OUTPUT_INTERVAL: f64 = 1e-2;
@@ -21,6 +22,58 @@ pub const MAX_SAMPLES: f64 = 1e6;
 /// Largest accepted RK4 step, s: beyond it the explicit step is no longer
 /// stable for the lateral tyre dynamics at walking speed.
 pub const MAX_STEP: f64 = 5e-3;
+
+/// How the RK4 integration chooses its steps (`step_control` in a scenario
+/// file; docs/methods.md §9).
+///
+/// ```
+/// use overturn_planar::StepControl;
+/// assert_eq!(StepControl::adaptive().name(), "adaptive");
+/// assert_eq!(StepControl::Fixed.name(), "fixed");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepControl {
+    /// Steps of `step_s` throughout (shortened only where the tyre dynamics
+    /// are too stiff for them).
+    Fixed,
+    /// Steps of whole multiples of `step_s`, as long as the local error
+    /// estimate (the embedded third-order solution against RK4's, from the
+    /// slope at the step's end) stays within `tolerance` and at most
+    /// `largest_step`; a step that may hold an event, a new extreme at one of
+    /// its inner `step_s` points, or a numerical failure is taken again in
+    /// steps of `step_s`, so that events and extremes are found as with
+    /// [`StepControl::Fixed`].
+    Adaptive {
+        /// Local error allowed per step, relative to `1 + |y_i|` for each
+        /// state component (m/s, rad/s, m, rad).
+        tolerance: f64,
+        /// The longest step, s.
+        largest_step: f64,
+    },
+}
+
+impl StepControl {
+    /// The default adaptive control (docs/validation.md §9: its tolerance
+    /// chosen so that every example run stays as close to a 0.25 ms
+    /// reference as 1 ms fixed steps).
+    pub fn adaptive() -> Self {
+        StepControl::Adaptive {
+            tolerance: DEFAULT_STEP_TOLERANCE,
+            largest_step: MAX_STEP,
+        }
+    }
+
+    /// Snake-case name for outputs and files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StepControl::Fixed => "fixed",
+            StepControl::Adaptive { .. } => "adaptive",
+        }
+    }
+}
+
+/// The adaptive control's default tolerance ([`StepControl::adaptive`]).
+pub const DEFAULT_STEP_TOLERANCE: f64 = 1e-12;
 
 /// Which wheels a drive or brake acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -115,8 +168,11 @@ pub struct Scenario {
     pub duration: f64,
     /// Forward speed at t = 0, m/s (the tractor starts straight, v = r = 0).
     pub initial_speed: f64,
-    /// RK4 step, s. Default [`DEFAULT_STEP`].
+    /// RK4 step, s: the fixed step, or the grid of the adaptive steps.
+    /// Default [`DEFAULT_STEP`].
     pub step: f64,
+    /// How the steps are chosen. Default [`StepControl::adaptive`].
+    pub step_control: StepControl,
     /// Spacing of the output time series, s. Default [`DEFAULT_OUTPUT_INTERVAL`].
     pub output_interval: f64,
     /// Gravity, m/s². Default standard gravity.
@@ -157,6 +213,20 @@ impl Scenario {
         }
         if c.positive("step_s", self.step) && !(1e-5..=MAX_STEP).contains(&self.step) {
             c.push("step_s", self.step, format!("must lie between 1e-5 s and {MAX_STEP} s"));
+        }
+        if let StepControl::Adaptive {
+            tolerance,
+            largest_step,
+        } = self.step_control
+        {
+            c.positive("step_control.tolerance", tolerance);
+            if c.positive("step_control.largest_step_s", largest_step) && largest_step > MAX_STEP {
+                c.push(
+                    "step_control.largest_step_s",
+                    largest_step,
+                    format!("must be at most {MAX_STEP} s"),
+                );
+            }
         }
         if c.positive("output_interval_s", self.output_interval) {
             if self.output_interval < self.step {
@@ -300,6 +370,7 @@ impl Scenario {
             duration,
             initial_speed: u0,
             step: DEFAULT_STEP,
+            step_control: StepControl::adaptive(),
             output_interval: DEFAULT_OUTPUT_INTERVAL,
             gravity: STANDARD_GRAVITY,
             soil: TractionSoil::default_soil(),

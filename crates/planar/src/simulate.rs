@@ -1,6 +1,7 @@
 //! Time integration of a handling scenario: classical fourth-order
-//! Runge–Kutta with fixed steps, written here rather than taken from a
-//! library because the run must
+//! Runge–Kutta, with steps of its own length where the motion allows
+//! ([`StepControl::Adaptive`], the default) or fixed steps, written here
+//! rather than taken from a library because the run must
 //! - land exactly on every breakpoint of the input histories (a steer ramp's
 //!   corner, a brake step), so that each step sees smooth inputs and keeps
 //!   its fourth order;
@@ -8,13 +9,15 @@
 //!   rest, the resultant leaving the support) by re-stepping from the step's
 //!   start, and restart there, because the dynamics change form at each;
 //! - shorten a step where the tyre dynamics are too stiff for it (slow
-//!   speeds, stiff tyres), which a fixed-step library integrator would not.
+//!   speeds, stiff tyres), which a fixed-step library integrator would not;
+//! - read the extremes and the output samples on the grid of `step_s` under
+//!   either control (docs/methods.md §9).
 
 use nalgebra::Vector2;
 use overturn_model::{OverturnLimit, Side, TipOverCriterion, Tractor};
 
 use super::model::{Evaluation, InputValues, State, StepInputs, TyreForces, Vehicle};
-use super::scenario::{Scenario, Steering};
+use super::scenario::{Scenario, Steering, StepControl};
 use super::terramechanics::TractionSoil;
 use super::PlanarError;
 
@@ -293,10 +296,17 @@ pub struct HandlingRun {
     /// Labels of the four wheels, in the order of every per-wheel array
     /// (from [`Tractor::corners`]).
     pub wheel_labels: [String; 4],
-    /// Nominal RK4 step, s.
+    /// Nominal RK4 step, s (the fixed step, or the grid of the adaptive ones).
     pub step: f64,
+    /// How the steps were chosen.
+    pub step_control: StepControl,
     /// Number of steps taken.
     pub steps: usize,
+    /// Steps of the adaptive control computed and not used: their error
+    /// estimate was above the tolerance, or they were taken again in grid
+    /// steps (an event, a possible extreme or a failure inside). 0 with
+    /// fixed steps.
+    pub rejected_steps: usize,
     /// Steps shortened below the nominal one because the tyre dynamics were
     /// too stiff for it (`λ h` above [`STABLE_DECAY_STEP`]).
     pub shortened_steps: usize,
@@ -420,6 +430,8 @@ fn run(
         guess: veh.static_loads,
         scratch: Evaluation::empty(),
         stats: Stats::default(),
+        k4: [0.0; 7],
+        trace: [([0.0; 7], 0.0); 2],
     }
     .run()
 }
@@ -568,6 +580,23 @@ struct Integrator<'a> {
     /// The evaluation the RK4 stages are computed into.
     scratch: Evaluation,
     stats: Stats,
+    /// The last RK4 step's fourth slope (its error estimate).
+    k4: State,
+    /// The last RK4 step's second and third stage states with their lateral
+    /// accelerations (a look inside the step for the extremes).
+    trace: [(State, f64); 2],
+}
+
+/// The grid intervals of the step after one of `n` whose error estimate was
+/// `err` (of its tolerance): the usual `0.9 err^(−1/4)` (the estimate is of
+/// order `h⁴`), at most twice as long, within `1 … n_max`.
+fn grown(n: u64, err: f64, n_max: u64) -> u64 {
+    let factor = if err > 0.0 {
+        (0.9 * err.powf(-0.25)).min(2.0)
+    } else {
+        2.0
+    };
+    ((n as f64 * factor).floor() as u64).clamp(1, n_max)
 }
 
 /// The load solutions' record over a run.
@@ -696,20 +725,113 @@ impl Integrator<'_> {
             }
             o
         };
-        let Some(k2) = self.stage(t + 0.5 * h, &add(y, k1, 0.5 * h), p)? else {
+        let y2 = add(y, k1, 0.5 * h);
+        let Some(k2) = self.stage(t + 0.5 * h, &y2, p)? else {
             return Ok((*y, false));
         };
-        let Some(k3) = self.stage(t + 0.5 * h, &add(y, &k2, 0.5 * h), p)? else {
+        self.trace[0] = (y2, self.scratch.a_y);
+        let y3 = add(y, &k2, 0.5 * h);
+        let Some(k3) = self.stage(t + 0.5 * h, &y3, p)? else {
             return Ok((*y, false));
         };
+        self.trace[1] = (y3, self.scratch.a_y);
         let Some(k4) = self.stage(t + h, &add(y, &k3, h), p)? else {
             return Ok((*y, false));
         };
+        self.k4 = k4;
         let mut o = *y;
         for i in 0..7 {
             o[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         Ok((o, true))
+    }
+
+    /// The local error estimate of the last full RK4 step from `y0` to
+    /// `end` (length `h`), against `tolerance`: the embedded third-order
+    /// solution `y0 + h (k1 + 2 k2 + 2 k3 + k5)/6`, whose fifth slope is the
+    /// slope at the step's end (computed anyway as the next step's first),
+    /// differs from RK4's by `h (k4 − k5)/6`; its largest component relative
+    /// to `tolerance (1 + |y_i|)`. It is of order `h⁴`, RK4's own error of
+    /// order `h⁵`, so the estimate is conservative (docs/methods.md §9).
+    fn error_norm(&self, y0: &State, end: &StepEnd, h: f64, tolerance: f64) -> f64 {
+        let mut err = 0.0f64;
+        for i in 0..7 {
+            let estimate = h / 6.0 * (self.k4[i] - end.e.deriv[i]).abs();
+            err = err.max(estimate / (tolerance * (1.0 + y0[i].abs().max(end.y[i].abs()))));
+        }
+        err
+    }
+
+    /// Whether the last full step, from `(y0, e0)` to `end` over `n` grid
+    /// intervals (the inner grid points at the fractions `fraction(m)`,
+    /// `m = 1 … n − 1`), may hold at an inner grid point a value of a
+    /// tracked extreme (|a_y|, the margin, the speed, |r|, the sideslip)
+    /// beyond both its ends and the value recorded so far. Each quantity is
+    /// taken as the parabola through its values at the step's start, at the
+    /// third stage's midpoint state and at its end; the difference between
+    /// the second and third stages' midpoint values (local errors of order
+    /// `h²` and `h³`) is its uncertainty. Excesses below 1e-10
+    /// of the value are not looked for (a plateau: the value is the same to
+    /// that, only the grid point where it is reached may differ).
+    fn may_hold_extreme(
+        &self,
+        y0: &State,
+        e0: &Evaluation,
+        end: &StepEnd,
+        recorded: &Summary,
+        fraction: impl Fn(u64) -> f64,
+        n: u64,
+    ) -> bool {
+        let quantities = |y: &State, a_y: f64| -> [f64; 5] {
+            [
+                a_y.abs(),
+                -self.limit.margin(a_y),
+                y[0].hypot(y[1]),
+                y[2].abs(),
+                // As Summary::track: the sideslip only above 0.5 m/s.
+                if y[0] > 0.5 {
+                    y[1].atan2(y[0]).abs()
+                } else {
+                    f64::NEG_INFINITY
+                },
+            ]
+        };
+        let q0 = quantities(y0, e0.a_y);
+        let q1 = quantities(&end.y, end.e.a_y);
+        let q2 = quantities(&self.trace[0].0, self.trace[0].1);
+        let q3 = quantities(&self.trace[1].0, self.trace[1].1);
+        let record = [
+            recorded.max_lateral_acceleration,
+            -recorded.min_overturn_margin,
+            recorded.max_speed,
+            recorded.max_yaw_rate,
+            recorded.max_sideslip,
+        ];
+        // Sizes below which a quantity is zero for this purpose (m/s², 1, m/s, rad/s, rad).
+        const FLOOR: [f64; 5] = [1e-3, 1e-3, 1e-3, 1e-4, 1e-4];
+        for j in 0..5 {
+            let (a, b, mid2, mid) = (q0[j], q1[j], q2[j], q3[j]);
+            let finite = [a, b, mid2, mid].map(f64::is_finite);
+            if finite != [true; 4] {
+                if finite.contains(&true) {
+                    // The sideslip starts or stops being tracked inside.
+                    return true;
+                }
+                continue;
+            }
+            let top = a.max(b).max(record[j]);
+            let slack = (mid2 - mid).abs();
+            let ignore = 1e-10 * top.abs().max(FLOOR[j]);
+            let lin = -3.0 * a + 4.0 * mid - b;
+            let quad = 2.0 * (a + b) - 4.0 * mid;
+            for m in 1..n {
+                let s = fraction(m);
+                if a + s * (lin + s * quad) + slack > top + ignore {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// The event indicators of a state.
@@ -893,35 +1015,136 @@ impl Integrator<'_> {
         // does not drift by round-off and a breakpoint is never missed by 1e-16 s.
         let mut anchor = 0.0;
         let mut k_steps = 0u64;
+        // The adaptive control (docs/methods.md §9): its tolerance and its
+        // longest step in grid intervals; the next step it asks for; grid
+        // steps still to take before it may ask again; steps not used.
+        let control = match s.step_control {
+            StepControl::Fixed => None,
+            StepControl::Adaptive {
+                tolerance,
+                largest_step,
+            } => Some((
+                tolerance,
+                ((largest_step / h_nom) * (1.0 + 1e-9)).floor().max(1.0) as u64,
+            )),
+        };
+        let mut n_plan = 1u64;
+        let mut nominal_left = 0u64;
+        let mut rejected_steps = 0usize;
         while end == HandlingEndReason::Completed && t < t_end {
             let bp = s.next_breakpoint(t);
-            let mut t1 = anchor + (k_steps + 1) as f64 * h_nom;
-            let mut at_breakpoint = false;
-            if let Some(b) = bp {
-                if b <= t1 + 1e-9 * h_nom {
-                    t1 = b;
-                    at_breakpoint = true;
+            let rate = veh.decay_rate_bound(&y, &inp, &e);
+            // A step of several grid intervals: as many as the control asks
+            // for, the explicit step's stability allows, and no further than
+            // the next breakpoint, output time or end.
+            let mut long = None;
+            if let (Some((tolerance, n_max)), 0) = (control, nominal_left) {
+                let (mut n, mut t1) = (0u64, t);
+                for m in 1..=n_plan.min(n_max) {
+                    let tm = anchor + (k_steps + m) as f64 * h_nom;
+                    if rate * (tm - t) > STABLE_DECAY_STEP {
+                        break;
+                    }
+                    (n, t1) = (m, tm);
+                    if bp.is_some_and(|b| b <= tm + 1e-9 * h_nom)
+                        || t_end <= tm + 1e-9 * h_nom
+                        || tm >= next_output - 1e-9 * h_nom
+                    {
+                        break;
+                    }
+                }
+                if n >= 2 {
+                    let mut at_breakpoint = false;
+                    if let Some(b) = bp {
+                        if b <= t1 + 1e-9 * h_nom {
+                            t1 = b;
+                            at_breakpoint = true;
+                        }
+                    }
+                    if t_end <= t1 + 1e-9 * h_nom {
+                        at_breakpoint = at_breakpoint && (t_end - t1).abs() <= 1e-12;
+                        t1 = t_end;
+                    }
+                    long = Some((tolerance, n_max, n, t1, at_breakpoint));
                 }
             }
-            if t_end <= t1 + 1e-9 * h_nom {
-                at_breakpoint = at_breakpoint && (t_end - t1).abs() <= 1e-12;
-                t1 = t_end;
+            let (next, at_breakpoint, advance);
+            if let Some((tolerance, n_max, n, t1, at_bp)) = long {
+                let f0 = self.flags(&y, &e);
+                let guess = self.guess;
+                let h = t1 - t;
+                let accepted = match self.try_step(t, &y, h, 1.0, &p, &e.deriv) {
+                    Trial::Reached(end, f) if !f0.eventful(&f) => {
+                        let err = self.error_norm(&y, &end, h, tolerance);
+                        if err > 1.0 {
+                            n_plan = ((n as f64 * 0.9 * err.powf(-0.25)).floor() as u64).clamp(1, n - 1);
+                            None
+                        } else if self.may_hold_extreme(
+                            &y,
+                            &e,
+                            &end,
+                            &log.summary,
+                            |m| (anchor + (k_steps + m) as f64 * h_nom - t) / h,
+                            n,
+                        ) {
+                            nominal_left = n;
+                            None
+                        } else {
+                            n_plan = grown(n, err, n_max);
+                            Some(end)
+                        }
+                    }
+                    // An event, a tip-over or a failure inside: the grid
+                    // steps find it as the fixed steps do.
+                    _ => {
+                        nominal_left = n;
+                        None
+                    }
+                };
+                let Some(end) = accepted else {
+                    rejected_steps += 1;
+                    self.guess = guess;
+                    continue;
+                };
+                (next, at_breakpoint, advance) = (end, at_bp, n);
+            } else {
+                let mut t1 = anchor + (k_steps + 1) as f64 * h_nom;
+                let mut at_bp = false;
+                if let Some(b) = bp {
+                    if b <= t1 + 1e-9 * h_nom {
+                        t1 = b;
+                        at_bp = true;
+                    }
+                }
+                if t_end <= t1 + 1e-9 * h_nom {
+                    at_bp = at_bp && (t_end - t1).abs() <= 1e-12;
+                    t1 = t_end;
+                }
+                // Stiff tyre dynamics (slow, stiff tyres): take the step in parts
+                // short enough for the explicit step to stay stable; the nominal
+                // grid resumes once the part reaches it.
+                let parts = (rate * (t1 - t) / STABLE_DECAY_STEP).ceil();
+                let shortened = parts > 1.0;
+                if shortened {
+                    t1 = t + (t1 - t) / parts.min(1e6);
+                    at_bp = false;
+                    shortened_steps += 1;
+                }
+                let f0 = self.flags(&y, &e);
+                let step_end = self.step(t, &y, &e, &inp, &f0, t1, &p)?;
+                let reached = step_end.t >= t1;
+                if let Some((tolerance, n_max)) = control {
+                    if !shortened && reached && step_end.events.is_empty() {
+                        let err = self.error_norm(&y, &step_end, t1 - t, tolerance);
+                        n_plan = grown(1, err, n_max);
+                    }
+                }
+                advance = u64::from(!shortened && reached);
+                nominal_left = nominal_left.saturating_sub(advance);
+                at_breakpoint = at_bp && reached;
+                next = step_end;
             }
-            // Stiff tyre dynamics (slow, stiff tyres): take the step in parts
-            // short enough for the explicit step to stay stable; the nominal
-            // grid resumes once the part reaches it.
-            let parts = (veh.decay_rate_bound(&y, &inp, &e) * (t1 - t) / STABLE_DECAY_STEP).ceil();
-            let shortened = parts > 1.0;
-            if shortened {
-                t1 = t + (t1 - t) / parts.min(1e6);
-                at_breakpoint = false;
-                shortened_steps += 1;
-            }
-            let f0 = self.flags(&y, &e);
-            let next = self.step(t, &y, &e, &inp, &f0, t1, &p)?;
             let event_here = !next.events.is_empty();
-            let reached = next.t >= t1;
-            at_breakpoint = at_breakpoint && reached;
             steps += 1;
             if steps as f64 > MAX_STEPS {
                 return Err(PlanarError::Numerical {
@@ -932,12 +1155,16 @@ impl Integrator<'_> {
                     ),
                 });
             }
-            if !shortened && reached {
-                k_steps += 1;
-            }
+            k_steps += advance;
             if at_breakpoint || event_here {
                 anchor = next.t;
                 k_steps = 0;
+            }
+            if event_here {
+                // The dynamics change form at an event: the control starts
+                // again from one grid step.
+                n_plan = 1;
+                nominal_left = 0;
             }
             t = next.t;
             y = next.y;
@@ -1019,7 +1246,9 @@ impl Integrator<'_> {
             },
             wheel_labels: veh.layout.labels.clone(),
             step: h_nom,
+            step_control: s.step_control,
             steps,
+            rejected_steps,
             shortened_steps,
             max_load_iterations: self.stats.max_iterations,
             evaluations: self.stats.evaluations,

@@ -1,6 +1,6 @@
 //! Fourth-order convergence of the RK4 integration of the full model, by step halving.
 
-use overturn_planar::{simulate, OverturnLimit, Preset, PresetOptions, Scenario};
+use overturn_planar::{simulate, OverturnLimit, Preset, PresetOptions, Scenario, StepControl};
 
 #[test]
 fn rk4_converges_at_fourth_order() {
@@ -22,6 +22,7 @@ fn rk4_converges_at_fourth_order() {
     let end_state = |h: f64| {
         let mut s = base.clone();
         s.step = h;
+        s.step_control = StepControl::Fixed;
         s.output_interval = h;
         let run = simulate(&t, &s, &limit).unwrap();
         let e = run.samples.last().unwrap();

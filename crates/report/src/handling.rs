@@ -74,10 +74,17 @@ pub struct HandlingDoc {
     pub end: String,
     /// Time the run ended, s.
     pub end_time_s: f64,
-    /// RK4 step, s.
+    /// RK4 step, s: the fixed step, or the grid of the adaptive steps.
     pub step_s: f64,
+    /// `adaptive` (steps of whole multiples of `step_s` where the local
+    /// error estimate allows, docs/methods.md §9) or `fixed`.
+    pub step_control: String,
     /// Steps taken.
     pub steps: usize,
+    /// Adaptive steps computed and not used (error estimate above the
+    /// tolerance, or taken again in steps of `step_s` around an event, a
+    /// possible extreme or a numerical failure); 0 with fixed steps.
+    pub rejected_steps: usize,
     /// Steps shortened below `step_s` for the stability of the explicit step
     /// (stiff tyre dynamics at low speed).
     pub shortened_steps: usize,
@@ -196,7 +203,9 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
         end: run.end.name().into(),
         end_time_s: run.end_time,
         step_s: run.step,
+        step_control: run.step_control.name().into(),
         steps: run.steps,
+        rejected_steps: run.rejected_steps,
         shortened_steps: run.shortened_steps,
         approximate_load_evaluations: run.approximate_load_evaluations,
         max_load_residual_fraction: run.max_load_residual,
@@ -279,11 +288,18 @@ pub fn text(d: &HandlingDoc) -> String {
         "tip_over" => "tip-over begins (the planar model ends here)",
         _ => "end of the manoeuvre",
     };
+    let steps = match d.step_control.as_str() {
+        "fixed" => format!("{} steps of {} ms", d.steps, f(1e3 * d.step_s, 3)),
+        _ => format!(
+            "{} adaptive steps on a {} ms grid ({} rejected)",
+            d.steps,
+            f(1e3 * d.step_s, 3),
+            d.rejected_steps
+        ),
+    };
     s += &format!(
-        "  run                    {} s, {} steps of {} ms; ended: {end}\n",
-        f(d.end_time_s, 3),
-        d.steps,
-        f(1e3 * d.step_s, 3)
+        "  run                    {} s, {steps}; ended: {end}\n",
+        f(d.end_time_s, 3)
     );
     if d.shortened_steps > 0 {
         s += &format!(
