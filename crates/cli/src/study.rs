@@ -44,7 +44,7 @@ pub struct Args {
     /// Study directory. Default: the study file's name without `.toml`, in the current directory.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Worker threads. Default: one per core.
+    /// Worker threads, 1 to 1024. Default: one per core.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Run only the cases with index mod N = I (round robin); join the shards with `overturn study merge`.
