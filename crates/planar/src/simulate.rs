@@ -432,6 +432,8 @@ fn run(
         stats: Stats::default(),
         k4: [0.0; 7],
         trace: [([0.0; 7], 0.0); 2],
+        start_loads: veh.static_loads,
+        load_rate: None,
     }
     .run()
 }
@@ -585,6 +587,10 @@ struct Integrator<'a> {
     /// The last RK4 step's second and third stage states with their lateral
     /// accelerations (a look inside the step for the extremes).
     trace: [(State, f64); 2],
+    /// The loads at the start of the current step.
+    start_loads: [f64; 4],
+    /// The loads' rate of change over the last step (adaptive steps only).
+    load_rate: Option<[f64; 4]>,
 }
 
 /// The grid intervals of the step after one of `n` whose error estimate was
@@ -725,6 +731,16 @@ impl Integrator<'_> {
             }
             o
         };
+        // With a load rate (adaptive steps), the stages half a step on start
+        // from the loads extrapolated to their time: the load solve needs
+        // fewer Newton steps than from the loads half a step before.
+        let start_loads = self.start_loads;
+        let ahead = |from: &[f64; 4], rate: &[f64; 4]| -> [f64; 4] {
+            std::array::from_fn(|i| (from[i] + 0.5 * h * rate[i]).max(0.0))
+        };
+        if let Some(rate) = &self.load_rate {
+            self.guess = ahead(&start_loads, rate);
+        }
         let y2 = add(y, k1, 0.5 * h);
         let Some(k2) = self.stage(t + 0.5 * h, &y2, p)? else {
             return Ok((*y, false));
@@ -735,6 +751,9 @@ impl Integrator<'_> {
             return Ok((*y, false));
         };
         self.trace[1] = (y3, self.scratch.a_y);
+        if let Some(rate) = &self.load_rate {
+            self.guess = ahead(&self.guess, rate);
+        }
         let Some(k4) = self.stage(t + h, &add(y, &k3, h), p)? else {
             return Ok((*y, false));
         };
@@ -1071,6 +1090,7 @@ impl Integrator<'_> {
             let (next, at_breakpoint, advance);
             if let Some((tolerance, n_max, n, t1, at_bp)) = long {
                 let f0 = self.flags(&y, &e);
+                self.start_loads = e.loads.active;
                 let guess = self.guess;
                 let h = t1 - t;
                 let accepted = match self.try_step(t, &y, h, 1.0, &p, &e.deriv) {
@@ -1131,6 +1151,7 @@ impl Integrator<'_> {
                     shortened_steps += 1;
                 }
                 let f0 = self.flags(&y, &e);
+                self.start_loads = e.loads.active;
                 let step_end = self.step(t, &y, &e, &inp, &f0, t1, &p)?;
                 let reached = step_end.t >= t1;
                 if let Some((tolerance, n_max)) = control {
@@ -1165,6 +1186,12 @@ impl Integrator<'_> {
                 // again from one grid step.
                 n_plan = 1;
                 nominal_left = 0;
+            }
+            if control.is_some() {
+                // The loads' rate over the step, for the next step's first guesses
+                // (none across an event or an input's breakpoint).
+                self.load_rate = (!event_here && !at_breakpoint && next.t > t)
+                    .then(|| std::array::from_fn(|i| (next.e.loads.active[i] - e.loads.active[i]) / (next.t - t)));
             }
             t = next.t;
             y = next.y;
