@@ -3,6 +3,8 @@
 
     scripts/compare_handling.py dump OVERTURN_BINARY DIR   # write DIR/<tractor>.<scenario>.{json,csv}
     scripts/compare_handling.py diff DIR_BEFORE DIR_AFTER  # largest differences
+    scripts/compare_handling.py reference OVERTURN_BINARY DIR      # the runs at 0.25 ms steps
+    scripts/compare_handling.py accuracy DIR_REF DIR_OLD DIR_NEW   # NEW at least as close to REF as OLD
 
 `dump` runs every example tractor and configuration (examples/*.toml with a
 tractor or configuration schema) with every preset and every example
@@ -30,6 +32,14 @@ its grip: the slip's rate with the traction grows as 1/(0.75 − T/N), so a
 traction the same to 1e-12 leaves the slip free by up to its size); the
 slips that differ there are counted. It prints the largest
 difference of each run and fails above 1e-9 (docs/validation.md §9, Speed).
+
+`reference` dumps every run without a `--step-ms` of its own at
+`--step-ms 0.25`; `accuracy` compares every number of the documents (the step
+counts left out) and the time series of two dumps with such a reference, and
+fails where the new one is further from it than the old by more than 1e-9 of
+the number's size or unit (`distance`) and a millionth of the old's own
+difference, or where the new one's events, ends or messages differ from the
+reference's and the old one's do not (docs/validation.md §9, Step control).
 """
 
 import csv

@@ -1,7 +1,7 @@
 //! Wall time of the planar handling model per simulated second.
 //!
-//! Each benchmark runs one whole manoeuvre (1 ms RK4 steps, time series at
-//! 10 ms); the throughput is given in simulated milliseconds, so criterion's
+//! Each benchmark runs one whole manoeuvre (the default adaptive RK4 steps on
+//! the 1 ms grid, docs/methods.md §9; time series at 10 ms); the throughput is given in simulated milliseconds, so criterion's
 //! `Melem/s` reads as "simulated seconds per wall millisecond" and the time per
 //! iteration divided by the manoeuvre's duration is the wall time per simulated second.
 //!
