@@ -450,6 +450,78 @@ pub const MAX_STEPS: f64 = 1e7;
 /// Event location: the bracket of an event in time, s.
 const EVENT_RESOLUTION: f64 = 1e-10;
 
+/// The steps a run took, rejected (adaptive steps taken again on the grid)
+/// and shortened (for tyre dynamics too stiff for the grid step).
+#[derive(Debug, Default, Clone, Copy)]
+struct StepCounts {
+    taken: usize,
+    rejected: usize,
+    shortened: usize,
+}
+
+/// Where the next step may end: the grid of `step_s` counted from its last
+/// anchor (a breakpoint or an event), and the times no step crosses.
+#[derive(Debug, Clone, Copy)]
+struct StepBounds {
+    anchor: f64,
+    k_steps: u64,
+    h: f64,
+    breakpoint: Option<f64>,
+    end: f64,
+    next_output: f64,
+}
+
+impl StepBounds {
+    /// The grid point `m` intervals on.
+    fn grid(&self, m: u64) -> f64 {
+        self.anchor + (self.k_steps + m) as f64 * self.h
+    }
+
+    /// The end of a step of `m` grid intervals, moved onto the next
+    /// breakpoint or the run's end where it reaches them, and whether it
+    /// ends on a breakpoint.
+    fn end_of(&self, m: u64) -> (f64, bool) {
+        let mut t1 = self.grid(m);
+        let mut at_breakpoint = false;
+        if let Some(b) = self.breakpoint {
+            if b <= t1 + 1e-9 * self.h {
+                t1 = b;
+                at_breakpoint = true;
+            }
+        }
+        if self.end <= t1 + 1e-9 * self.h {
+            at_breakpoint = at_breakpoint && (self.end - t1).abs() <= 1e-12;
+            t1 = self.end;
+        }
+        (t1, at_breakpoint)
+    }
+
+    /// A step of several grid intervals from `t`: at most `most`, as many as
+    /// the explicit step's stability allows at the decay rate bound `rate`,
+    /// and no further than the next breakpoint, output time or end. Its
+    /// intervals, end and whether it ends on a breakpoint; `None` under two.
+    fn long_step(&self, t: f64, rate: f64, most: u64) -> Option<(u64, f64, bool)> {
+        let mut n = 0u64;
+        for m in 1..=most {
+            let tm = self.grid(m);
+            if rate * (tm - t) > STABLE_DECAY_STEP {
+                break;
+            }
+            n = m;
+            if self.breakpoint.is_some_and(|b| b <= tm + 1e-9 * self.h)
+                || self.end <= tm + 1e-9 * self.h
+                || tm >= self.next_output - 1e-9 * self.h
+            {
+                break;
+            }
+        }
+        (n >= 2).then(|| {
+            let (t1, at_breakpoint) = self.end_of(n);
+            (n, t1, at_breakpoint)
+        })
+    }
+}
+
 /// The run's events and summary as they accumulate.
 struct Journal {
     events: Vec<HandlingEvent>,
@@ -532,6 +604,17 @@ impl Journal {
     }
 
     /// Records the events of one instant; the first that ends the run ends it.
+    /// Braking starts at `t`: its result opened, its event recorded.
+    fn start_braking(&mut self, t: f64, y: &State, e: &Evaluation) {
+        self.summary.braking = Some(BrakingResult {
+            start: t,
+            speed_at_start: y[0],
+            distance: None,
+            time: None,
+        });
+        self.record(HandlingEventKind::BrakingStart, t, y, e);
+    }
+
     fn record_all(
         &mut self,
         end: &mut HandlingEndReason,
@@ -1010,21 +1093,14 @@ impl Integrator<'_> {
         let braking_start = s.braking_start();
         let mut braking_start_distance = 0.0;
         let mut end = HandlingEndReason::Completed;
-        let mut steps = 0usize;
-        let mut shortened_steps = 0usize;
+        let mut counts = StepCounts::default();
         let mut next_output = s.output_interval;
 
         log.summary.track(t, &y, &e, self.limit);
 
         // Braking from t = 0.
         if braking_start == Some(0.0) {
-            log.summary.braking = Some(BrakingResult {
-                start: 0.0,
-                speed_at_start: y[0],
-                distance: None,
-                time: None,
-            });
-            log.record(HandlingEventKind::BrakingStart, t, &y, &e);
+            log.start_braking(t, &y, &e);
         }
         if let Some(cause) = self.flags(&y, &e).tip {
             log.record_all(&mut end, &[HandlingEventKind::TipOver { cause }], t, &y, &e);
@@ -1049,44 +1125,22 @@ impl Integrator<'_> {
         };
         let mut n_plan = 1u64;
         let mut nominal_left = 0u64;
-        let mut rejected_steps = 0usize;
         while end == HandlingEndReason::Completed && t < t_end {
-            let bp = s.next_breakpoint(t);
+            let bounds = StepBounds {
+                anchor,
+                k_steps,
+                h: h_nom,
+                breakpoint: s.next_breakpoint(t),
+                end: t_end,
+                next_output,
+            };
             let rate = veh.decay_rate_bound(&y, &inp, &e);
-            // A step of several grid intervals: as many as the control asks
-            // for, the explicit step's stability allows, and no further than
-            // the next breakpoint, output time or end.
-            let mut long = None;
-            if let (Some((tolerance, n_max)), 0) = (control, nominal_left) {
-                let (mut n, mut t1) = (0u64, t);
-                for m in 1..=n_plan.min(n_max) {
-                    let tm = anchor + (k_steps + m) as f64 * h_nom;
-                    if rate * (tm - t) > STABLE_DECAY_STEP {
-                        break;
-                    }
-                    (n, t1) = (m, tm);
-                    if bp.is_some_and(|b| b <= tm + 1e-9 * h_nom)
-                        || t_end <= tm + 1e-9 * h_nom
-                        || tm >= next_output - 1e-9 * h_nom
-                    {
-                        break;
-                    }
-                }
-                if n >= 2 {
-                    let mut at_breakpoint = false;
-                    if let Some(b) = bp {
-                        if b <= t1 + 1e-9 * h_nom {
-                            t1 = b;
-                            at_breakpoint = true;
-                        }
-                    }
-                    if t_end <= t1 + 1e-9 * h_nom {
-                        at_breakpoint = at_breakpoint && (t_end - t1).abs() <= 1e-12;
-                        t1 = t_end;
-                    }
-                    long = Some((tolerance, n_max, n, t1, at_breakpoint));
-                }
-            }
+            let long = match (control, nominal_left) {
+                (Some((tolerance, n_max)), 0) => bounds
+                    .long_step(t, rate, n_plan.min(n_max))
+                    .map(|(n, t1, at_bp)| (tolerance, n_max, n, t1, at_bp)),
+                _ => None,
+            };
             let (next, at_breakpoint, advance);
             if let Some((tolerance, n_max, n, t1, at_bp)) = long {
                 let f0 = self.flags(&y, &e);
@@ -1099,14 +1153,7 @@ impl Integrator<'_> {
                         if err > 1.0 {
                             n_plan = ((n as f64 * 0.9 * err.powf(-0.25)).floor() as u64).clamp(1, n - 1);
                             None
-                        } else if self.may_hold_extreme(
-                            &y,
-                            &e,
-                            &end,
-                            &log.summary,
-                            |m| (anchor + (k_steps + m) as f64 * h_nom - t) / h,
-                            n,
-                        ) {
+                        } else if self.may_hold_extreme(&y, &e, &end, &log.summary, |m| (bounds.grid(m) - t) / h, n) {
                             nominal_left = n;
                             None
                         } else {
@@ -1122,24 +1169,13 @@ impl Integrator<'_> {
                     }
                 };
                 let Some(end) = accepted else {
-                    rejected_steps += 1;
+                    counts.rejected += 1;
                     self.guess = guess;
                     continue;
                 };
                 (next, at_breakpoint, advance) = (end, at_bp, n);
             } else {
-                let mut t1 = anchor + (k_steps + 1) as f64 * h_nom;
-                let mut at_bp = false;
-                if let Some(b) = bp {
-                    if b <= t1 + 1e-9 * h_nom {
-                        t1 = b;
-                        at_bp = true;
-                    }
-                }
-                if t_end <= t1 + 1e-9 * h_nom {
-                    at_bp = at_bp && (t_end - t1).abs() <= 1e-12;
-                    t1 = t_end;
-                }
+                let (mut t1, mut at_bp) = bounds.end_of(1);
                 // Stiff tyre dynamics (slow, stiff tyres): take the step in parts
                 // short enough for the explicit step to stay stable; the nominal
                 // grid resumes once the part reaches it.
@@ -1148,7 +1184,7 @@ impl Integrator<'_> {
                 if shortened {
                     t1 = t + (t1 - t) / parts.min(1e6);
                     at_bp = false;
-                    shortened_steps += 1;
+                    counts.shortened += 1;
                 }
                 let f0 = self.flags(&y, &e);
                 self.start_loads = e.loads.active;
@@ -1166,13 +1202,13 @@ impl Integrator<'_> {
                 next = step_end;
             }
             let event_here = !next.events.is_empty();
-            steps += 1;
-            if steps as f64 > MAX_STEPS {
+            counts.taken += 1;
+            if counts.taken as f64 > MAX_STEPS {
                 return Err(PlanarError::Numerical {
                     time: t,
                     what: format!(
-                        "the run needs more than {MAX_STEPS} steps ({shortened_steps} of them shortened for tyre dynamics too stiff for the {} s step): the tractor's mass and tyres do not suit the planar model at this step",
-                        h_nom
+                        "the run needs more than {MAX_STEPS} steps ({} of them shortened for tyre dynamics too stiff for the {} s step): the tractor's mass and tyres do not suit the planar model at this step",
+                        counts.shortened, h_nom
                     ),
                 });
             }
@@ -1215,13 +1251,7 @@ impl Integrator<'_> {
                 }
                 if end == HandlingEndReason::Completed && braking_start == Some(t) {
                     braking_start_distance = y[6];
-                    log.summary.braking = Some(BrakingResult {
-                        start: t,
-                        speed_at_start: y[0],
-                        distance: None,
-                        time: None,
-                    });
-                    log.record(HandlingEventKind::BrakingStart, t, &y, &e);
+                    log.start_braking(t, &y, &e);
                 }
             }
             if let (Some(b), HandlingEndReason::Stopped) = (&mut log.summary.braking, end) {
@@ -1240,6 +1270,21 @@ impl Integrator<'_> {
                 b.distance = Some(y[6] - braking_start_distance);
             }
         }
+        Ok(self.finish(log, samples, end, t, &y, counts))
+    }
+
+    /// The run's result from its journal, samples and last state: the final
+    /// speed, distance and radii, and the counts.
+    fn finish(
+        self,
+        mut log: Journal,
+        samples: Vec<HandlingSample>,
+        end: HandlingEndReason,
+        t: f64,
+        y: &State,
+        counts: StepCounts,
+    ) -> HandlingRun {
+        let (s, veh) = (self.s, self.veh);
         log.summary.final_speed = y[0].hypot(y[1]);
         log.summary.distance = y[6];
         // Turning: a yaw rate above 0.001 rad/s (a radius below about a kilometre).
@@ -1256,7 +1301,7 @@ impl Integrator<'_> {
         if log.summary.min_overturn_margin == f64::INFINITY {
             log.summary.min_overturn_margin = 1.0;
         }
-        Ok(HandlingRun {
+        HandlingRun {
             scenario: s.name.clone(),
             samples,
             events: log.events,
@@ -1272,11 +1317,11 @@ impl Integrator<'_> {
                 None => "the planar model's rigid three-wheel support after a wheel lifts".into(),
             },
             wheel_labels: veh.layout.labels.clone(),
-            step: h_nom,
+            step: s.step,
             step_control: s.step_control,
-            steps,
-            rejected_steps,
-            shortened_steps,
+            steps: counts.taken,
+            rejected_steps: counts.rejected,
+            shortened_steps: counts.shortened,
             max_load_iterations: self.stats.max_iterations,
             evaluations: self.stats.evaluations,
             mean_load_iterations: self.stats.total_iterations as f64 / self.stats.evaluations.max(1) as f64,
@@ -1287,6 +1332,6 @@ impl Integrator<'_> {
             friction: veh.friction,
             yaw_inertia: veh.izz,
             assumptions: veh.assumptions.clone(),
-        })
+        }
     }
 }
