@@ -501,6 +501,14 @@ pub(crate) struct Scratch {
     start: Option<SettledStart>,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
+    /// The rates of every contact's load under each active set, from the
+    /// kept start (`[v₀, a, b]` as in [`SettledStart`], `n` entries a set,
+    /// up to [`DIRECT_INVERSES`] contacts): a step of a path from that start
+    /// is then a few products a contact (a tracked tractor's sweep heading
+    /// takes three to five). Allocated when a path first needs it.
+    set_rates: Vec<[f64; 3]>,
+    /// Bit per active set: its rates are in `set_rates`.
+    set_rates_done: [u64; 1 << (DIRECT_INVERSES - 6)],
     /// Whether to keep the start's values for a next path (not for a single
     /// one), and whether a pivoting axle's phase-0 reactions are taken from
     /// the model's fit ([`Phase0Poly`]) rather than fitted along the path.
@@ -541,6 +549,7 @@ impl Scratch {
         debug_assert!(self.owner.is_none_or(|o| o.contacts == Owner::of(m).contacts));
         self.start = None;
         self.hull_start = None;
+        self.set_rates_done = [0; 1 << (DIRECT_INVERSES - 6)];
         if cfg!(debug_assertions) {
             self.owner = Some(Owner::of(m));
         }
@@ -615,6 +624,12 @@ type HullStart = ([u64; 2], bool, Vec<(Vector2<f64>, f64)>);
 fn mul3(m: &Matrix3<f64>, v: [f64; 3]) -> [f64; 3] {
     let row = |r: usize| m[(r, 0)] * v[0] + m[(r, 1)] * v[1] + m[(r, 2)] * v[2];
     [row(0), row(1), row(2)]
+}
+
+/// Whether `n` contacts in `groups` groups have a slot per active set
+/// (`slots`: the length of the inverse table).
+fn masks_direct(n: usize, groups: usize, slots: usize) -> bool {
+    n <= DIRECT_INVERSES && groups <= 64 && slots == 1 << n
 }
 
 /// Bit `i`: contact `i` active (at most 64 contacts).
@@ -726,6 +741,8 @@ impl GeneralModel {
             },
             start: None,
             hull_start: None,
+            set_rates: Vec::new(),
+            set_rates_done: [0; 1 << (DIRECT_INVERSES - 6)],
             keep: true,
             warm: false,
             loads: vec![0.0; loads],
@@ -952,6 +969,43 @@ impl GeneralModel {
         Some(mul3(&minv, [w, w * p.x, w * p.y]))
     }
 
+    /// Each contact's load rates `[v₀, a, b]` at the start point `p0` under the
+    /// active set whose inverse is `minv`: along a direction `d` from `p0`
+    /// the load is `v₀ + s (a d_x + b d_y)` while the set holds.
+    fn load_rates(&self, minv: &Matrix3<f64>, p0: &Vector2<f64>, out: &mut [[f64; 3]]) {
+        let (w, gz) = (self.geom.w, self.geom.g.z);
+        let c0 = minv * Vector3::new(w, w * p0.x, w * p0.y);
+        let (cx, cy) = (minv.column(1) * (w * gz), minv.column(2) * (w * gz));
+        let at = |c: &Vector3<f64>, q: &Vector2<f64>| c[0] + c[1] * q.x + c[2] * q.y;
+        for (k, o) in self.geom.contacts.iter().zip(out) {
+            *o = [at(&c0, &k.p), at(&cx, &k.p), at(&cy, &k.p)];
+        }
+    }
+
+    /// The load rates from the kept start `p0` of the active set `mask`
+    /// (up to [`DIRECT_INVERSES`] contacts), computed when first asked
+    /// (`None`: the set cannot carry the body).
+    #[inline]
+    fn set_rates<'t>(
+        &self,
+        mask: u64,
+        inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+        table: &'t mut [[f64; 3]],
+        done: &mut [u64],
+        p0: &Vector2<f64>,
+    ) -> Option<&'t [[f64; 3]]> {
+        let n = self.geom.contacts.len();
+        let (word, bit) = ((mask >> 6) as usize, 1u64 << (mask & 63));
+        let slot = &mut table[(mask as usize) * n..(mask as usize + 1) * n];
+        if done[word] & bit == 0 {
+            let flags: [bool; DIRECT_INVERSES] = std::array::from_fn(|i| mask & (1 << i) != 0);
+            let minv = self.rigid_inverse_of_mask(mask, &flags[..n], inverses)?;
+            self.load_rates(&minv, p0, slot);
+            done[word] |= bit;
+        }
+        Some(slot)
+    }
+
     /// Consistent active set at a projected CoG `p`, starting from `active`.
     fn rigid_settle(
         &self,
@@ -1070,7 +1124,7 @@ impl GeneralModel {
     /// is followed only until a group has lifted (every value found until
     /// then is the one of the whole path).
     fn rigid_events(&self, path: &TiltPath, scratch: &mut Scratch, to_first_lift: bool) {
-        if to_first_lift && self.rigid_first_step(path, scratch) {
+        if to_first_lift && (self.rigid_sweep_heading(path, scratch) || self.rigid_first_step(path, scratch)) {
             return;
         }
         let n = self.geom.contacts.len();
@@ -1086,6 +1140,8 @@ impl GeneralModel {
             start,
             hull_start,
             keep,
+            set_rates,
+            set_rates_done,
             ..
         } = scratch;
         // Overturn: the projected CoG leaves the hull of all contacts.
@@ -1149,18 +1205,15 @@ impl GeneralModel {
                     let c = self.rigid_settle(active, &p0, inverses);
                     let r = match (c, self.rigid_inverse_cached(active, inverses)) {
                         (Some(_), Some(minv)) => {
-                            let c0 = minv * Vector3::new(w, w * p0.x, w * p0.y);
-                            let (cx, cy) = (minv.column(1) * (w * g.z), minv.column(2) * (w * g.z));
-                            let at = |c: &Vector3<f64>, q: &Vector2<f64>| c[0] + c[1] * q.x + c[2] * q.y;
-                            self.geom
-                                .contacts
-                                .iter()
-                                .map(|k| [at(&c0, &k.p), at(&cx, &k.p), at(&cy, &k.p)])
-                                .collect()
+                            let mut r = vec![[0.0; 3]; n];
+                            self.load_rates(&minv, &p0, &mut r);
+                            r
                         }
                         _ => Vec::new(),
                     };
                     *start = Some((key, active.clone(), c, r));
+                    // The rates of other active sets belonged to the last start.
+                    *set_rates_done = [0; 1 << (DIRECT_INVERSES - 6)];
                     c.is_some()
                 }
             }
@@ -1169,6 +1222,12 @@ impl GeneralModel {
             Some((_, _, _, r)) if *keep && !r.is_empty() => Some(&r[..]),
             _ => None,
         };
+        // From the kept start, every active set's rates are kept too (one
+        // slot per set: the direct inverse table).
+        let by_set = rates.is_some() && masks_direct(n, ng, inverses.len());
+        if by_set && set_rates.is_empty() {
+            set_rates.resize(n << n, [0.0; 3]);
+        }
         if settled {
             record(ev, active, 0.0);
         }
@@ -1192,6 +1251,22 @@ impl GeneralModel {
                     // The first step from the kept start: its rates along this direction.
                     for (i, [v0, a, b]) in r.iter().enumerate() {
                         hit(i, *v0, a * path.dir.x + b * path.dir.y, active);
+                    }
+                } else if by_set {
+                    // The active set's rates from the start: contact `i`'s
+                    // load is `v₀ + s·rate` until the set changes, so it
+                    // reaches zero at `−v₀/rate` (not before `s`).
+                    let Some(r) = self.set_rates(act, inverses, set_rates, set_rates_done, &p0) else {
+                        break;
+                    };
+                    for (i, [v0, a, b]) in r.iter().enumerate() {
+                        let rate = a * path.dir.x + b * path.dir.y;
+                        let hits = if act & (1 << i) != 0 { rate < 0.0 } else { rate > 0.0 };
+                        if hits {
+                            let se = (-v0 / rate).max(s);
+                            events.push((i, se));
+                            s_next = s_next.min(se);
+                        }
                     }
                 } else {
                     // For a fixed active set the coefficients are linear in s:
@@ -1264,6 +1339,106 @@ impl GeneralModel {
             record(ev, active, so);
         }
         ev.all_down_lift.clone_from(&ev.group_lift);
+    }
+
+    /// [`GeneralModel::rigid_events`] to the first group lift from a kept
+    /// start, where every active set has its slot (up to
+    /// [`DIRECT_INVERSES`] contacts: every heading of a sweep after the
+    /// first): the same steps by the same operations, with the active set
+    /// in bits and only the overturn and the first group lift booked.
+    /// Returns whether it applied (else nothing is booked).
+    fn rigid_sweep_heading(&self, path: &TiltPath, scratch: &mut Scratch) -> bool {
+        let (n, ng) = (self.geom.contacts.len(), self.labels.len());
+        let Scratch {
+            ev,
+            inverses,
+            start,
+            hull_start,
+            keep,
+            set_rates,
+            set_rates_done,
+            ..
+        } = scratch;
+        if !*keep || !masks_direct(n, ng, inverses.len()) {
+            return false;
+        }
+        let g = self.geom.g;
+        let p0 = project(&g, &path.tau(0.0));
+        let Some((key, a0, Some(_), rates)) = start.as_ref() else {
+            return false;
+        };
+        if rates.is_empty() || *key != bits(&p0) {
+            return false;
+        }
+        let dp = path.dir * g.z;
+        let Some((s_over, e)) = self.hull_exit(&p0, &dp, hull_start) else {
+            return false;
+        };
+        if set_rates.is_empty() {
+            set_rates.resize(n << n, [0.0; 3]);
+        }
+        let overturn = (s_over <= path.s_max).then_some(s_over);
+        ev.overturn = overturn;
+        // The first group with every contact of `act` up.
+        let all_up = |act: u64| self.group_masks.iter().position(|m| m & act == 0);
+        let mut act = active_mask(a0);
+        let all = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        if act != all {
+            if let Some(grp) = all_up(act) {
+                ev.first_lift = Some((grp, 0.0));
+                return true;
+            }
+        }
+        let (dx, dy) = (path.dir.x, path.dir.y);
+        let mut s = 0.0;
+        // The start's active set has its rates kept with it.
+        let mut r = &rates[..];
+        for _ in 0..4 * n + 8 {
+            // Where each contact's load (or gap) reaches zero under this set.
+            let mut at = [f64::INFINITY; DIRECT_INVERSES];
+            let mut s_next = f64::INFINITY;
+            for (i, ([v0, a, b], t)) in r.iter().zip(&mut at).enumerate() {
+                let rate = a * dx + b * dy;
+                let hits = if act & (1 << i) != 0 { rate < 0.0 } else { rate > 0.0 };
+                if hits {
+                    *t = (-v0 / rate).max(s);
+                    s_next = s_next.min(*t);
+                }
+            }
+            if s_next >= s_over || s_next > path.s_max {
+                break;
+            }
+            // Flip every contact whose event coincides (symmetric tractors).
+            let tol = 1e-12 * (1.0 + s_next);
+            for (i, t) in at[..n].iter().enumerate() {
+                if *t <= s_next + tol {
+                    act ^= 1 << i;
+                }
+            }
+            s = s_next;
+            if let Some(grp) = all_up(act) {
+                ev.first_lift = Some((grp, s));
+                return true;
+            }
+            match self.set_rates(act, inverses, set_rates, set_rates_done, &p0) {
+                Some(next) => r = next,
+                None => break,
+            }
+        }
+        // No group lifts before the overturn: what is off the tipping edge lifts at it.
+        if let Some(so) = overturn {
+            let a = self.hull[e];
+            let b = self.hull[(e + 1) % self.hull.len()];
+            let len = (b - a).norm();
+            let mut on_edge = 0u64;
+            for (i, c) in self.geom.contacts.iter().enumerate() {
+                if (cross2(&(b - a), &(c.p - a)) / len).abs() < 1e-9 * (1.0 + len) {
+                    on_edge |= 1 << i;
+                }
+            }
+            ev.first_lift = all_up(on_edge).map(|grp| (grp, so));
+        }
+        true
     }
 
     /// [`GeneralModel::rigid_events`] to the first group lift where that is
