@@ -135,6 +135,9 @@ pub struct PathEvents {
     /// The groups on the tipping edge at overturn.
     pub tipping_edge: Vec<usize>,
     phase: PivotPhase,
+    /// The per-contact and per-group lists may hold values (a path that
+    /// books only the overturn and the first lift leaves them cleared).
+    lists_written: bool,
 }
 
 impl PathEvents {
@@ -150,18 +153,23 @@ impl PathEvents {
             // At most one entry per group: never grown on the hot path.
             tipping_edge: Vec::with_capacity(groups),
             phase: PivotPhase::None,
+            lists_written: false,
         }
     }
 
-    /// Back to nothing happening, keeping the buffers.
-    fn reset(&mut self) {
-        self.contact_lift.fill(None);
-        self.group_lift.fill(None);
-        self.all_down_lift.fill(None);
+    /// Back to nothing happening, keeping the buffers; `lists`: the path
+    /// will book into the per-contact and per-group lists.
+    fn reset(&mut self, lists: bool) {
+        if self.lists_written {
+            self.contact_lift.fill(None);
+            self.group_lift.fill(None);
+            self.all_down_lift.fill(None);
+            self.tipping_edge.clear();
+        }
+        self.lists_written = lists;
         self.first_lift = None;
         self.stop_contact = None;
         self.overturn = None;
-        self.tipping_edge.clear();
         self.phase = PivotPhase::None;
     }
 
@@ -476,6 +484,42 @@ impl PivotModel {
     }
 }
 
+/// Each contact's load rates `[v₀, a, b]` (see [`SettledStart`]) under one
+/// active set, one array per rate, in lanes of [`DIRECT_INVERSES`] (those
+/// past the contacts zero): a step tests every lane alike.
+#[derive(Debug, Clone, Copy)]
+struct SetRates {
+    v0: [f64; DIRECT_INVERSES],
+    a: [f64; DIRECT_INVERSES],
+    b: [f64; DIRECT_INVERSES],
+}
+
+impl SetRates {
+    const ZERO: SetRates = SetRates {
+        v0: [0.0; DIRECT_INVERSES],
+        a: [0.0; DIRECT_INVERSES],
+        b: [0.0; DIRECT_INVERSES],
+    };
+
+    /// Where each lane's load (or gap) reaches zero along `(dx, dy)` from
+    /// `s` (not before it), for lanes whose load falls (`sign` +1: active)
+    /// or whose gap closes (−1: lifted); infinite for the others.
+    #[inline]
+    fn zeros(&self, dx: f64, dy: f64, s: f64, sign: &[f64; DIRECT_INVERSES]) -> [f64; DIRECT_INVERSES] {
+        let mut at = [f64::INFINITY; DIRECT_INVERSES];
+        for (i, t) in at.iter_mut().enumerate() {
+            let rate = self.a[i] * dx + self.b[i] * dy;
+            let z = -self.v0[i] / rate;
+            // `z.max(s)` (a NaN lane, 0/0 past the contacts, is no event).
+            let z = if z > s { z } else { s };
+            if sign[i] * rate < 0.0 {
+                *t = z;
+            }
+        }
+        at
+    }
+}
+
 /// Up to this many contacts a [`Scratch`] keeps the rigid inverse of every
 /// active set in a slot of its own (2⁸ slots of 88 bytes).
 const DIRECT_INVERSES: usize = 8;
@@ -506,7 +550,7 @@ pub(crate) struct Scratch {
     /// up to [`DIRECT_INVERSES`] contacts): a step of a path from that start
     /// is then a few products a contact (a tracked tractor's sweep heading
     /// takes three to five). Allocated when a path first needs it.
-    set_rates: Vec<[f64; 3]>,
+    set_rates: Vec<SetRates>,
     /// Bit per active set: its rates are in `set_rates`.
     set_rates_done: [u64; 1 << (DIRECT_INVERSES - 6)],
     /// Whether to keep the start's values for a next path (not for a single
@@ -759,9 +803,11 @@ impl GeneralModel {
     /// [`GeneralModel::events_in`] as far as `extent`.
     pub(crate) fn events_to<'s>(&self, path: &TiltPath, scratch: &'s mut Scratch, extent: Extent) -> &'s PathEvents {
         scratch.check_owner(self);
-        scratch.ev.reset();
         match &self.pivot {
-            Some(p) => self.pivot_events(p, path, scratch, extent),
+            Some(p) => {
+                scratch.ev.reset(true);
+                self.pivot_events(p, path, scratch, extent)
+            }
             None => self.rigid_events(path, scratch, extent.rigid_to_first_lift()),
         }
         &scratch.ev
@@ -990,17 +1036,23 @@ impl GeneralModel {
         &self,
         mask: u64,
         inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
-        table: &'t mut [[f64; 3]],
+        table: &'t mut [SetRates],
         done: &mut [u64],
         p0: &Vector2<f64>,
-    ) -> Option<&'t [[f64; 3]]> {
-        let n = self.geom.contacts.len();
+    ) -> Option<&'t SetRates> {
         let (word, bit) = ((mask >> 6) as usize, 1u64 << (mask & 63));
-        let slot = &mut table[(mask as usize) * n..(mask as usize + 1) * n];
+        let slot = &mut table[mask as usize];
         if done[word] & bit == 0 {
+            let n = self.geom.contacts.len();
             let flags: [bool; DIRECT_INVERSES] = std::array::from_fn(|i| mask & (1 << i) != 0);
             let minv = self.rigid_inverse_of_mask(mask, &flags[..n], inverses)?;
-            self.load_rates(&minv, p0, slot);
+            let mut r = [[0.0; 3]; DIRECT_INVERSES];
+            self.load_rates(&minv, p0, &mut r[..n]);
+            *slot = SetRates {
+                v0: r.map(|c| c[0]),
+                a: r.map(|c| c[1]),
+                b: r.map(|c| c[2]),
+            };
             done[word] |= bit;
         }
         Some(slot)
@@ -1127,6 +1179,7 @@ impl GeneralModel {
         if to_first_lift && (self.rigid_sweep_heading(path, scratch) || self.rigid_first_step(path, scratch)) {
             return;
         }
+        scratch.ev.reset(true);
         let n = self.geom.contacts.len();
         let ng = self.labels.len();
         let g = self.geom.g;
@@ -1226,7 +1279,7 @@ impl GeneralModel {
         // slot per set: the direct inverse table).
         let by_set = rates.is_some() && masks_direct(n, ng, inverses.len());
         if by_set && set_rates.is_empty() {
-            set_rates.resize(n << n, [0.0; 3]);
+            set_rates.resize(1 << n, SetRates::ZERO);
         }
         if settled {
             record(ev, active, 0.0);
@@ -1259,13 +1312,11 @@ impl GeneralModel {
                     let Some(r) = self.set_rates(act, inverses, set_rates, set_rates_done, &p0) else {
                         break;
                     };
-                    for (i, [v0, a, b]) in r.iter().enumerate() {
-                        let rate = a * path.dir.x + b * path.dir.y;
-                        let hits = if act & (1 << i) != 0 { rate < 0.0 } else { rate > 0.0 };
-                        if hits {
-                            let se = (-v0 / rate).max(s);
-                            events.push((i, se));
-                            s_next = s_next.min(se);
+                    let sign = std::array::from_fn(|i| if act & (1 << i) != 0 { 1.0 } else { -1.0 });
+                    for (i, se) in r.zeros(path.dir.x, path.dir.y, s, &sign)[..n].iter().enumerate() {
+                        if *se < f64::INFINITY {
+                            events.push((i, *se));
+                            s_next = s_next.min(*se);
                         }
                     }
                 } else {
@@ -1374,8 +1425,10 @@ impl GeneralModel {
         let Some((s_over, e)) = self.hull_exit(&p0, &dp, hull_start) else {
             return false;
         };
+        // Only the overturn and the first lift are booked.
+        ev.reset(false);
         if set_rates.is_empty() {
-            set_rates.resize(n << n, [0.0; 3]);
+            set_rates.resize(1 << n, SetRates::ZERO);
         }
         let overturn = (s_over <= path.s_max).then_some(s_over);
         ev.overturn = overturn;
@@ -1391,28 +1444,28 @@ impl GeneralModel {
         }
         let (dx, dy) = (path.dir.x, path.dir.y);
         let mut s = 0.0;
-        // The start's active set has its rates kept with it.
-        let mut r = &rates[..];
+        // +1 an active contact, −1 a lifted one (the lanes past the contacts
+        // have no rates: never an event).
+        let signs = |act: u64| std::array::from_fn(|i| if act & (1 << i) != 0 { 1.0 } else { -1.0 });
+        let mut sign = if act == all { [1.0; DIRECT_INVERSES] } else { signs(act) };
+        // The start's set has its rates kept with it (the same bits).
+        let mut r = self.set_rates(act, inverses, set_rates, set_rates_done, &p0);
         for _ in 0..4 * n + 8 {
-            // Where each contact's load (or gap) reaches zero under this set.
-            let mut at = [f64::INFINITY; DIRECT_INVERSES];
-            let mut s_next = f64::INFINITY;
-            for (i, ([v0, a, b], t)) in r.iter().zip(&mut at).enumerate() {
-                let rate = a * dx + b * dy;
-                let hits = if act & (1 << i) != 0 { rate < 0.0 } else { rate > 0.0 };
-                if hits {
-                    *t = (-v0 / rate).max(s);
-                    s_next = s_next.min(*t);
-                }
-            }
+            let Some(rates) = r else {
+                break;
+            };
+            let at = rates.zeros(dx, dy, s, &sign);
+            // The earliest (no lane is NaN).
+            let s_next = at.iter().fold(f64::INFINITY, |m, t| if *t < m { *t } else { m });
             if s_next >= s_over || s_next > path.s_max {
                 break;
             }
             // Flip every contact whose event coincides (symmetric tractors).
-            let tol = 1e-12 * (1.0 + s_next);
+            let lim = s_next + 1e-12 * (1.0 + s_next);
             for (i, t) in at[..n].iter().enumerate() {
-                if *t <= s_next + tol {
+                if *t <= lim {
                     act ^= 1 << i;
+                    sign[i] = -sign[i];
                 }
             }
             s = s_next;
@@ -1420,10 +1473,7 @@ impl GeneralModel {
                 ev.first_lift = Some((grp, s));
                 return true;
             }
-            match self.set_rates(act, inverses, set_rates, set_rates_done, &p0) {
-                Some(next) => r = next,
-                None => break,
-            }
+            r = self.set_rates(act, inverses, set_rates, set_rates_done, &p0);
         }
         // No group lifts before the overturn: what is off the tipping edge lifts at it.
         if let Some(so) = overturn {
@@ -1468,6 +1518,8 @@ impl GeneralModel {
         let Some((s_over, e)) = self.hull_exit(&p0, &dp, hull_start) else {
             return false;
         };
+        // Only the overturn and the first lift are booked.
+        ev.reset(false);
         let mut s_next = f64::INFINITY;
         for [v0, a, b] in rates {
             let slope = a * path.dir.x + b * path.dir.y;
