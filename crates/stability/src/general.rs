@@ -506,18 +506,24 @@ impl SetRates {
     /// or whose gap closes (−1: lifted); infinite for the others.
     #[inline]
     fn zeros(&self, dx: f64, dy: f64, s: f64, sign: &[f64; DIRECT_INVERSES]) -> [f64; DIRECT_INVERSES] {
-        let mut at = [f64::INFINITY; DIRECT_INVERSES];
-        for (i, t) in at.iter_mut().enumerate() {
+        let mut at = [0.0; DIRECT_INVERSES];
+        for i in 0..DIRECT_INVERSES {
             let rate = self.a[i] * dx + self.b[i] * dy;
             let z = -self.v0[i] / rate;
             // `z.max(s)` (a NaN lane, 0/0 past the contacts, is no event).
             let z = if z > s { z } else { s };
-            if sign[i] * rate < 0.0 {
-                *t = z;
-            }
+            at[i] = if sign[i] * rate < 0.0 { z } else { f64::INFINITY };
         }
         at
     }
+}
+
+/// The least of the lanes (none is NaN), pairwise.
+#[inline]
+fn earliest(at: &[f64; DIRECT_INVERSES]) -> f64 {
+    let lo = |a: f64, b: f64| if a < b { a } else { b };
+    let m4: [f64; 4] = std::array::from_fn(|i| lo(at[i], at[i + 4]));
+    lo(lo(m4[0], m4[2]), lo(m4[1], m4[3]))
 }
 
 /// Up to this many contacts a [`Scratch`] keeps the rigid inverse of every
@@ -1455,17 +1461,20 @@ impl GeneralModel {
                 break;
             };
             let at = rates.zeros(dx, dy, s, &sign);
-            // The earliest (no lane is NaN).
-            let s_next = at.iter().fold(f64::INFINITY, |m, t| if *t < m { *t } else { m });
+            let s_next = earliest(&at);
             if s_next >= s_over || s_next > path.s_max {
                 break;
             }
             // Flip every contact whose event coincides (symmetric tractors).
             let lim = s_next + 1e-12 * (1.0 + s_next);
-            for (i, t) in at[..n].iter().enumerate() {
-                if *t <= lim {
-                    act ^= 1 << i;
-                    sign[i] = -sign[i];
+            let mut flips = 0u64;
+            for (i, t) in at.iter().enumerate() {
+                flips |= u64::from(*t <= lim) << i;
+            }
+            act ^= flips;
+            for (i, sg) in sign.iter_mut().enumerate() {
+                if flips & (1 << i) != 0 {
+                    *sg = -*sg;
                 }
             }
             s = s_next;
