@@ -492,6 +492,8 @@ struct SetRates {
     v0: [f64; DIRECT_INVERSES],
     a: [f64; DIRECT_INVERSES],
     b: [f64; DIRECT_INVERSES],
+    /// The same rates of the solution's first coefficient (the settle's scale).
+    c0: [f64; 3],
 }
 
 impl SetRates {
@@ -499,6 +501,7 @@ impl SetRates {
         v0: [0.0; DIRECT_INVERSES],
         a: [0.0; DIRECT_INVERSES],
         b: [0.0; DIRECT_INVERSES],
+        c0: [0.0; 3],
     };
 
     /// Where each lane's load (or gap) reaches zero along `(dx, dy)` from
@@ -551,14 +554,17 @@ pub(crate) struct Scratch {
     start: Option<SettledStart>,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
-    /// The rates of every contact's load under each active set, from the
-    /// kept start (`[v₀, a, b]` as in [`SettledStart`], `n` entries a set,
-    /// up to [`DIRECT_INVERSES`] contacts): a step of a path from that start
-    /// is then a few products a contact (a tracked tractor's sweep heading
-    /// takes three to five). Allocated when a path first needs it.
+    /// The rates of every contact's load under each active set from the
+    /// level tilt (`[v₀, a, b]` as in [`SettledStart`], up to
+    /// [`DIRECT_INVERSES`] contacts): a step of a path from level (a
+    /// tracked tractor's sweep heading takes three to five) or a settle at
+    /// any tilt is then a few products a contact. Allocated when first needed.
     set_rates: Vec<SetRates>,
     /// Bit per active set: its rates are in `set_rates`.
     set_rates_done: [u64; 1 << (DIRECT_INVERSES - 6)],
+    /// The active set (bits) of the last rigid loads from `set_rates`: the
+    /// next one's start along a path (as `active` is without them).
+    set_act: u64,
     /// Whether to keep the start's values for a next path (not for a single
     /// one), and whether a pivoting axle's phase-0 reactions are taken from
     /// the model's fit ([`Phase0Poly`]) rather than fitted along the path.
@@ -613,9 +619,12 @@ impl Scratch {
     }
 
     /// The rigid loads of the next calls are at points along one path:
-    /// each settles from the active set of the one before.
+    /// each settles from the active set of the one before, the first from
+    /// every contact down.
     pub(crate) fn follow_path(&mut self) {
         self.warm = true;
+        self.active.fill(true);
+        self.set_act = u64::MAX;
     }
 
     /// Checked in tests (debug assertions): the cached values are `m`'s.
@@ -793,6 +802,7 @@ impl GeneralModel {
             hull_start: None,
             set_rates: Vec::new(),
             set_rates_done: [0; 1 << (DIRECT_INVERSES - 6)],
+            set_act: u64::MAX,
             keep: true,
             warm: false,
             loads: vec![0.0; loads],
@@ -1037,7 +1047,7 @@ impl GeneralModel {
     /// The load rates from the kept start `p0` of the active set `mask`
     /// (up to [`DIRECT_INVERSES`] contacts), computed when first asked
     /// (`None`: the set cannot carry the body).
-    #[inline]
+    #[inline(always)]
     fn set_rates<'t>(
         &self,
         mask: u64,
@@ -1047,21 +1057,34 @@ impl GeneralModel {
         p0: &Vector2<f64>,
     ) -> Option<&'t SetRates> {
         let (word, bit) = ((mask >> 6) as usize, 1u64 << (mask & 63));
-        let slot = &mut table[mask as usize];
         if done[word] & bit == 0 {
-            let n = self.geom.contacts.len();
-            let flags: [bool; DIRECT_INVERSES] = std::array::from_fn(|i| mask & (1 << i) != 0);
-            let minv = self.rigid_inverse_of_mask(mask, &flags[..n], inverses)?;
-            let mut r = [[0.0; 3]; DIRECT_INVERSES];
-            self.load_rates(&minv, p0, &mut r[..n]);
-            *slot = SetRates {
-                v0: r.map(|c| c[0]),
-                a: r.map(|c| c[1]),
-                b: r.map(|c| c[2]),
-            };
+            table[mask as usize] = self.fill_set_rates(mask, inverses, p0)?;
             done[word] |= bit;
         }
-        Some(slot)
+        Some(&table[mask as usize])
+    }
+
+    /// The rates of [`GeneralModel::set_rates`], computed.
+    #[inline(never)]
+    fn fill_set_rates(
+        &self,
+        mask: u64,
+        inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+        p0: &Vector2<f64>,
+    ) -> Option<SetRates> {
+        let n = self.geom.contacts.len();
+        let flags: [bool; DIRECT_INVERSES] = std::array::from_fn(|i| mask & (1 << i) != 0);
+        let minv = self.rigid_inverse_of_mask(mask, &flags[..n], inverses)?;
+        let mut r = [[0.0; 3]; DIRECT_INVERSES];
+        self.load_rates(&minv, p0, &mut r[..n]);
+        let (w, gz) = (self.geom.w, self.geom.g.z);
+        let c0 = minv.row(0) * Vector3::new(w, w * p0.x, w * p0.y);
+        Some(SetRates {
+            v0: r.map(|c| c[0]),
+            a: r.map(|c| c[1]),
+            b: r.map(|c| c[2]),
+            c0: [c0[0], minv[(0, 1)] * (w * gz), minv[(0, 2)] * (w * gz)],
+        })
     }
 
     /// Consistent active set at a projected CoG `p`, starting from `active`.
@@ -1110,8 +1133,16 @@ impl GeneralModel {
         None
     }
 
+    /// The projected CoG at the level tilt (the start of every slope path).
+    fn level(&self) -> Vector2<f64> {
+        project(&self.geom.g, &Vector2::zeros())
+    }
+
     /// The rigid loads at `tau` into `r` (zero where lifted).
     fn rigid_loads(&self, tau: &Vector2<f64>, scratch: &mut Scratch, r: &mut [f64]) {
+        if self.rigid_loads_by_set(tau, scratch, r) {
+            return;
+        }
         let p = project(&self.geom.g, tau);
         let active = &mut scratch.active;
         if !scratch.warm {
@@ -1135,6 +1166,97 @@ impl GeneralModel {
             }
             None => r.fill(0.0),
         }
+    }
+
+    /// [`GeneralModel::rigid_loads`] from the rates of each active set kept
+    /// in `scratch` (up to [`DIRECT_INVERSES`] contacts): the settle's steps
+    /// and choices of [`GeneralModel::rigid_settle`], each deflection `v₀ +
+    /// a τ_x + b τ_y` instead of a solve. Returns whether it applied.
+    fn rigid_loads_by_set(&self, tau: &Vector2<f64>, scratch: &mut Scratch, r: &mut [f64]) -> bool {
+        let n = self.geom.contacts.len();
+        let Scratch {
+            active,
+            inverses,
+            keep,
+            warm,
+            set_rates,
+            set_rates_done,
+            set_act,
+            ..
+        } = scratch;
+        if !*keep || !masks_direct(n, self.labels.len(), inverses.len()) || active.len() != n || r.len() != n {
+            return false;
+        }
+        if set_rates.is_empty() {
+            set_rates.resize(1 << n, SetRates::ZERO);
+        }
+        let level = self.level();
+        let all = (1u64 << n) - 1;
+        let mut act = if *warm { *set_act & all } else { all };
+        let mut d = [0.0; DIRECT_INVERSES];
+        let mut settled = self.settle_by_set(&mut act, tau, &mut d, inverses, set_rates, set_rates_done, &level);
+        if !settled && *warm {
+            // From where every contact is down, as without the warm start.
+            act = all;
+            settled = self.settle_by_set(&mut act, tau, &mut d, inverses, set_rates, set_rates_done, &level);
+        }
+        *set_act = act;
+        let c = &self.geom.contacts;
+        for i in 0..n {
+            r[i] = if settled && act & (1 << i) != 0 {
+                (c[i].k * d[i]).max(0.0)
+            } else {
+                0.0
+            };
+        }
+        true
+    }
+
+    /// [`GeneralModel::rigid_settle`] at `tau` of the set `act` (its bits),
+    /// with each deflection from the set's rates into `d`. Returns whether
+    /// it settled (else `act` is the set the steps ended on).
+    #[allow(clippy::too_many_arguments)]
+    fn settle_by_set(
+        &self,
+        act: &mut u64,
+        tau: &Vector2<f64>,
+        d: &mut [f64; DIRECT_INVERSES],
+        inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+        table: &mut [SetRates],
+        done: &mut [u64],
+        level: &Vector2<f64>,
+    ) -> bool {
+        let n = self.geom.contacts.len();
+        let (x, y) = (tau.x, tau.y);
+        for _ in 0..4 * n {
+            let Some(r) = self.set_rates(*act, inverses, table, done, level) else {
+                return false;
+            };
+            for i in 0..DIRECT_INVERSES {
+                d[i] = r.v0[i] + r.a[i] * x + r.b[i] * y;
+            }
+            let scale = (r.c0[0] + r.c0[1] * x + r.c0[2] * y).abs() + 1e-300;
+            // Most negative active deflection (the first of equals), most
+            // positive inactive one (the last of equals), in one pass.
+            let (mut wa, mut wi) = ((usize::MAX, f64::INFINITY), (usize::MAX, f64::NEG_INFINITY));
+            for (i, di) in d[..n].iter().enumerate() {
+                if *act & (1 << i) != 0 {
+                    if wa.0 == usize::MAX || di.total_cmp(&wa.1).is_lt() {
+                        wa = (i, *di);
+                    }
+                } else if wi.0 == usize::MAX || di.total_cmp(&wi.1).is_ge() {
+                    wi = (i, *di);
+                }
+            }
+            if wa.0 != usize::MAX && wa.1 < -1e-12 * scale {
+                *act &= !(1 << wa.0);
+            } else if wi.0 != usize::MAX && wi.1 > 1e-12 * scale {
+                *act |= 1 << wi.0;
+            } else {
+                return true;
+            }
+        }
+        false
     }
 
     /// `ray_exit_convex(hull, p, d)`, with what depends on `p` alone (the
@@ -1271,8 +1393,6 @@ impl GeneralModel {
                         _ => Vec::new(),
                     };
                     *start = Some((key, active.clone(), c, r));
-                    // The rates of other active sets belonged to the last start.
-                    *set_rates_done = [0; 1 << (DIRECT_INVERSES - 6)];
                     c.is_some()
                 }
             }
@@ -1283,7 +1403,7 @@ impl GeneralModel {
         };
         // From the kept start, every active set's rates are kept too (one
         // slot per set: the direct inverse table).
-        let by_set = rates.is_some() && masks_direct(n, ng, inverses.len());
+        let by_set = rates.is_some() && masks_direct(n, ng, inverses.len()) && bits(&p0) == bits(&self.level());
         if by_set && set_rates.is_empty() {
             set_rates.resize(1 << n, SetRates::ZERO);
         }
@@ -1424,7 +1544,7 @@ impl GeneralModel {
         let Some((key, a0, Some(_), rates)) = start.as_ref() else {
             return false;
         };
-        if rates.is_empty() || *key != bits(&p0) {
+        if rates.is_empty() || *key != bits(&p0) || *key != bits(&self.level()) {
             return false;
         }
         let dp = path.dir * g.z;

@@ -9,7 +9,7 @@ use overturn_model::{Side, Tractor};
 use crate::classical::{self, ClassicalInputs, ClassicalSide};
 use nalgebra::Vector2;
 
-use crate::general::{Extent, GeneralModel, GeneralOptions, LateralResult, TiltPath};
+use crate::general::{Extent, GeneralModel, GeneralOptions, LateralResult, Scratch, TiltPath};
 use crate::StabilityError;
 
 /// Options of the static analysis.
@@ -180,6 +180,9 @@ pub fn analyse(t: &Tractor, options: &StaticOptions) -> Result<StaticAnalysis, S
 pub fn analyse_parts(t: &Tractor, options: &StaticOptions, parts: Parts) -> Result<StaticAnalysis, StabilityError> {
     options.validate()?;
     let model = GeneralModel::new(t, options.general)?;
+    // One set of buffers for both sides' curves and the sweep: what they
+    // keep (the rigid inverses and load rates of each active set) serves all.
+    let mut scratch = model.scratch();
     let mut sides = Vec::with_capacity(2);
     for side in Side::BOTH {
         let general = if options.general.compliance {
@@ -190,7 +193,7 @@ pub fn analyse_parts(t: &Tractor, options: &StaticOptions, parts: Parts) -> Resu
         };
         let classical = classical::lateral(t, side)?;
         let curves = if parts.contact_curves {
-            contact_curves(t, &model, side, &general, options)
+            contact_curves(t, &model, side, &general, options, &mut scratch)
         } else {
             ContactCurves {
                 labels: model.group_labels().to_vec(),
@@ -220,7 +223,7 @@ pub fn analyse_parts(t: &Tractor, options: &StaticOptions, parts: Parts) -> Resu
             })
             .collect()
     } else {
-        heading_sweep(&model, options.heading_step, options.general.max_slope)
+        heading_sweep_in(&model, options.heading_step, options.general.max_slope, &mut scratch)
     };
     let critical = |beta: f64| {
         if options.general.compliance {
@@ -249,8 +252,12 @@ fn heading_angles(step: f64) -> impl Iterator<Item = f64> {
 
 /// Critical slope and first lift at headings `0, step, 2·step, … < 360°`.
 pub fn heading_sweep(model: &GeneralModel, step: f64, max_slope: f64) -> Vec<HeadingPoint> {
+    heading_sweep_in(model, step, max_slope, &mut model.scratch())
+}
+
+/// [`heading_sweep`] with the buffers `scratch` (`model`'s).
+fn heading_sweep_in(model: &GeneralModel, step: f64, max_slope: f64, scratch: &mut Scratch) -> Vec<HeadingPoint> {
     // One set of buffers for every heading: the sweep allocates only its result.
-    let mut scratch = model.scratch();
     let s_max = max_slope.tan();
     let mut trig = SinCosSteps::new(step);
     heading_angles(step)
@@ -262,7 +269,7 @@ pub fn heading_sweep(model: &GeneralModel, step: f64, max_slope: f64) -> Vec<Hea
                 dir: -Vector2::new(sin, cos),
                 s_max,
             };
-            let ev = model.events_to(&path, &mut scratch, Extent::Sweep);
+            let ev = model.events_to(&path, scratch, Extent::Sweep);
             let critical_slope = ev.overturn.map(f64::atan);
             // The first lift is often the overturn itself: one arctangent.
             let first_lift = match (ev.first_lift, ev.overturn) {
@@ -319,6 +326,7 @@ fn contact_curves(
     side: Side,
     general: &LateralResult,
     options: &StaticOptions,
+    scratch: &mut Scratch,
 ) -> ContactCurves {
     let beta = if side == Side::Right { 0.0 } else { PI };
     let path = TiltPath::slope(beta, options.general.max_slope);
@@ -331,8 +339,8 @@ fn contact_curves(
     let labels = model.group_labels().to_vec();
     // Each group's curve with its capacity (a cloned empty Vec would grow in the loop).
     let mut normal: Vec<Vec<f64>> = labels.iter().map(|_| Vec::with_capacity(slopes.len())).collect();
-    let mut scratch = model.scratch();
-    // The points follow the path: each rigid point's active set starts from the last one's.
+    // The points follow the path: each rigid point's active set starts from
+    // the last one's, the first from every contact down.
     scratch.follow_path();
     let mut rigid = vec![0.0; labels.len()];
     let mut steps = SinCosSteps::new(options.curve_step);
@@ -351,7 +359,7 @@ fn contact_curves(
             compliant = model.compliant_group_loads(&path, s);
             &compliant
         } else {
-            model.group_loads_in(&path, &ev, s, &mut scratch, &mut rigid);
+            model.group_loads_in(&path, &ev, s, scratch, &mut rigid);
             &rigid
         };
         for (g, l) in loads.iter().enumerate() {
