@@ -487,7 +487,7 @@ impl PivotModel {
 /// Each contact's load rates `[v₀, a, b]` (see [`SettledStart`]) under one
 /// active set, one array per rate, in lanes of [`DIRECT_INVERSES`] (those
 /// past the contacts zero): a step tests every lane alike.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct SetRates {
     v0: [f64; DIRECT_INVERSES],
     a: [f64; DIRECT_INVERSES],
@@ -497,25 +497,21 @@ struct SetRates {
 }
 
 impl SetRates {
-    const ZERO: SetRates = SetRates {
-        v0: [0.0; DIRECT_INVERSES],
-        a: [0.0; DIRECT_INVERSES],
-        b: [0.0; DIRECT_INVERSES],
-        c0: [0.0; 3],
-    };
-
     /// Where each lane's load (or gap) reaches zero along `(dx, dy)` from
-    /// `s` (not before it), for lanes whose load falls (`sign` +1: active)
-    /// or whose gap closes (−1: lifted); infinite for the others.
+    /// `s` (not before it), for lanes whose load falls (bit `i` of `act`:
+    /// active) or whose gap closes (lifted); infinite for the others.
     #[inline]
-    fn zeros(&self, dx: f64, dy: f64, s: f64, sign: &[f64; DIRECT_INVERSES]) -> [f64; DIRECT_INVERSES] {
+    fn zeros(&self, dx: f64, dy: f64, s: f64, act: u64) -> [f64; DIRECT_INVERSES] {
         let mut at = [0.0; DIRECT_INVERSES];
-        for i in 0..DIRECT_INVERSES {
+        for (i, t) in at.iter_mut().enumerate() {
             let rate = self.a[i] * dx + self.b[i] * dy;
             let z = -self.v0[i] / rate;
             // `z.max(s)` (a NaN lane, 0/0 past the contacts, is no event).
             let z = if z > s { z } else { s };
-            at[i] = if sign[i] * rate < 0.0 { z } else { f64::INFINITY };
+            // The rate with its sign turned where lifted (no branch: which
+            // contacts are lifted changes from step to step).
+            let turned = f64::from_bits(rate.to_bits() ^ (((!act >> i) & 1) << 63));
+            *t = if turned < 0.0 { z } else { f64::INFINITY };
         }
         at
     }
@@ -1188,7 +1184,7 @@ impl GeneralModel {
             return false;
         }
         if set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::ZERO);
+            set_rates.resize(1 << n, SetRates::default());
         }
         let level = self.level();
         let all = (1u64 << n) - 1;
@@ -1237,14 +1233,16 @@ impl GeneralModel {
             }
             let scale = (r.c0[0] + r.c0[1] * x + r.c0[2] * y).abs() + 1e-300;
             // Most negative active deflection (the first of equals), most
-            // positive inactive one (the last of equals), in one pass.
+            // positive inactive one (the last of equals), in one pass (plain
+            // comparisons: they order as `total_cmp` but for ±0, and a zero
+            // never flips a contact).
             let (mut wa, mut wi) = ((usize::MAX, f64::INFINITY), (usize::MAX, f64::NEG_INFINITY));
             for (i, di) in d[..n].iter().enumerate() {
                 if *act & (1 << i) != 0 {
-                    if wa.0 == usize::MAX || di.total_cmp(&wa.1).is_lt() {
+                    if wa.0 == usize::MAX || *di < wa.1 {
                         wa = (i, *di);
                     }
-                } else if wi.0 == usize::MAX || di.total_cmp(&wi.1).is_ge() {
+                } else if wi.0 == usize::MAX || *di >= wi.1 {
                     wi = (i, *di);
                 }
             }
@@ -1405,7 +1403,7 @@ impl GeneralModel {
         // slot per set: the direct inverse table).
         let by_set = rates.is_some() && masks_direct(n, ng, inverses.len()) && bits(&p0) == bits(&self.level());
         if by_set && set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::ZERO);
+            set_rates.resize(1 << n, SetRates::default());
         }
         if settled {
             record(ev, active, 0.0);
@@ -1438,8 +1436,7 @@ impl GeneralModel {
                     let Some(r) = self.set_rates(act, inverses, set_rates, set_rates_done, &p0) else {
                         break;
                     };
-                    let sign = std::array::from_fn(|i| if act & (1 << i) != 0 { 1.0 } else { -1.0 });
-                    for (i, se) in r.zeros(path.dir.x, path.dir.y, s, &sign)[..n].iter().enumerate() {
+                    for (i, se) in r.zeros(path.dir.x, path.dir.y, s, act)[..n].iter().enumerate() {
                         if *se < f64::INFINITY {
                             events.push((i, *se));
                             s_next = s_next.min(*se);
@@ -1554,7 +1551,7 @@ impl GeneralModel {
         // Only the overturn and the first lift are booked.
         ev.reset(false);
         if set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::ZERO);
+            set_rates.resize(1 << n, SetRates::default());
         }
         let overturn = (s_over <= path.s_max).then_some(s_over);
         ev.overturn = overturn;
@@ -1570,17 +1567,14 @@ impl GeneralModel {
         }
         let (dx, dy) = (path.dir.x, path.dir.y);
         let mut s = 0.0;
-        // +1 an active contact, −1 a lifted one (the lanes past the contacts
-        // have no rates: never an event).
-        let signs = |act: u64| std::array::from_fn(|i| if act & (1 << i) != 0 { 1.0 } else { -1.0 });
-        let mut sign = if act == all { [1.0; DIRECT_INVERSES] } else { signs(act) };
         // The start's set has its rates kept with it (the same bits).
         let mut r = self.set_rates(act, inverses, set_rates, set_rates_done, &p0);
         for _ in 0..4 * n + 8 {
             let Some(rates) = r else {
                 break;
             };
-            let at = rates.zeros(dx, dy, s, &sign);
+            // (The lanes past the contacts have no rates: never an event.)
+            let at = rates.zeros(dx, dy, s, act);
             let s_next = earliest(&at);
             if s_next >= s_over || s_next > path.s_max {
                 break;
@@ -1592,11 +1586,6 @@ impl GeneralModel {
                 flips |= u64::from(*t <= lim) << i;
             }
             act ^= flips;
-            for (i, sg) in sign.iter_mut().enumerate() {
-                if flips & (1 << i) != 0 {
-                    *sg = -*sg;
-                }
-            }
             s = s_next;
             if let Some(grp) = all_up(act) {
                 ev.first_lift = Some((grp, s));
