@@ -486,11 +486,18 @@ impl PivotModel {
 
 /// Each contact's load rates `[v₀, a, b]` (see [`SettledStart`]) under one
 /// active set, one array per rate, in lanes of [`DIRECT_INVERSES`] (those
-/// past the contacts zero): a step tests every lane alike.
+/// past the contacts zero), each times the contact's sign in the set, `σ`
+/// (+1 active, −1 lifted: the rate of the gap's closing). Turning a sign is
+/// exact, so `σ·(v₀ + a τ_x + b τ_y)` is the deflection turned, bit for
+/// bit, and a step tests every lane alike, an event where the signed rate
+/// falls.
 #[derive(Debug, Clone, Copy, Default)]
 struct SetRates {
-    v0: [f64; DIRECT_INVERSES],
+    /// `−σ v₀`.
+    nv: [f64; DIRECT_INVERSES],
+    /// `σ a`.
     a: [f64; DIRECT_INVERSES],
+    /// `σ b`.
     b: [f64; DIRECT_INVERSES],
     /// The same rates of the solution's first coefficient (the settle's scale).
     c0: [f64; 3],
@@ -498,20 +505,18 @@ struct SetRates {
 
 impl SetRates {
     /// Where each lane's load (or gap) reaches zero along `(dx, dy)` from
-    /// `s` (not before it), for lanes whose load falls (bit `i` of `act`:
-    /// active) or whose gap closes (lifted); infinite for the others.
+    /// `s` (not before it), for lanes whose load falls (active) or whose gap
+    /// closes (lifted); infinite for the others.
     #[inline]
-    fn zeros(&self, dx: f64, dy: f64, s: f64, act: u64) -> [f64; DIRECT_INVERSES] {
+    fn zeros(&self, dx: f64, dy: f64, s: f64) -> [f64; DIRECT_INVERSES] {
         let mut at = [0.0; DIRECT_INVERSES];
         for (i, t) in at.iter_mut().enumerate() {
             let rate = self.a[i] * dx + self.b[i] * dy;
-            let z = -self.v0[i] / rate;
+            // `−v₀/rate`: the signs cancel.
+            let z = self.nv[i] / rate;
             // `z.max(s)` (a NaN lane, 0/0 past the contacts, is no event).
             let z = if z > s { z } else { s };
-            // The rate with its sign turned where lifted (no branch: which
-            // contacts are lifted changes from step to step).
-            let turned = f64::from_bits(rate.to_bits() ^ (((!act >> i) & 1) << 63));
-            *t = if turned < 0.0 { z } else { f64::INFINITY };
+            *t = if rate < 0.0 { z } else { f64::INFINITY };
         }
         at
     }
@@ -1076,9 +1081,9 @@ impl GeneralModel {
         let (w, gz) = (self.geom.w, self.geom.g.z);
         let c0 = minv.row(0) * Vector3::new(w, w * p0.x, w * p0.y);
         Some(SetRates {
-            v0: r.map(|c| c[0]),
-            a: r.map(|c| c[1]),
-            b: r.map(|c| c[2]),
+            nv: std::array::from_fn(|i| if mask & (1 << i) != 0 { -r[i][0] } else { r[i][0] }),
+            a: std::array::from_fn(|i| if mask & (1 << i) != 0 { r[i][1] } else { -r[i][1] }),
+            b: std::array::from_fn(|i| if mask & (1 << i) != 0 { r[i][2] } else { -r[i][2] }),
             c0: [c0[0], minv[(0, 1)] * (w * gz), minv[(0, 2)] * (w * gz)],
         })
     }
@@ -1228,28 +1233,30 @@ impl GeneralModel {
             let Some(r) = self.set_rates(*act, inverses, table, done, level) else {
                 return false;
             };
+            // The deflections, turned where lifted (see [`SetRates`]).
             for i in 0..DIRECT_INVERSES {
-                d[i] = r.v0[i] + r.a[i] * x + r.b[i] * y;
+                d[i] = (-r.nv[i] + r.a[i] * x) + r.b[i] * y;
             }
             let scale = (r.c0[0] + r.c0[1] * x + r.c0[2] * y).abs() + 1e-300;
-            // Most negative active deflection (the first of equals), most
-            // positive inactive one (the last of equals), in one pass (plain
-            // comparisons: they order as `total_cmp` but for ±0, and a zero
-            // never flips a contact).
-            let (mut wa, mut wi) = ((usize::MAX, f64::INFINITY), (usize::MAX, f64::NEG_INFINITY));
-            for (i, di) in d[..n].iter().enumerate() {
-                if *act & (1 << i) != 0 {
-                    if wa.0 == usize::MAX || *di < wa.1 {
-                        wa = (i, *di);
-                    }
-                } else if wi.0 == usize::MAX || *di >= wi.1 {
-                    wi = (i, *di);
-                }
+            // The most negative active deflection and the most positive
+            // inactive one (the least turned one), over every lane (those
+            // past the contacts are inactive at zero, which never flips one).
+            let (mut lo, mut lo_off) = (f64::INFINITY, f64::INFINITY);
+            for (i, di) in d.iter().enumerate() {
+                let on = *act & (1 << i) != 0;
+                lo = if on && *di < lo { *di } else { lo };
+                lo_off = if !on && *di < lo_off { *di } else { lo_off };
             }
-            if wa.0 != usize::MAX && wa.1 < -1e-12 * scale {
-                *act &= !(1 << wa.0);
-            } else if wi.0 != usize::MAX && wi.1 > 1e-12 * scale {
-                *act |= 1 << wi.0;
+            // The contact that flips: the first of equal active ones, the
+            // last of equal inactive ones (plain comparisons order as
+            // `total_cmp` but for ±0, and a zero never flips a contact).
+            let on = |i: &usize| *act & (1 << i) != 0;
+            if lo < -1e-12 * scale {
+                let i = (0..n).find(|i| on(i) && d[*i] == lo).unwrap_or(0);
+                *act &= !(1 << i);
+            } else if -lo_off > 1e-12 * scale {
+                let j = (0..n).rev().find(|i| !on(i) && d[*i] == lo_off).unwrap_or(0);
+                *act |= 1 << j;
             } else {
                 return true;
             }
@@ -1436,7 +1443,7 @@ impl GeneralModel {
                     let Some(r) = self.set_rates(act, inverses, set_rates, set_rates_done, &p0) else {
                         break;
                     };
-                    for (i, se) in r.zeros(path.dir.x, path.dir.y, s, act)[..n].iter().enumerate() {
+                    for (i, se) in r.zeros(path.dir.x, path.dir.y, s)[..n].iter().enumerate() {
                         if *se < f64::INFINITY {
                             events.push((i, *se));
                             s_next = s_next.min(*se);
@@ -1574,7 +1581,7 @@ impl GeneralModel {
                 break;
             };
             // (The lanes past the contacts have no rates: never an event.)
-            let at = rates.zeros(dx, dy, s, act);
+            let at = rates.zeros(dx, dy, s);
             let s_next = earliest(&at);
             if s_next >= s_over || s_next > path.s_max {
                 break;
