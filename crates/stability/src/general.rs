@@ -553,6 +553,8 @@ pub(crate) struct Scratch {
     inverses: Vec<(u64, Option<Matrix3<f64>>)>,
     /// The settled active set and solution at a start point (its bits).
     start: Option<SettledStart>,
+    /// The bits of the kept start's active set (up to 64 contacts).
+    start_set: u64,
     /// The hull's edges seen from a start point (see [`GeneralModel::hull_exit`]).
     hull_start: Option<HullStart>,
     /// The rates of every contact's load under each active set from the
@@ -800,6 +802,7 @@ impl GeneralModel {
                 (false, _) => Vec::new(),
             },
             start: None,
+            start_set: 0,
             hull_start: None,
             set_rates: Vec::new(),
             set_rates_done: [0; 1 << (DIRECT_INVERSES - 6)],
@@ -1324,6 +1327,7 @@ impl GeneralModel {
             flips: events,
             inverses,
             start,
+            start_set,
             hull_start,
             keep,
             set_rates,
@@ -1398,6 +1402,7 @@ impl GeneralModel {
                         _ => Vec::new(),
                     };
                     *start = Some((key, active.clone(), c, r));
+                    *start_set = if n <= 64 { active_mask(active) } else { 0 };
                     c.is_some()
                 }
             }
@@ -1534,21 +1539,23 @@ impl GeneralModel {
             ev,
             inverses,
             start,
+            start_set,
             hull_start,
             keep,
             set_rates,
             set_rates_done,
             ..
         } = scratch;
-        if !*keep || !masks_direct(n, ng, inverses.len()) {
+        // From level (the start the rates are kept for).
+        if !*keep || !masks_direct(n, ng, inverses.len()) || path.tau0 != Vector2::zeros() {
             return false;
         }
         let g = self.geom.g;
-        let p0 = project(&g, &path.tau(0.0));
-        let Some((key, a0, Some(_), rates)) = start.as_ref() else {
+        let p0 = self.level();
+        let Some((key, _, Some(_), rates)) = start.as_ref() else {
             return false;
         };
-        if rates.is_empty() || *key != bits(&p0) || *key != bits(&self.level()) {
+        if rates.is_empty() || *key != bits(&p0) {
             return false;
         }
         let dp = path.dir * g.z;
@@ -1564,7 +1571,7 @@ impl GeneralModel {
         ev.overturn = overturn;
         // The first group with every contact of `act` up.
         let all_up = |act: u64| self.group_masks.iter().position(|m| m & act == 0);
-        let mut act = active_mask(a0);
+        let mut act = *start_set;
         let all = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
         if act != all {
             if let Some(grp) = all_up(act) {
