@@ -651,7 +651,8 @@ pub(crate) enum Extent {
     FirstLift,
     /// The overturn and the first group lift (a heading of the sweep): a
     /// pivoting axle every event, a rigid tractor's active set only to the
-    /// first group lift (its overturn is the hull's exit, found apart).
+    /// first group lift (its overturn is the hull's exit, found apart; from
+    /// a kept start it books those two alone).
     Sweep,
     /// The first group lift alone: a pivoting axle as [`Extent::FirstLift`],
     /// a rigid tractor as [`Extent::Sweep`].
@@ -1624,9 +1625,11 @@ impl GeneralModel {
     }
 
     /// [`GeneralModel::rigid_events`] to the first group lift where that is
-    /// the first step from a kept start with every contact down (every
-    /// heading of a wheeled tractor's sweep): the overturn and the first lift
-    /// by the same operations, without the bookkeeping of the other contacts.
+    /// the first step from a kept start with every contact down (a path
+    /// not from level, or more than [`DIRECT_INVERSES`] contacts; else
+    /// [`GeneralModel::rigid_sweep_heading`]): the overturn and the first
+    /// lift by the same operations, without the bookkeeping of the other
+    /// contacts.
     /// Returns whether it applied (else nothing is booked).
     fn rigid_first_step(&self, path: &TiltPath, scratch: &mut Scratch) -> bool {
         let g = self.geom.g;
@@ -2605,5 +2608,67 @@ mod tests {
         }
         assert!(models >= 2, "pivoting examples: {models}");
         assert!(worst < 1e-10, "largest difference {worst:e} of the weight");
+    }
+
+    /// The steps through the load rates kept per active set (`SetRates`)
+    /// against the steps by a solve each: a sweep heading's first lift and
+    /// overturn against the path followed with nothing kept, at 360
+    /// headings, and the contact-force curves' loads against the settle by
+    /// solves at 0.25° steps to 89° on both sides and four oblique headings,
+    /// on the rigid examples of up to eight contacts. The lifting group and
+    /// the overturn (the same hull exit) must be the same; tolerance 1e-12
+    /// relative on a lift's `tan θ` and 1e-12 of the weight on a group's
+    /// load: the same linear functions of the tilt in another order, a few
+    /// units in the last place.
+    #[test]
+    fn the_kept_rates_are_the_solve() {
+        let tractors = [tk::RIGID_BOX, tk::TRACKED_MINIATURE, tk::FIAT_666DT];
+        let (mut lifts, mut worst_lift, mut worst_load) = (0, 0.0f64, 0.0f64);
+        for src in tractors {
+            let t = tk::tractor(src);
+            let m = GeneralModel::new(&t, GeneralOptions::default()).unwrap();
+            assert!(m.pivot.is_none() && m.geom.contacts.len() <= DIRECT_INVERSES);
+            let max_slope = 89f64.to_radians();
+            let mut kept = m.scratch();
+            for k in 0..360 {
+                let path = TiltPath::slope((k as f64).to_radians(), max_slope);
+                let fast = m.events_to(&path, &mut kept, Extent::Sweep).clone();
+                let solved = m.events(&path);
+                assert_eq!(fast.overturn, solved.overturn, "{} at {k}°", t.name);
+                match (fast.first_lift, solved.first_lift) {
+                    (Some((g, s)), Some((gs, ss))) => {
+                        assert_eq!(g, gs, "{} at {k}°", t.name);
+                        worst_lift = worst_lift.max((s - ss).abs() / ss.abs().max(1e-300));
+                        lifts += 1;
+                    }
+                    (a, b) => assert_eq!(a, b, "{} at {k}°", t.name),
+                }
+            }
+            let ng = m.labels.len();
+            for beta in [0.0f64, 180.0, 30.0, 120.0, 210.0, 300.0] {
+                let path = TiltPath::slope(beta.to_radians(), max_slope);
+                let ev = m.events(&path);
+                let mut by_rates = m.scratch();
+                by_rates.follow_path();
+                let mut by_solves = m.scratch().for_one_path();
+                by_solves.follow_path();
+                let (mut a, mut b) = (vec![0.0; ng], vec![0.0; ng]);
+                for j in 0..356 {
+                    let s = (j as f64 * 0.25f64.to_radians()).tan();
+                    m.group_loads_in(&path, &ev, s, &mut by_rates, &mut a);
+                    m.group_loads_in(&path, &ev, s, &mut by_solves, &mut b);
+                    for (x, y) in a.iter().zip(&b) {
+                        worst_load = worst_load.max((x - y).abs());
+                    }
+                }
+            }
+        }
+        assert!(lifts > 500, "headings with a lift: {lifts}");
+        assert!(worst_lift < 1e-12, "largest lift difference {worst_lift:e}");
+        assert!(
+            worst_load < 1e-12,
+            "largest load difference {worst_load:e} of the weight"
+        );
+        println!("lifts {lifts}, largest differences {worst_lift:e} (lift), {worst_load:e} (load)");
     }
 }
