@@ -522,6 +522,30 @@ impl SetRates {
     }
 }
 
+/// The load rates of each active set of up to [`DIRECT_INVERSES`] contacts,
+/// computed when a step first needs them.
+#[derive(Debug, Clone)]
+struct SetTable {
+    /// By active set (its bits).
+    rates: Vec<SetRates>,
+    /// Bit per active set: its rates are in `rates`.
+    done: [u64; 1 << (DIRECT_INVERSES - 6)],
+    /// The active set of the last rigid loads from the table: the next
+    /// one's start along a path (as [`Scratch`]'s `active` is without it).
+    act: u64,
+}
+
+impl SetTable {
+    /// Boxed, for `n` contacts.
+    fn boxed(n: usize) -> Box<SetTable> {
+        Box::new(SetTable {
+            rates: vec![SetRates::default(); 1 << n],
+            done: [0; 1 << (DIRECT_INVERSES - 6)],
+            act: u64::MAX,
+        })
+    }
+}
+
 /// The least of the lanes (none is NaN), pairwise.
 #[inline]
 fn earliest(at: &[f64; DIRECT_INVERSES]) -> f64 {
@@ -561,13 +585,10 @@ pub(crate) struct Scratch {
     /// level tilt (`[v₀, a, b]` as in [`SettledStart`], up to
     /// [`DIRECT_INVERSES`] contacts): a step of a path from level (a
     /// tracked tractor's sweep heading takes three to five) or a settle at
-    /// any tilt is then a few products a contact. Allocated when first needed.
-    set_rates: Vec<SetRates>,
-    /// Bit per active set: its rates are in `set_rates`.
-    set_rates_done: [u64; 1 << (DIRECT_INVERSES - 6)],
-    /// The active set (bits) of the last rigid loads from `set_rates`: the
-    /// next one's start along a path (as `active` is without them).
-    set_act: u64,
+    /// any tilt is then a few products a contact. Allocated when first
+    /// needed (boxed: a compliant iterate's buffers never need it, and are
+    /// moved).
+    sets: Option<Box<SetTable>>,
     /// Whether to keep the start's values for a next path (not for a single
     /// one), and whether a pivoting axle's phase-0 reactions are taken from
     /// the model's fit ([`Phase0Poly`]) rather than fitted along the path.
@@ -608,7 +629,9 @@ impl Scratch {
         debug_assert!(self.owner.is_none_or(|o| o.contacts == Owner::of(m).contacts));
         self.start = None;
         self.hull_start = None;
-        self.set_rates_done = [0; 1 << (DIRECT_INVERSES - 6)];
+        if let Some(t) = &mut self.sets {
+            t.done = [0; 1 << (DIRECT_INVERSES - 6)];
+        }
         if cfg!(debug_assertions) {
             self.owner = Some(Owner::of(m));
         }
@@ -627,7 +650,9 @@ impl Scratch {
     pub(crate) fn follow_path(&mut self) {
         self.warm = true;
         self.active.fill(true);
-        self.set_act = u64::MAX;
+        if let Some(t) = &mut self.sets {
+            t.act = u64::MAX;
+        }
     }
 
     /// Checked in tests (debug assertions): the cached values are `m`'s.
@@ -805,9 +830,7 @@ impl GeneralModel {
             start: None,
             start_set: 0,
             hull_start: None,
-            set_rates: Vec::new(),
-            set_rates_done: [0; 1 << (DIRECT_INVERSES - 6)],
-            set_act: u64::MAX,
+            sets: None,
             keep: true,
             warm: false,
             loads: vec![0.0; loads],
@@ -1057,16 +1080,15 @@ impl GeneralModel {
         &self,
         mask: u64,
         inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
-        table: &'t mut [SetRates],
-        done: &mut [u64],
+        table: &'t mut SetTable,
         p0: &Vector2<f64>,
     ) -> Option<&'t SetRates> {
         let (word, bit) = ((mask >> 6) as usize, 1u64 << (mask & 63));
-        if done[word] & bit == 0 {
-            table[mask as usize] = self.fill_set_rates(mask, inverses, p0)?;
-            done[word] |= bit;
+        if table.done[word] & bit == 0 {
+            table.rates[mask as usize] = self.fill_set_rates(mask, inverses, p0)?;
+            table.done[word] |= bit;
         }
-        Some(&table[mask as usize])
+        Some(&table.rates[mask as usize])
     }
 
     /// The rates of [`GeneralModel::set_rates`], computed.
@@ -1184,28 +1206,24 @@ impl GeneralModel {
             inverses,
             keep,
             warm,
-            set_rates,
-            set_rates_done,
-            set_act,
+            sets,
             ..
         } = scratch;
         if !*keep || !masks_direct(n, self.labels.len(), inverses.len()) || active.len() != n || r.len() != n {
             return false;
         }
-        if set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::default());
-        }
+        let table = sets.get_or_insert_with(|| SetTable::boxed(n));
         let level = self.level();
         let all = (1u64 << n) - 1;
-        let mut act = if *warm { *set_act & all } else { all };
+        let mut act = if *warm { table.act & all } else { all };
         let mut d = [0.0; DIRECT_INVERSES];
-        let mut settled = self.settle_by_set(&mut act, tau, &mut d, inverses, set_rates, set_rates_done, &level);
+        let mut settled = self.settle_by_set(&mut act, tau, &mut d, inverses, table, &level);
         if !settled && *warm {
             // From where every contact is down, as without the warm start.
             act = all;
-            settled = self.settle_by_set(&mut act, tau, &mut d, inverses, set_rates, set_rates_done, &level);
+            settled = self.settle_by_set(&mut act, tau, &mut d, inverses, table, &level);
         }
-        *set_act = act;
+        table.act = act;
         let c = &self.geom.contacts;
         for i in 0..n {
             r[i] = if settled && act & (1 << i) != 0 {
@@ -1227,14 +1245,13 @@ impl GeneralModel {
         tau: &Vector2<f64>,
         d: &mut [f64; DIRECT_INVERSES],
         inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
-        table: &mut [SetRates],
-        done: &mut [u64],
+        table: &mut SetTable,
         level: &Vector2<f64>,
     ) -> bool {
         let n = self.geom.contacts.len();
         let (x, y) = (tau.x, tau.y);
         for _ in 0..4 * n {
-            let Some(r) = self.set_rates(*act, inverses, table, done, level) else {
+            let Some(r) = self.set_rates(*act, inverses, table, level) else {
                 return false;
             };
             // The deflections, turned where lifted (see [`SetRates`]).
@@ -1331,8 +1348,7 @@ impl GeneralModel {
             start_set,
             hull_start,
             keep,
-            set_rates,
-            set_rates_done,
+            sets,
             ..
         } = scratch;
         // Overturn: the projected CoG leaves the hull of all contacts.
@@ -1415,8 +1431,8 @@ impl GeneralModel {
         // From the kept start, every active set's rates are kept too (one
         // slot per set: the direct inverse table).
         let by_set = rates.is_some() && masks_direct(n, ng, inverses.len()) && bits(&p0) == bits(&self.level());
-        if by_set && set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::default());
+        if by_set && sets.is_none() {
+            *sets = Some(SetTable::boxed(n));
         }
         if settled {
             record(ev, active, 0.0);
@@ -1442,11 +1458,11 @@ impl GeneralModel {
                     for (i, [v0, a, b]) in r.iter().enumerate() {
                         hit(i, *v0, a * path.dir.x + b * path.dir.y, active);
                     }
-                } else if by_set {
+                } else if let (true, Some(table)) = (by_set, sets.as_deref_mut()) {
                     // The active set's rates from the start: contact `i`'s
                     // load is `v₀ + s·rate` until the set changes, so it
                     // reaches zero at `−v₀/rate` (not before `s`).
-                    let Some(r) = self.set_rates(act, inverses, set_rates, set_rates_done, &p0) else {
+                    let Some(r) = self.set_rates(act, inverses, table, &p0) else {
                         break;
                     };
                     for (i, se) in r.zeros(path.dir.x, path.dir.y, s)[..n].iter().enumerate() {
@@ -1543,8 +1559,7 @@ impl GeneralModel {
             start_set,
             hull_start,
             keep,
-            set_rates,
-            set_rates_done,
+            sets,
             ..
         } = scratch;
         // From level (the start the rates are kept for).
@@ -1565,9 +1580,7 @@ impl GeneralModel {
         };
         // Only the overturn and the first lift are booked.
         ev.reset(false);
-        if set_rates.is_empty() {
-            set_rates.resize(1 << n, SetRates::default());
-        }
+        let table = sets.get_or_insert_with(|| SetTable::boxed(n));
         let overturn = (s_over <= path.s_max).then_some(s_over);
         ev.overturn = overturn;
         // The first group with every contact of `act` up.
@@ -1583,7 +1596,7 @@ impl GeneralModel {
         let (dx, dy) = (path.dir.x, path.dir.y);
         let mut s = 0.0;
         // The start's set has its rates kept with it (the same bits).
-        let mut r = self.set_rates(act, inverses, set_rates, set_rates_done, &p0);
+        let mut r = self.set_rates(act, inverses, table, &p0);
         for _ in 0..4 * n + 8 {
             let Some(rates) = r else {
                 break;
@@ -1606,7 +1619,7 @@ impl GeneralModel {
                 ev.first_lift = Some((grp, s));
                 return true;
             }
-            r = self.set_rates(act, inverses, set_rates, set_rates_done, &p0);
+            r = self.set_rates(act, inverses, table, &p0);
         }
         // No group lifts before the overturn: what is off the tipping edge lifts at it.
         if let Some(so) = overturn {
