@@ -431,7 +431,7 @@ fn run(
         scratch: Evaluation::empty(),
         stats: Stats::default(),
         k4: [0.0; 7],
-        trace: [([0.0; 7], 0.0); 2],
+        trace: [([0.0; 7], 0.0, [0.0; 4]); 2],
         start_loads: veh.static_loads,
         load_rate: None,
     }
@@ -603,7 +603,6 @@ impl Journal {
         }
     }
 
-    /// Records the events of one instant; the first that ends the run ends it.
     /// Braking starts at `t`: its result opened, its event recorded.
     fn start_braking(&mut self, t: f64, y: &State, e: &Evaluation) {
         self.summary.braking = Some(BrakingResult {
@@ -615,6 +614,7 @@ impl Journal {
         self.record(HandlingEventKind::BrakingStart, t, y, e);
     }
 
+    /// Records the events of one instant; the first that ends the run ends it.
     fn record_all(
         &mut self,
         end: &mut HandlingEndReason,
@@ -669,7 +669,7 @@ struct Integrator<'a> {
     k4: State,
     /// The last RK4 step's second and third stage states with their lateral
     /// accelerations (a look inside the step for the extremes).
-    trace: [(State, f64); 2],
+    trace: [(State, f64, [f64; 4]); 2],
     /// The loads at the start of the current step.
     start_loads: [f64; 4],
     /// The loads' rate of change over the last step (adaptive steps only).
@@ -828,12 +828,12 @@ impl Integrator<'_> {
         let Some(k2) = self.stage(t + 0.5 * h, &y2, p)? else {
             return Ok((*y, false));
         };
-        self.trace[0] = (y2, self.scratch.a_y);
+        self.trace[0] = (y2, self.scratch.a_y, self.scratch.loads.four);
         let y3 = add(y, &k2, 0.5 * h);
         let Some(k3) = self.stage(t + 0.5 * h, &y3, p)? else {
             return Ok((*y, false));
         };
-        self.trace[1] = (y3, self.scratch.a_y);
+        self.trace[1] = (y3, self.scratch.a_y, self.scratch.loads.four);
         if let Some(rate) = &self.load_rate {
             self.guess = ahead(&self.guess, rate);
         }
@@ -868,7 +868,8 @@ impl Integrator<'_> {
     /// intervals (the inner grid points at the fractions `fraction(m)`,
     /// `m = 1 … n − 1`), may hold at an inner grid point a value of a
     /// tracked extreme (|a_y|, the margin, the speed, |r|, the sideslip)
-    /// beyond both its ends and the value recorded so far. Each quantity is
+    /// beyond both its ends and the value recorded so far, or a wheel's lift
+    /// and landing between two ends where it is down (or up). Each quantity is
     /// taken as the parabola through its values at the step's start, at the
     /// third stage's midpoint state and at its end; the difference between
     /// the second and third stages' midpoint values (local errors of order
@@ -898,6 +899,32 @@ impl Integrator<'_> {
                 },
             ]
         };
+        // A wheel that may lift and land again (or land and lift) inside:
+        // its load's parabola through the start, the third stage's midpoint
+        // and the end, less its uncertainty, reaching zero at an inner grid
+        // point, or a lifted wheel loaded at a midpoint stage.
+        for w in 0..4 {
+            let (a, b) = (e0.loads.four[w], end.e.loads.four[w]);
+            let (mid2, mid) = (self.trace[0].2[w], self.trace[1].2[w]);
+            if a <= 0.0 && b <= 0.0 {
+                if mid2 > 0.0 || mid > 0.0 {
+                    return true;
+                }
+                continue;
+            }
+            if a <= 0.0 || b <= 0.0 {
+                continue; // an event at an end: the event search finds it
+            }
+            let slack = (mid2 - mid).abs();
+            let lin = -3.0 * a + 4.0 * mid - b;
+            let quad = 2.0 * (a + b) - 4.0 * mid;
+            for m in 1..n {
+                let s = fraction(m);
+                if a + s * (lin + s * quad) - slack <= 0.0 {
+                    return true;
+                }
+            }
+        }
         let q0 = quantities(y0, e0.a_y);
         let q1 = quantities(&end.y, end.e.a_y);
         let q2 = quantities(&self.trace[0].0, self.trace[0].1);
@@ -979,8 +1006,28 @@ impl Integrator<'_> {
     }
 
     /// The partial step of length `theta·h` from `(t, y)`, evaluated at its end.
+    ///
+    /// Where the stages' load solves start from extrapolated loads (adaptive
+    /// steps) and the step fails or gives way, it is taken again from the
+    /// loads the fixed steps start from: near a friction limit or a lift the
+    /// solve's outcome depends on its start, and the extrapolation must not
+    /// make a run fail or tip over where the fixed steps would not.
     #[allow(clippy::too_many_arguments)]
     fn try_step(&mut self, t: f64, y: &State, h: f64, theta: f64, p: &StepInputs, k1: &State) -> Trial {
+        let guess = self.guess;
+        let trial = self.try_step_from(t, y, h, theta, p, k1);
+        if matches!(trial, Trial::Reached(..)) || self.load_rate.is_none() {
+            return trial;
+        }
+        let rate = self.load_rate.take();
+        self.guess = guess;
+        let again = self.try_step_from(t, y, h, theta, p, k1);
+        self.load_rate = rate;
+        again
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn try_step_from(&mut self, t: f64, y: &State, h: f64, theta: f64, p: &StepInputs, k1: &State) -> Trial {
         let t1 = t + theta * h;
         let y1 = match self.rk4(t, y, theta * h, p, k1) {
             Ok((y1, true)) => y1,

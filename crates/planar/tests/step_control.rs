@@ -120,20 +120,48 @@ fn adaptive_steps_are_as_close_to_a_fine_reference_as_one_millisecond_fixed_step
     }
 }
 
+/// A brake pulse in a turn at the edge of grip: the verdict (completed or
+/// tipped over) hangs on the load solve near its limits, where the outcome
+/// depends on where the solve starts. The adaptive steps take a step that
+/// fails or gives way from extrapolated loads again from the loads the fixed
+/// steps start from, so they end as a finer fixed-step run does.
 #[test]
-fn adaptive_steps_print() {
-    for (name, t, s) in cases() {
-        let r = run(&t, &s);
-        println!(
-            "{name}: {} steps, {} rejected, {} evaluations, {} mean iterations, end {:?} at {}",
-            r.steps, r.rejected_steps, r.evaluations, r.mean_load_iterations, r.end, r.end_time
-        );
-        let mut s = s.clone();
-        s.step_control = StepControl::Fixed;
-        let r = run(&t, &s);
-        println!(
-            "  fixed: {} steps, {} evaluations, {} mean iterations",
-            r.steps, r.evaluations, r.mean_load_iterations
-        );
-    }
+fn a_brake_pulse_in_a_turn_ends_as_the_fine_fixed_steps_do() {
+    let pulse = |speed: f64, steer: f64, force: f64| {
+        Scenario::from_toml_str(
+            &format!(
+                "schema = \"overturn.handling-scenario.v1\"\nname = \"brake pulse in a turn\"\n\
+                 duration_s = 4.0\ninitial_speed_m_s = {speed}\n[soil]\npreset = \"high_grip\"\n\
+                 [steering]\nangle_deg = [[0.0, 0.0], [0.5, 0.0], [1.0, {steer}]]\n\
+                 [drive]\nwheel_speed_m_s = [[0.0, {speed}], [2.0, {speed}], [2.0, 0.0]]\n\
+                 [braking]\nforce_n = [[0.0, 0.0], [2.0, 0.0], [2.05, {force}], [2.15, {force}], [2.2, 0.0]]\n\
+                 axles = \"all\"\n"
+            ),
+            "pulse.toml",
+        )
+        .unwrap()
+    };
+    let with = |mut s: Scenario, step: f64, control: StepControl| {
+        s.step = step;
+        s.step_control = control;
+        s
+    };
+    let adaptive = StepControl::adaptive();
+    // Reference 4WD, 6 m/s into 25°, 40 kN: it completes the 4 s at 0.25 ms
+    // with fixed steps; the adaptive steps at 0.25 ms tipped it over
+    // (lost support at 2.049 s) before the retry.
+    let reference = example_tractor("reference_4wd.toml");
+    let fine = run(
+        &reference,
+        &with(pulse(6.0, 25.0, 40_000.0), 2.5e-4, StepControl::Fixed),
+    );
+    let r = run(&reference, &with(pulse(6.0, 25.0, 40_000.0), 2.5e-4, adaptive));
+    assert_eq!(r.end, fine.end);
+    // The FIAT 666DT, 8 m/s into 10°, 50 kN: at 0.1 ms fixed steps it
+    // completes; the 1 ms fixed steps tip it over (lost support at 2.165 s);
+    // the adaptive steps on the 1 ms grid end as the finer steps do.
+    let fiat = example_tractor("fiat_666dt.toml");
+    let fine = run(&fiat, &with(pulse(8.0, 10.0, 50_000.0), 1e-4, StepControl::Fixed));
+    let r = run(&fiat, &with(pulse(8.0, 10.0, 50_000.0), 1e-3, adaptive));
+    assert_eq!(r.end, fine.end);
 }
