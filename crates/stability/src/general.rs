@@ -1398,32 +1398,7 @@ impl GeneralModel {
             }
         };
         let w = self.geom.w;
-        // The settled start is the same for every path from the same point,
-        // and so are its loads' rates along any direction.
-        let settled = ev.overturn.is_none() && {
-            let key = bits(&p0);
-            match start {
-                _ if !*keep => self.rigid_settle(active, &p0, inverses).is_some(),
-                Some((k, a, c, _)) if *k == key => {
-                    active.copy_from_slice(a);
-                    c.is_some()
-                }
-                _ => {
-                    let c = self.rigid_settle(active, &p0, inverses);
-                    let r = match (c, self.rigid_inverse_cached(active, inverses)) {
-                        (Some(_), Some(minv)) => {
-                            let mut r = vec![[0.0; 3]; n];
-                            self.load_rates(&minv, &p0, &mut r);
-                            r
-                        }
-                        _ => Vec::new(),
-                    };
-                    *start = Some((key, active.clone(), c, r));
-                    *start_set = if n <= 64 { active_mask(active) } else { 0 };
-                    c.is_some()
-                }
-            }
-        };
+        let settled = ev.overturn.is_none() && self.settle_start(&p0, active, inverses, start, start_set, *keep);
         let mut rates = match start {
             Some((_, _, _, r)) if *keep && !r.is_empty() => Some(&r[..]),
             _ => None,
@@ -1542,6 +1517,44 @@ impl GeneralModel {
             record(ev, active, so);
         }
         ev.all_down_lift.clone_from(&ev.group_lift);
+    }
+
+    /// Settle a path's start `p0` into `active`; whether it settles. The
+    /// settled start is the same for every path from the same point, and so
+    /// are its loads' rates along any direction: with `keep` both are kept in
+    /// `start` (its active set in bits in `start_set`) for the next path.
+    fn settle_start(
+        &self,
+        p0: &Vector2<f64>,
+        active: &mut [bool],
+        inverses: &mut Vec<(u64, Option<Matrix3<f64>>)>,
+        start: &mut Option<SettledStart>,
+        start_set: &mut u64,
+        keep: bool,
+    ) -> bool {
+        let n = self.geom.contacts.len();
+        let key = bits(p0);
+        match start {
+            _ if !keep => self.rigid_settle(active, p0, inverses).is_some(),
+            Some((k, a, c, _)) if *k == key => {
+                active.copy_from_slice(a);
+                c.is_some()
+            }
+            _ => {
+                let c = self.rigid_settle(active, p0, inverses);
+                let r = match (c, self.rigid_inverse_cached(active, inverses)) {
+                    (Some(_), Some(minv)) => {
+                        let mut r = vec![[0.0; 3]; n];
+                        self.load_rates(&minv, p0, &mut r);
+                        r
+                    }
+                    _ => Vec::new(),
+                };
+                *start = Some((key, active.to_vec(), c, r));
+                *start_set = if n <= 64 { active_mask(active) } else { 0 };
+                c.is_some()
+            }
+        }
     }
 
     /// [`GeneralModel::rigid_events`] to the first group lift from a kept
@@ -2682,6 +2695,5 @@ mod tests {
             worst_load < 1e-12,
             "largest load difference {worst_load:e} of the weight"
         );
-        println!("lifts {lifts}, largest differences {worst_lift:e} (lift), {worst_load:e} (load)");
     }
 }
