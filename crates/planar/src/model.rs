@@ -70,6 +70,19 @@ const LOAD_TOLERANCE: f64 = 1e-12;
 pub const LOAD_FALLBACK_TOLERANCE: f64 = 1e-3;
 /// Load-transfer fixed point: most maps of the exact Newton phase.
 const EXACT_NEWTON_ITERATIONS: usize = 6;
+/// Load-transfer fixed point of an RK4 stage under the adaptive step control:
+/// the largest first residual (of the weight) from which the Newton step's
+/// end is taken without mapping it again, its accelerations and loads to
+/// first order (`LoadProblem::exact_newton`). Newton's residual after the
+/// step is below `0.1 r²` here (docs/validation.md §9, Speed), so at 1e-6 the
+/// first-order values are within 1e-13 of the weight of the mapped ones,
+/// a tenth of [`LOAD_TOLERANCE`].
+const LINEAR_STAGE_RESIDUAL: f64 = 1e-6;
+/// How many times the Newton step's largest load change each branch of the
+/// tyre model (a friction limit, a clamp, a wheel's contact) must be away
+/// from switching for the first-order values to be taken (the branches'
+/// quantities move by at most about twice the load change).
+const LINEAR_STAGE_MARGIN: f64 = 16.0;
 /// Load-transfer fixed point: most accelerated iterations before switching to Newton.
 const ANDERSON_ITERATIONS: usize = 30;
 /// Load-transfer fixed point: most Newton iterations before the damped iteration.
@@ -829,15 +842,72 @@ impl Vehicle {
         }
         let a_y = fy / self.mass;
         let r_dot = mz / self.izz;
-        let loads = match &self.loads.support {
+        let loads = self.loads_for(r, a_x, a_y, r_dot, tyres[2].fy + tyres[3].fy);
+        (loads, [a_x, a_y, r_dot])
+    }
+
+    /// The loads for the accelerations and the front tyres' side force `fy_front` at yaw rate `r`.
+    #[inline]
+    fn loads_for(&self, r: f64, a_x: f64, a_y: f64, r_dot: f64, fy_front: f64) -> Loads {
+        match &self.loads.support {
             Support::Pivot { cog, .. } => {
                 let (dx, dy) = (cog.x - self.cog.x, cog.y - self.cog.y);
                 let a_y_front = a_y + r_dot * dx - r * r * dy;
-                self.loads.solve(self.g, a_x, a_y, tyres[2].fy + tyres[3].fy, a_y_front)
+                self.loads.solve(self.g, a_x, a_y, fy_front, a_y_front)
             }
             Support::Elastic { .. } => self.loads.solve(self.g, a_x, a_y, 0.0, 0.0),
-        };
-        (loads, [a_x, a_y, r_dot])
+        }
+    }
+
+    /// Whether an RK4 stage's load solve may end to first order
+    /// ([`Vehicle::evaluate_into`]): not for drives whose traction has
+    /// branches in the loads themselves (a torque limit, an open
+    /// differential), which [`Vehicle::branches_hold`] does not check.
+    pub fn first_order_stages(&self) -> bool {
+        let open = self.drive_kind == DriveKind::WheelSpeed && self.differential == Differential::Open;
+        self.drive_kind != DriveKind::Torque && !open
+    }
+
+    /// Whether no branch of the tyre model can switch between the loads `n`,
+    /// whose trial gave `tyres`, and `n + step`: every wheel's contact, its
+    /// friction limit, brake limit, friction-circle pieces and side-force
+    /// clamp at least [`LINEAR_STAGE_MARGIN`] times the largest load change
+    /// away (N), and the tractor not at rest (its forward acceleration held).
+    #[allow(clippy::too_many_arguments)]
+    fn branches_hold(
+        &self,
+        y: &State,
+        k: &Kinematics,
+        inp: &InputValues,
+        n: &[f64; 4],
+        step: &[f64; 4],
+        loads: &Loads,
+        tyres: &[TyreForces; 4],
+    ) -> bool {
+        if y[0] == 0.0 {
+            return false;
+        }
+        let m = LINEAR_STAGE_MARGIN * norm(step);
+        let away = |a: f64, b: f64| (a - b).abs() > m;
+        // The support: a lifted wheel's four-contact load stays negative
+        // (the loads of the three others stay positive, below).
+        if loads.lifted.is_some_and(|j| loads.four[j] >= -m) {
+            return false;
+        }
+        (0..4).all(|i| {
+            if n[i] <= 0.0 {
+                return n[i] + step[i] <= 0.0;
+            }
+            let tf = &tyres[i];
+            let limit = self.friction[i] * n[i];
+            let raw = tf.traction - tf.resistance - tf.brake;
+            let lat_limit = limit * side_force_capacity(tf.longitudinal / limit);
+            n[i] > m
+                && away(raw.abs(), limit)
+                && (!self.braked[i] || away(inp.brake / self.n_braked, limit))
+                && away(tf.longitudinal.abs(), CIRCLE_CHORD_START * limit)
+                && away((k.mu_c[i] * n[i]).abs(), lat_limit)
+        })
     }
 
     /// The state derivative with loads and tyre forces. The loads depend on
@@ -866,24 +936,29 @@ impl Vehicle {
         guess: &mut [f64; 4],
     ) -> Result<Evaluation, PlanarError> {
         let mut e = Evaluation::empty();
-        self.evaluate_into(time, y, inp, guess, &mut e)?;
+        self.evaluate_into(time, y, inp, guess, false, &mut e)?;
         Ok(e)
     }
 
     /// [`Vehicle::evaluate`] into `out` (an evaluation is large; the
     /// integrator keeps one for its stages instead of moving a new one).
+    /// With `stage` (an RK4 stage of the adaptive step control, whose
+    /// slope, lateral acceleration and loads alone are used) the Newton
+    /// step's end may be taken to first order (`LoadProblem::exact_newton`):
+    /// its tyre forces are then those of the step's start.
     pub fn evaluate_into(
         &self,
         time: f64,
         y: &State,
         inp: &InputValues,
         guess: &mut [f64; 4],
+        stage: bool,
         out: &mut Evaluation,
     ) -> Result<(), PlanarError> {
         let mut problem = LoadProblem::new(self, y, inp);
         let mut n = *guess;
         let (loads, [a_x, a_y, r_dot], resolved, load_residual) = if let Some((loads, acc)) =
-            problem.exact_newton(&mut n, &mut out.tyres)
+            problem.exact_newton(&mut n, &mut out.tyres, stage)
         {
             *guess = loads.active;
             (loads, acc, true, 0.0)
@@ -1073,7 +1148,7 @@ impl Vehicle {
         n: &[f64; 4],
         loads: &Loads,
         tyres: &[TyreForces; 4],
-    ) -> [[f64; 4]; 4] {
+    ) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
         let [u, v, r, ..] = *y;
         let (dfx, dfy) = self.tyre_rates(k, inp, n, tyres);
         // The forward acceleration held at zero at rest (see `load_map`).
@@ -1083,6 +1158,8 @@ impl Vehicle {
         };
         let rates = &self.loads.rates[loads.lifted.map_or(0, |j| j + 1)];
         let mut jac = [[0.0; 4]; 4];
+        // Each load's rates of `[a_x, a_y, ṙ, F_y,front]`.
+        let mut acc = [[0.0; 4]; 4];
         for c in 0..4 {
             // A load moves the forces of its own tyre and of the other
             // wheel of its axle (a differential).
@@ -1099,8 +1176,9 @@ impl Vehicle {
             for (row, rate) in jac.iter_mut().zip(rates) {
                 row[c] = rate[0] * q[0] + rate[1] * q[1] + rate[2] * q[2] + rate[3] * q[3];
             }
+            acc[c] = [a_x, a_y, r_dot, front];
         }
-        jac
+        (jac, acc)
     }
 
     /// Rates of the tyre forces in vehicle axes with the loads at the trial
@@ -1465,7 +1543,12 @@ impl<'a> LoadProblem<'a> {
     /// (docs/validation.md §9, Speed). `None` (the other
     /// phases then start afresh) where the support changes, a step does not
     /// halve the residual (a friction limit's kink) or the iterations run out.
-    fn exact_newton(&mut self, n: &mut [f64; 4], tyres: &mut [TyreForces; 4]) -> Option<(Loads, [f64; 3])> {
+    fn exact_newton(
+        &mut self,
+        n: &mut [f64; 4],
+        tyres: &mut [TyreForces; 4],
+        stage: bool,
+    ) -> Option<(Loads, [f64; 3])> {
         let v = self.vehicle;
         let mut lifted = None;
         let mut last = f64::INFINITY;
@@ -1484,11 +1567,29 @@ impl<'a> LoadProblem<'a> {
                 return None;
             }
             last = change;
-            let jac = v.load_jacobian(self.y, &self.kin, self.inp, n, &loads, tyres);
+            let (jac, rates) = v.load_jacobian(self.y, &self.kin, self.inp, n, &loads, tyres);
             let a: [[f64; 4]; 4] =
                 std::array::from_fn(|i| std::array::from_fn(|k| if i == k { 1.0 } else { 0.0 } - jac[i][k]));
             let b: [f64; 4] = std::array::from_fn(|i| loads.active[i] - n[i]);
             let step = solve(&a, &b, Pivoting::Partial { min_pivot: 1e-12 }, RowFactor::Quotient)?;
+            if stage
+                && change <= LINEAR_STAGE_RESIDUAL * v.loads.weight
+                && v.branches_hold(self.y, &self.kin, self.inp, n, &step, &loads, tyres)
+            {
+                // The step's end to first order: the map is smooth on the
+                // way, so what mapping it again would give differs by the
+                // residual it would show, below `0.1 r²` (see
+                // LINEAR_STAGE_RESIDUAL). The tyre forces stay those of `n`.
+                // The loads there are `n + step` (the map's value to first
+                // order); the four-contact loads and the tyre forces stay
+                // those of `n` (a stage uses neither).
+                let ahead = |k: usize| acc[k] + (0..4).map(|c| rates[c][k] * step[c]).sum::<f64>();
+                for (x, d) in n.iter_mut().zip(step) {
+                    *x += d;
+                }
+                let ahead_loads = Loads { active: *n, ..loads };
+                return Some((ahead_loads, [ahead(0), ahead(1), ahead(2)]));
+            }
             for (x, d) in n.iter_mut().zip(step) {
                 *x += d;
             }
@@ -1967,7 +2068,7 @@ mod tests {
                     if loads.lifted.is_some() {
                         lifted += 1;
                     }
-                    let jac = veh.load_jacobian(&y, &kin, &inp, &n, &loads, &tyres);
+                    let (jac, _) = veh.load_jacobian(&y, &kin, &inp, &n, &loads, &tyres);
                     let scale = 1.0 + jac.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
                     // A lifted wheel's load is zero at the fixed point, where its
                     // tyre's forces have a kink (none below zero load): the

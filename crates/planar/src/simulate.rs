@@ -434,6 +434,7 @@ fn run(
         trace: [([0.0; 7], 0.0, [0.0; 4]); 2],
         start_loads: veh.static_loads,
         load_rate: None,
+        first_order_stages: matches!(scenario.step_control, StepControl::Adaptive { .. }) && veh.first_order_stages(),
     }
     .run()
 }
@@ -674,6 +675,9 @@ struct Integrator<'a> {
     start_loads: [f64; 4],
     /// The loads' rate of change over the last step (adaptive steps only).
     load_rate: Option<[f64; 4]>,
+    /// Whether the stages' load solves may end to first order (adaptive
+    /// steps only: fixed steps keep the mapped solve; docs/methods.md §9).
+    first_order_stages: bool,
 }
 
 /// The grid intervals of the step after one of `n` whose error estimate was
@@ -699,7 +703,9 @@ struct Stats {
 }
 
 impl Stats {
-    /// Evaluate the model at `(t, y)` into `e` from the loads `guess`, and book it.
+    /// Evaluate the model at `(t, y)` into `e` from the loads `guess`, and
+    /// book it (`stage`: see [`Vehicle::evaluate_into`]).
+    #[allow(clippy::too_many_arguments)]
     fn eval_into(
         &mut self,
         veh: &Vehicle,
@@ -707,6 +713,7 @@ impl Stats {
         t: f64,
         y: &State,
         p: &StepInputs,
+        stage: bool,
         e: &mut Evaluation,
     ) -> Result<InputValues, PlanarError> {
         if y.iter().any(|x| !x.is_finite()) {
@@ -716,7 +723,7 @@ impl Stats {
             });
         }
         let inp = veh.input_values(p, t);
-        veh.evaluate_into(t, y, &inp, guess, e)?;
+        veh.evaluate_into(t, y, &inp, guess, stage, e)?;
         self.max_iterations = self.max_iterations.max(e.iterations);
         self.evaluations += 1;
         self.total_iterations += e.iterations;
@@ -795,12 +802,13 @@ impl Integrator<'_> {
     /// An RK4 stage: its slope, `None` where its loads were unresolved.
     fn stage(&mut self, t: f64, y: &State, p: &StepInputs) -> Result<Option<State>, PlanarError> {
         let e = &mut self.scratch;
-        self.stats.eval_into(self.veh, &mut self.guess, t, y, p, e)?;
+        self.stats
+            .eval_into(self.veh, &mut self.guess, t, y, p, self.first_order_stages, e)?;
         Ok(e.resolved.then_some(e.deriv))
     }
 
     fn eval_into(&mut self, t: f64, y: &State, p: &StepInputs, e: &mut Evaluation) -> Result<InputValues, PlanarError> {
-        self.stats.eval_into(self.veh, &mut self.guess, t, y, p, e)
+        self.stats.eval_into(self.veh, &mut self.guess, t, y, p, false, e)
     }
 
     /// One RK4 step of length `h` from `(t, y)` with the known first slope
