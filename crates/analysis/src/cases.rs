@@ -6,7 +6,7 @@
 use std::sync::Mutex;
 
 use overturn_model::{Problem, TractorFile};
-use overturn_study::{Case, CaseFailure, CaseInputs, Study, StudyError};
+use overturn_study::{Case, CaseFailure, CaseInputs, InputValue, Study, StudyError};
 
 use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
 
@@ -170,31 +170,27 @@ impl CaseRunner {
 }
 
 /// Each `option:` key a study varies names an option of its analysis, and
-/// the first case's value there has the option's type: checked before any
-/// case runs, since a misspelt option would make every case invalid. (Values
-/// out of range stay the cases' own: they are invalid rows.)
+/// each of its grid values (a drawn input: its first case's) has the
+/// option's type: checked before any case runs, since a misspelt option
+/// would make every case invalid. (Values out of range stay the cases' own:
+/// they are invalid rows.)
 fn check_varied_options(analysis: Analysis, study: &Study) -> Result<(), AnalysisError> {
-    if study.case_count() == 0 {
-        return Ok(());
-    }
-    let Ok((_, _, first)) = study.case_entries(&study.case(0)) else {
-        return Ok(());
-    };
-    for input in study.inputs() {
-        let Some(path) = input.key.strip_prefix("option:") else {
-            continue;
-        };
-        let name = path.split(['.', '[']).next().unwrap_or(path);
-        let mut options = study.base_options().clone();
-        if let Some(v) = first.get(name) {
-            options.insert(name.to_string(), v.clone());
-        }
+    for (key, value, options) in study.option_trials() {
         if let Err(m) = crate::options_parse(analysis, &options) {
-            return Err(AnalysisError::option(
-                &input.key,
-                format!("\"{name}\""),
-                format!("is not an option of {} as varied: {m}", analysis.name()),
-            ));
+            let name = key.strip_prefix("option:").unwrap_or(&key);
+            return Err(if m.starts_with("unknown field") {
+                AnalysisError::option(
+                    &key,
+                    format!("\"{name}\""),
+                    format!("is not an option of {}: {m}", analysis.name()),
+                )
+            } else {
+                let value = match value {
+                    InputValue::Text(t) => format!("\"{t}\""),
+                    v => v.to_string(),
+                };
+                AnalysisError::option(&key, value, format!("is not a value of the option `{name}`: {m}"))
+            });
         }
     }
     Ok(())
@@ -246,11 +242,22 @@ mod tests {
             "{m}"
         );
         let cog = "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nnormal = { mean = 0.95, std = 0.01 }";
+        // Every value of a grid, not only the first case's.
         let kind = study(&format!(
-            "{cog}\n[[vary]]\nkey = \"option:heading_step_deg\"\nvalues = [\"five\"]"
+            "{cog}\n[[vary]]\nkey = \"option:heading_step_deg\"\nvalues = [2.0, \"five\"]"
         ));
         let m = CaseRunner::new(&kind, "").unwrap_err().to_string();
-        assert!(m.contains("option:heading_step_deg") && m.contains("five"), "{m}");
+        assert!(
+            m.contains("option:heading_step_deg") && m.contains("\"five\"") && !m.contains("is not an option"),
+            "{m}"
+        );
+        // Whole numbers for an option the study's `options` leave out are
+        // written as integers, which a count needs (a real option reads them too).
+        let counts = study(&format!(
+            "{cog}\n[[vary]]\nkey = \"option:heading_step_deg\"\nvalues = [5, 10]"
+        ));
+        let runner = CaseRunner::new(&counts, "").unwrap();
+        assert!(document(&runner, &counts, 0).is_ok());
         let range = study("[[vary]]\nkey = \"option:heading_step_deg\"\nuniform = { min = -5.0, max = -1.0 }");
         let runner = CaseRunner::new(&range, "").unwrap();
         let e = document(&runner, &range, 0).unwrap_err();

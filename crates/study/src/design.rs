@@ -385,6 +385,27 @@ impl Study {
             toml::Value::Array(list) => list.clone(),
             one => vec![one.clone()],
         };
+        if values.is_empty() {
+            return Err(Problem::new(
+                format!("{at}.add_mass.mass_kg"),
+                "[]",
+                "must give at least one mass (kg)",
+            ));
+        }
+        for (k, m) in values.iter().enumerate() {
+            let finite = match m {
+                toml::Value::Float(x) => x.is_finite(),
+                toml::Value::Integer(_) => true,
+                _ => false,
+            };
+            if !finite {
+                let key = match masses {
+                    toml::Value::Array(_) => format!("{at}.add_mass.mass_kg[{k}]"),
+                    _ => format!("{at}.add_mass.mass_kg"),
+                };
+                return Err(Problem::new(key, m, "must be a mass in kg (a finite number)"));
+            }
+        }
         Ok(Some(VaryBlock {
             values: Some(values),
             ..v.clone()
@@ -1096,6 +1117,39 @@ impl Study {
         &self.rng
     }
 
+    /// The study's base options with each value of each `option:` input
+    /// written in as a case writes it: every value of a grid, a drawn
+    /// input's value in the first case. Items: the input's key, the value,
+    /// the options. What the analysis checks for names and types before any
+    /// case runs; a value a case cannot write is left to that case.
+    pub fn option_trials(&self) -> Vec<(String, InputValue, toml::Table)> {
+        let first = (self.case_count > 0).then(|| self.case(0));
+        let mut out = Vec::new();
+        for (i, x) in self.inputs.iter().enumerate() {
+            let Edit::Set {
+                target: Target::Option,
+                path,
+            } = &x.edit
+            else {
+                continue;
+            };
+            let values: Vec<InputValue> = match (self.grid_values(i), &first) {
+                (Some(grid), _) => grid.to_vec(),
+                (None, Some(c)) => vec![c.values[i].clone()],
+                (None, None) => Vec::new(),
+            };
+            for v in values {
+                let mut root = toml::Value::Table(self.options.clone());
+                if set(&mut root, path, &x.key, "options", &x.name, &v, true).is_ok() {
+                    if let toml::Value::Table(t) = root {
+                        out.push((x.key.clone(), v, t));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The values of a grid input (each occurs in some case), `None` for a drawn one.
     pub(crate) fn grid_values(&self, input: usize) -> Option<&[InputValue]> {
         self.grid_axis_of(input).map(|a| self.axes[a].as_slice())
@@ -1390,7 +1444,14 @@ fn set(
             Ok(())
         }
         Slot::MissingLeaf(table, k) if may_add => {
-            table.insert(k, v.to_toml());
+            // An option the study's `options` leave out: a whole number is
+            // written as an integer, which an integer option (a count)
+            // needs and a real one reads as the same number.
+            let value = match v {
+                InputValue::Number(x) if x.fract() == 0.0 && x.abs() < 9.0e15 => toml::Value::Integer(*x as i64),
+                _ => v.to_toml(),
+            };
+            table.insert(k, value);
             Ok(())
         }
         Slot::MissingLeaf(..) => unreachable!("checked when the study was read"),

@@ -29,7 +29,9 @@ pub fn check_threads(key: &str, threads: usize) -> Result<(), Problem> {
         return Err(Problem::new(
             key,
             threads,
-            format!("must be at most {MAX_THREADS}: more threads than cores make a study no faster"),
+            format!(
+                "must be at most {MAX_THREADS} (a bound against a mistyped count: each thread holds its own buffers)"
+            ),
         ));
     }
     Ok(())

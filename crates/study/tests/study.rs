@@ -781,6 +781,20 @@ fn add_mass_masses_in_the_block_are_its_values() {
         both.contains("vary[0].add_mass.mass_kg") && both.contains("`values`"),
         "{both}"
     );
+    // A mass that is not one is named where it was written.
+    for (masses, key) in [
+        ("\"x\"", "vary[0].add_mass.mass_kg"),
+        ("[100.0, true]", "vary[0].add_mass.mass_kg[1]"),
+        ("[]", "vary[0].add_mass.mass_kg"),
+    ] {
+        let e = study_with(
+            &format!("[[vary]]\nadd_mass = {{ mass_kg = {masses}, at_m = [0.0, 0.0, 0.5] }}\n{OUT}"),
+            TRACTOR,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(&format!("`{key}`")), "{masses}: {e}");
+    }
 }
 
 #[test]
