@@ -2110,6 +2110,83 @@ mod tests {
         );
     }
 
+    /// The first-order end of an RK4 stage's Newton step against the mapped
+    /// solve, from the same guesses a little off the fixed point (first
+    /// residuals of 1e-8 to 1e-6 of the weight), on the states and drives
+    /// of `load_jacobian_matches_differences` that allow it.
+    #[test]
+    fn first_order_stage_loads_match_the_mapped_solve() {
+        use crate::scenario::{Differential, DriveInput, Preset, PresetOptions};
+        use crate::table::PiecewiseLinear;
+        let mut worst: f64 = 0.0;
+        let (mut compared, mut first_order) = (0, 0);
+        for (file, text) in [
+            (
+                "reference_4wd.toml",
+                include_str!("../../../examples/reference_4wd.toml"),
+            ),
+            ("rigid_box.toml", include_str!("../../../examples/rigid_box.toml")),
+        ] {
+            let t = Tractor::from_toml_str(text, file).unwrap();
+            for case in 0..4 {
+                let mut s = Scenario::preset(Preset::JTurn, &t, &PresetOptions::default());
+                s.drive.input = match case {
+                    0 => DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)),
+                    1 => DriveInput::Slip(PiecewiseLinear::constant(0.08)),
+                    _ => DriveInput::None,
+                };
+                // A locked axle at the wheel speed; slip and no drive do not branch on an open one.
+                s.drive.differential = if case == 0 {
+                    Differential::Locked
+                } else {
+                    Differential::Open
+                };
+                if case == 3 {
+                    s.braking.force = PiecewiseLinear::constant(0.2 * t.mass * 9.81);
+                }
+                let veh = Vehicle::new(&t, &s).unwrap();
+                assert!(veh.first_order_stages());
+                let p = veh.step_inputs(&s, 2.0);
+                let inp = veh.input_values(&p, 2.0);
+                let w = veh.loads.weight;
+                for (u, v, r) in [(6.0, -0.2, 0.5), (6.2, 0.1, -0.3), (4.0, -0.4, 0.9), (8.0, -1.6, 1.4)] {
+                    let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
+                    let mut fixed = veh.static_loads;
+                    veh.evaluate(0.0, &y, &inp, &mut fixed).unwrap();
+                    for off in [1e-8, 1e-7, 5e-7] {
+                        let start: [f64; 4] = std::array::from_fn(|i| (fixed[i] + off * w * (i as f64 - 1.5)).max(0.0));
+                        let (mut g1, mut g2) = (start, start);
+                        let mut e1 = Evaluation::empty();
+                        let mut e2 = Evaluation::empty();
+                        veh.evaluate_into(0.0, &y, &inp, &mut g1, true, &mut e1).unwrap();
+                        veh.evaluate_into(0.0, &y, &inp, &mut g2, false, &mut e2).unwrap();
+                        if e1.iterations < e2.iterations {
+                            first_order += 1;
+                        }
+                        // Both within the load tolerance (1e-12 of the weight) of the
+                        // fixed point, the first-order one by the residual the next map
+                        // would show (below 0.1 r², 3e-14 at r = 5e-7): accelerations
+                        // within 1e-11 g, loads within 1e-11 of the weight (obtained
+                        // 4.8e-13, in 93 of the 96 starts).
+                        let acc = (0..3).map(|k| (e1.deriv[k] - e2.deriv[k]).abs() / 9.81);
+                        let load = (0..4).map(|i| (g1[i] - g2[i]).abs() / w);
+                        let d = acc.chain(load).fold(0.0f64, f64::max);
+                        assert!(d < 1e-11, "{file} case {case} ({u}, {v}, {r}) off {off:e}: {d:e}");
+                        worst = worst.max(d);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(compared, 96);
+        // Most starts take the first-order end (a wheel's contact or a limit
+        // too close to the step may keep the mapped solve).
+        assert!(
+            first_order >= 80,
+            "first order in {first_order} of 96; largest difference {worst:.1e}"
+        );
+    }
+
     #[test]
     fn open_differential_shares_torque_and_speed() {
         let (v, n, cn) = ([3.0, 3.4], [12000.0, 8000.0], [40.0, 60.0]);
