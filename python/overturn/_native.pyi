@@ -149,6 +149,7 @@ class Tractor:
         cone_index_kpa: Optional[float] = None,
         friction: Optional[float] = None,
         step_ms: Optional[float] = None,
+        step_control: Optional[str] = None,
         gravity_m_s2: Optional[float] = None,
     ) -> Document:
         """``overturn handling``: a manoeuvre in time; braking distance (m), largest
@@ -157,7 +158,8 @@ class Tractor:
         scenario file's path, or its keys as a dict. ``speed_m_s``: m/s;
         ``steer_deg``: deg, + = left; ``brake_force_n``: N; ``duration_s``: s;
         ``soil``: tarmac, unpaved_road, firm_soil, tilled_soil, soft_soil,
-        high_grip; ``cone_index_kpa``: kPa; ``step_ms``: RK4 step, ms; ``gravity_m_s2``."""
+        high_grip; ``cone_index_kpa``: kPa; ``step_ms``: RK4 grid step, ms;
+        ``step_control``: "adaptive" (default) or "fixed"; ``gravity_m_s2``."""
     def impact(
         self,
         scenario: Union[str, PathLike, Dict[str, Any], None] = None,

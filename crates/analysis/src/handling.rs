@@ -1,7 +1,9 @@
 //! `overturn handling`: planar handling manoeuvres.
 
 use overturn_model::{ModelError, Tractor};
-use overturn_planar::{simulate_with_criterion, HandlingRun, Preset, PresetOptions, Scenario, TractionSoil};
+use overturn_planar::{
+    simulate_with_criterion, HandlingRun, Preset, PresetOptions, Scenario, StepControl, TractionSoil,
+};
 use overturn_report::handling::{self as report, HandlingDoc};
 use overturn_stability::tip_over::{critical_limit, StaticsTipOver};
 use serde::Deserialize;
@@ -30,8 +32,13 @@ pub struct Options {
     pub cone_index_kpa: Option<f64>,
     /// `--friction`: tyre–ground friction coefficient.
     pub friction: Option<f64>,
-    /// `--step-ms`: RK4 step, ms.
+    /// `--step-ms`: the RK4 grid step, ms (every step under the fixed
+    /// control, the shortest under the adaptive one).
     pub step_ms: Option<f64>,
+    /// `--step-control`: `adaptive` (the default of presets and scenario
+    /// files) or `fixed` (one grid step at a time, as before the adaptive
+    /// control; docs/methods.md §9).
+    pub step_control: Option<String>,
     /// `--gravity`, m/s².
     pub gravity_m_s2: Option<f64>,
 }
@@ -70,6 +77,15 @@ impl Options {
         positive("cone_index_kpa", self.cone_index_kpa)?;
         positive("friction", self.friction)?;
         positive("step_ms", self.step_ms)?;
+        if let Some(c) = &self.step_control {
+            if step_control(c).is_none() {
+                return Err(AnalysisError::option(
+                    "step_control",
+                    format!("{c:?}"),
+                    "must be \"adaptive\" or \"fixed\"",
+                ));
+            }
+        }
         positive("gravity_m_s2", self.gravity_m_s2)?;
         if let Some(p) = &self.scenario {
             if Preset::from_name(p).is_none() {
@@ -174,6 +190,9 @@ impl Options {
             s.step = ms * 1e-3;
             s.output_interval = s.output_interval.max(s.step);
         }
+        if let Some(c) = self.step_control.as_deref().and_then(step_control) {
+            s.step_control = c;
+        }
         if let Some(g) = self.gravity_m_s2 {
             s.gravity = g;
         }
@@ -215,4 +234,14 @@ pub fn run(t: &Tractor, o: &Options, file: Option<ScenarioText<'_>>) -> Result<R
     let run = simulate_with_criterion(t, &s, &limit, &criterion)?;
     let doc = report::document(t, &run);
     Ok(Run { run, doc })
+}
+
+/// The step control a name gives: `adaptive` (its default tolerance and
+/// longest step) or `fixed`.
+fn step_control(name: &str) -> Option<StepControl> {
+    match name {
+        "adaptive" => Some(StepControl::adaptive()),
+        "fixed" => Some(StepControl::Fixed),
+        _ => None,
+    }
 }

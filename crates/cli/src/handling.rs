@@ -39,6 +39,7 @@ pub struct Args {
         value_name = "FILE",
         conflicts_with_all = [
             "scenario", "speed", "steer", "brake_force", "duration", "soil", "cone_index", "friction", "step_ms",
+            "step_control",
         ]
     )]
     pub fit_braking: Option<PathBuf>,
@@ -66,9 +67,15 @@ pub struct Args {
     /// Tyre–ground friction coefficient (overrides the soil's and the tyre file's).
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub friction: Option<f64>,
-    /// RK4 step, ms (default 1; at most 5).
+    /// RK4 grid step, ms (default 1; at most 5): every step with
+    /// `--step-control fixed`, the shortest with the default adaptive control.
     #[arg(long, value_name = "MS", allow_hyphen_values = true)]
     pub step_ms: Option<f64>,
+    /// Step control: adaptive (several grid steps at once where the error
+    /// estimate allows; the default) or fixed (one grid step at a time).
+    /// Overrides the scenario file's `step_control`.
+    #[arg(long, value_name = "CONTROL", value_parser = ["adaptive", "fixed"])]
+    pub step_control: Option<String>,
     /// Gravity, m/s² (default: the scenario file's `gravity_m_s2`, else standard
     /// gravity 9.80665). Used by the model, the critical values and the
     /// tip-over test alike, and by --fit-braking.
@@ -176,6 +183,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         cone_index_kpa: a.cone_index,
         friction: a.friction,
         step_ms: a.step_ms,
+        step_control: a.step_control.clone(),
         gravity_m_s2: a.gravity,
     };
     let r = handling::run(&t, &options, file).map_err(|e| crate::flags::rename_analysis(e, crate::flags::HANDLING))?;

@@ -146,6 +146,34 @@ fn options_override_the_preset() {
     assert!(d["kinematic_radius_m"].as_f64().unwrap() > 8.0);
 }
 
+/// `--step-control` overrides the scenario's: fixed takes every grid step
+/// and rejects none; the two agree on the J-turn example's events (its
+/// accuracy is validation §9's).
+#[test]
+fn step_control_flag() {
+    let tractor = example("reference_4wd.toml");
+    let scenario = example("handling_j_turn.toml");
+    let run_with = |control: &str| json(&["handling", &tractor, "--scenario", &scenario, "--step-control", control]);
+    let (fixed, adaptive) = (run_with("fixed"), run_with("adaptive"));
+    assert_eq!(fixed["step_control"], "fixed");
+    assert_eq!(adaptive["step_control"], "adaptive");
+    assert_eq!(fixed["rejected_steps"], 0);
+    assert!(adaptive["steps"].as_u64() < fixed["steps"].as_u64());
+    let events = |d: &serde_json::Value| {
+        d["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["event"].clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(events(&fixed), events(&adaptive));
+    fails(
+        &["handling", &tractor, "--scenario", "j-turn", "--step-control", "rk45"],
+        &["--step-control", "rk45"],
+    );
+}
+
 #[test]
 fn text_and_out_directory() {
     let tractor = example("reference_4wd.toml");

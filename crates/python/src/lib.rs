@@ -419,7 +419,8 @@ impl PyTractor {
     ///
     /// Options: `speed_m_s` (m/s), `steer_deg` (deg, + = left), `brake_force_n`
     /// (N), `duration_s` (s), `soil`, `cone_index_kpa` (kPa), `friction`,
-    /// `step_ms` (RK4 step, ms), `gravity_m_s2` (m/s²); presets' defaults as the command's.
+    /// `step_ms` (RK4 grid step, ms), `step_control` ("adaptive" or "fixed"),
+    /// `gravity_m_s2` (m/s²); presets' defaults as the command's.
     #[pyo3(signature = (scenario, **options))]
     fn handling<'py>(
         &self,
