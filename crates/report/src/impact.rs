@@ -9,7 +9,7 @@ use overturn_model::geometry::convex_hull;
 use overturn_model::rollplane::PointKind;
 use overturn_model::STANDARD_GRAVITY;
 use overturn_rollplane::impulse::ImpulseRun;
-use overturn_rollplane::{ImpactEndReason, ImpactEventKind, RollPlaneModel, RollPlaneRun, StepControl, TerrainProfile};
+use overturn_rollplane::{ImpactEndReason, ImpactEventKind, RollPlaneModel, RollPlaneRun, TerrainProfile};
 use serde::Serialize;
 
 use crate::svg::{escape, LinePlot, Series, Svg};
@@ -331,11 +331,7 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
         end: end_name(run.outcome.end).into(),
         end_time_s: run.outcome.end_time,
         steps: run.steps,
-        step_control: match run.step_control {
-            StepControl::Fixed => "fixed",
-            StepControl::Adaptive { .. } => "adaptive",
-        }
-        .into(),
+        step_control: run.step_control.name().into(),
         step_before_impact_s: run.steps_used[0],
         step_after_impact_s: run.steps_used[1],
         events,

@@ -98,6 +98,15 @@ impl StepControl {
             largest_step: 0.02,
         }
     }
+
+    /// `fixed` or `adaptive`, as the scenario file's `integration.step_control`
+    /// names it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StepControl::Fixed => "fixed",
+            StepControl::Adaptive { .. } => "adaptive",
+        }
+    }
 }
 
 impl SimulationSettings {
