@@ -83,6 +83,10 @@ const LINEAR_STAGE_RESIDUAL: f64 = 1e-6;
 /// from switching for the first-order values to be taken (the branches'
 /// quantities move by at most about twice the load change).
 const LINEAR_STAGE_MARGIN: f64 = 16.0;
+/// How far inside the slip limit ±1 and the traction limit an open
+/// differential's slips and heavy-wheel traction ratio must be for the
+/// first-order end (`Vehicle::branches_hold`).
+const OPEN_SLIP_MARGIN: f64 = 1e-2;
 /// Load-transfer fixed point: most accelerated iterations before switching to Newton.
 const ANDERSON_ITERATIONS: usize = 30;
 /// Load-transfer fixed point: most Newton iterations before the damped iteration.
@@ -860,12 +864,10 @@ impl Vehicle {
     }
 
     /// Whether an RK4 stage's load solve may end to first order
-    /// ([`Vehicle::evaluate_into`]): not for drives whose traction has
-    /// branches in the loads themselves (a torque limit, an open
-    /// differential), which [`Vehicle::branches_hold`] does not check.
+    /// ([`Vehicle::evaluate_into`]): not for a torque drive, whose limit by
+    /// the wheel with less grip [`Vehicle::branches_hold`] does not check.
     pub fn first_order_stages(&self) -> bool {
-        let open = self.drive_kind == DriveKind::WheelSpeed && self.differential == Differential::Open;
-        self.drive_kind != DriveKind::Torque && !open
+        self.drive_kind != DriveKind::Torque
     }
 
     /// Whether no branch of the tyre model can switch between the loads `n`,
@@ -893,6 +895,31 @@ impl Vehicle {
         // (the loads of the three others stay positive, below).
         if loads.lifted.is_some_and(|j| loads.four[j] >= -m) {
             return false;
+        }
+        // An open differential at a wheel speed: the lighter wheel stays the
+        // lighter, and the loads move by at most a thousandth of their own,
+        // so the slips, which move by about as much of their size, stay
+        // below the limits where the traction's rates branch (methods.md §9).
+        let open = self.drive_kind == DriveKind::WheelSpeed && self.differential == Differential::Open;
+        let inside = |s: f64| s.abs() < 1.0 - OPEN_SLIP_MARGIN;
+        for [a, b] in [[0usize, 1], [2, 3]] {
+            if !(open && self.driven[a] && k.u_w[a] > 0.0 && k.u_w[b] > 0.0 && inp.drive > 0.0) {
+                continue;
+            }
+            if n[a].min(n[b]) <= 0.0 {
+                // Off the ground, the axle drives nothing: the contacts below.
+                continue;
+            }
+            let h = if n[a] <= n[b] { b } else { a };
+            let f = tyres[h].traction.abs() / (MAX_GROSS_TRACTION * n[h]);
+            if !(away(n[a], n[b])
+                && n[a].min(n[b]) > 1e3 * norm(step)
+                && inside(tyres[a].slip)
+                && inside(tyres[b].slip)
+                && inside(f))
+            {
+                return false;
+            }
         }
         (0..4).all(|i| {
             if n[i] <= 0.0 {
@@ -2113,7 +2140,8 @@ mod tests {
     /// The first-order end of an RK4 stage's Newton step against the mapped
     /// solve, from the same guesses a little off the fixed point (first
     /// residuals of 1e-8 to 1e-6 of the weight), on the states and drives
-    /// of `load_jacobian_matches_differences` that allow it.
+    /// of `load_jacobian_matches_differences` that allow it (a locked and an
+    /// open axle at a wheel speed, a slip drive, none, braking).
     #[test]
     fn first_order_stage_loads_match_the_mapped_solve() {
         use crate::scenario::{Differential, DriveInput, Preset, PresetOptions};
@@ -2128,14 +2156,14 @@ mod tests {
             ("rigid_box.toml", include_str!("../../../examples/rigid_box.toml")),
         ] {
             let t = Tractor::from_toml_str(text, file).unwrap();
-            for case in 0..4 {
+            for case in 0..5 {
                 let mut s = Scenario::preset(Preset::JTurn, &t, &PresetOptions::default());
                 s.drive.input = match case {
-                    0 => DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)),
+                    0 | 4 => DriveInput::WheelSpeed(PiecewiseLinear::constant(6.3)),
                     1 => DriveInput::Slip(PiecewiseLinear::constant(0.08)),
                     _ => DriveInput::None,
                 };
-                // A locked axle at the wheel speed; slip and no drive do not branch on an open one.
+                // The wheel speed on a locked axle and on an open one.
                 s.drive.differential = if case == 0 {
                     Differential::Locked
                 } else {
@@ -2167,7 +2195,7 @@ mod tests {
                         // fixed point, the first-order one by the residual the next map
                         // would show (below 0.1 r², 3e-14 at r = 5e-7): accelerations
                         // within 1e-11 g, loads within 1e-11 of the weight (obtained
-                        // 4.8e-13, in 93 of the 96 starts).
+                        // 4.8e-13, in 114 of the 120 starts).
                         let acc = (0..3).map(|k| (e1.deriv[k] - e2.deriv[k]).abs() / 9.81);
                         let load = (0..4).map(|i| (g1[i] - g2[i]).abs() / w);
                         let d = acc.chain(load).fold(0.0f64, f64::max);
@@ -2178,12 +2206,12 @@ mod tests {
                 }
             }
         }
-        assert_eq!(compared, 96);
+        assert_eq!(compared, 120);
         // Most starts take the first-order end (a wheel's contact or a limit
         // too close to the step may keep the mapped solve).
         assert!(
-            first_order >= 80,
-            "first order in {first_order} of 96; largest difference {worst:.1e}"
+            first_order >= 100,
+            "first order in {first_order} of 120; largest difference {worst:.1e}"
         );
     }
 
