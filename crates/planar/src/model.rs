@@ -74,10 +74,15 @@ const EXACT_NEWTON_ITERATIONS: usize = 6;
 /// the largest first residual (of the weight) from which the Newton step's
 /// end is taken without mapping it again, its accelerations and loads to
 /// first order (`LoadProblem::exact_newton`). Newton's residual after the
-/// step is below `0.1 r²` here (docs/validation.md §9, Speed), so at 1e-6 the
-/// first-order values are within 1e-13 of the weight of the mapped ones,
-/// a tenth of [`LOAD_TOLERANCE`].
+/// step stayed below about `0.1 r²` in the benches' manoeuvres
+/// (docs/validation.md §9, Speed), so at 1e-6 the first-order values are
+/// within about 1e-13 of the weight of the mapped ones, a tenth of
+/// [`LOAD_TOLERANCE`].
 const LINEAR_STAGE_RESIDUAL: f64 = 1e-6;
+/// The same where a tyre's side force is held at its friction circle: its
+/// capacity bends with the load (`μN·c(F_x/μN)`), and Newton's residual
+/// after the step reached `8 r²` (a braking turn).
+const LINEAR_STAGE_RESIDUAL_CLAMPED: f64 = 1e-7;
 /// How many times the Newton step's largest load change each branch of the
 /// tyre model (a friction limit, a clamp, a wheel's contact) must be away
 /// from switching for the first-order values to be taken (the branches'
@@ -870,6 +875,17 @@ impl Vehicle {
         self.drive_kind != DriveKind::Torque
     }
 
+    /// Whether a tyre's side force is held at its friction circle at the
+    /// loads `n`, whose trial gave `tyres` (see [`LINEAR_STAGE_RESIDUAL_CLAMPED`]).
+    fn side_force_clamped(&self, k: &Kinematics, n: &[f64; 4], tyres: &[TyreForces; 4]) -> bool {
+        (0..4).any(|i| {
+            n[i] > 0.0 && {
+                let limit = self.friction[i] * n[i];
+                (k.mu_c[i] * n[i]).abs() > limit * side_force_capacity(tyres[i].longitudinal / limit)
+            }
+        })
+    }
+
     /// Whether no branch of the tyre model can switch between the loads `n`,
     /// whose trial gave `tyres`, and `n + step`: every wheel's contact, its
     /// friction limit, brake limit, friction-circle pieces and side-force
@@ -1599,17 +1615,18 @@ impl<'a> LoadProblem<'a> {
                 std::array::from_fn(|i| std::array::from_fn(|k| if i == k { 1.0 } else { 0.0 } - jac[i][k]));
             let b: [f64; 4] = std::array::from_fn(|i| loads.active[i] - n[i]);
             let step = solve(&a, &b, Pivoting::Partial { min_pivot: 1e-12 }, RowFactor::Quotient)?;
+            let w = v.loads.weight;
             if stage
-                && change <= LINEAR_STAGE_RESIDUAL * v.loads.weight
+                && change <= LINEAR_STAGE_RESIDUAL * w
+                && (change <= LINEAR_STAGE_RESIDUAL_CLAMPED * w || !v.side_force_clamped(&self.kin, n, tyres))
                 && v.branches_hold(self.y, &self.kin, self.inp, n, &step, &loads, tyres)
             {
                 // The step's end to first order: the map is smooth on the
                 // way, so what mapping it again would give differs by the
-                // residual it would show, below `0.1 r²` (see
-                // LINEAR_STAGE_RESIDUAL). The tyre forces stay those of `n`.
-                // The loads there are `n + step` (the map's value to first
-                // order); the four-contact loads and the tyre forces stay
-                // those of `n` (a stage uses neither).
+                // residual it would show, about `0.1 r²` (see
+                // LINEAR_STAGE_RESIDUAL). The loads there are `n + step` (the
+                // map's value to first order); the four-contact loads and the
+                // tyre forces stay those of `n` (a stage uses neither).
                 let ahead = |k: usize| acc[k] + (0..4).map(|c| rates[c][k] * step[c]).sum::<f64>();
                 for (x, d) in n.iter_mut().zip(step) {
                     *x += d;
@@ -2139,7 +2156,7 @@ mod tests {
 
     /// The first-order end of an RK4 stage's Newton step against the mapped
     /// solve, from the same guesses a little off the fixed point (first
-    /// residuals of 1e-8 to 1e-6 of the weight), on the states and drives
+    /// residuals of 1e-9 to about 5e-7 of the weight), on the states and drives
     /// of `load_jacobian_matches_differences` that allow it (a locked and an
     /// open axle at a wheel speed, a slip drive, none, braking).
     #[test]
@@ -2181,7 +2198,7 @@ mod tests {
                     let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
                     let mut fixed = veh.static_loads;
                     veh.evaluate(0.0, &y, &inp, &mut fixed).unwrap();
-                    for off in [1e-8, 1e-7, 5e-7] {
+                    for off in [1e-9, 1e-8, 3e-8, 3e-7] {
                         let start: [f64; 4] = std::array::from_fn(|i| (fixed[i] + off * w * (i as f64 - 1.5)).max(0.0));
                         let (mut g1, mut g2) = (start, start);
                         let mut e1 = Evaluation::empty();
@@ -2193,9 +2210,9 @@ mod tests {
                         }
                         // Both within the load tolerance (1e-12 of the weight) of the
                         // fixed point, the first-order one by the residual the next map
-                        // would show (below 0.1 r², 3e-14 at r = 5e-7): accelerations
+                        // would show (about 0.1 r², 1e-14 at r = 3e-7): accelerations
                         // within 1e-11 g, loads within 1e-11 of the weight (obtained
-                        // 4.8e-13, in 114 of the 120 starts).
+                        // 2.2e-15, in 117 of the 160 starts).
                         let acc = (0..3).map(|k| (e1.deriv[k] - e2.deriv[k]).abs() / 9.81);
                         let load = (0..4).map(|i| (g1[i] - g2[i]).abs() / w);
                         let d = acc.chain(load).fold(0.0f64, f64::max);
@@ -2206,12 +2223,12 @@ mod tests {
                 }
             }
         }
-        assert_eq!(compared, 120);
+        assert_eq!(compared, 160);
         // Most starts take the first-order end (a wheel's contact or a limit
         // too close to the step may keep the mapped solve).
         assert!(
             first_order >= 100,
-            "first order in {first_order} of 120; largest difference {worst:.1e}"
+            "first order in {first_order} of 160; largest difference {worst:.1e}"
         );
     }
 
