@@ -78,7 +78,7 @@ impl Options {
         positive("friction", self.friction)?;
         positive("step_ms", self.step_ms)?;
         if let Some(c) = &self.step_control {
-            if step_control(c).is_none() {
+            if StepControl::from_name(c).is_none() {
                 return Err(AnalysisError::option(
                     "step_control",
                     format!("{c:?}"),
@@ -190,7 +190,7 @@ impl Options {
             s.step = ms * 1e-3;
             s.output_interval = s.output_interval.max(s.step);
         }
-        if let Some(c) = self.step_control.as_deref().and_then(step_control) {
+        if let Some(c) = self.step_control.as_deref().and_then(StepControl::from_name) {
             s.step_control = c;
         }
         if let Some(g) = self.gravity_m_s2 {
@@ -234,14 +234,4 @@ pub fn run(t: &Tractor, o: &Options, file: Option<ScenarioText<'_>>) -> Result<R
     let run = simulate_with_criterion(t, &s, &limit, &criterion)?;
     let doc = report::document(t, &run);
     Ok(Run { run, doc })
-}
-
-/// The step control a name gives: `adaptive` (its default tolerance and
-/// longest step) or `fixed`.
-fn step_control(name: &str) -> Option<StepControl> {
-    match name {
-        "adaptive" => Some(StepControl::adaptive()),
-        "fixed" => Some(StepControl::Fixed),
-        _ => None,
-    }
 }

@@ -277,12 +277,11 @@ impl Scenario {
             },
         };
         let step_control = match f.step_control.as_deref() {
-            None | Some("adaptive") => StepControl::adaptive(),
-            Some("fixed") => StepControl::Fixed,
-            Some(other) => {
-                c.push("step_control", format!("{other:?}"), "must be one of adaptive, fixed");
+            None => StepControl::adaptive(),
+            Some(name) => StepControl::from_name(name).unwrap_or_else(|| {
+                c.push("step_control", format!("{name:?}"), "must be one of adaptive, fixed");
                 StepControl::adaptive()
-            }
+            }),
         };
         c.checkpoint()?;
         let s = Scenario {

@@ -30,6 +30,8 @@ pub const MAX_STEP: f64 = 5e-3;
 /// use overturn_planar::StepControl;
 /// assert_eq!(StepControl::adaptive().name(), "adaptive");
 /// assert_eq!(StepControl::Fixed.name(), "fixed");
+/// assert_eq!(StepControl::from_name("adaptive"), Some(StepControl::adaptive()));
+/// assert_eq!(StepControl::from_name("rk45"), None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepControl {
@@ -68,6 +70,16 @@ impl StepControl {
         match self {
             StepControl::Fixed => "fixed",
             StepControl::Adaptive { .. } => "adaptive",
+        }
+    }
+
+    /// The control a file or option names: `adaptive` (the default
+    /// control) or `fixed`; `None` for any other name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "adaptive" => Some(StepControl::adaptive()),
+            "fixed" => Some(StepControl::Fixed),
+            _ => None,
         }
     }
 }

@@ -842,6 +842,20 @@ fn options_integers_and_absent_option_keys() {
     let e = s.case_trees(&s.case(2)).unwrap_err();
     assert_eq!(e.key, "option:steps");
     assert!(e.constraint.contains("whole number"), "{e}");
+    // An option the base leaves out: whole numbers go in as integers (a count
+    // such as `track_points` needs one), others as they are.
+    let s = study("[[vary]]\nkey = \"option:track_points\"\nvalues = [3, 5.0, 2.5]\n[[output]]\npath = \"y\"\n");
+    let written: Vec<toml::Value> = (0..3)
+        .map(|i| s.case_trees(&s.case(i)).unwrap().2["track_points"].clone())
+        .collect();
+    assert_eq!(
+        written,
+        [
+            toml::Value::Integer(3),
+            toml::Value::Integer(5),
+            toml::Value::Float(2.5)
+        ]
+    );
 }
 
 // ------------------------------------------------------------------ bad input
