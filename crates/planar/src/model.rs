@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::error::Checker;
 use overturn_model::{ModelError, Side, Tractor, Wheels};
-use overturn_numerics::{solve, Pivoting, RowFactor};
+use overturn_numerics::{largest_symmetric_eigenvalue3, solve, Pivoting, RowFactor};
 
 use super::scenario::{Axles, Differential, DriveInput, Scenario, Steering};
 use super::table::LinearPiece;
@@ -1068,21 +1068,66 @@ impl Vehicle {
     pub fn decay_rate_bound(&self, y: &State, inp: &InputValues, e: &Evaluation) -> f64 {
         let mut rate = 0.0;
         for i in 0..4 {
-            let n = e.loads.active[i];
-            if n <= 0.0 {
+            let Some((side, drive)) = self.wheel_damping(y, inp, e, i) else {
                 continue;
-            }
+            };
             let (rx, ry) = self.rho[i];
-            let u_w = self.wheel_speed(y, inp, i).max(LOW_SPEED_REGULARISATION);
-            rate += self.cornering[i] * n / u_w * (1.0 / self.mass + rx * rx / self.izz);
-            if self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0 {
-                let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
-                let s = e.tyres[i].slip.abs();
-                let dt = 0.225 * cn * n * (-0.3 * cn * s).exp() / inp.drive.max(LOW_SPEED_REGULARISATION);
+            rate += side * (1.0 / self.mass + rx * rx / self.izz);
+            if let Some(dt) = drive {
                 rate += dt * (1.0 / self.mass + ry * ry / self.izz);
             }
         }
         rate
+    }
+
+    /// The largest eigenvalue of the same damping, 1/s, given its trace
+    /// `trace` ([`Vehicle::decay_rate_bound`], which it never exceeds): much
+    /// less where two modes share the trace — a locked axle's two driven
+    /// wheels damp the forward and the yaw velocity in two modes,
+    /// `2 ∂T/∂u_w/M` and `2 ∂T/∂u_w y²/I_zz`, which the trace adds. Each
+    /// wheel's side force acts along `(0, 1, x)` and its traction along
+    /// `(1, 0, −y)` in `(u, v, r)`; the damping `Σ k g gᵀ` in the coordinates
+    /// `(√M u, √M v, √I_zz r)`, where the mass matrix is the identity, is a
+    /// symmetric 3×3 matrix.
+    pub fn stiffest_decay_rate(&self, y: &State, inp: &InputValues, e: &Evaluation, trace: f64) -> f64 {
+        let (sm, si) = (1.0 / self.mass.sqrt(), 1.0 / self.izz.sqrt());
+        let mut d = [[0.0; 3]; 3];
+        let mut add = |k: f64, g: [f64; 3]| {
+            for (row, gi) in d.iter_mut().zip(g) {
+                for (x, gj) in row.iter_mut().zip(g) {
+                    *x += k * gi * gj;
+                }
+            }
+        };
+        for i in 0..4 {
+            let Some((side, drive)) = self.wheel_damping(y, inp, e, i) else {
+                continue;
+            };
+            let (rx, ry) = self.rho[i];
+            add(side, [0.0, sm, rx * si]);
+            if let Some(dt) = drive {
+                add(dt, [sm, 0.0, -ry * si]);
+            }
+        }
+        largest_symmetric_eigenvalue3(&d).min(trace)
+    }
+
+    /// A loaded wheel's damping coefficients of [`Vehicle::decay_rate_bound`]:
+    /// its side force's `C N/u_w` and, where it is driven at an imposed
+    /// speed, its traction's `∂T/∂u_w`; `None` off the ground.
+    fn wheel_damping(&self, y: &State, inp: &InputValues, e: &Evaluation, i: usize) -> Option<(f64, Option<f64>)> {
+        let n = e.loads.active[i];
+        if n <= 0.0 {
+            return None;
+        }
+        let u_w = self.wheel_speed(y, inp, i).max(LOW_SPEED_REGULARISATION);
+        let side = self.cornering[i] * n / u_w;
+        let drive = (self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0).then(|| {
+            let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
+            let s = e.tyres[i].slip.abs();
+            0.225 * cn * n * (-0.3 * cn * s).exp() / inp.drive.max(LOW_SPEED_REGULARISATION)
+        });
+        Some((side, drive))
     }
 
     /// Wheel kinematics: they do not depend on the loads, so they are
@@ -2152,6 +2197,69 @@ mod tests {
             (180, 20),
             "states compared, lifted; largest difference {worst:.1e}"
         );
+    }
+
+    /// The stiffest mode of the tyre damping against the closed form of a
+    /// decoupled case, and between the trace's third and the trace in turns.
+    /// Straight running on a locked rear axle driven at a wheel speed: both
+    /// rear wheels carry the same load and slip, so the traction's yaw terms
+    /// cancel and the forward mode `Σ ∂T/∂u_w / M` stands alone beside the
+    /// lateral–yaw pair (a 2×2 eigenvalue).
+    #[test]
+    fn the_stiffest_decay_rate_is_the_damping_eigenvalue() {
+        let t = Tractor::from_toml_str(
+            include_str!("../../../examples/reference_4wd.toml"),
+            "reference_4wd.toml",
+        )
+        .unwrap();
+        // Its J-turn at 9 m/s on high grip, the rear differential locked.
+        let s = Scenario::from_toml_str(
+            include_str!("../../../examples/handling_j_turn.toml"),
+            "handling_j_turn.toml",
+        )
+        .unwrap();
+        let veh = Vehicle::new(&t, &s).unwrap();
+        let p = veh.step_inputs(&s, 0.0);
+        let inp = veh.input_values(&p, 0.0);
+        let y: State = [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut guess = veh.static_loads;
+        let e = veh.evaluate(0.0, &y, &inp, &mut guess).unwrap();
+        let (mut forward, mut vv, mut vr, mut rr) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..4 {
+            let (side, drive) = veh.wheel_damping(&y, &inp, &e, i).unwrap();
+            let (rx, ry) = veh.rho[i];
+            vv += side / veh.mass;
+            vr += side * rx / (veh.mass * veh.izz).sqrt();
+            rr += side * rx * rx / veh.izz;
+            if let Some(dt) = drive {
+                forward += dt / veh.mass;
+                rr += dt * ry * ry / veh.izz;
+            }
+        }
+        let pair = 0.5 * (vv + rr) + (0.25 * (vv - rr) * (vv - rr) + vr * vr).sqrt();
+        let exact = forward.max(pair);
+        let trace = veh.decay_rate_bound(&y, &inp, &e);
+        let stiffest = veh.stiffest_decay_rate(&y, &inp, &e, trace);
+        // 1e-9 relative: the rear loads and slips agree to round-off, not
+        // exactly, which couples the modes by about 1e-16 of their rates.
+        assert!((stiffest - exact).abs() <= 1e-9 * exact, "{stiffest} against {exact}");
+        // The case the eigenvalue is for: the trace adds the forward and the yaw mode.
+        assert!(
+            forward > 100.0 && stiffest < 0.7 * trace,
+            "{forward}, {stiffest}, {trace}"
+        );
+        // In turns, with or without the drive: never above the trace, never
+        // below its third (the largest of three non-negative eigenvalues).
+        for (u, v, r) in [(6.0, -0.2, 0.5), (4.0, -0.4, 0.9), (8.0, -1.6, 1.4), (0.05, 0.01, 0.02)] {
+            let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
+            let e = veh.evaluate(0.0, &y, &inp, &mut guess).unwrap();
+            let trace = veh.decay_rate_bound(&y, &inp, &e);
+            let stiffest = veh.stiffest_decay_rate(&y, &inp, &e, trace);
+            assert!(
+                stiffest <= trace && stiffest >= trace / 3.0 * (1.0 - 1e-12),
+                "({u}, {v}, {r}): {stiffest}, {trace}"
+            );
+        }
     }
 
     /// The first-order end of an RK4 stage's Newton step against the mapped

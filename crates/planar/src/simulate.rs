@@ -1004,8 +1004,8 @@ impl Integrator<'_> {
             };
             let rate = veh.decay_rate_bound(&y, &inp, &e);
             let long = match (control, nominal_left) {
-                (Some((tolerance, n_max)), 0) => bounds
-                    .long_step(t, rate, n_plan.min(n_max))
+                (Some((tolerance, n_max)), 0) => self
+                    .long_step(&bounds, t, &y, &inp, &e, rate, n_plan.min(n_max))
                     .map(|(n, t1, at_bp)| (tolerance, n_max, n, t1, at_bp)),
                 _ => None,
             };

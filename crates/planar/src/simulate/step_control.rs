@@ -5,7 +5,7 @@
 //! inside it).
 
 use super::{Integrator, StepEnd, Summary, STABLE_DECAY_STEP};
-use crate::model::{Evaluation, State};
+use crate::model::{Evaluation, InputValues, State};
 
 /// Where the next step may end: the grid of `step_s` counted from its last
 /// anchor (a breakpoint or an event), and the times no step crosses.
@@ -83,6 +83,29 @@ pub(super) fn grown(n: u64, err: f64, n_max: u64) -> u64 {
 }
 
 impl Integrator<'_> {
+    /// [`StepBounds::long_step`] at the decay rate bound `rate` (the trace
+    /// of the tyre damping), or at its stiffest mode where the trace would
+    /// hold the step (`Vehicle::stiffest_decay_rate`; the grid steps keep
+    /// the trace).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn long_step(
+        &self,
+        bounds: &StepBounds,
+        t: f64,
+        y: &State,
+        inp: &InputValues,
+        e: &Evaluation,
+        rate: f64,
+        most: u64,
+    ) -> Option<(u64, f64, bool)> {
+        let rate = if rate * (bounds.grid(most) - t) > STABLE_DECAY_STEP {
+            self.veh.stiffest_decay_rate(y, inp, e, rate)
+        } else {
+            rate
+        };
+        bounds.long_step(t, rate, most)
+    }
+
     /// The local error estimate of the last full RK4 step from `y0` to
     /// `end` (length `h`), against `tolerance`: the embedded third-order
     /// solution `y0 + h (k1 + 2 k2 + 2 k3 + k5)/6`, whose fifth slope is the
