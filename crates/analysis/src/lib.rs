@@ -151,7 +151,27 @@ pub struct ScenarioText<'a> {
 /// Options of an analysis from a TOML table (the study file's `options`):
 /// unknown keys and wrong types refused with the key and the valid keys.
 pub fn options_from_table<T: DeserializeOwned>(analysis: Analysis, table: &toml::Table) -> Result<T, AnalysisError> {
-    deserialize_options(table).map_err(|m| AnalysisError::Invalid(format!("options of {}: {m}", analysis.name())))
+    deserialize_options(table).map_err(|m| {
+        let m = mistyped_option(table, &m, deserialize_options::<T>).unwrap_or(m);
+        AnalysisError::Invalid(format!("options of {}: {m}", analysis.name()))
+    })
+}
+
+/// serde's type error names no key (`invalid type: string "ten", expected
+/// f64`): the key whose table of one entry fails, with its value, in front of
+/// it. An unknown key's message already names it (and lists the valid ones).
+fn mistyped_option<T>(
+    table: &toml::Table,
+    message: &str,
+    parse: impl Fn(&toml::Table) -> Result<T, String>,
+) -> Option<String> {
+    if message.starts_with("unknown field") {
+        return None;
+    }
+    table.iter().find_map(|(k, v)| {
+        let one = toml::Table::from_iter([(k.clone(), v.clone())]);
+        parse(&one).err().map(|m| format!("`{k}` = {v}: {m}"))
+    })
 }
 
 fn deserialize_options<T: DeserializeOwned>(table: &toml::Table) -> Result<T, String> {

@@ -157,6 +157,15 @@ fn unknown_options_are_refused_with_the_valid_keys() {
         m.contains("radius_m") && m.contains("-1") && m.contains("positive"),
         "{m}"
     );
+    // A mistyped value names its key and value (serde's message names neither).
+    let options: toml::Table = toml::from_str("max_slope_deg = 80.0\nheading_step_deg = \"ten\"").unwrap();
+    let m = overturn_analysis::document(Analysis::Static, &t, None, &options)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("`heading_step_deg` = \"ten\"") && m.contains("expected f64"),
+        "{m}"
+    );
 }
 
 /// `cog_covariance_m2` is symmetric and its diagonal is the squared uncertainty.
@@ -424,9 +433,15 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
         "bad_varied_option.toml",
         &study_text("[[vary]]\nkey = \"option:heading_stp_deg\"\nvalues = [5.0, 10.0]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
     );
+    let mistyped_option = write(
+        &dir,
+        "mistyped_option.toml",
+        &study_text("options = { heading_step_deg = \"ten\" }\n[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.8]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
+    );
     for (f, expect) in [
         (&bad_output, "overturn_deg"),
         (&bad_option, "heading_step_deg"),
+        (&mistyped_option, "`heading_step_deg` = \"ten\""),
         (&bad_key, "cog_m"),
         (&bad_varied_option, "heading_step_deg"),
     ] {
