@@ -43,6 +43,7 @@
 //! level (its small pitch and yaw needed to follow the rear body are absorbed
 //! by the tyres); in the front-axle phase the kinematics are exact.
 
+use std::borrow::Cow;
 use std::sync::{Arc, OnceLock};
 
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -790,6 +791,26 @@ impl GeneralModel {
             geom,
             options: self.options,
         }
+    }
+
+    /// This deflected model moved to another deflected geometry (see
+    /// [`GeneralModel::with_geometry`]), its buffers kept: the same model,
+    /// the mechanisms to be built again.
+    fn regeometry(&mut self, geom: Geometry) {
+        debug_assert!(Arc::ptr_eq(&geom.contacts, &self.geom.contacts));
+        match (&mut self.pivot, geom.pivot) {
+            (Some(p), Some((q, limit))) if limit > 0.0 => {
+                p.q = q;
+                p.limit = limit;
+                for m in &mut p.mech {
+                    m.take();
+                }
+                p.poly.take();
+                p.one_path = true;
+            }
+            (pivot, _) => *pivot = pivot_model(&geom, pivot.as_ref().map(|p| p.phase0), true),
+        }
+        self.geom = geom;
     }
 
     /// Labels of the contact groups, in the order of every per-group output.
@@ -2309,8 +2330,10 @@ impl GeneralModel {
         eval: impl Fn(&GeneralModel, &PathEvents, &mut [Option<f64>; N]),
     ) -> [Option<f64>; N] {
         /// Events sharing one sequence of iterates.
-        struct Track {
-            model: GeneralModel,
+        struct Track<'m> {
+            /// The first iterate is this model itself (its mechanisms, built
+            /// once, serve every path), the next its deflected copies.
+            model: Cow<'m, GeneralModel>,
             events: Scratch,
             loads: Scratch,
             s: f64,
@@ -2335,7 +2358,7 @@ impl GeneralModel {
         let mut vals = [None; N];
         let mut pending: Vec<Track> = Vec::new();
         // Events with the same next iterate go on together; the first group in `t`.
-        let split = |t: &mut Track, vals: &[Option<f64>; N], pending: &mut Vec<Track>| {
+        fn split<'m, const N: usize>(t: &mut Track<'m>, vals: &[Option<f64>; N], pending: &mut Vec<Track<'m>>) {
             let mut left = t.picks;
             let mut first = true;
             while left != 0 {
@@ -2366,10 +2389,10 @@ impl GeneralModel {
             if first {
                 t.picks = 0;
             }
-        };
+        }
         let all: u64 = (0..N).fold(0, |m, j| m | (1 << j));
         let mut t = Track {
-            model: self.clone(),
+            model: Cow::Borrowed(self),
             events: self.scratch().for_one_path(),
             loads: self.scratch().for_one_path(),
             s: 0.0,
@@ -2395,7 +2418,10 @@ impl GeneralModel {
                 let geom = t
                     .model
                     .deflected(&self.geom, path, &t.events.ev, at, all_down, &mut t.loads);
-                t.model = self.with_geometry(geom);
+                match &mut t.model {
+                    Cow::Owned(m) => m.regeometry(geom),
+                    Cow::Borrowed(_) => t.model = Cow::Owned(self.with_geometry(geom)),
+                }
                 t.events.moved_to(&t.model);
                 t.loads.moved_to(&t.model);
                 t.model.events_to(path, &mut t.events, extent_of(t.picks));
@@ -2523,12 +2549,16 @@ impl GeneralModel {
                 model.events_to(path, events, Extent::All);
             }
         };
-        let mut model = self.clone();
+        // The first iterate is this model itself (its mechanisms serve every point).
+        let mut model = Cow::Borrowed(self);
         for _ in 0..50 {
             events_at(&model, &mut events);
             let geom = model.deflected(&self.geom, path, &events.ev, s, false, &mut loads);
             let moved = (geom.g - model.geom.g).norm();
-            model = self.with_geometry(geom);
+            match &mut model {
+                Cow::Owned(m) => m.regeometry(geom),
+                Cow::Borrowed(_) => model = Cow::Owned(self.with_geometry(geom)),
+            }
             events.moved_to(&model);
             loads.moved_to(&model);
             if moved < 1e-12 {
