@@ -332,11 +332,17 @@ impl Triangle {
 /// The 1-DOF motion after the first lift of a pivoting-axle tractor.
 #[derive(Debug, Clone)]
 struct Mechanism {
+    /// Its kinematics, from which each sample of `grad` is computed.
+    kin: Kinematics,
     /// The potential's gradient with respect to the mechanism coordinate at
     /// sample points between level and the stop, `[a, b_x, b_y]`: at the tilt
     /// τ it is `a − τ_x b_x − τ_y b_y` (the bodies' weights times their CoGs'
-    /// derivatives, `a = Σ W ∂z`, `b = Σ W ∂(x, y)`).
-    grad: [[f64; 3]; MECH_SAMPLES],
+    /// derivatives, `a = Σ W ∂z`, `b = Σ W ∂(x, y)`). Kept for a model that
+    /// serves many paths; a model followed along one path (a compliant
+    /// iterate) computes a sample where its path reads it, once: a path whose
+    /// mechanism does not snap to the stop reads the first and the last, and
+    /// the samples are most of the mechanism's cost.
+    grad: Option<[[f64; 3]; MECH_SAMPLES]>,
     stop: Option<StopConfig>,
     /// The three other contacts in the level configuration.
     level: Triangle,
@@ -480,7 +486,7 @@ impl PivotModel {
     fn mechanism(&self, g: &Geometry, wheel: usize) -> Option<&Mechanism> {
         self.mech
             .get(wheel)?
-            .get_or_init(|| mechanism(g, self.q, self.limit, wheel))
+            .get_or_init(|| mechanism(g, self.q, self.limit, wheel, !self.one_path))
             .as_ref()
     }
 }
@@ -1913,12 +1919,17 @@ impl GeneralModel {
     /// or the tractor overturns on the three contacts (booked in `ev`).
     fn mechanism_to_stop(&self, mech: &Mechanism, s_lift: f64, path: &TiltPath, ev: &mut PathEvents) -> Option<f64> {
         let tau_l = path.tau(s_lift);
-        let du = |k: usize, tau: &Vector2<f64>| {
-            let [a, bx, by] = mech.grad[k];
-            a - tau.x * bx - tau.y * by
-        };
+        let du = |[a, bx, by]: [f64; 3], tau: &Vector2<f64>| a - tau.x * bx - tau.y * by;
         let nk = MECH_SAMPLES;
-        let snaps = (0..nk).all(|k| du(k, &tau_l) < 0.0);
+        // Each sample read once (a compliant iterate's mechanism computes it where read).
+        let mut last = None;
+        let snaps = (0..nk).all(|k| {
+            let gk = mech.grad(&self.geom, k);
+            if k == nk - 1 {
+                last = Some(gk);
+            }
+            du(gk, &tau_l) < 0.0
+        });
         // While the mechanism moves slowly toward the stop, the tractor stands on the
         // three remaining contacts; it overturns if its CoG leaves their triangle
         // first (positions and CoG of the level configuration: the mechanism angle
@@ -1932,8 +1943,9 @@ impl GeneralModel {
         } else {
             // Equilibrium moves toward the stop as s grows: it is reached where
             // the potential gradient at the stop changes sign (linear in s).
-            let [_, bx, by] = mech.grad[nk - 1];
-            let a = du(nk - 1, &path.tau0);
+            let g_stop = last.unwrap_or_else(|| mech.grad(&self.geom, nk - 1));
+            let [_, bx, by] = g_stop;
+            let a = du(g_stop, &path.tau0);
             let b = -(path.dir.x * bx + path.dir.y * by);
             (b < 0.0).then(|| (-a / b).max(s_lift)).filter(|s| *s <= path.s_max)
         };
@@ -2070,22 +2082,91 @@ fn first_two(c: &[Contact], body: Body) -> Option<[usize; 2]> {
     Some([on.next()?, on.next()?])
 }
 
-/// The potential's gradient at each sample from the rear and front CoGs' derivatives.
-fn gradients(g: &Geometry, samples: &[(Vector3<f64>, Vector3<f64>); MECH_SAMPLES]) -> [[f64; 3]; MECH_SAMPLES] {
-    samples.map(|(dr, df)| {
-        [
-            g.wr * dr.z + g.wf * df.z,
-            g.wr * dr.x + g.wf * df.x,
-            g.wr * dr.y + g.wf * df.y,
-        ]
-    })
+/// The potential's gradient at a sample from the rear and front CoGs' derivatives.
+fn gradient(g: &Geometry, (dr, df): (Vector3<f64>, Vector3<f64>)) -> [f64; 3] {
+    [
+        g.wr * dr.z + g.wf * df.z,
+        g.wr * dr.x + g.wf * df.x,
+        g.wr * dr.y + g.wf * df.y,
+    ]
+}
+
+/// How the bodies move after a wheel lifts (see [`mechanism`]).
+#[derive(Debug, Clone, Copy)]
+enum Kinematics {
+    /// The rear body turns by `φ` about the unit axis `u` through `a3`, to `end`.
+    Rear { u: Vector3<f64>, a3: Vector3<f64>, end: f64 },
+    /// The front axle rolls by `σψ` about the pivot `q`, to `limit`; the rear
+    /// body pitches to keep the other front wheel, at `b3`, down.
+    Front {
+        q: Vector3<f64>,
+        sigma: f64,
+        b3: Vector3<f64>,
+        limit: f64,
+    },
+}
+
+/// A configuration of the front-axle mechanism: its roll, the rear body's pitch and the pitch angle.
+type FrontConfig = (Matrix3<f64>, Matrix3<f64>, f64);
+
+impl Kinematics {
+    fn front_config(q: &Vector3<f64>, sigma: f64, b3: &Vector3<f64>, psi: f64) -> FrontConfig {
+        let rx = rotation_about(&Vector3::x(), sigma * psi);
+        let rb = q + rx * (b3 - q);
+        let p = rb.z.atan2(rb.x);
+        let ry = rotation_about(&Vector3::y(), p);
+        (rx, ry, p)
+    }
+
+    /// A point of the front axle in a configuration.
+    fn front_point(q: &Vector3<f64>, (rx, ry, _): &FrontConfig, r: &Vector3<f64>) -> Vector3<f64> {
+        ry * (q + rx * (r - q))
+    }
+
+    /// A point of the rear body in a configuration.
+    fn rear_point((_, ry, _): &FrontConfig, r: &Vector3<f64>) -> Vector3<f64> {
+        ry * r
+    }
+
+    /// The rear and front CoGs' derivatives with respect to the mechanism
+    /// coordinate at sample `k` (the front axle's by central differences).
+    fn sample(&self, g: &Geometry, k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        match *self {
+            Kinematics::Rear { u, a3, end } => {
+                let phi = end * (k + 1) as f64 / MECH_SAMPLES as f64;
+                let r = rotation_about(&u, phi);
+                (u.cross(&(r * (g.gr - a3))), Vector3::zeros())
+            }
+            Kinematics::Front { q, sigma, b3, limit } => {
+                let h = 1e-6;
+                let psi = limit * (k + 1) as f64 / MECH_SAMPLES as f64;
+                let plus = Self::front_config(&q, sigma, &b3, psi + h);
+                let minus = Self::front_config(&q, sigma, &b3, psi - h);
+                let dr = (Self::rear_point(&plus, &g.gr) - Self::rear_point(&minus, &g.gr)) / (2.0 * h);
+                let df = (Self::front_point(&q, &plus, &g.gf) - Self::front_point(&q, &minus, &g.gf)) / (2.0 * h);
+                (dr, df)
+            }
+        }
+    }
+}
+
+impl Mechanism {
+    /// The potential's gradient at sample `k` (see `grad`); `g`: the geometry it was built for.
+    fn grad(&self, g: &Geometry, k: usize) -> [f64; 3] {
+        match &self.grad {
+            Some(grad) => grad[k],
+            None => gradient(g, self.kin.sample(g, k)),
+        }
+    }
 }
 
 /// Number of sample points of the potential gradient between level and the stop.
 const MECH_SAMPLES: usize = 8;
 
 /// Kinematics of the motion after wheel `w` lifts (see the module docs).
-fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mechanism> {
+/// `keep`: the potential's gradient computed at every sample and kept.
+fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize, keep: bool) -> Option<Mechanism> {
+    let kept = |kin: &Kinematics| keep.then(|| std::array::from_fn(|k| gradient(g, kin.sample(g, k))));
     let c = &g.contacts;
     let cw = c[w].p;
     let cw3 = Vector3::new(cw.x, cw.y, 0.0);
@@ -2100,11 +2181,6 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let phi_stop = roll_stop_angle(&u, limit);
             let fronts = first_two(c, Body::Front)?;
             let end = phi_stop.unwrap_or(1.5);
-            let samples = std::array::from_fn(|k| {
-                let phi = end * (k + 1) as f64 / MECH_SAMPLES as f64;
-                let r = rotation_about(&u, phi);
-                (u.cross(&(r * (g.gr - a3))), Vector3::zeros())
-            });
             let stop = phi_stop.map(|ps| {
                 let r = rotation_about(&u, ps);
                 let gr = a3 + r * (g.gr - a3);
@@ -2118,8 +2194,10 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
                     tri: Triangle::new(positions, idx),
                 }
             });
+            let kin = Kinematics::Rear { u, a3, end };
             Some(Mechanism {
-                grad: gradients(g, &samples),
+                kin,
+                grad: kept(&kin),
                 stop,
                 level: level_triangle(c, w),
             })
@@ -2130,33 +2208,16 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize) -> Option<Mech
             let b_idx = (0..c.len()).find(|&i| i != w && c[i].body == Body::Front)?;
             let b3 = Vector3::new(c[b_idx].p.x, c[b_idx].p.y, 0.0);
             let sigma = if cw.y - q.y >= 0.0 { 1.0 } else { -1.0 };
-            let config = |psi: f64| -> (Matrix3<f64>, Matrix3<f64>, f64) {
-                let rx = rotation_about(&Vector3::x(), sigma * psi);
-                let rb = q + rx * (b3 - q);
-                let p = rb.z.atan2(rb.x);
-                let ry = rotation_about(&Vector3::y(), p);
-                (rx, ry, p)
-            };
-            // A point of the front axle and of the rear body in the configuration `(rx, ry)`.
-            let front_point =
-                |(rx, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * (q + rx * (r - q));
-            let rear_point = |(_, ry, _): &(Matrix3<f64>, Matrix3<f64>, f64), r: &Vector3<f64>| ry * r;
-            let h = 1e-6;
-            let samples: [(Vector3<f64>, Vector3<f64>); MECH_SAMPLES] = std::array::from_fn(|k| {
-                let psi = limit * (k + 1) as f64 / MECH_SAMPLES as f64;
-                let (plus, minus) = (config(psi + h), config(psi - h));
-                let dr = (rear_point(&plus, &g.gr) - rear_point(&minus, &g.gr)) / (2.0 * h);
-                let df = (front_point(&plus, &g.gf) - front_point(&minus, &g.gf)) / (2.0 * h);
-                (dr, df)
-            });
-            let at_stop = config(limit);
-            let gr = rear_point(&at_stop, &g.gr);
-            let gf = front_point(&at_stop, &g.gf);
-            let bpos = front_point(&at_stop, &b3);
+            let at_stop = Kinematics::front_config(&q, sigma, &b3, limit);
+            let gr = Kinematics::rear_point(&at_stop, &g.gr);
+            let gf = Kinematics::front_point(&q, &at_stop, &g.gf);
+            let bpos = Kinematics::front_point(&q, &at_stop, &b3);
             let [r0, r1] = first_two(c, Body::Rear)?;
             let idx = [r0, r1, b_idx];
+            let kin = Kinematics::Front { q, sigma, b3, limit };
             Some(Mechanism {
-                grad: gradients(g, &samples),
+                kin,
+                grad: kept(&kin),
                 stop: Some({
                     let positions = [c[idx[0]].p, c[idx[1]].p, Vector2::new(bpos.x, bpos.y)];
                     StopConfig {
