@@ -2095,7 +2095,11 @@ fn gradient(g: &Geometry, (dr, df): (Vector3<f64>, Vector3<f64>)) -> [f64; 3] {
 #[derive(Debug, Clone, Copy)]
 enum Kinematics {
     /// The rear body turns by `φ` about the unit axis `u` through `a3`, to `end`.
-    Rear { u: Vector3<f64>, a3: Vector3<f64>, end: f64 },
+    Rear {
+        u: Vector3<f64>,
+        a3: Vector3<f64>,
+        end: f64,
+    },
     /// The front axle rolls by `σψ` about the pivot `q`, to `limit`; the rear
     /// body pitches to keep the other front wheel, at `b3`, down.
     Front {
