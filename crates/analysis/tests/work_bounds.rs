@@ -101,10 +101,13 @@ fn handling_within_bounds(t: &Tractor) {
     let h = &run.run;
     let events = h.events.len() as f64;
     assert!(
-        (h.steps - h.shortened_steps) as f64 <= 3.0 / h.step + 20.0 + 2.0 * events,
-        "{} steps, {} shortened",
+        // A split step (a failed load solve, taken in parts) adds up to
+        // seven: its six halvings and the rest of the grid step.
+        (h.steps - h.shortened_steps).saturating_sub(7 * h.split_steps) as f64 <= 3.0 / h.step + 20.0 + 2.0 * events,
+        "{} steps, {} shortened, {} split",
         h.steps,
-        h.shortened_steps
+        h.shortened_steps,
+        h.split_steps
     );
     assert!(h.steps as f64 <= 1e7);
     assert!(

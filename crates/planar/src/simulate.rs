@@ -313,6 +313,10 @@ pub struct HandlingRun {
     /// Steps shortened below the nominal one because the tyre dynamics were
     /// too stiff for it (`λ h` above [`STABLE_DECAY_STEP`]).
     pub shortened_steps: usize,
+    /// Grid steps taken in parts (halves, quarters, …) because a load solve
+    /// at one of their stages failed: near the edge of grip a stage can land
+    /// where the load transfer has no solution. 0 in most runs.
+    pub split_steps: usize,
     /// Most load-transfer iterations any evaluation needed.
     pub max_load_iterations: usize,
     /// Model evaluations (four per step, more where events are located).
@@ -447,6 +451,10 @@ fn run(
 /// real axis up to 2.785; 2.5 leaves room for the change of `λ` within the step.
 pub const STABLE_DECAY_STEP: f64 = 2.5;
 
+/// How many times a grid step that fails numerically is halved before the
+/// failure ends the run (1/64 of a 1 ms step is about 16 µs).
+const MAX_FAILED_STEP_HALVINGS: u32 = 6;
+
 /// The most steps a run may take, shortened ones included (600 s at the
 /// default 1 ms step are 600,000; each step costs a few microseconds).
 pub const MAX_STEPS: f64 = 1e7;
@@ -454,13 +462,15 @@ pub const MAX_STEPS: f64 = 1e7;
 /// Event location: the bracket of an event in time, s.
 const EVENT_RESOLUTION: f64 = 1e-10;
 
-/// The steps a run took, rejected (adaptive steps taken again on the grid)
-/// and shortened (for tyre dynamics too stiff for the grid step).
+/// The steps a run took, rejected (adaptive steps taken again on the grid),
+/// shortened (for tyre dynamics too stiff for the grid step) and split (a
+/// grid step whose load solve failed, taken in parts).
 #[derive(Debug, Default, Clone, Copy)]
 struct StepCounts {
     taken: usize,
     rejected: usize,
     shortened: usize,
+    split: usize,
 }
 
 /// The run's events and summary as they accumulate.
@@ -874,6 +884,38 @@ impl Integrator<'_> {
         }
     }
 
+    /// [`Integrator::step`], and where it fails numerically (a load solve
+    /// at a stage's state finds no loads), the same step in halves, then in
+    /// quarters, down to 1/64 of it (`MAX_FAILED_STEP_HALVINGS`): near the edge
+    /// of grip a stage half a step on can land where the load transfer has
+    /// no solution while the path itself has one. The step and the end it
+    /// reached; the failure where the shortest part fails too.
+    #[allow(clippy::too_many_arguments)]
+    fn step_or_part(
+        &mut self,
+        t: f64,
+        y: &State,
+        e: &Evaluation,
+        inp: &InputValues,
+        f0: &Flags,
+        t1: f64,
+        p: &StepInputs,
+    ) -> Result<(StepEnd, f64), PlanarError> {
+        let guess = self.guess;
+        let mut part = t1;
+        let mut halvings = 0;
+        loop {
+            match self.step(t, y, e, inp, f0, part, p) {
+                Err(PlanarError::Numerical { .. }) if halvings < MAX_FAILED_STEP_HALVINGS => {
+                    self.guess = guess;
+                    part = t + 0.5 * (part - t);
+                    halvings += 1;
+                }
+                result => return result.map(|end| (end, part)),
+            }
+        }
+    }
+
     /// Step from `(t, y)` (evaluated as `e`, indicators `f0`) to `t1`; where
     /// an event happens inside the step, stop at its first one instead, found
     /// by bisection on the step fraction, re-stepping from the step's start
@@ -1056,7 +1098,12 @@ impl Integrator<'_> {
                 }
                 let f0 = self.flags(&y, &e);
                 self.start_loads = e.loads.active;
-                let step_end = self.step(t, &y, &e, &inp, &f0, t1, &p)?;
+                let (step_end, part) = self.step_or_part(t, &y, &e, &inp, &f0, t1, &p)?;
+                let shortened = shortened || part < t1;
+                if part < t1 {
+                    (t1, at_bp) = (part, false);
+                    counts.split += 1;
+                }
                 let reached = step_end.t >= t1;
                 if let Some((tolerance, n_max)) = control {
                     if !shortened && reached && step_end.events.is_empty() {
@@ -1190,6 +1237,7 @@ impl Integrator<'_> {
             steps: counts.taken,
             rejected_steps: counts.rejected,
             shortened_steps: counts.shortened,
+            split_steps: counts.split,
             max_load_iterations: self.stats.max_iterations,
             evaluations: self.stats.evaluations,
             mean_load_iterations: self.stats.total_iterations as f64 / self.stats.evaluations.max(1) as f64,

@@ -155,3 +155,47 @@ fn random_tractors_and_manoeuvres_end_in_a_result_never_an_error() {
     assert!(ends.get("TipOver").copied().unwrap_or(0) > 10, "{ends:?}");
     assert!(ends.get("Completed").copied().unwrap_or(0) > 10, "{ends:?}");
 }
+
+/// A brake pulse in a turn (high grip, every wheel braked for 0.1 s after
+/// 2 s of turning, the drive off): a grid step whose stage lands where the
+/// load transfer has no solution is taken in parts, so the run ends in a
+/// result. Each of these runs ended with "the load-transfer iteration did
+/// not converge" before (at 2.0074 s, 2.0365 s and 2.1601 s); with the
+/// finer or coarser steps around them they complete or tip over at the
+/// same time.
+#[test]
+fn a_brake_pulse_whose_stage_finds_no_loads_is_taken_in_parts() {
+    let pulse = |speed: f64, steer: f64, force: f64, step: f64| {
+        let mut s = Scenario::from_toml_str(
+            &format!(
+                "schema = \"overturn.handling-scenario.v1\"\nname = \"brake pulse in a turn\"\n\
+                 duration_s = 4.0\ninitial_speed_m_s = {speed}\nstep_control = \"fixed\"\n\
+                 [soil]\npreset = \"high_grip\"\n\
+                 [steering]\nangle_deg = [[0.0, 0.0], [0.5, 0.0], [1.0, {steer}]]\n\
+                 [drive]\nwheel_speed_m_s = [[0.0, {speed}], [2.0, {speed}], [2.0, 0.0]]\n\
+                 [braking]\nforce_n = [[0.0, 0.0], [2.0, 0.0], [2.05, {force}], [2.15, {force}], [2.2, 0.0]]\n\
+                 axles = \"all\"\n"
+            ),
+            "pulse.toml",
+        )
+        .unwrap();
+        s.step = step;
+        s
+    };
+    for (name, speed, steer, force, step) in [
+        ("rigid_box.toml", 6.0, 10.0, 50_000.0, 2.5e-4),
+        ("reference_4wd.toml", 5.0, 30.0, 50_000.0, 1e-3),
+        ("fiat_666dt.toml", 6.0, 20.0, 50_000.0, 2.5e-4),
+    ] {
+        let t = overturn_testkit::example_tractor(name);
+        let limit = critical_limit(&t, G).unwrap();
+        let statics = StaticsTipOver::new(&t, G).unwrap();
+        let s = pulse(speed, steer, force, step);
+        let run = simulate_with_criterion(&t, &s, &limit, &statics)
+            .unwrap_or_else(|e| panic!("{name}, {speed} m/s into {steer}°, {force} N at {step} s: {e}"));
+        assert!(run.split_steps >= 1, "{name}: no step was split");
+        // The same end as with fixed steps of 0.5 ms.
+        let other = simulate_with_criterion(&t, &pulse(speed, steer, force, 5e-4), &limit, &statics).unwrap();
+        assert_eq!(run.end, other.end, "{name}");
+    }
+}

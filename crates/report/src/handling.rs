@@ -88,6 +88,9 @@ pub struct HandlingDoc {
     /// Steps shortened below `step_s` for the stability of the explicit step
     /// (stiff tyre dynamics at low speed).
     pub shortened_steps: usize,
+    /// Steps of `step_s` taken in parts because a load solve at one of their
+    /// stages found no loads (near the edge of grip); 0 in most runs.
+    pub split_steps: usize,
     /// Model evaluations whose load transfer stalled short of its tolerance
     /// (1e-12 of the weight) and took the closest loads (residual at most 1e-3
     /// of the weight): a tyre working right at its friction limit.
@@ -207,6 +210,7 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
         steps: run.steps,
         rejected_steps: run.rejected_steps,
         shortened_steps: run.shortened_steps,
+        split_steps: run.split_steps,
         approximate_load_evaluations: run.approximate_load_evaluations,
         max_load_residual_fraction: run.max_load_residual,
         soil: SoilDoc {
@@ -305,6 +309,12 @@ pub fn text(d: &HandlingDoc) -> String {
         s += &format!(
             "                         {} steps shortened for the stability of the explicit step (stiff tyres at low speed)\n",
             d.shortened_steps
+        );
+    }
+    if d.split_steps > 0 {
+        s += &format!(
+            "                         {} steps taken in parts: a load solve at one of their stages found no loads (the edge of grip)\n",
+            d.split_steps
         );
     }
     if d.approximate_load_evaluations > 0 {

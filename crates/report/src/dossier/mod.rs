@@ -492,8 +492,14 @@ fn audits(d: &Dossier<'_>) -> Vec<AuditDoc> {
                 steps: h.steps as u64,
                 energy_error_fraction: None,
                 note: format!(
-                    "RK4 on the planar model, no energy audit; {} shortened steps, wheel-load residual at most {:.2e} of the weight",
-                    h.shortened_steps, h.max_load_residual_fraction
+                    "RK4 on the planar model, no energy audit; {} shortened steps{}, wheel-load residual at most {:.2e} of the weight",
+                    h.shortened_steps,
+                    if h.split_steps > 0 {
+                        format!(", {} taken in parts where a load solve failed", h.split_steps)
+                    } else {
+                        String::new()
+                    },
+                    h.max_load_residual_fraction
                 ),
             }),
             Some(AnalysisDoc::Impact(i)) => out.push(AuditDoc {
