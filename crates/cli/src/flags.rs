@@ -76,6 +76,8 @@ pub const TILT: &[Flag] = &[
     flag("tilt.settle_tolerance", "--settle-tolerance"),
     flag("tilt.step_s", "--step"),
     flag("step_s", "--step"),
+    flag("friction", "--friction"),
+    flag("track_points_per_row", "--track-points"),
 ];
 
 /// `overturn drive`.
@@ -91,6 +93,10 @@ pub const DRIVE: &[Flag] = &[
     flag("drive.fit_after_s", "--fit-after"),
     flag("drive.step_s", "--step"),
     flag("step_s", "--step"),
+    flag("friction", "--friction"),
+    flag("track_points_per_row", "--track-points"),
+    flag("drive.left_track/right_track", "--left-track/--right-track"),
+    flag("drive.speed/steer", "--speed/--steer"),
 ];
 
 /// `overturn static`.

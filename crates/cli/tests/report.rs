@@ -103,6 +103,53 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     assert!(html.contains("Analyses not run") && html.contains("needs a wheeled tractor"));
 }
 
+/// A tilt test that ends with the tractor sliding has no overturn angle: the
+/// summary shows the sliding angle and does not read it against the 38° as
+/// "stable up to the largest angle searched" (the reference 4WD on tyres a
+/// tenth as stiff slides at about 23° on the table's friction of 2).
+#[test]
+fn a_tilt_test_that_ends_sliding_is_not_reported_stable() {
+    let dir = temp_dir("report-sliding");
+    let text = overturn_testkit::example_text("reference_4wd.toml")
+        .replace(
+            "vertical_stiffness_n_per_m = 400000.0",
+            "vertical_stiffness_n_per_m = 40000.0",
+        )
+        .replace(
+            "lateral_stiffness_n_per_m = 250000.0",
+            "lateral_stiffness_n_per_m = 20000.0",
+        )
+        .replace(
+            "vertical_stiffness_n_per_m = 550000.0",
+            "vertical_stiffness_n_per_m = 60000.0",
+        )
+        .replace(
+            "lateral_stiffness_n_per_m = 300000.0",
+            "lateral_stiffness_n_per_m = 30000.0",
+        );
+    let t = dir.join("soft_tyres.toml");
+    std::fs::write(&t, text).unwrap();
+    let out = dir.join("report");
+    let doc = report(&["report", t.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let tilt = &analysis(&doc, "tilt")["document"]["sides"]["right"];
+    assert!(tilt["overturn_deg"].is_null(), "{tilt}");
+    let slid = tilt["sliding_deg"].as_f64().expect("the test ends sliding");
+    let end = &doc["headline"]["tilt_table_ended_without_overturn_deg"];
+    assert_eq!(end["sliding"]["right"].as_f64(), Some(slid), "{end}");
+    let row = doc["standards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["source"] == "tilt")
+        .unwrap();
+    assert!(
+        row["value"].as_str().unwrap().contains(&format!("slid at {slid:.1}°")),
+        "{row}"
+    );
+    assert!(!row["verdict"].as_str().unwrap().contains("stable"), "{row}");
+    assert!(row["within"].is_null(), "{row}");
+}
+
 #[test]
 fn a_bad_scenario_file_stops_the_report_before_anything_runs() {
     let dir = temp_dir("report-bad-scenario");

@@ -130,6 +130,26 @@ fn json_keys_for_other_tools() {
     assert!(b["critical_pitch_rate_rad_s"].as_f64().unwrap() > 0.0);
 }
 
+/// Past the balance slope the critical pitch rate is 0 because the body is
+/// already over the rear axle: the text says so instead of leaving a bare 0.
+#[test]
+fn backward_past_the_balance_slope_says_it_is_already_over() {
+    let f = example("reference_4wd.toml");
+    let balance = json(&["backward", &f])["balance_slope_deg"].as_f64().unwrap();
+    let text = |slope: f64| {
+        let out = run(&["backward", &f, "--slope", &format!("{slope}")]);
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let past = text((balance + 1.0).round());
+    assert!(
+        past.contains("0.0000 rad/s") && past.contains("rolls over backwards without any pitch rate"),
+        "{past}"
+    );
+    let before = text((balance - 1.0).round());
+    assert!(!before.contains("without any pitch rate"), "{before}");
+}
+
 /// A broken tractor file: the text, and fragments its error must contain.
 fn broken_cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
     let base = std::fs::read_to_string(examples().join("reference_4wd.toml")).unwrap();

@@ -148,6 +148,40 @@ fn drive_min_turning_radius_of_the_miniature() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A full-size crawler counter-rotating its tracks at the miniature test's
+/// 0.04 km/h turns through less than the 10° of arc a radius is reported
+/// from in the default 20 s: the text says so and names a duration that
+/// covers it, and that duration gives the radius.
+#[test]
+fn drive_says_why_a_slow_turn_has_no_turning_radius() {
+    let dir = temp_dir("drive-short-arc");
+    let t = dir.join("crawler.toml");
+    std::fs::write(
+        &t,
+        "schema = \"overturn.tractor.v1\"\nname = \"crawler\"\nkind = \"tracked\"\n\
+         [mass]\ntotal_kg = 3000.0\ncog_m = [1.0, 0.0, 0.7]\n\
+         [envelope]\nlength_m = 3.0\nwidth_m = 1.8\nheight_m = 2.2\n\
+         [tracks]\ngauge_m = 1.4\ncontact_length_m = 2.0\nshoe_width_m = 0.35\nsprocket_height_m = 0.4\nidler_height_m = 0.4\n",
+    )
+    .unwrap();
+    let t = t.to_str().unwrap();
+    let out = run(&["drive", t, "--test", "min-turning-radius"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let note = text
+        .lines()
+        .find(|l| l.contains("no turning radius"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(note.contains("less than the 10 deg"), "{note}");
+    let secs: &str = note
+        .split("a --duration of at least ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .unwrap_or_else(|| panic!("{note}"));
+    let v = json(&["drive", t, "--test", "min-turning-radius", "--duration", secs]);
+    assert!(v["turning_radius_m"].as_f64().is_some(), "{}: {}", secs, v["fit"]);
+}
+
 #[test]
 fn drive_wheeled_full_lock() {
     let f = example("reference_4wd.toml");
@@ -166,11 +200,26 @@ fn bad_input_exits_with_code_2_and_names_the_problem() {
     let tracked = example("tracked_miniature_1to11.toml");
     for (args, needle) in [
         (vec!["tilt", wheeled.as_str(), "--increment", "0"], "`--increment` = 0"),
-        (vec!["tilt", wheeled.as_str(), "--friction", "0"], "friction"),
+        (vec!["tilt", wheeled.as_str(), "--friction", "0"], "`--friction` = 0"),
+        (
+            vec!["tilt", tracked.as_str(), "--track-points", "1"],
+            "`--track-points` = 1",
+        ),
+        (
+            vec![
+                "drive",
+                tracked.as_str(),
+                "--friction",
+                "4",
+                "--test",
+                "min-turning-radius",
+            ],
+            "`--friction` = 4",
+        ),
         (vec!["drive", tracked.as_str()], "nothing to drive"),
         (
             vec!["drive", wheeled.as_str(), "--left-track", "1", "--right-track", "1"],
-            "tracked",
+            "`--left-track/--right-track` = (given): track speeds need a tracked tractor",
         ),
         (vec!["drive", tracked.as_str(), "--left-track", "1"], "--right-track"),
         (

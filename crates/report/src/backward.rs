@@ -120,6 +120,14 @@ pub fn text(d: &BackwardDoc) -> String {
         f(d.critical_pitch_rate_rad_s, 4),
         f(d.critical_pitch_rate_deg_s, 2)
     );
+    if d.slope_deg + d.pitch_deg >= d.balance_slope_deg {
+        // The zero above is not a tractor that needs no push: it is already over.
+        s += &format!(
+            "  the body is at or past its balance over the rear axle (slope + pitch {} deg ≥ {} deg): it rolls over backwards without any pitch rate\n",
+            f(d.slope_deg + d.pitch_deg, 2),
+            f(d.balance_slope_deg, 2)
+        );
+    }
     s += &format!(
         "  body: {} kg, h1c {} m at {} deg, Iyy {} kg·m²{}\n",
         f(d.body.mass_kg, 2),

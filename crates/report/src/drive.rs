@@ -290,6 +290,31 @@ pub fn document(t: &Tractor, r: &DriveResult, with_path: bool) -> DriveDoc {
     }
 }
 
+/// Why a fit gives no turning radius: its arc is shorter than the least
+/// arc a radius is reported from (a slow turn of a large tractor), with the
+/// duration that would cover it at the run's yaw rate.
+fn short_arc_note(d: &DriveDoc, fit: &FitDoc) -> String {
+    let least = overturn_rigid3d::drive::MIN_TURNING_ARC.to_degrees();
+    if d.turning_radius_m.is_some() || fit.arc_deg >= least {
+        return String::new();
+    }
+    let mut s = format!(
+        "  no turning radius: the fitted path covers {} deg of arc, less than the {least:.0} deg a radius is reported from",
+        f(fit.arc_deg, 1)
+    );
+    let rate = d.yaw_rate_deg_s.abs();
+    if rate > 0.0 && fit.arc_deg > 0.0 {
+        // The window grows with the duration, in proportion where the fit
+        // starts at a fraction of it (the default), by the extra time where
+        // it starts at a given time: the larger covers both, 2 % to spare for
+        // a yaw rate that is not quite steady.
+        let dur = d.command.duration_s;
+        let need = (dur * least / fit.arc_deg).max(dur + (least - fit.arc_deg) / rate);
+        s += &format!("; a --duration of at least {:.0} s covers it", (1.02 * need).ceil());
+    }
+    s + "\n"
+}
+
 /// Text for people.
 pub fn text(d: &DriveDoc) -> String {
     let mut s = format!("Driving test of {}\n", d.tractor);
@@ -334,6 +359,7 @@ pub fn text(d: &DriveDoc) -> String {
             fit.points,
             fit.rms_residual_m
         );
+        s += &short_arc_note(d, fit);
     }
     if let Some(cf) = &d.cog_fit {
         s += &format!(

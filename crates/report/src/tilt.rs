@@ -210,7 +210,8 @@ pub struct TiltSideDoc {
     pub stop_contact_deg: Option<f64>,
     /// The tractor overturns, degrees (null: standing at the maximum angle).
     pub overturn_deg: Option<f64>,
-    /// A loaded contact slid 1 % of the track width down the table, degrees.
+    /// A loaded contact slid 5 % of the track width down the table, or every
+    /// loaded contact settled at its friction limit, degrees.
     pub sliding_deg: Option<f64>,
     /// Every upslope group.
     pub groups: Vec<LiftDoc>,

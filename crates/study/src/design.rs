@@ -248,6 +248,15 @@ impl Study {
     /// runs a case.
     pub fn new(file: StudyFile, base: BaseFiles) -> Result<Study, StudyError> {
         let tractor = parse_base(&base.tractor, "tractor file")?;
+        if tractor.get("schema").and_then(toml::Value::as_str) == Some("overturn.configuration.v1") {
+            // Its tractor is another file: the edits would miss it, and the
+            // tractor parser's message (unknown field `tractor`) says nothing of this.
+            return Err(StudyError::invalid(
+                "tractor",
+                format!("\"{}\"", file.tractor),
+                "is a configuration file (`overturn.configuration.v1`): a study edits one tractor file; copy the configuration's [[load]] and [[hitch_load]] entries into its tractor file and name that (docs/studies.md, Loads)",
+            ));
+        }
         let scenario = match (&file.scenario, &base.scenario) {
             (Some(_), Some(t)) => Some(parse_base(t, "scenario file")?),
             (Some(s), None) => {
@@ -1375,23 +1384,7 @@ impl Study {
                     Some(v) => v,
                     None => paths::json_get(doc, &o.path, &key())?,
                 };
-                match v {
-                    serde_json::Value::Null => Ok(None),
-                    serde_json::Value::Bool(b) => Ok(Some(if *b { 1.0 } else { 0.0 })),
-                    serde_json::Value::Number(n) => Ok(n.as_f64()),
-                    other => Err(Problem::new(
-                        key(),
-                        format!("\"{}\"", o.path_text),
-                        format!(
-                            "is {} in the analysis document, not a number",
-                            match other {
-                                serde_json::Value::String(_) => "a string",
-                                serde_json::Value::Array(_) => "an array",
-                                _ => "an object",
-                            }
-                        ),
-                    )),
-                }
+                output_value(v, &key, &o.path_text)
             })
             .collect()
     }
@@ -1401,18 +1394,41 @@ impl Study {
     pub fn check_outputs(&self, doc: &serde_json::Value) -> Result<(), StudyError> {
         let mut p = Problems::default();
         for o in &self.outputs {
-            if let Err(e) = paths::json_get(
-                doc,
-                &o.path,
-                &format!(
+            let key = || {
+                format!(
                     "output[{}].path",
                     self.outputs.iter().position(|x| x.name == o.name).unwrap_or(0)
-                ),
-            ) {
+                )
+            };
+            // A string, array or object is no output in any case: refused
+            // here, not as a failed row of every case.
+            if let Err(e) = paths::json_get(doc, &o.path, &key()).and_then(|v| output_value(v, &key, &o.path_text)) {
                 p.add(e);
             }
         }
         p.finish()
+    }
+}
+
+/// An output's value in a document: a number, a boolean as 1 or 0, null as
+/// missing; anything else is refused with the output's key and path.
+fn output_value(v: &serde_json::Value, key: &dyn Fn() -> String, path_text: &str) -> Result<Option<f64>, Problem> {
+    match v {
+        serde_json::Value::Null => Ok(None),
+        serde_json::Value::Bool(b) => Ok(Some(if *b { 1.0 } else { 0.0 })),
+        serde_json::Value::Number(n) => Ok(n.as_f64()),
+        other => Err(Problem::new(
+            key(),
+            format!("\"{path_text}\""),
+            format!(
+                "is {} in the analysis document, not a number",
+                match other {
+                    serde_json::Value::String(_) => "a string",
+                    serde_json::Value::Array(_) => "an array",
+                    _ => "an object",
+                }
+            ),
+        )),
     }
 }
 

@@ -953,6 +953,55 @@ fn sobol_needs_two_independent_inputs() {
     assert!(e.to_string().contains("is a grid"), "{e}");
 }
 
+/// A configuration file names its tractor in another file, which a study's
+/// edits would miss: refused as the study's `tractor` with what to do, not with
+/// the tractor parser's "unknown field `tractor`".
+#[test]
+fn a_configuration_file_is_refused_as_the_study_tractor() {
+    let configuration = "schema = \"overturn.configuration.v1\"\nname = \"loader\"\ntractor = \"t.toml\"\n\
+        [[load]]\nname = \"bucket\"\nkind = \"front_implement\"\nmass_kg = 300.0\ncarried_by = \"rear_body\"\ncog_m = [3.0, 0.0, 0.8]\n";
+    let e = study_with(
+        &format!("[[vary]]\nkey = \"tractor:load[0].mass_kg\"\nvalues = [500.0]\n{OUT}"),
+        configuration,
+    )
+    .unwrap_err();
+    let p = &e.problems()[0];
+    assert_eq!(p.key, "tractor", "{e}");
+    assert!(
+        p.constraint.contains("is a configuration file") && p.constraint.contains("[[load]]"),
+        "{p}"
+    );
+}
+
+/// A path to a string or an object is no output in any case: refused on the
+/// base document (before any case runs), not a failed row of every case; a
+/// null stays a missing output.
+#[test]
+fn an_output_path_to_a_string_or_an_object_is_refused_before_the_run() {
+    let s = study(
+        "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n\
+         [[output]]\nname = \"contact\"\npath = \"sides.right.general.first_lift_contact\"\n\
+         [[output]]\nname = \"side\"\npath = \"sides.right\"\n\
+         [[output]]\nname = \"nothing\"\npath = \"nothing\"\n",
+    );
+    let doc = json!({ "sides": { "right": { "general": { "first_lift_contact": "rear-left" } } }, "nothing": null });
+    let e = s.check_outputs(&doc).unwrap_err();
+    let p = e.problems();
+    assert_eq!(p.len(), 2, "{e}");
+    assert_eq!(
+        (p[0].key.as_str(), p[0].value.as_str()),
+        ("output[0].path", "\"sides.right.general.first_lift_contact\"")
+    );
+    assert!(
+        p[0].constraint
+            .contains("is a string in the analysis document, not a number"),
+        "{}",
+        p[0]
+    );
+    assert_eq!(p[1].key, "output[1].path");
+    assert!(p[1].constraint.contains("is an object"), "{}", p[1]);
+}
+
 #[test]
 fn an_output_path_not_in_the_document_lists_the_nearest() {
     let s = study(

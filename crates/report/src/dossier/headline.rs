@@ -24,6 +24,44 @@ impl SidesDoc {
     }
 }
 
+/// How the tilt-table test ended on the sides that did not overturn.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TiltEndDoc {
+    /// The tractor slid down the table, degrees.
+    pub sliding: SidesDoc,
+    /// The test stopped after increments in a row that did not settle, degrees.
+    pub stopped_unsettled: SidesDoc,
+}
+
+impl TiltEndDoc {
+    fn of(t: &crate::tilt::TiltDoc) -> Self {
+        fn not_over(s: &Option<crate::tilt::TiltSideDoc>) -> Option<&crate::tilt::TiltSideDoc> {
+            s.as_ref().filter(|s| s.overturn_deg.is_none())
+        }
+        let [r, l] = [not_over(&t.sides.right), not_over(&t.sides.left)];
+        TiltEndDoc {
+            sliding: SidesDoc {
+                right: r.and_then(|s| s.sliding_deg),
+                left: l.and_then(|s| s.sliding_deg),
+            },
+            stopped_unsettled: SidesDoc {
+                right: r.and_then(|s| s.stopped_unsettled_deg),
+                left: l.and_then(|s| s.stopped_unsettled_deg),
+            },
+        }
+    }
+
+    /// Per side, why there is no overturn angle, when the test did not end standing.
+    fn side(&self, right: bool) -> Option<String> {
+        let pick = |s: &SidesDoc| if right { s.right } else { s.left };
+        match (pick(&self.sliding), pick(&self.stopped_unsettled)) {
+            (Some(a), _) => Some(format!("slid at {a:.1}°")),
+            (None, Some(a)) => Some(format!("unsettled at {a:.1}°")),
+            (None, None) => None,
+        }
+    }
+}
+
 /// The ROPS energy of one roll-plane scenario.
 #[derive(Debug, Clone, Serialize)]
 pub struct RopsDoc {
@@ -52,6 +90,10 @@ pub struct HeadlineDoc {
     pub falling_angle_compliant_deg: Option<SidesDoc>,
     /// Overturn angle of the simulated tilt-table test, degrees.
     pub tilt_table_overturn_deg: Option<SidesDoc>,
+    /// Where the tilt-table test ended without an overturn: the table angle
+    /// at which the tractor slid, or at which it stopped unsettled, degrees
+    /// (null for a side that overturned or stood at the largest angle).
+    pub tilt_table_ended_without_overturn_deg: Option<TiltEndDoc>,
     /// Heading of the least critical slope, degrees (0: contour, slope falling to the right; 90: facing uphill).
     pub least_stable_heading_deg: Option<f64>,
     /// The critical slope at that heading, degrees.
@@ -139,6 +181,10 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
             }),
             _ => None,
         },
+        tilt_table_ended_without_overturn_deg: match doc("tilt") {
+            Some(AnalysisDoc::Tilt(t)) => Some(TiltEndDoc::of(t)),
+            _ => None,
+        },
         least_stable_heading_deg: least.map(|l| l.0),
         least_stable_heading_critical_slope_deg: least.map(|l| l.1),
         critical_lateral_accel_m_s2: turn.map(|t| SidesDoc {
@@ -213,9 +259,22 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         None => missing(q, "static_compliance"),
     });
     let q = "tilt-table test, simulated in 3D: overturn angle";
-    out.push(match &h.tilt_table_overturn_deg {
-        Some(s) => angle_row(q, "tilt", s),
-        None => missing(q, "tilt"),
+    out.push(match (&h.tilt_table_overturn_deg, &h.tilt_table_ended_without_overturn_deg) {
+        (Some(s), Some(end)) if end.side(true).is_some() || end.side(false).is_some() => {
+            // A side that slid or stopped unsettled has no overturn angle, and
+            // is not "stable up to the largest angle searched".
+            let side = |right: bool, v: Option<f64>| end.side(right).unwrap_or_else(|| deg(v));
+            StandardDoc {
+                quantity: q.into(),
+                value: format!("{} right, {} left", side(true, s.right), side(false, s.left)),
+                source: "tilt".into(),
+                standard: Some(tilt_std.clone()),
+                verdict: "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)".into(),
+                within: None,
+            }
+        }
+        (Some(s), _) => angle_row(q, "tilt", s),
+        (None, _) => missing(q, "tilt"),
     });
     let q = "least stable heading on a slope";
     out.push(
