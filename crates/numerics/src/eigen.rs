@@ -5,8 +5,9 @@
 /// The largest eigenvalue of the symmetric matrix `a` (its upper triangle is
 /// read), by the trigonometric solution of the characteristic cubic (O. K.
 /// Smith, "Eigenvalues of a symmetric 3 × 3 matrix", Communications of the
-/// ACM 4(4), 168, 1961). Accurate to a few units in the last place of the
-/// largest magnitude of `a`, which is what a bound needs; `NaN` in, `NaN` out.
+/// ACM 4(4), 168, 1961). Accurate to about 1e-12 of the largest magnitude
+/// of `a` (the cancellation near a double root), far more than a step bound
+/// needs; never below the largest diagonal entry.
 pub fn largest_symmetric_eigenvalue3(a: &[[f64; 3]; 3]) -> f64 {
     let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
     let diag_max = a[0][0].max(a[1][1]).max(a[2][2]);
