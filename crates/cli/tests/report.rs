@@ -105,29 +105,15 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
 
 /// A tilt test that ends with the tractor sliding has no overturn angle: the
 /// summary shows the sliding angle and does not read it against the 38° as
-/// "stable up to the largest angle searched" (the reference 4WD on tyres a
-/// tenth as stiff slides at about 23° on the table's friction of 2).
+/// "stable up to the largest angle searched" (the reference 4WD with its CoG
+/// 0.30 m high stands past atan 2 = 63.4°, where it slides on the table's
+/// friction of 2).
 #[test]
 fn a_tilt_test_that_ends_sliding_is_not_reported_stable() {
     let dir = temp_dir("report-sliding");
     let text = overturn_testkit::example_text("reference_4wd.toml")
-        .replace(
-            "vertical_stiffness_n_per_m = 400000.0",
-            "vertical_stiffness_n_per_m = 40000.0",
-        )
-        .replace(
-            "lateral_stiffness_n_per_m = 250000.0",
-            "lateral_stiffness_n_per_m = 20000.0",
-        )
-        .replace(
-            "vertical_stiffness_n_per_m = 550000.0",
-            "vertical_stiffness_n_per_m = 60000.0",
-        )
-        .replace(
-            "lateral_stiffness_n_per_m = 300000.0",
-            "lateral_stiffness_n_per_m = 30000.0",
-        );
-    let t = dir.join("soft_tyres.toml");
+        .replace("cog_m = [0.98, 0.0, 0.95]", "cog_m = [0.98, 0.0, 0.30]");
+    let t = dir.join("low_cog.toml");
     std::fs::write(&t, text).unwrap();
     let out = dir.join("report");
     let doc = report(&["report", t.to_str().unwrap(), "--out", out.to_str().unwrap()]);

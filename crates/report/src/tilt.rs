@@ -210,8 +210,9 @@ pub struct TiltSideDoc {
     pub stop_contact_deg: Option<f64>,
     /// The tractor overturns, degrees (null: standing at the maximum angle).
     pub overturn_deg: Option<f64>,
-    /// A loaded contact slid 5 % of the track width down the table, or every
-    /// loaded contact settled at its friction limit, degrees.
+    /// The tractor's support (its loaded contacts, weighted by their loads)
+    /// slid 5 % of the track width down the table, or every loaded contact
+    /// settled at its friction limit, degrees.
     pub sliding_deg: Option<f64>,
     /// Every upslope group.
     pub groups: Vec<LiftDoc>,

@@ -166,8 +166,9 @@ pub struct SideResult {
     /// The tractor overturns, rad (`None`: still standing at the maximum angle).
     pub overturn: Option<f64>,
     /// The tractor slides: every loaded contact at the Coulomb limit in a
-    /// settled state (friction utilisation 1), or a loaded contact slid 5 % of
-    /// the track width down the table (which ends the test), rad.
+    /// settled state (friction utilisation 1), or its support (the loaded
+    /// contacts, weighted by their loads) slid 5 % of the track width down the
+    /// table (which ends the test), rad.
     pub sliding: Option<f64>,
     /// Every upslope group's lift-off.
     pub groups: Vec<LiftOff>,
@@ -819,6 +820,31 @@ fn downslope_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 
         .fold(0.0, f64::max)
 }
 
+/// Downslope displacement of the tractor's support since the start, m: each
+/// loaded contact's weighted by its load. An unloading upslope tyre slides
+/// as it lifts (its spring holds its side force while its load goes), and a
+/// tractor falling over on laterally soft tyres moves its lightly loaded
+/// contacts a long way: neither is the tractor sliding off, which moves the
+/// contacts that carry it.
+fn support_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 {
+    let table = &sim.terrain;
+    let (sn, c) = table.angle.sin_cos();
+    let (moved, load) = sim
+        .contacts()
+        .iter()
+        .zip(start_up)
+        .filter(|(ct, _)| ct.normal_force > 0.0)
+        .fold((0.0, 0.0), |(m, l), (ct, u0)| {
+            let d = u0 - ((ct.patch.y - table.hinge_y) * table.sense * c + ct.patch.z * sn);
+            (m + ct.normal_force * d, l + ct.normal_force)
+        });
+    if load > 0.0 {
+        moved / load
+    } else {
+        0.0
+    }
+}
+
 /// The support margin of a settled state (`None`: not settled).
 fn settled_margin(s: &Settle) -> Option<f64> {
     match s {
@@ -828,8 +854,8 @@ fn settled_margin(s: &Settle) -> Option<f64> {
 }
 
 /// Integrate with the table held until the tractor settles, overturns,
-/// slides off (a loaded contact 5 % of the track width downslope of where it
-/// started) or the time limit passes.
+/// slides off (its support, the loaded contacts weighted by their loads, 5 %
+/// of the track width downslope of where it started) or the time limit passes.
 ///
 /// The criterion is checked after every step. An increment that starts from
 /// a good prediction meets it after the first step; one that does not is
@@ -867,7 +893,7 @@ fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up
             sim.correct_to_equilibrium(CORRECTOR_ITERATIONS, target, CORRECTOR_MAX_MOVE * sim.model.width);
             continue;
         }
-        if !start_up.is_empty() && downslope_displacement(sim, start_up) > slide_off {
+        if !start_up.is_empty() && support_displacement(sim, start_up) > slide_off {
             return Settle::SlidOff;
         }
         if sim.time - t0 > limit {

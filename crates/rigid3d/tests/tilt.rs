@@ -170,6 +170,52 @@ fn tyre_compliance_lowers_the_angle() {
     }
 }
 
+/// A narrow tractor with most of its weight on the front axle, on its file's
+/// tyres: its upslope tyres slide as they unload and the fall moves them far
+/// down the table, but the tyres that carry it hold (the table's friction
+/// is 2). The test ends in an overturn at the compliant general method's
+/// angle, not in a slide (it read "sliding at 31.75°, no overturn" while the
+/// slide-off measure was the farthest loaded contact's, not the support's).
+#[test]
+fn a_front_heavy_tractor_on_soft_tyres_overturns_rather_than_slides() {
+    let text = "schema = \"overturn.tractor.v1\"\nname = \"front-heavy orchard tractor\"\nkind = \"wheeled\"\n\
+        [mass]\ntotal_kg = 1900.0\ncog_m = [1.5, 0.0, 0.62]\n\
+        [envelope]\nlength_m = 3.3\nwidth_m = 1.25\nheight_m = 2.2\n\
+        [wheels]\nwheelbase_m = 1.95\nfront_track_m = 0.98\nrear_track_m = 1.02\n\
+        front_tyre = { radius_m = 0.42, width_m = 0.22, vertical_stiffness_n_per_m = 250000.0, lateral_stiffness_n_per_m = 150000.0 }\n\
+        rear_tyre = { radius_m = 0.62, width_m = 0.28, vertical_stiffness_n_per_m = 350000.0, lateral_stiffness_n_per_m = 200000.0 }\n\
+        [front_axle]\npivot_height_m = 0.5\noscillation_limit_deg = 8.0\nmass_kg = 220.0\ncog_m = [1.95, 0.0, 0.42]\n";
+    let t = Tractor::from_toml_str(text, "front_heavy.toml").unwrap();
+    let cm = ContactModel::from_file_or(ContactPreset::NoSideslip)
+        .with_test_surface_friction()
+        .with_settling_damping();
+    let o = TiltOptions {
+        increment: 0.05f64.to_radians(),
+        ..options(&[Side::Right])
+    };
+    let r = tilt::tilt_table_test(&t, &cm, &o).unwrap();
+    let s = &r.sides[0];
+    assert!(s.sliding.is_none(), "slid at {:?}°", deg(s.sliding));
+    let over = deg(s.overturn).expect("the tractor overturns");
+    let compliant = general::GeneralModel::new(
+        &t,
+        GeneralOptions {
+            compliance: true,
+            ..GeneralOptions::default()
+        },
+    )
+    .unwrap()
+    .compliant_overturn(Side::Right)
+    .unwrap()
+    .to_degrees();
+    // 0.15°: the increment plus the settling of the deflected tyres (as for
+    // the reference 4WD, docs/validation.md §12); 32.06° against 32.04°.
+    assert!(
+        (over - compliant).abs() < 0.15,
+        "tilt {over}° vs compliant statics {compliant}°"
+    );
+}
+
 #[test]
 fn a_mirrored_tractor_swaps_the_sides() {
     let t = load("tracked_miniature_1to11.toml");
