@@ -973,6 +973,21 @@ fn a_configuration_file_is_refused_as_the_study_tractor() {
     );
 }
 
+/// A scenario file is read by handling and impact only: named for another
+/// analysis it is refused, not passed over.
+#[test]
+fn a_scenario_for_an_analysis_that_reads_none_is_refused() {
+    let p = problem(&format!(
+        "scenario = \"brake.toml\"\n[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n{OUT}"
+    ));
+    assert_eq!((p.key.as_str(), p.value.as_str()), ("scenario", "\"brake.toml\""));
+    assert!(
+        p.constraint
+            .contains("only the handling and impact analyses read a scenario file"),
+        "{p}"
+    );
+}
+
 /// A path to a string or an object is no output in any case: refused on the
 /// base document (before any case runs), not a failed row of every case; a
 /// null stays a missing output.
