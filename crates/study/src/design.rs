@@ -705,6 +705,14 @@ impl Study {
                 "must be finite numbers, m",
             ));
         }
+        if p[2] < 0.0 {
+            // As a `[[load]]`'s CoG: a mass in the ground would prop the tractor up.
+            return Err(Problem::new(
+                format!("{at}.add_mass.at_m"),
+                format!("{p:?}"),
+                "lies below the ground (z < 0)",
+            ));
+        }
         let mass = paths::get(&self.tractor, &[Segment::Key("mass".into())]);
         let ok = mass.and_then(|m| m.get("total_kg")).and_then(number).is_some()
             && mass
