@@ -370,6 +370,8 @@ struct PivotModel {
     /// fit's five) and solved at a single tilt, as are those of any model
     /// followed along one path only (see [`Scratch::keep`]).
     one_path: bool,
+    /// Shared by a model and its deflected copies (the limit is the same).
+    rolls: Arc<FrontRolls>,
 }
 
 /// The phase-0 reactions of a pivoting axle as functions of the tilt vector:
@@ -486,7 +488,7 @@ impl PivotModel {
     fn mechanism(&self, g: &Geometry, wheel: usize) -> Option<&Mechanism> {
         self.mech
             .get(wheel)?
-            .get_or_init(|| mechanism(g, self.q, self.limit, wheel, !self.one_path))
+            .get_or_init(|| mechanism(g, self.q, self.limit, wheel, !self.one_path, &self.rolls))
             .as_ref()
     }
 }
@@ -754,6 +756,8 @@ pub struct GeneralModel {
     group_masks: Arc<[u64]>,
     pivot: Option<PivotModel>,
     options: GeneralOptions,
+    /// How a compliant fixed point stops ([`Stopping::PLAIN`] in tests' references).
+    stopping: Stopping,
 }
 
 impl GeneralModel {
@@ -769,7 +773,7 @@ impl GeneralModel {
                 group_masks[c.group] |= 1 << i;
             }
         }
-        let pivot = pivot_model(&geom, None, false);
+        let pivot = pivot_model(&geom, None, false, None);
         Ok(GeneralModel {
             labels: groups.iter().map(|g| g.label.clone()).collect(),
             group_end: groups.iter().map(|g| g.end).collect(),
@@ -779,6 +783,7 @@ impl GeneralModel {
             group_masks: group_masks.into(),
             pivot,
             options,
+            stopping: Stopping::DEFAULT,
         })
     }
 
@@ -793,9 +798,15 @@ impl GeneralModel {
             group_side: self.group_side.clone(),
             hull: self.hull.clone(),
             group_masks: self.group_masks.clone(),
-            pivot: pivot_model(&geom, self.pivot.as_ref().map(|p| p.phase0), true),
+            pivot: pivot_model(
+                &geom,
+                self.pivot.as_ref().map(|p| p.phase0),
+                true,
+                self.pivot.as_ref().map(|p| p.rolls.clone()),
+            ),
             geom,
             options: self.options,
+            stopping: self.stopping,
         }
     }
 
@@ -814,7 +825,14 @@ impl GeneralModel {
                 p.poly.take();
                 p.one_path = true;
             }
-            (pivot, _) => *pivot = pivot_model(&geom, pivot.as_ref().map(|p| p.phase0), true),
+            (pivot, _) => {
+                *pivot = pivot_model(
+                    &geom,
+                    pivot.as_ref().map(|p| p.phase0),
+                    true,
+                    pivot.as_ref().map(|p| p.rolls.clone()),
+                )
+            }
         }
         self.geom = geom;
     }
@@ -1994,7 +2012,12 @@ impl GeneralModel {
 /// The pivoting axle of a geometry (`None`: no pivot, or a zero oscillation
 /// limit), with the phase-0 system's contact rows eliminated (`phase0`:
 /// those of a model with the same contacts) and its mechanisms to be built.
-fn pivot_model(geom: &Geometry, phase0: Option<Option<Solve4FixedTop>>, one_path: bool) -> Option<PivotModel> {
+fn pivot_model(
+    geom: &Geometry,
+    phase0: Option<Option<Solve4FixedTop>>,
+    one_path: bool,
+    rolls: Option<Arc<FrontRolls>>,
+) -> Option<PivotModel> {
     geom.pivot.filter(|(_, limit)| *limit > 0.0).map(|(q, limit)| {
         let c = &geom.contacts;
         let phase0 = phase0.unwrap_or_else(|| {
@@ -2013,6 +2036,7 @@ fn pivot_model(geom: &Geometry, phase0: Option<Option<Solve4FixedTop>>, one_path
             phase0,
             poly: OnceLock::new(),
             one_path,
+            rolls: rolls.unwrap_or_default(),
         }
     })
 }
@@ -2091,8 +2115,40 @@ fn gradient(g: &Geometry, (dr, df): (Vector3<f64>, Vector3<f64>)) -> [f64; 3] {
     ]
 }
 
+/// The front axle's roll about `x` at the mechanism's samples (`ψ_k ± h`,
+/// entries `2k` and `2k + 1`) and at the stop (the last), for `σ = +1` and
+/// `−1`: a function of the oscillation limit alone, so a model and its
+/// deflected copies share them (a compliant iterate rebuilds its mechanism,
+/// and these were a quarter of it).
+#[derive(Debug, Default)]
+struct FrontRolls([OnceLock<[Matrix3<f64>; 2 * MECH_SAMPLES + 1]>; 2]);
+
+impl FrontRolls {
+    fn get(&self, sigma: f64, limit: f64) -> &[Matrix3<f64>; 2 * MECH_SAMPLES + 1] {
+        self.0[usize::from(sigma < 0.0)].get_or_init(|| {
+            let h = FRONT_STEP;
+            std::array::from_fn(|i| {
+                let psi = if i == 2 * MECH_SAMPLES {
+                    limit
+                } else {
+                    let psi = limit * (i / 2 + 1) as f64 / MECH_SAMPLES as f64;
+                    if i % 2 == 0 {
+                        psi + h
+                    } else {
+                        psi - h
+                    }
+                };
+                rotation_about(&Vector3::x(), sigma * psi)
+            })
+        })
+    }
+}
+
+/// The front axle's central differences' step, rad.
+const FRONT_STEP: f64 = 1e-6;
+
 /// How the bodies move after a wheel lifts (see [`mechanism`]).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 enum Kinematics {
     /// The rear body turns by `φ` about the unit axis `u` through `a3`, to `end`.
     Rear {
@@ -2107,6 +2163,7 @@ enum Kinematics {
         sigma: f64,
         b3: Vector3<f64>,
         limit: f64,
+        rolls: Arc<FrontRolls>,
     },
 }
 
@@ -2114,8 +2171,8 @@ enum Kinematics {
 type FrontConfig = (Matrix3<f64>, Matrix3<f64>, f64);
 
 impl Kinematics {
-    fn front_config(q: &Vector3<f64>, sigma: f64, b3: &Vector3<f64>, psi: f64) -> FrontConfig {
-        let rx = rotation_about(&Vector3::x(), sigma * psi);
+    /// The configuration at the front axle's roll `rx` (`rotation_about(x, σψ)`).
+    fn front_config(q: &Vector3<f64>, b3: &Vector3<f64>, rx: Matrix3<f64>) -> FrontConfig {
         let rb = q + rx * (b3 - q);
         let p = rb.z.atan2(rb.x);
         let ry = rotation_about(&Vector3::y(), p);
@@ -2135,19 +2192,25 @@ impl Kinematics {
     /// The rear and front CoGs' derivatives with respect to the mechanism
     /// coordinate at sample `k` (the front axle's by central differences).
     fn sample(&self, g: &Geometry, k: usize) -> (Vector3<f64>, Vector3<f64>) {
-        match *self {
+        match self {
             Kinematics::Rear { u, a3, end } => {
                 let phi = end * (k + 1) as f64 / MECH_SAMPLES as f64;
-                let r = rotation_about(&u, phi);
+                let r = rotation_about(u, phi);
                 (u.cross(&(r * (g.gr - a3))), Vector3::zeros())
             }
-            Kinematics::Front { q, sigma, b3, limit } => {
-                let h = 1e-6;
-                let psi = limit * (k + 1) as f64 / MECH_SAMPLES as f64;
-                let plus = Self::front_config(&q, sigma, &b3, psi + h);
-                let minus = Self::front_config(&q, sigma, &b3, psi - h);
+            Kinematics::Front {
+                q,
+                sigma,
+                b3,
+                limit,
+                rolls,
+            } => {
+                let h = FRONT_STEP;
+                let rx = rolls.get(*sigma, *limit);
+                let plus = Self::front_config(q, b3, rx[2 * k]);
+                let minus = Self::front_config(q, b3, rx[2 * k + 1]);
                 let dr = (Self::rear_point(&plus, &g.gr) - Self::rear_point(&minus, &g.gr)) / (2.0 * h);
-                let df = (Self::front_point(&q, &plus, &g.gf) - Self::front_point(&q, &minus, &g.gf)) / (2.0 * h);
+                let df = (Self::front_point(q, &plus, &g.gf) - Self::front_point(q, &minus, &g.gf)) / (2.0 * h);
                 (dr, df)
             }
         }
@@ -2164,12 +2227,166 @@ impl Mechanism {
     }
 }
 
+/// A small rigid displacement of the bodies, `[t_x, t_y, t_z, w_x, w_y, w_z]`:
+/// a point `p` moves to `p + t + w × p`.
+type Displacement = [f64; 6];
+
+/// `base` with its CoGs and pivot displaced by `d` (the contacts stay).
+fn displaced(base: &Geometry, d: &Displacement) -> Geometry {
+    let t = Vector3::new(d[0], d[1], d[2]);
+    let w = Vector3::new(d[3], d[4], d[5]);
+    let moved = |p: Vector3<f64>| p + t + w.cross(&p);
+    let mut g = base.clone();
+    g.g = moved(base.g);
+    g.gr = moved(base.gr);
+    g.gf = moved(base.gf);
+    g.pivot = base.pivot.map(|(q, lim)| (moved(q), lim));
+    g
+}
+
+/// The displacements at the compliant fixed points of the last points of a
+/// curve (equal steps in slope), from which the next point's iterates start.
+/// From the rigid tractor a point takes about nine iterates (its first step
+/// the whole deflection, then a contraction by about 20 a step to the
+/// 1e-12 m of the stopping test); from the last three points' fixed points
+/// extrapolated (quadratically: 0.25° apart, about 1e-6 of the deflection
+/// off) it takes four or five. A start is kept only where its iterates
+/// contract; otherwise the point is computed again from the rigid tractor,
+/// and the history starts over where that does not contract either
+/// (docs/validation.md §7).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct WarmStart {
+    /// The last points' displacements, the latest last.
+    hist: Vec<Displacement>,
+}
+
+impl WarmStart {
+    /// The next point's start: the last points' displacements extrapolated
+    /// (quadratically from three, linearly from two), `None` without any.
+    fn predict(&self) -> Option<Displacement> {
+        let h = &self.hist;
+        match h.len() {
+            0 => None,
+            1 => Some(h[0]),
+            2 => Some(std::array::from_fn(|k| 2.0 * h[1][k] - h[0][k])),
+            _ => Some(std::array::from_fn(|k| 3.0 * (h[2][k] - h[1][k]) + h[0][k])),
+        }
+    }
+
+    /// [`GeneralModel::compliant_group_loads`] at the curve's next point, into `out`.
+    pub(crate) fn loads(&mut self, m: &GeneralModel, path: &TiltPath, s: f64, out: &mut [f64]) {
+        let warm = self
+            .predict()
+            .map(|st| m.compliant_group_loads_from(path, s, Some(&st), out))
+            .filter(|r| r.1);
+        let (d, contracted) = warm.unwrap_or_else(|| m.compliant_group_loads_from(path, s, None, out));
+        if !contracted {
+            self.hist.clear();
+            return;
+        }
+        if self.hist.len() == 3 {
+            self.hist.remove(0);
+        }
+        self.hist.push(d);
+    }
+}
+
+/// How a compliant fixed point's iterates stop: at a step below `tol` (in
+/// the path parameter, relative to `1 + s`), after `steps`, and with `ends`
+/// where [`fixed_point_end`] knows the end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Stopping {
+    tol: f64,
+    steps: usize,
+    ends: bool,
+}
+
+impl Stopping {
+    const DEFAULT: Stopping = Stopping {
+        tol: 1e-10,
+        steps: FIXED_POINT_STEPS,
+        ends: true,
+    };
+    /// The plain iteration to `tol` (the reference of the tests: 1e-14 in
+    /// 200 steps, the same iterate of a cycle of two or three as 50).
+    #[cfg(test)]
+    fn plain(tol: f64, steps: usize) -> Stopping {
+        Stopping {
+            tol,
+            steps,
+            ends: false,
+        }
+    }
+}
+
+/// Most iterates of a compliant fixed point; a sequence that has not
+/// converged by then ends at its last (a cycle between two phases, see
+/// [`fixed_point_end`]).
+const FIXED_POINT_STEPS: usize = 50;
+
+/// Where a compliant fixed point's sequence of iterates ends, known before
+/// it gets there: `s` the event's path parameter at the last four iterates
+/// and `d` their models' displacements (the latest first, NaN before the
+/// first), the latest iterate `steps`.
+///
+/// * A cycle: the latest iterate's model and parameter are those of two or
+///   three iterates before (to round-off), so the sequence repeats and
+///   ends, unconverged, at the iterate [`FIXED_POINT_STEPS`] (its value
+///   read off the cycle: iterating there gives it to round-off).
+/// * Unconverged at the last iterate, [`FIXED_POINT_STEPS`]: that iterate,
+///   with its geometric tail where it converges slowly (a cycle's ratios
+///   are −1: none). See docs/validation.md §7.
+fn fixed_point_end(s: &[f64; 4], d: &[Displacement; 4], steps: usize) -> Option<f64> {
+    if steps == FIXED_POINT_STEPS {
+        // Unconverged at the last iterate: its tail where it converges geometrically (slowly).
+        return Some(s[0] + geometric_tail(s).map_or(0.0, |t| t.0));
+    }
+    // The same state to round-off (1e-13 in `s`, 1e-12 m or rad in the
+    // displacement; a cycle's iterates wander by 1e-15 about their states).
+    let same = |a: usize, b: usize| {
+        (s[a] - s[b]).abs() <= 1e-13 * (1.0 + s[a].abs()) && (0..6).all(|k| (d[a][k] - d[b][k]).abs() <= 1e-12)
+    };
+    for p in 2..=3 {
+        if same(0, p) && steps >= p && steps <= FIXED_POINT_STEPS {
+            // The iterate `FIXED_POINT_STEPS` is `steps − i` with `i ≡ steps − FIXED_POINT_STEPS` (mod p).
+            return Some(s[(p - (FIXED_POINT_STEPS - steps) % p) % p]);
+        }
+    }
+    None
+}
+
+/// The rest of a sequence converging geometrically from its last four
+/// values `s` (the latest first), Aitken's `Δ₀ λ/(1 − λ)` with the ratio
+/// of the last two steps `λ = Δ₀/Δ₁`, and that estimate's error: where the
+/// last two ratios agree within a quarter and contract (|λ| ≤ 0.9), the
+/// tail's change under their difference, and a tenth of λ more.
+fn geometric_tail(s: &[f64; 4]) -> Option<(f64, f64)> {
+    let (d0, d1, d2) = (s[0] - s[1], s[1] - s[2], s[2] - s[3]);
+    if !(d1 != 0.0 && d2 != 0.0) {
+        return None;
+    }
+    let (l0, l1) = (d0 / d1, d1 / d2);
+    if !(l0.abs() <= 0.9 && (l0 - l1).abs() <= 0.25 * l0.abs()) {
+        return None;
+    }
+    let error = d0.abs() * ((l0 - l1).abs() + 0.1 * l0.abs()) / ((1.0 - l0.abs()) * (1.0 - l0.abs()));
+    Some((d0 * l0 / (1.0 - l0), error))
+}
+
 /// Number of sample points of the potential gradient between level and the stop.
 const MECH_SAMPLES: usize = 8;
 
 /// Kinematics of the motion after wheel `w` lifts (see the module docs).
 /// `keep`: the potential's gradient computed at every sample and kept.
-fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize, keep: bool) -> Option<Mechanism> {
+/// `rolls`: the front axle's rolls (see [`FrontRolls`]).
+fn mechanism(
+    g: &Geometry,
+    q: Vector3<f64>,
+    limit: f64,
+    w: usize,
+    keep: bool,
+    rolls: &Arc<FrontRolls>,
+) -> Option<Mechanism> {
     let kept = |kin: &Kinematics| keep.then(|| std::array::from_fn(|k| gradient(g, kin.sample(g, k))));
     let c = &g.contacts;
     let cw = c[w].p;
@@ -2199,9 +2416,10 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize, keep: bool) ->
                 }
             });
             let kin = Kinematics::Rear { u, a3, end };
+            let grad = kept(&kin);
             Some(Mechanism {
                 kin,
-                grad: kept(&kin),
+                grad,
                 stop,
                 level: level_triangle(c, w),
             })
@@ -2212,16 +2430,23 @@ fn mechanism(g: &Geometry, q: Vector3<f64>, limit: f64, w: usize, keep: bool) ->
             let b_idx = (0..c.len()).find(|&i| i != w && c[i].body == Body::Front)?;
             let b3 = Vector3::new(c[b_idx].p.x, c[b_idx].p.y, 0.0);
             let sigma = if cw.y - q.y >= 0.0 { 1.0 } else { -1.0 };
-            let at_stop = Kinematics::front_config(&q, sigma, &b3, limit);
+            let at_stop = Kinematics::front_config(&q, &b3, rolls.get(sigma, limit)[2 * MECH_SAMPLES]);
             let gr = Kinematics::rear_point(&at_stop, &g.gr);
             let gf = Kinematics::front_point(&q, &at_stop, &g.gf);
             let bpos = Kinematics::front_point(&q, &at_stop, &b3);
             let [r0, r1] = first_two(c, Body::Rear)?;
             let idx = [r0, r1, b_idx];
-            let kin = Kinematics::Front { q, sigma, b3, limit };
+            let kin = Kinematics::Front {
+                q,
+                sigma,
+                b3,
+                limit,
+                rolls: rolls.clone(),
+            };
+            let grad = kept(&kin);
             Some(Mechanism {
                 kin,
-                grad: kept(&kin),
+                grad,
                 stop: Some({
                     let positions = [c[idx[0]].p, c[idx[1]].p, Vector2::new(bpos.x, bpos.y)];
                     StopConfig {
@@ -2294,8 +2519,9 @@ impl GeneralModel {
     /// stiffness; the least-squares rigid displacement of the whole tractor is
     /// applied to its CoGs and pivot. Contacts that lifted earlier are free.
     /// With `all_down`, the loads are those with every wheel down (phase 0 of
-    /// a pivoting axle) whatever the path's events.
-    fn deflected(
+    /// a pivoting axle) whatever the path's events. Returns the displacement
+    /// `[t, w]` (see [`displaced`]).
+    fn deflection(
         &self,
         base: &Geometry,
         path: &TiltPath,
@@ -2303,7 +2529,7 @@ impl GeneralModel {
         s: f64,
         all_down: bool,
         scratch: &mut Scratch,
-    ) -> Geometry {
+    ) -> Displacement {
         let n = base.contacts.len();
         let mut loads = std::mem::take(&mut scratch.loads);
         match (&self.pivot, all_down) {
@@ -2350,15 +2576,7 @@ impl GeneralModel {
         scratch.loads = loads;
         let v = solve3(m, b).unwrap_or([0.0; 3]);
         let l = solve3(ml, bl).unwrap_or([0.0; 3]);
-        let t = Vector3::new(l[0], l[1], v[0]);
-        let w = Vector3::new(v[1], v[2], l[2]);
-        let moved = |p: Vector3<f64>| p + t + w.cross(&p);
-        let mut g = base.clone();
-        g.g = moved(base.g);
-        g.gr = moved(base.gr);
-        g.gf = moved(base.gf);
-        g.pivot = base.pivot.map(|(q, lim)| (moved(q), lim));
-        g
+        [l[0], l[1], v[0], v[1], v[2], l[2]]
     }
 
     /// Fixed point of one event of a path under compliance: deflect the
@@ -2401,7 +2619,10 @@ impl GeneralModel {
             model: Cow<'m, GeneralModel>,
             events: Scratch,
             loads: Scratch,
-            s: f64,
+            /// The events' path parameter at the last iterates, the latest first.
+            s: [f64; 4],
+            /// The models' displacements at the last iterates, the latest first.
+            d: [Displacement; 4],
             /// Bit `j`: event `j` follows this track.
             picks: u64,
             steps: usize,
@@ -2422,10 +2643,18 @@ impl GeneralModel {
         let mut out = [None; N];
         let mut vals = [None; N];
         let mut pending: Vec<Track> = Vec::new();
-        // Events with the same next iterate go on together; the first group in `t`.
-        fn split<'m, const N: usize>(t: &mut Track<'m>, vals: &[Option<f64>; N], pending: &mut Vec<Track<'m>>) {
+        // Events with the same next iterate go on together (the first group in
+        // `t`), unless their sequence is known to its end (`finish`).
+        fn split<'m, const N: usize>(
+            t: &mut Track<'m>,
+            vals: &[Option<f64>; N],
+            out: &mut [Option<f64>; N],
+            pending: &mut Vec<Track<'m>>,
+            ends: bool,
+        ) {
             let mut left = t.picks;
             let mut first = true;
+            let s_last = t.s;
             while left != 0 {
                 let j = left.trailing_zeros() as usize;
                 let Some(next) = vals[j] else {
@@ -2436,8 +2665,15 @@ impl GeneralModel {
                     .filter(|&k| left & (1 << k) != 0 && vals[k].is_some_and(|v| v.to_bits() == next.to_bits()))
                     .fold(0, |m, k| m | (1 << k));
                 left &= !same;
-                if first {
-                    t.s = next;
+                let s = [next, s_last[0], s_last[1], s_last[2]];
+                if let Some(end) = fixed_point_end(&s, &t.d, t.steps).filter(|_| ends) {
+                    for (k, o) in out.iter_mut().enumerate() {
+                        if same & (1 << k) != 0 {
+                            *o = Some(end);
+                        }
+                    }
+                } else if first {
+                    t.s = s;
                     t.picks = same;
                     first = false;
                 } else {
@@ -2445,7 +2681,8 @@ impl GeneralModel {
                         model: t.model.clone(),
                         events: t.events.clone(),
                         loads: t.loads.clone(),
-                        s: next,
+                        s,
+                        d: t.d,
                         picks: same,
                         steps: t.steps,
                     });
@@ -2460,29 +2697,35 @@ impl GeneralModel {
             model: Cow::Borrowed(self),
             events: self.scratch().for_one_path(),
             loads: self.scratch().for_one_path(),
-            s: 0.0,
+            s: [f64::NAN; 4],
+            d: [[f64::NAN; 6]; 4],
             picks: all,
             steps: 0,
         };
+        t.d[0] = [0.0; 6];
         t.model.events_to(path, &mut t.events, extent_of(all));
         eval(&t.model, &t.events.ev, &mut vals);
-        split(&mut t, &vals, &mut pending);
+        let stop = self.stopping;
+        split(&mut t, &vals, &mut out, &mut pending, stop.ends);
         pending.push(t);
         while let Some(mut t) = pending.pop() {
             while t.picks != 0 {
-                if t.steps == 50 {
+                if t.steps == stop.steps {
                     for (j, o) in out.iter_mut().enumerate() {
                         if t.picks & (1 << j) != 0 {
-                            *o = Some(t.s);
+                            *o = Some(t.s[0]);
                         }
                     }
                     break;
                 }
                 // The state just before the event: the loads are continuous up to it.
-                let at = t.s - 1e-9 * (1.0 + t.s);
-                let geom = t
+                let s = t.s[0];
+                let at = s - 1e-9 * (1.0 + s);
+                let d = t
                     .model
-                    .deflected(&self.geom, path, &t.events.ev, at, all_down, &mut t.loads);
+                    .deflection(&self.geom, path, &t.events.ev, at, all_down, &mut t.loads);
+                let geom = displaced(&self.geom, &d);
+                t.d = [d, t.d[0], t.d[1], t.d[2]];
                 match &mut t.model {
                     Cow::Owned(m) => m.regeometry(geom),
                     Cow::Borrowed(_) => t.model = Cow::Owned(self.with_geometry(geom)),
@@ -2496,7 +2739,7 @@ impl GeneralModel {
                     if t.picks & (1 << j) != 0 {
                         match vals[j] {
                             None => t.picks &= !(1 << j),
-                            Some(next) if (next - t.s).abs() < 1e-10 * (1.0 + t.s) => {
+                            Some(next) if (next - s).abs() < stop.tol * (1.0 + s) => {
                                 *o = Some(next);
                                 t.picks &= !(1 << j);
                             }
@@ -2510,7 +2753,7 @@ impl GeneralModel {
                         *v = None;
                     }
                 }
-                split(&mut t, &live, &mut pending);
+                split(&mut t, &live, &mut out, &mut pending, stop.ends);
             }
         }
         out
@@ -2605,6 +2848,23 @@ impl GeneralModel {
     /// with contact compliance: the geometry deflected by its own loads,
     /// iterated to a fixed point (CoG moving less than 1e-12 m).
     pub fn compliant_group_loads(&self, path: &TiltPath, s: f64) -> Vec<f64> {
+        let mut out = vec![0.0; self.labels.len()];
+        self.compliant_group_loads_from(path, s, None, &mut out);
+        out
+    }
+
+    /// [`GeneralModel::compliant_group_loads`] into `out`, its iterates
+    /// from the bodies displaced by `start` (`None`: from this model
+    /// itself). Returns the displacement at the fixed point, and whether
+    /// the iterates contracted to it (each step at most half the one before,
+    /// from the second, within [`FIXED_POINT_STEPS`]).
+    pub(crate) fn compliant_group_loads_from(
+        &self,
+        path: &TiltPath,
+        s: f64,
+        start: Option<&Displacement>,
+        out: &mut [f64],
+    ) -> (Displacement, bool) {
         let (mut events, mut loads) = (self.scratch().for_one_path(), self.scratch().for_one_path());
         // Below the first lift the loads are those of phase 0 whatever
         // follows it: the mechanism after the lift is followed only beyond it.
@@ -2615,10 +2875,16 @@ impl GeneralModel {
             }
         };
         // The first iterate is this model itself (its mechanisms serve every point).
-        let mut model = Cow::Borrowed(self);
-        for _ in 0..50 {
+        let (mut model, mut d) = match start {
+            None => (Cow::Borrowed(self), [0.0; 6]),
+            Some(d) => (Cow::Owned(self.with_geometry(displaced(&self.geom, d))), *d),
+        };
+        let mut contracted = true;
+        let mut last = f64::INFINITY;
+        for step in 0..FIXED_POINT_STEPS {
             events_at(&model, &mut events);
-            let geom = model.deflected(&self.geom, path, &events.ev, s, false, &mut loads);
+            d = model.deflection(&self.geom, path, &events.ev, s, false, &mut loads);
+            let geom = displaced(&self.geom, &d);
             let moved = (geom.g - model.geom.g).norm();
             match &mut model {
                 Cow::Owned(m) => m.regeometry(geom),
@@ -2626,15 +2892,16 @@ impl GeneralModel {
             }
             events.moved_to(&model);
             loads.moved_to(&model);
+            contracted &= step == 0 || moved <= 0.5 * last;
+            last = moved;
             if moved < 1e-12 {
                 break;
             }
         }
+        contracted &= last < 1e-12;
         events_at(&model, &mut events);
-        let ev = &events.ev;
-        let mut out = vec![0.0; self.labels.len()];
-        model.group_loads_in(path, ev, s, &mut loads, &mut out);
-        out
+        model.group_loads_in(path, &events.ev, s, &mut loads, out);
+        (d, contracted)
     }
 
     /// Critical slope and first lift at heading `beta` with contact compliance, rad.
@@ -2790,5 +3057,101 @@ mod tests {
             worst_load < 1e-12,
             "largest load difference {worst_load:e} of the weight"
         );
+    }
+
+    /// Every compliant angle of the static analysis (both sides' lateral
+    /// results and falling angle, 360 headings and the two longitudinal
+    /// ones), in degrees.
+    fn compliant_angles(m: &GeneralModel) -> Vec<Option<f64>> {
+        let mut out = Vec::new();
+        for side in Side::BOTH {
+            let r = m.compliant_lateral(side);
+            out.extend([
+                r.first_lift.map(|e| e.angle),
+                r.rear_lift,
+                r.front_lift,
+                r.stop_contact,
+                r.overturn,
+                r.all_down_rear_lift,
+                r.all_down_front_lift,
+                m.compliant_overturn(side),
+            ]);
+            out.extend(r.group_lifts.iter().map(|g| g.1));
+        }
+        let step = 1f64.to_radians();
+        let headings = (0..360).map(|k| k as f64 * step);
+        for beta in headings.chain([std::f64::consts::FRAC_PI_2, 1.5 * std::f64::consts::PI]) {
+            let (over, first) = m.compliant_heading(beta);
+            out.extend([over, first]);
+        }
+        out.into_iter().map(|a| a.map(f64::to_degrees)).collect()
+    }
+
+    /// The largest difference between two lists of angles (the same
+    /// events: `None` in both or in neither).
+    fn largest_difference(a: &[Option<f64>], b: &[Option<f64>]) -> f64 {
+        assert_eq!(a.len(), b.len());
+        a.iter().zip(b).fold(0.0, |worst, (x, y)| match (x, y) {
+            (Some(x), Some(y)) => worst.max((x - y).abs()),
+            (None, None) => worst,
+            _ => panic!("an event in one list and not in the other: {x:?} {y:?}"),
+        })
+    }
+
+    /// The compliant examples, configurations on the reference 4WD included.
+    fn compliant_examples() -> Vec<(&'static str, Tractor)> {
+        use overturn_model::{Configuration, TractorFile};
+        let configured = |name: &str| {
+            let base = "reference_4wd.toml";
+            let file: TractorFile = overturn_model::error::parse_toml(&tk::example_text(base), base).unwrap();
+            let conf = Configuration::from_tractor_file(&file)
+                .unwrap()
+                .with_file(&Configuration::parse(&tk::example_text(name), name).unwrap())
+                .unwrap();
+            conf.tractor(&conf.choose(&[]).unwrap()).unwrap()
+        };
+        let mut v: Vec<(&str, Tractor)> = [
+            "reference_4wd.toml",
+            "reference_4wd_rops.toml",
+            "narrow_track_4wd.toml",
+            "rigid_box.toml",
+        ]
+        .into_iter()
+        .map(|n| (n, tk::example_tractor(n)))
+        .collect();
+        for n in [
+            "reference_4wd_front_loader.toml",
+            "reference_4wd_mower.toml",
+            "reference_4wd_sprayer.toml",
+        ] {
+            v.push((n, configured(n)));
+        }
+        v
+    }
+
+    /// The compliant fixed points (the cycles' ends and the extrapolated
+    /// tails of `fixed_point_end`) against the plain iteration stopped at a
+    /// step below 1e-14 (200 steps at most: a cycle of two or three ends at
+    /// the same iterate as after 50), at every compliant angle of the static
+    /// analysis of every compliant example. Tolerance 1e-7°: the accuracy
+    /// asked of the compliant angles (docs/validation.md §7; largest 6.5e-8°,
+    /// the front loader at heading 351°, a plain sequence stopped at a step
+    /// below 1e-10). The plain iteration capped at 50 steps left 2.1e-7° (the
+    /// front loader at heading 56°, contracting by 0.75 a step), the capped
+    /// sequence's geometric tail takes it to within 1e-13°.
+    #[test]
+    fn the_compliant_fixed_points_are_converged() {
+        for (name, t) in compliant_examples() {
+            let options = GeneralOptions {
+                compliance: true,
+                ..Default::default()
+            };
+            let m = GeneralModel::new(&t, options).unwrap();
+            let mut reference = m.clone();
+            reference.stopping = Stopping::plain(1e-14, 200);
+            let (now, converged) = (compliant_angles(&m), compliant_angles(&reference));
+            let worst = largest_difference(&now, &converged);
+            assert!(worst <= 1e-7, "{name}: {worst:e} deg from the converged fixed points");
+        }
     }
 }

@@ -343,6 +343,8 @@ fn contact_curves(
     // the last one's, the first from every contact down.
     scratch.follow_path();
     let mut rigid = vec![0.0; labels.len()];
+    // Each compliant point's fixed point starts from those of the points before.
+    let mut warm = crate::general::WarmStart::default();
     let mut steps = SinCosSteps::new(options.curve_step);
     let trig: Vec<(f64, f64)> = (0..slopes.len())
         .map(|k| if k < n { steps.at(k) } else { end.sin_cos() })
@@ -354,10 +356,9 @@ fn contact_curves(
         } else {
             sin / cos
         };
-        let compliant;
         let loads = if options.general.compliance {
-            compliant = model.compliant_group_loads(&path, s);
-            &compliant
+            warm.loads(model, &path, s, &mut rigid);
+            &rigid
         } else {
             model.group_loads_in(&path, &ev, s, scratch, &mut rigid);
             &rigid
