@@ -272,6 +272,7 @@ pub fn run<'t>(
         Some(AnalysisDoc::Drive(d)) => d.cog_fit.as_ref().map(|f| f.radius_m),
         _ => None,
     });
+    let drive_ran = entries.iter().any(|e| matches!(e.doc(), Some(AnalysisDoc::Drive(_))));
     let turn_radius = match (drive_radius, t.wheels()) {
         (Some(r), _) => Some(TurnRadius {
             radius_m: r,
@@ -281,7 +282,14 @@ pub fn run<'t>(
             let r_axle = w.wheelbase / w.max_steer.tan() + 0.5 * w.front_track;
             Some(TurnRadius {
                 radius_m: r_axle.hypot(t.cog.x),
-                source: "kinematic: rear-axle centre at wheelbase / tan(steering lock) + half the front track, to the CoG (the drive test did not run)".into(),
+                source: format!(
+                    "kinematic: rear-axle centre at wheelbase / tan(steering lock) + half the front track, to the CoG ({})",
+                    if drive_ran {
+                        "the drive test found no circle of the CoG"
+                    } else {
+                        "the drive test did not run"
+                    }
+                ),
             })
         }
         _ => None,

@@ -136,6 +136,36 @@ fn a_tilt_test_that_ends_sliding_is_not_reported_stable() {
     assert!(row["within"].is_null(), "{row}");
 }
 
+/// A tracked tractor whose CoG lies on its turning centre turns on the spot
+/// in the drive test: no circle of the CoG, so no critical speed at it; the
+/// summary says that the test ran and found none, not that it did not run.
+#[test]
+fn a_drive_test_without_a_circle_is_not_reported_as_not_run() {
+    let dir = temp_dir("report-no-circle");
+    let t = dir.join("crawler.toml");
+    std::fs::write(
+        &t,
+        "schema = \"overturn.tractor.v1\"\nname = \"crawler\"\nkind = \"tracked\"\n\
+         [mass]\ntotal_kg = 3000.0\ncog_m = [1.0, 0.0, 0.7]\n\
+         [envelope]\nlength_m = 3.0\nwidth_m = 1.8\nheight_m = 2.2\n\
+         [tracks]\ngauge_m = 1.4\ncontact_length_m = 2.0\nshoe_width_m = 0.35\nsprocket_height_m = 0.4\nidler_height_m = 0.4\n",
+    )
+    .unwrap();
+    let out = dir.join("report");
+    let doc = report(&["report", t.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(analysis(&doc, "drive")["status"], "done");
+    assert!(analysis(&doc, "drive")["document"]["cog_fit"].is_null());
+    let row = doc["standards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["quantity"] == "critical speed at the minimum turning radius")
+        .unwrap();
+    let verdict = row["verdict"].as_str().unwrap();
+    assert!(verdict.contains("the drive test ran but found no circle"), "{row}");
+    assert!(!verdict.contains("did not run"), "{row}");
+}
+
 #[test]
 fn a_bad_scenario_file_stops_the_report_before_anything_runs() {
     let dir = temp_dir("report-bad-scenario");

@@ -102,7 +102,7 @@ pub struct HeadlineDoc {
     pub critical_lateral_accel_m_s2: Option<SidesDoc>,
     /// The radius of the CoG's circle the critical speed is given at, m.
     pub min_turning_radius_m: Option<f64>,
-    /// Where that radius comes from.
+    /// Where that radius comes from (with no radius: why, where the drive test ran).
     pub min_turning_radius_source: Option<String>,
     /// Critical speed at that radius, km/h (left and right turns).
     pub critical_speed_at_min_turning_radius_km_h: Option<SidesDoc>,
@@ -192,7 +192,15 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
             left: t.directions.left.critical_lateral_accel_m_s2,
         }),
         min_turning_radius_m: d.turn_radius.as_ref().map(|r| r.radius_m),
-        min_turning_radius_source: d.turn_radius.as_ref().map(|r| r.source.clone()),
+        min_turning_radius_source: match &d.turn_radius {
+            Some(r) => Some(r.source.clone()),
+            // The drive test ran and gave no circle: say so, not that it did not run.
+            None if d.entries.iter().any(|e| matches!(e.doc(), Some(AnalysisDoc::Drive(_)))) => Some(
+                "none: the drive test ran but found no circle of the CoG (it turned on the spot, or too little arc; see its entry)"
+                    .into(),
+            ),
+            None => None,
+        },
         critical_speed_at_min_turning_radius_km_h: turn.filter(|t| t.radius_m.is_some()).map(|t| SidesDoc {
             right: t.directions.right.critical_speed_km_h,
             left: t.directions.left.critical_speed_km_h,
@@ -332,7 +340,10 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
                 value: "not computed".into(),
                 source: "turn".into(),
                 standard: None,
-                verdict: "no minimum turning radius: the drive test did not run (see its entry)".into(),
+                verdict: match &h.min_turning_radius_source {
+                    Some(why) => format!("no minimum turning radius: {}", why.trim_start_matches("none: ")),
+                    None => "no minimum turning radius: the drive test did not run (see its entry)".into(),
+                },
                 within: None,
             },
             _ => missing(q, "turn"),
