@@ -7,6 +7,8 @@ use rand_chacha::ChaCha20Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::Serialize;
 
+use overturn_model::Analysis;
+
 use crate::dist::{cholesky_psd, normal_quantile, Marginal, Permutation};
 use crate::error::{Problem, Problems, StudyError};
 use crate::file::{Combine, CorrelatedBlock, Sampling, Sensitivity, StudyFile, VaryBlock, DEFAULT_COVARIANCE_PATH};
@@ -256,6 +258,20 @@ impl Study {
                 format!("\"{}\"", file.tractor),
                 "is a configuration file (`overturn.configuration.v1`): a study edits one tractor file; copy the configuration's [[load]] and [[hitch_load]] entries into its tractor file and name that (docs/studies.md, Loads)",
             ));
+        }
+        if let Some(sc) = &file.scenario {
+            // Only these read one: a scenario named for another is a mistake,
+            // not a file to pass over in silence.
+            if !matches!(file.analysis, Analysis::Handling | Analysis::Impact) {
+                return Err(StudyError::invalid(
+                    "scenario",
+                    format!("\"{sc}\""),
+                    format!(
+                        "only the handling and impact analyses read a scenario file; analysis = \"{}\" does not",
+                        file.analysis.name()
+                    ),
+                ));
+            }
         }
         let scenario = match (&file.scenario, &base.scenario) {
             (Some(_), Some(t)) => Some(parse_base(t, "scenario file")?),
@@ -687,6 +703,14 @@ impl Study {
                 format!("{at}.add_mass.at_m"),
                 format!("{p:?}"),
                 "must be finite numbers, m",
+            ));
+        }
+        if p[2] < 0.0 {
+            // As a `[[load]]`'s CoG: a mass in the ground would prop the tractor up.
+            return Err(Problem::new(
+                format!("{at}.add_mass.at_m"),
+                format!("{p:?}"),
+                "lies below the ground (z < 0)",
             ));
         }
         let mass = paths::get(&self.tractor, &[Segment::Key("mass".into())]);

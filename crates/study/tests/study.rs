@@ -795,6 +795,16 @@ fn add_mass_masses_in_the_block_are_its_values() {
         .to_string();
         assert!(e.contains(&format!("`{key}`")), "{masses}: {e}");
     }
+    // A mass in the ground would prop the tractor up (200 kg 2 m down raised
+    // a falling angle from 35° to 54°): refused as a `[[load]]`'s CoG is.
+    let p = problem(&format!(
+        "[[vary]]\nadd_mass = {{ at_m = [0.8, 0.0, -2.0] }}\nvalues = [0.0, 200.0]\n{OUT}"
+    ));
+    assert_eq!(
+        (p.key.as_str(), p.value.as_str()),
+        ("vary[0].add_mass.at_m", "[0.8, 0.0, -2.0]")
+    );
+    assert!(p.constraint.contains("below the ground"), "{p}");
 }
 
 #[test]
@@ -969,6 +979,21 @@ fn a_configuration_file_is_refused_as_the_study_tractor() {
     assert_eq!(p.key, "tractor", "{e}");
     assert!(
         p.constraint.contains("is a configuration file") && p.constraint.contains("[[load]]"),
+        "{p}"
+    );
+}
+
+/// A scenario file is read by handling and impact only: named for another
+/// analysis it is refused, not passed over.
+#[test]
+fn a_scenario_for_an_analysis_that_reads_none_is_refused() {
+    let p = problem(&format!(
+        "scenario = \"brake.toml\"\n[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n{OUT}"
+    ));
+    assert_eq!((p.key.as_str(), p.value.as_str()), ("scenario", "\"brake.toml\""));
+    assert!(
+        p.constraint
+            .contains("only the handling and impact analyses read a scenario file"),
         "{p}"
     );
 }
