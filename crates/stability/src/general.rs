@@ -44,7 +44,7 @@
 //! by the tyres); in the front-axle phase the kinematics are exact.
 
 use std::borrow::Cow;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use overturn_model::geometry::{convex_hull, cross2, project_to_ground as project, ray_exit_convex, rotation_about};
@@ -646,6 +646,25 @@ impl Scratch {
         }
     }
 
+    /// Back to the buffers `m.scratch().for_one_path()` would give, for a
+    /// model with the same contacts (what is kept by active set, the rigid
+    /// inverses, depends on the contacts alone): the same values after, bit
+    /// for bit.
+    fn renew(&mut self, m: &GeneralModel) {
+        self.ev.reset(true);
+        self.ev.lists_written = false;
+        self.active.fill(true);
+        self.flips.clear();
+        self.moved_to(m);
+        if let Some(t) = &mut self.sets {
+            t.act = u64::MAX;
+        }
+        self.start_set = 0;
+        self.keep = false;
+        self.warm = false;
+        self.owner = None;
+    }
+
     /// Buffers for a model followed along one path only (a compliant
     /// iterate's): nothing kept for a next path.
     fn for_one_path(mut self) -> Scratch {
@@ -756,8 +775,12 @@ pub struct GeneralModel {
     group_masks: Arc<[u64]>,
     pivot: Option<PivotModel>,
     options: GeneralOptions,
-    /// How a compliant fixed point stops ([`Stopping::PLAIN`] in tests' references).
+    /// How a compliant fixed point stops (the plain iteration in tests' references).
     stopping: Stopping,
+    /// The buffers of this model's compliant iterates, kept for its next
+    /// fixed point (each made ten allocations, a tenth of the compliant
+    /// analysis); shared by its deflected copies, which never use them.
+    pool: Arc<Mutex<Vec<Scratch>>>,
 }
 
 impl GeneralModel {
@@ -784,6 +807,7 @@ impl GeneralModel {
             pivot,
             options,
             stopping: Stopping::DEFAULT,
+            pool: Arc::default(),
         })
     }
 
@@ -807,6 +831,7 @@ impl GeneralModel {
             geom,
             options: self.options,
             stopping: self.stopping,
+            pool: self.pool.clone(),
         }
     }
 
@@ -819,10 +844,15 @@ impl GeneralModel {
             (Some(p), Some((q, limit))) if limit > 0.0 => {
                 p.q = q;
                 p.limit = limit;
+                // Emptied in place (`take` would move each mechanism out to drop it).
                 for m in &mut p.mech {
-                    m.take();
+                    if m.get().is_some() {
+                        *m = OnceLock::new();
+                    }
                 }
-                p.poly.take();
+                if p.poly.get().is_some() {
+                    p.poly = OnceLock::new();
+                }
                 p.one_path = true;
             }
             (pivot, _) => {
@@ -849,6 +879,27 @@ impl GeneralModel {
         scratch.keep = false;
         self.events_in(path, &mut scratch);
         scratch.ev
+    }
+
+    /// Buffers for a compliant iterate of this model or its deflected copies
+    /// (`scratch().for_one_path()`), from the pool where it has some.
+    fn iterate_scratch(&self) -> Scratch {
+        match self.pool.lock().ok().and_then(|mut p| p.pop()) {
+            Some(mut s) => {
+                s.renew(self);
+                s
+            }
+            None => self.scratch().for_one_path(),
+        }
+    }
+
+    /// Back to the pool (at most 16: the tracks of one fixed point).
+    fn keep_scratch(&self, s: Scratch) {
+        if let Ok(mut p) = self.pool.lock() {
+            if p.len() < 16 {
+                p.push(s);
+            }
+        }
     }
 
     /// Buffers for [`GeneralModel::events_in`] and the loads, sized for this model.
@@ -2695,8 +2746,8 @@ impl GeneralModel {
         let all: u64 = (0..N).fold(0, |m, j| m | (1 << j));
         let mut t = Track {
             model: Cow::Borrowed(self),
-            events: self.scratch().for_one_path(),
-            loads: self.scratch().for_one_path(),
+            events: self.iterate_scratch(),
+            loads: self.iterate_scratch(),
             s: [f64::NAN; 4],
             d: [[f64::NAN; 6]; 4],
             picks: all,
@@ -2755,6 +2806,8 @@ impl GeneralModel {
                 }
                 split(&mut t, &live, &mut out, &mut pending, stop.ends);
             }
+            self.keep_scratch(t.events);
+            self.keep_scratch(t.loads);
         }
         out
     }
@@ -2865,7 +2918,7 @@ impl GeneralModel {
         start: Option<&Displacement>,
         out: &mut [f64],
     ) -> (Displacement, bool) {
-        let (mut events, mut loads) = (self.scratch().for_one_path(), self.scratch().for_one_path());
+        let (mut events, mut loads) = (self.iterate_scratch(), self.iterate_scratch());
         // Below the first lift the loads are those of phase 0 whatever
         // follows it: the mechanism after the lift is followed only beyond it.
         let events_at = |model: &GeneralModel, events: &mut Scratch| {
@@ -2901,6 +2954,8 @@ impl GeneralModel {
         contracted &= last < 1e-12;
         events_at(&model, &mut events);
         model.group_loads_in(path, &events.ev, s, &mut loads, out);
+        self.keep_scratch(events);
+        self.keep_scratch(loads);
         (d, contracted)
     }
 
