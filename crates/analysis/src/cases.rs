@@ -164,9 +164,31 @@ impl CaseRunner {
                 },
                 Reads::All,
             )
-            .map_err(BaseError::Failed)?;
+            .map_err(|f| BaseError::Failed(unvaried_option_hint(study, f)))?;
         study.check_outputs(&doc).map_err(BaseError::Outputs)
     }
+}
+
+/// A base run refused for an option that the study varies but `options`
+/// leaves out (handling's `scenario`, which has no default): the base run
+/// takes `options` as written, so say where its value goes.
+fn unvaried_option_hint(study: &Study, mut f: CaseFailure) -> CaseFailure {
+    let mut names: Vec<String> = study
+        .option_trials()
+        .into_iter()
+        .filter_map(|(key, _, _)| {
+            key.strip_prefix("option:")
+                .map(|k| k.split(['.', '[']).next().unwrap_or(k).to_string())
+        })
+        .filter(|name| !study.base_options().contains_key(name) && f.message.contains(&format!("`{name}`")))
+        .collect();
+    names.dedup();
+    if let Some(name) = names.first() {
+        f.message += &format!(
+            " (the study varies `option:{name}`, but the base run, with nothing varied, takes `options` as written: give `{name}` a value there too)"
+        );
+    }
+    f
 }
 
 /// Each `option:` key a study varies names an option of its analysis, and

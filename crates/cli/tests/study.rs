@@ -438,7 +438,15 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
         "mistyped_option.toml",
         &study_text("options = { heading_step_deg = \"ten\" }\n[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.8]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
     );
+    // Handling has no default scenario: varied only, the base run has none.
+    let varied_preset = write(
+        &dir,
+        "varied_preset.toml",
+        &study_text("[[vary]]\nkey = \"option:scenario\"\nvalues = [\"j-turn\", \"braking\"]\n[[output]]\npath = \"min_overturn_margin\"\n")
+            .replace("analysis = \"static\"", "analysis = \"handling\""),
+    );
     for (f, expect) in [
+        (&varied_preset, "give `scenario` a value there too"),
         (&bad_output, "overturn_deg"),
         (&bad_option, "heading_step_deg"),
         (&mistyped_option, "`heading_step_deg` = \"ten\""),
