@@ -2298,29 +2298,33 @@ fn displaced(base: &Geometry, d: &Displacement) -> Geometry {
 /// The displacements at the compliant fixed points of the last points of a
 /// curve (equal steps in slope), from which the next point's iterates start.
 /// From the rigid tractor a point takes about nine iterates (its first step
-/// the whole deflection, then a contraction by about 20 a step to the
-/// 1e-12 m of the stopping test); from the last three points' fixed points
-/// extrapolated (quadratically: 0.25° apart, about 1e-6 of the deflection
-/// off) it takes four or five. A start is kept only where its iterates
-/// contract; otherwise the point is computed again from the rigid tractor,
-/// and the history starts over where that does not contract either
-/// (docs/validation.md §7).
+/// the whole deflection, then a contraction by about 30 a step to the
+/// 1e-12 m of the stopping test); from the last four points' fixed points
+/// extrapolated (cubically, 0.25° apart; quadratically from three was 4e-8 m
+/// off on the reference 4WD, five iterates) it takes four. A start is kept
+/// only where its iterates contract; otherwise the point is computed again
+/// from the rigid tractor, and the history starts over where that does not
+/// contract either (docs/validation.md §7).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct WarmStart {
-    /// The last points' displacements, the latest last.
+    /// The last points' displacements, the latest last (at most four).
     hist: Vec<Displacement>,
 }
 
 impl WarmStart {
     /// The next point's start: the last points' displacements extrapolated
-    /// (quadratically from three, linearly from two), `None` without any.
+    /// (cubically from four, quadratically from three, linearly from two),
+    /// `None` without any.
     fn predict(&self) -> Option<Displacement> {
         let h = &self.hist;
         match h.len() {
             0 => None,
             1 => Some(h[0]),
             2 => Some(std::array::from_fn(|k| 2.0 * h[1][k] - h[0][k])),
-            _ => Some(std::array::from_fn(|k| 3.0 * (h[2][k] - h[1][k]) + h[0][k])),
+            3 => Some(std::array::from_fn(|k| 3.0 * (h[2][k] - h[1][k]) + h[0][k])),
+            _ => Some(std::array::from_fn(|k| {
+                4.0 * (h[3][k] + h[1][k]) - 6.0 * h[2][k] - h[0][k]
+            })),
         }
     }
 
@@ -2335,7 +2339,7 @@ impl WarmStart {
             self.hist.clear();
             return;
         }
-        if self.hist.len() == 3 {
+        if self.hist.len() == 4 {
             self.hist.remove(0);
         }
         self.hist.push(d);
