@@ -148,24 +148,38 @@ impl CaseRunner {
     /// Run the base files once, so that the options and every output path
     /// are checked before any case runs (against the whole document, so that
     /// a wrong path is told the nearest of all the paths the document has).
+    /// Where the base run as written fails or lacks an output path, it is
+    /// run again with the first case's value of each option the study
+    /// varies and `options` leaves out (`Study::base_run_options`), and that
+    /// run's document is the check; else the first run's problem is told.
     pub fn check_base(&self, study: &Study) -> Result<(), BaseError> {
         let base = Case {
             index: 0,
             values: Vec::new(),
         };
-        let doc = self
-            .document_reading(
-                CaseInputs {
-                    case: &base,
-                    tractor_entries: toml::Table::new(),
-                    base_tractor: study.base_tractor(),
-                    scenario: study.base_scenario().cloned(),
-                    options: study.base_options().clone(),
-                },
-                Reads::All,
-            )
-            .map_err(|f| BaseError::Failed(unvaried_option_hint(study, f)))?;
-        study.check_outputs(&doc).map_err(BaseError::Outputs)
+        let check = |options: toml::Table| {
+            let doc = self
+                .document_reading(
+                    CaseInputs {
+                        case: &base,
+                        tractor_entries: toml::Table::new(),
+                        base_tractor: study.base_tractor(),
+                        scenario: study.base_scenario().cloned(),
+                        options,
+                    },
+                    Reads::All,
+                )
+                .map_err(|f| BaseError::Failed(unvaried_option_hint(study, f)))?;
+            study.check_outputs(&doc).map_err(BaseError::Outputs)
+        };
+        let as_written = check(study.base_options().clone());
+        if as_written.is_err() {
+            let completed = study.base_run_options();
+            if &completed != study.base_options() && check(completed).is_ok() {
+                return Ok(());
+            }
+        }
+        as_written
     }
 }
 

@@ -438,15 +438,7 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
         "mistyped_option.toml",
         &study_text("options = { heading_step_deg = \"ten\" }\n[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.8]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"),
     );
-    // Handling has no default scenario: varied only, the base run has none.
-    let varied_preset = write(
-        &dir,
-        "varied_preset.toml",
-        &study_text("[[vary]]\nkey = \"option:scenario\"\nvalues = [\"j-turn\", \"braking\"]\n[[output]]\npath = \"min_overturn_margin\"\n")
-            .replace("analysis = \"static\"", "analysis = \"handling\""),
-    );
     for (f, expect) in [
-        (&varied_preset, "give `scenario` a value there too"),
         (&bad_output, "overturn_deg"),
         (&bad_option, "heading_step_deg"),
         (&mistyped_option, "`heading_step_deg` = \"ten\""),
@@ -488,6 +480,41 @@ fn bad_studies_exit_2_before_any_case_and_unwritable_out_exits_1() {
         "--quiet",
     ]);
     assert_eq!(r.status.code(), Some(1), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+/// An option that the study varies and `options` leaves out is in the base
+/// run at its first case's value: handling has no default scenario, and a
+/// turn's document has critical speeds only with a radius (both studies
+/// were refused before any case ran).
+#[test]
+fn an_option_only_varied_is_in_the_base_run_at_its_first_value() {
+    let dir = temp_dir("study-varied-only");
+    let handling = write(
+        &dir,
+        "varied_preset.toml",
+        &study_text("[[vary]]\nkey = \"option:scenario\"\nvalues = [\"j-turn\", \"braking\"]\n[[output]]\npath = \"min_overturn_margin\"\n")
+            .replace("analysis = \"static\"", "analysis = \"handling\""),
+    );
+    let turn = write(
+        &dir,
+        "varied_radius.toml",
+        &study_text("[[vary]]\nkey = \"option:radius_m\"\nvalues = [5.0, 10.0]\n[[output]]\nname = \"v_kmh\"\npath = \"directions.right.critical_speed_km_h\"\n")
+            .replace("analysis = \"static\"", "analysis = \"turn\""),
+    );
+    for f in [&handling, &turn] {
+        let out = dir.join(f.file_stem().unwrap());
+        run_ok(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+        let (header, rows) = read_csv(&out.join("cases.csv"));
+        let status = header.iter().position(|h| h == "status").unwrap();
+        assert_eq!(rows.len(), 2, "{}", f.display());
+        assert!(rows.iter().all(|r| r[status] == "ok"), "{}: {rows:?}", f.display());
+    }
+    // v = √(a r): the speeds of the two radii in the ratio √2.
+    let (header, rows) = read_csv(&dir.join("varied_radius").join("cases.csv"));
+    let v = header.iter().position(|h| h.starts_with("v_kmh")).unwrap();
+    let (v5, v10): (f64, f64) = (rows[0][v].parse().unwrap(), rows[1][v].parse().unwrap());
+    // Same critical acceleration at both radii (no slope): the ratio to round-off.
+    assert!((v10 / v5 - 2f64.sqrt()).abs() < 1e-12, "{v5} {v10}");
 }
 
 /// The example studies parse and pass their checks (the quick ones also run).

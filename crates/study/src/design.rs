@@ -1146,6 +1146,43 @@ impl Study {
         &self.options
     }
 
+    /// `options` as written and each option the study varies but `options`
+    /// leaves out at its first case's value: the base run's options where
+    /// those as written fail or lack an output path (a turn study varying
+    /// `radius_m` has a base document without critical speeds; handling's
+    /// `scenario` has no default at all). A value the first case cannot
+    /// write is left out: its case reports it.
+    pub fn base_run_options(&self) -> toml::Table {
+        if self.case_count == 0 {
+            return self.options.clone();
+        }
+        let first = self.case(0);
+        let mut root = toml::Value::Table(self.options.clone());
+        for (x, v) in self.inputs.iter().zip(&first.values) {
+            let Edit::Set {
+                target: Target::Option,
+                path,
+            } = &x.edit
+            else {
+                continue;
+            };
+            let unset = match path.first() {
+                Some(Segment::Key(k)) => !self.options.contains_key(k),
+                _ => false,
+            };
+            if unset {
+                let mut trial = root.clone();
+                if set(&mut trial, path, &x.key, "options", &x.name, v, true).is_ok() {
+                    root = trial;
+                }
+            }
+        }
+        match root {
+            toml::Value::Table(t) => t,
+            _ => self.options.clone(),
+        }
+    }
+
     pub(crate) fn seed_rng(&self) -> &ChaCha20Rng {
         &self.rng
     }

@@ -81,9 +81,18 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// The `count` candidates nearest to `wanted` (edit distance, then alphabetical).
+/// The `count` candidates nearest to `wanted`: by the edit distance to the
+/// candidate or to its tail from any of its dots (a bare
+/// `critical_speed_kmh` finds `directions.left.critical_speed_km_h`, which
+/// whole paths would rank below every short one), then by the distance to
+/// the whole candidate, then alphabetically.
 pub(crate) fn nearest(wanted: &str, candidates: &[String], count: usize) -> Vec<String> {
-    let mut scored: Vec<(usize, &String)> = candidates.iter().map(|c| (edit_distance(wanted, c), c)).collect();
+    let score = |c: &str| {
+        let tails = c.match_indices('.').map(|(i, _)| edit_distance(wanted, &c[i + 1..]));
+        let whole = edit_distance(wanted, c);
+        (tails.fold(whole, usize::min), whole)
+    };
+    let mut scored: Vec<((usize, usize), &String)> = candidates.iter().map(|c| (score(c), c)).collect();
     scored.sort();
     scored.into_iter().take(count).map(|(_, c)| c.clone()).collect()
 }
@@ -333,5 +342,34 @@ mod tests {
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("", "abc"), 3);
         assert_eq!(edit_distance("rear_trak_m", "rear_track_m"), 1);
+    }
+
+    #[test]
+    fn a_bare_leaf_name_finds_its_full_paths_first() {
+        // The turn document's paths: a leaf name without its block was
+        // answered with the shortest paths (`radius_m`, `slope`, ...).
+        let paths: Vec<String> = [
+            "radius_m",
+            "gravity_m_s2",
+            "slope",
+            "directions.left.critical_lateral_accel_g",
+            "directions.left.critical_speed_km_h",
+            "directions.left.critical_speed_m_s",
+            "directions.right.critical_speed_km_h",
+        ]
+        .map(String::from)
+        .to_vec();
+        assert_eq!(
+            nearest("critical_speed_kmh", &paths, 2),
+            [
+                "directions.left.critical_speed_km_h",
+                "directions.right.critical_speed_km_h"
+            ]
+        );
+        // A whole path with a typo still ranks by the whole path first.
+        assert_eq!(
+            nearest("directions.right.critical_sped_km_h", &paths, 1),
+            ["directions.right.critical_speed_km_h"]
+        );
     }
 }
