@@ -136,6 +136,38 @@ fn a_tilt_test_that_ends_sliding_is_not_reported_stable() {
     assert!(row["within"].is_null(), "{row}");
 }
 
+/// A side that overturns below 38° fails the tilt row even where the other
+/// side slid: the rigid box with its CoG 0.4 m high and 0.55 m to the left
+/// slides to the right (past atan 2) and tips to the left near 30°; the row
+/// had `within` null and only the other side's verdict.
+#[test]
+fn a_tilt_side_below_the_standard_fails_though_the_other_slid() {
+    let dir = temp_dir("report-slid-and-tipped");
+    let text =
+        overturn_testkit::example_text("rigid_box.toml").replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.55, 0.4]");
+    let t = dir.join("offset_box.toml");
+    std::fs::write(&t, text).unwrap();
+    let out = dir.join("report");
+    let doc = report(&["report", t.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let sides = &analysis(&doc, "tilt")["document"]["sides"];
+    assert!(sides["right"]["sliding_deg"].is_number(), "{sides}");
+    let left = sides["left"]["overturn_deg"].as_f64().expect("the left side tips");
+    assert!(left < 38.0, "{left}");
+    let row = doc["standards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["source"] == "tilt")
+        .unwrap();
+    assert_eq!(row["within"], false, "{row}");
+    let verdict = row["verdict"].as_str().unwrap();
+    assert!(
+        verdict.contains(&format!("{:.1}° below 38° to the left", 38.0 - left)),
+        "{row}"
+    );
+    assert!(verdict.contains("slid on the table"), "{row}");
+}
+
 /// A tracked tractor whose CoG lies on its turning centre turns on the spot
 /// in the drive test: no circle of the CoG, so no critical speed at it; the
 /// summary says that the test ran and found none, not that it did not run.

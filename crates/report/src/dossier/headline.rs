@@ -271,14 +271,30 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         (Some(s), Some(end)) if end.side(true).is_some() || end.side(false).is_some() => {
             // A side that slid or stopped unsettled has no overturn angle, and
             // is not "stable up to the largest angle searched".
+            // A side that did overturn is still held to the standard: below
+            // it, the row fails whatever the other side did.
             let side = |right: bool, v: Option<f64>| end.side(right).unwrap_or_else(|| deg(v));
+            let below: Vec<String> = [(true, "right", s.right), (false, "left", s.left)]
+                .into_iter()
+                .filter_map(|(right, name, v)| match (end.side(right), v) {
+                    (None, Some(a)) if a < OECD_TILT_TABLE_DEG => {
+                        Some(format!("{:.1}° below {OECD_TILT_TABLE_DEG:.0}° to the {name}", OECD_TILT_TABLE_DEG - a))
+                    }
+                    _ => None,
+                })
+                .collect();
+            let otherwise = "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)";
             StandardDoc {
                 quantity: q.into(),
                 value: format!("{} right, {} left", side(true, s.right), side(false, s.left)),
                 source: "tilt".into(),
                 standard: Some(tilt_std.clone()),
-                verdict: "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)".into(),
-                within: None,
+                verdict: if below.is_empty() {
+                    otherwise.into()
+                } else {
+                    format!("{}; on the other side {otherwise}", below.join(", "))
+                },
+                within: if below.is_empty() { None } else { Some(false) },
             }
         }
         (Some(s), _) => angle_row(q, "tilt", s),
