@@ -180,6 +180,21 @@ fn drive_says_why_a_slow_turn_has_no_turning_radius() {
         .unwrap_or_else(|| panic!("{note}"));
     let v = json(&["drive", t, "--test", "min-turning-radius", "--duration", secs]);
     assert!(v["turning_radius_m"].as_f64().is_some(), "{}: {}", secs, v["fit"]);
+    // Straight ahead the yaw rate is round-off: no duration the command
+    // accepts covers the arc (it named one of 3e23 s, which is refused).
+    let f = example("reference_4wd.toml");
+    let out = run(&["drive", &f, "--speed", "2", "--steer", "0", "--duration", "4"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let note = text
+        .lines()
+        .find(|l| l.contains("no turning radius"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(!note.contains("a --duration of at least"), "{note}");
+    assert!(
+        note.contains("not even the longest --duration, 3600 s") || note.contains("does not turn"),
+        "{note}"
+    );
 }
 
 #[test]

@@ -309,8 +309,17 @@ fn short_arc_note(d: &DriveDoc, fit: &FitDoc) -> String {
         // it starts at a given time: the larger covers both, 2 % to spare for
         // a yaw rate that is not quite steady.
         let dur = d.command.duration_s;
-        let need = (dur * least / fit.arc_deg).max(dur + (least - fit.arc_deg) / rate);
-        s += &format!("; a --duration of at least {:.0} s covers it", (1.02 * need).ceil());
+        let need = (1.02 * (dur * least / fit.arc_deg).max(dur + (least - fit.arc_deg) / rate)).ceil();
+        let most = overturn_rigid3d::drive::MAX_DRIVE_DURATION_S;
+        s += &if need <= most {
+            format!("; a --duration of at least {need:.0} s covers it")
+        } else {
+            // A run that hardly turns (straight ahead, or a very slow turn):
+            // no duration the test accepts covers the arc.
+            format!("; at this yaw rate not even the longest --duration, {most:.0} s, covers it")
+        };
+    } else {
+        s += "; the run does not turn";
     }
     s + "\n"
 }
