@@ -108,6 +108,54 @@ fn wheeled_tilt_out_has_one_column_per_wheel_and_a_standing_lift_off_picture() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A slide is a tractor moving down the table on both sides' contacts: one
+/// standing on its downslope tyres alone is tipping, whatever those tyres
+/// slip. The front loader on the realistic contacts (μ = 0.8, 0.85) lifts
+/// its upslope wheels at 35.8° with its downslope tyres slipping; the test
+/// read "sliding" there in mid-fall (both upslope loads zero); now it
+/// integrates on until the tractor is back on its upslope wheels (then
+/// slides) or overturns.
+#[test]
+fn a_tipping_tractor_is_not_called_sliding() {
+    let dir = temp_dir("tilt-tipping-slip");
+    let f = example("reference_4wd_front_loader.toml");
+    for friction in ["0.8", "0.85"] {
+        let out = dir.join(friction);
+        let args = [
+            "tilt",
+            &f,
+            "--contact",
+            "realistic",
+            "--side",
+            "right",
+            "--friction",
+            friction,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let v = json(&args);
+        let s = &v["sides"]["right"];
+        if s["overturn_deg"].is_number() {
+            continue;
+        }
+        assert!(s["sliding_deg"].is_number(), "{friction}: {s}");
+        let csv = std::fs::read_to_string(out.join("tilt").join("contact_forces_right.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let last: Vec<f64> = lines.last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+        let upslope_load: f64 = header
+            .iter()
+            .zip(&last)
+            .filter(|(h, _)| h.ends_with("_left_normal_n"))
+            .map(|(_, v)| v)
+            .sum();
+        assert!(
+            upslope_load > 0.0,
+            "{friction}: slid with every upslope contact off the table: {last:?}"
+        );
+    }
+}
+
 #[test]
 fn drive_min_turning_radius_of_the_miniature() {
     let dir = temp_dir("drive");

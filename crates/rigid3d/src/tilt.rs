@@ -520,7 +520,7 @@ impl TiltTableTest {
             upslope,
         };
         // Settle on the level table.
-        let first = settle(&mut sim, (v_tol, a_tol), o.max_settle_s.max(1.0), &[]);
+        let first = settle(&mut sim, (v_tol, a_tol), o.max_settle_s.max(1.0), &[], upslope);
         ctx.start_up = sim
             .contacts()
             .iter()
@@ -657,7 +657,7 @@ impl TiltTableTest {
                 let target = (k + span) as f64 * fine;
                 self.move_table(sim, angle, target);
                 ctx.predict(sim, target);
-                let s = settle(sim, (v_tol, a_tol), o.max_settle_s, &ctx.start_up);
+                let s = settle(sim, (v_tol, a_tol), o.max_settle_s, &ctx.start_up, ctx.upslope);
                 let after = loaded_pattern(sim);
                 let eventful = !matches!(s, Settle::Settled(_)) || before != after || sim.at_stop() != saved.at_stop();
                 if !eventful {
@@ -698,7 +698,7 @@ impl TiltTableTest {
         ctx.predict(sim, target);
         *angle = target;
         *k += 1;
-        match settle(sim, (v_tol, a_tol), self.options.max_settle_s, &ctx.start_up) {
+        match settle(sim, (v_tol, a_tol), self.options.max_settle_s, &ctx.start_up, ctx.upslope) {
             s @ Settle::Settled(_) => {
                 ctx.consecutive_unsettled = 0;
                 ctx.record(sim, settled_margin(&s));
@@ -845,6 +845,15 @@ fn support_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 {
     }
 }
 
+/// Whether any contact on the `upslope` side carries load.
+fn upslope_loaded(sim: &Simulation<TiltTable>, upslope: Side) -> bool {
+    sim.model
+        .contacts
+        .iter()
+        .zip(sim.contacts())
+        .any(|(c, ct)| c.side == upslope && ct.normal_force > 0.0)
+}
+
 /// The support margin of a settled state (`None`: not settled).
 fn settled_margin(s: &Settle) -> Option<f64> {
     match s {
@@ -855,7 +864,11 @@ fn settled_margin(s: &Settle) -> Option<f64> {
 
 /// Integrate with the table held until the tractor settles, overturns,
 /// slides off (its support, the loaded contacts weighted by their loads, 5 %
-/// of the track width downslope of where it started) or the time limit passes.
+/// of the track width downslope of where it started, while an `upslope`
+/// contact is still loaded) or the time limit passes. With every upslope
+/// contact off the table the tractor stands on its downslope side alone and
+/// is tipping: its downslope tyres may slip as it falls, but the fall ends
+/// in an overturn or back on the upslope side, so it is integrated on.
 ///
 /// The criterion is checked after every step. An increment that starts from
 /// a good prediction meets it after the first step; one that does not is
@@ -865,7 +878,7 @@ fn settled_margin(s: &Settle) -> Option<f64> {
 /// standing on one track rolls on its shoe width at 34 Hz with 11 % of
 /// critical damping: 200 to 1 500 steps an increment without it), and is
 /// integrated on from there.
-fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up: &[f64]) -> Settle {
+fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up: &[f64], upslope: Side) -> Settle {
     let (v_tol, a_tol) = tol;
     let t0 = sim.time;
     let slide_off = 0.05 * sim.model.width;
@@ -893,7 +906,7 @@ fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up
             sim.correct_to_equilibrium(CORRECTOR_ITERATIONS, target, CORRECTOR_MAX_MOVE * sim.model.width);
             continue;
         }
-        if !start_up.is_empty() && support_displacement(sim, start_up) > slide_off {
+        if !start_up.is_empty() && support_displacement(sim, start_up) > slide_off && upslope_loaded(sim, upslope) {
             return Settle::SlidOff;
         }
         if sim.time - t0 > limit {
