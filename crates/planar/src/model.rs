@@ -2248,16 +2248,46 @@ mod tests {
             forward > 100.0 && stiffest < 0.7 * trace,
             "{forward}, {stiffest}, {trace}"
         );
-        // In turns, with or without the drive: never above the trace, never
-        // below its third (the largest of three non-negative eigenvalues).
+        // The J-turn example's straight run (docs/validation.md §9): the
+        // trace 768/s, its stiffest mode 452/s.
+        assert!(
+            (trace - 768.0).abs() < 1.0 && (stiffest - 452.0).abs() < 1.0,
+            "{trace}, {stiffest}"
+        );
+        // In turns, with or without the drive: the largest eigenvalue of the
+        // damping matrix built here from the wheels' coefficients, by
+        // nalgebra's symmetric eigensolver (1e-9 relative), which the trace
+        // bounds from above and a third of it from below (the coefficients'
+        // sum over the modes: `decay_rate_bound` sums the same terms).
         for (u, v, r) in [(6.0, -0.2, 0.5), (4.0, -0.4, 0.9), (8.0, -1.6, 1.4), (0.05, 0.01, 0.02)] {
             let y: State = [u, v, r, 0.0, 0.0, 0.0, 0.0];
             let e = veh.evaluate(0.0, &y, &inp, &mut guess).unwrap();
             let trace = veh.decay_rate_bound(&y, &inp, &e);
-            let stiffest = veh.stiffest_decay_rate(&y, &inp, &e, trace);
+            let stiffest = veh.stiffest_decay_rate(&y, &inp, &e, f64::INFINITY);
+            let mut d = nalgebra::Matrix3::<f64>::zeros();
+            for i in 0..4 {
+                let Some((side, drive)) = veh.wheel_damping(&y, &inp, &e, i) else {
+                    continue;
+                };
+                let (rx, ry) = veh.rho[i];
+                let g = nalgebra::Vector3::new(0.0, 1.0 / veh.mass.sqrt(), rx / veh.izz.sqrt());
+                d += side * g * g.transpose();
+                if let Some(dt) = drive {
+                    let g = nalgebra::Vector3::new(1.0 / veh.mass.sqrt(), 0.0, -ry / veh.izz.sqrt());
+                    d += dt * g * g.transpose();
+                }
+            }
+            let exact = d.symmetric_eigenvalues().max();
             assert!(
-                stiffest <= trace && stiffest >= trace / 3.0 * (1.0 - 1e-12),
-                "({u}, {v}, {r}): {stiffest}, {trace}"
+                (stiffest - exact).abs() <= 1e-9 * exact,
+                "({u}, {v}, {r}): {stiffest} against {exact}"
+            );
+            assert!(
+                (d.trace() - trace).abs() <= 1e-9 * trace
+                    && stiffest <= trace
+                    && stiffest >= trace / 3.0 * (1.0 - 1e-12),
+                "({u}, {v}, {r}): {stiffest}, {trace}, {}",
+                d.trace()
             );
         }
     }

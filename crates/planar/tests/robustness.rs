@@ -160,9 +160,11 @@ fn random_tractors_and_manoeuvres_end_in_a_result_never_an_error() {
 /// 2 s of turning, the drive off): a grid step whose stage lands where the
 /// load transfer has no solution is taken in parts, so the run ends in a
 /// result. Each of these runs ended with "the load-transfer iteration did
-/// not converge" before (at 2.0074 s, 2.0365 s and 2.1601 s); with the
-/// finer or coarser steps around them they complete or tip over at the
-/// same time.
+/// not converge" before (at 2.0074 s, 2.0365 s and 2.1601 s), and now ends
+/// as with fixed steps of 0.5 ms. Not every step size rescues such a run:
+/// the FIAT 666DT's pulse at 0.1 ms still fails at 2.160114 s, where the
+/// load transfer has no quasi-static solution at all and the longer parts
+/// carry the run over that instant (docs/validation.md §9, "Limits").
 #[test]
 fn a_brake_pulse_whose_stage_finds_no_loads_is_taken_in_parts() {
     let pulse = |speed: f64, steer: f64, force: f64, step: f64| {

@@ -313,7 +313,7 @@ pub fn text(d: &HandlingDoc) -> String {
     }
     if d.split_steps > 0 {
         s += &format!(
-            "                         {} steps taken in parts: a load solve at one of their stages found no loads (the edge of grip)\n",
+            "                         {} steps taken in parts: a load solve at one of their stages found no loads (the edge of grip; a finer --step-ms shows whether the verdict holds)\n",
             d.split_steps
         );
     }
