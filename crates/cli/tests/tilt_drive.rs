@@ -156,6 +156,25 @@ fn a_tipping_tractor_is_not_called_sliding() {
     }
 }
 
+/// The sprayer configuration on its file's tyres overturns at 37.14° to
+/// both sides; it read "sliding 36.58°" while the slide-off measure was the
+/// farthest loaded contact's (docs/validation.md §12). Pinned to the 0.01°
+/// increment: a change of the contact model or of the end criteria shows
+/// here. (The compliant statics give 37.93°: the test reads below them on
+/// every pivoting example, 0.16° on the reference 4WD, 0.30° on the mower,
+/// most on this sprayer, whose CoG is the highest.)
+#[test]
+fn the_sprayer_overturns_on_its_file_tyres() {
+    let f = example("reference_4wd_sprayer.toml");
+    let v = json(&["tilt", &f]);
+    for side in ["right", "left"] {
+        let s = &v["sides"][side];
+        assert!(s["sliding_deg"].is_null(), "{side}: {s}");
+        let a = s["overturn_deg"].as_f64().unwrap_or_else(|| panic!("{side}: {s}"));
+        assert!((a - 37.14).abs() < 0.005, "{side}: {a}");
+    }
+}
+
 #[test]
 fn drive_min_turning_radius_of_the_miniature() {
     let dir = temp_dir("drive");
