@@ -698,7 +698,13 @@ impl TiltTableTest {
         ctx.predict(sim, target);
         *angle = target;
         *k += 1;
-        match settle(sim, (v_tol, a_tol), self.options.max_settle_s, &ctx.start_up, ctx.upslope) {
+        match settle(
+            sim,
+            (v_tol, a_tol),
+            self.options.max_settle_s,
+            &ctx.start_up,
+            ctx.upslope,
+        ) {
             s @ Settle::Settled(_) => {
                 ctx.consecutive_unsettled = 0;
                 ctx.record(sim, settled_margin(&s));
