@@ -292,7 +292,10 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
                 verdict: if below.is_empty() {
                     otherwise.into()
                 } else {
-                    format!("{}; on the other side {otherwise}", below.join(", "))
+                    format!(
+                        "{}; the other side has no overturn angle: the tractor slid on the table, or stopped settling (see the tilt entry)",
+                        below.join(", ")
+                    )
                 },
                 within: if below.is_empty() { None } else { Some(false) },
             }
