@@ -361,6 +361,16 @@ impl Configuration {
                 t.cog.z
             ),
         );
+        // The loaded tractor within the plausible ranges of a tractor file's
+        // (docs/files.md): its mass, and its tyres or tracks under their loads.
+        if !crate::plausible::MASS.contains(t.mass) {
+            c.push(
+                "load",
+                format_args!("{} (the loaded tractor's mass {} kg)", names.join(", "), t.mass),
+                crate::plausible::MASS.constraint(),
+            );
+        }
+        validate::contact_deflection(&mut c, &t);
         c.finish()?;
         Ok(t)
     }

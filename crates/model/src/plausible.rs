@@ -110,6 +110,21 @@ pub const FRONT_AXLE_SHARE: Range = Range {
     why: "a front axle assembly weighs 3 to 15 % of a tractor; a lighter one has a roll frequency no step resolves",
 };
 
+/// A given contact stiffness's static deflection on level ground, under the
+/// heavier wheel's (or track's) share of the weight, as a share of what the
+/// contact can deflect: a tyre's section height (0.85 × its width, at most half
+/// its radius, as the roll plane's default rim: docs/methods.md §10), a track's
+/// lower axle height. A lateral stiffness is read at a side force equal to the
+/// load (a friction of 1). Beyond it the rim or the track frame would be on the
+/// ground: a stiffness in N/mm or kN/m typed as N/m, and a deflected geometry
+/// (docs/methods.md §4, §8) metres below the ground.
+pub const STATIC_DEFLECTION_SHARE: Range = Range {
+    lo: 0.0,
+    hi: 1.0,
+    unit: "of the section height (a track: of its lower axle height)",
+    why: "a tyre deflects by 10 to 20 % of its section height under its static load; beyond all of it the rim, or a track's frame, is on the ground",
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -73,6 +73,7 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
         configuration: None,
     };
     standing(&mut c, &tractor, "mass.cog_m", format_args!("{:?}", cog_array(&cog)));
+    contact_deflection(&mut c, &tractor);
     c.finish()?;
     Ok(tractor)
 }
@@ -753,6 +754,77 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
             &value,
             "the CoG lies outside the support polygon on level ground: the tractor cannot stand",
         );
+    }
+}
+
+/// Every given contact stiffness carries the static load of the heavier
+/// wheel of its axle (or the heavier track) on level ground within what the
+/// contact can deflect (`plausible::STATIC_DEFLECTION_SHARE`): a tyre's section
+/// height, vertically and under a side force equal to the load; a track's
+/// lower axle height. Softer contacts put the deflected geometry of the
+/// compliant statics and the contact simulations below the ground
+/// (docs/methods.md §4, §8, §10; docs/files.md).
+pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
+    let weight = t.mass * crate::geometry::STANDARD_GRAVITY;
+    let share = plausible::STATIC_DEFLECTION_SHARE;
+    let front = t.front_axle_load_fraction().clamp(0.0, 1.0);
+    // `per_length`: the contact length a stiffness per unit length acts along (1 for a tyre).
+    let mut check = |key: String, k: f64, unit: &str, per_length: f64, load: f64, room: (f64, &str), what: &str| {
+        let least = load / (share.hi * room.0 * per_length);
+        if k < least {
+            c.push(
+                key,
+                k,
+                format!(
+                    "must be at least {least:.0} {unit}: {what} on level ground, {load:.1} N, deflects it by {:.4} m, beyond {} of {:.4} m ({})",
+                    load / (k * per_length),
+                    room.1,
+                    room.0,
+                    share.why
+                ),
+            );
+        }
+    };
+    if let Some(w) = t.wheels() {
+        for (end, tyre, axle, track) in [
+            ("rear", &w.rear_tyre, 1.0 - front, w.rear_track),
+            ("front", &w.front_tyre, front, w.front_track),
+        ] {
+            let load = weight * axle * (0.5 + t.cog.y.abs() / track).min(1.0);
+            let room = (
+                (0.85 * tyre.width).min(0.5 * tyre.radius),
+                "its section height (0.85 × width_m, at most half radius_m)",
+            );
+            if let Some(k) = tyre.vertical_stiffness {
+                let key = format!("wheels.{end}_tyre.vertical_stiffness_n_per_m");
+                let what = format!("the static load of the heavier {end} wheel");
+                check(key, k, "N/m", 1.0, load, room, &what);
+            }
+            if let Some(k) = tyre.lateral_stiffness {
+                let key = format!("wheels.{end}_tyre.lateral_stiffness_n_per_m");
+                let what = format!("a side force equal to the static load of the heavier {end} wheel");
+                check(key, k, "N/m", 1.0, load, room, &what);
+            }
+        }
+    }
+    if let Some(tr) = t.tracks() {
+        if let Some(k) = tr.stiffness_per_length {
+            let load = weight * (0.5 + t.cog.y.abs() / tr.gauge).min(1.0);
+            let room = (
+                tr.sprocket_height.min(tr.idler_height),
+                "its lower axle height (sprocket_height_m, idler_height_m)",
+            );
+            let what = "the static load of the heavier track along contact_length_m";
+            check(
+                "tracks.stiffness_n_per_m2".into(),
+                k,
+                "N/m²",
+                tr.contact_length,
+                load,
+                room,
+                what,
+            );
+        }
     }
 }
 
