@@ -125,6 +125,16 @@ pub const STATIC_DEFLECTION_SHARE: Range = Range {
     why: "a tyre deflects by 10 to 20 % of its section height under its static load; beyond all of it the rim, or a track's frame, is on the ground",
 };
 
+/// Every length and coordinate of a weighing file (support spacing, tracks,
+/// wheel radii, support and lifting points, horizontal distances), m, in
+/// magnitude: inside the envelope of the longest machine (`ENVELOPE`).
+pub const WEIGHING_LENGTH: Range = Range {
+    lo: 0.0,
+    hi: 25.0,
+    unit: "m",
+    why: "every length of a weighing lies within the tractor's envelope, at most 25 m: a length in millimetres gives a CoG metres away",
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;

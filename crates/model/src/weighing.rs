@@ -31,6 +31,7 @@ use serde::Deserialize;
 
 use crate::error::{parse_toml, Checker, ModelError};
 use crate::file::TractorKind;
+use crate::plausible;
 
 /// The schema tag every weighing file must carry.
 pub const WEIGHING_SCHEMA: &str = "overturn.weighing.v1";
@@ -261,8 +262,8 @@ impl WeighingRecord {
         c.non_negative("length_accuracy_m", f.length_accuracy_m);
         c.non_negative("angle_accuracy_deg", f.angle_accuracy_deg);
         let r = &f.reference;
-        c.positive("reference.support_spacing_m", r.support_spacing_m);
-        c.finite("reference.rear_support_x_m", r.rear_support_x_m);
+        length(&mut c, "reference.support_spacing_m", r.support_spacing_m);
+        coordinates(&mut c, "reference.rear_support_x_m", &[r.rear_support_x_m]);
         let w = f.total_weight_n;
         let level_front = level_front(&mut c, f);
         let lateral = lateral_weighing(&mut c, f);
@@ -276,6 +277,18 @@ impl WeighingRecord {
             .enumerate()
             .map(|(i, b)| lifted_weighing(&mut c, f, i, b))
             .collect();
+        if let (Some(rr), Some(rf)) = (r.rear_wheel_radius_m, r.front_wheel_radius_m) {
+            if rr + rf >= r.support_spacing_m && rr > 0.0 && rf > 0.0 {
+                c.push(
+                    "reference.rear_wheel_radius_m",
+                    rr,
+                    format!(
+                        "with reference.front_wheel_radius_m = {rf} must be less than reference.support_spacing_m = {} (the wheels would overlap)",
+                        r.support_spacing_m
+                    ),
+                );
+            }
+        }
         let lines = usize::from(level_front.is_some()) + lifted.len();
         if lines < 2 {
             c.push(
@@ -333,6 +346,39 @@ fn level_front(c: &mut Checker, f: &WeighingFile) -> Option<f64> {
     level_front
 }
 
+/// A length of the weighing, m: greater than zero and within
+/// [`plausible::WEIGHING_LENGTH`].
+fn length(c: &mut Checker, key: impl std::fmt::Display, v: f64) -> bool {
+    let key = key.to_string();
+    c.positive(&key, v) && c.plausible(&key, v, &plausible::WEIGHING_LENGTH)
+}
+
+/// Each coordinate of a point of the weighing, m: finite and within
+/// [`plausible::WEIGHING_LENGTH`] in magnitude.
+fn coordinates(c: &mut Checker, key: &str, p: &[f64]) -> bool {
+    if !c.finite_vec(key, p) {
+        return false;
+    }
+    let r = plausible::WEIGHING_LENGTH;
+    let mut ok = true;
+    for (i, v) in p.iter().enumerate() {
+        if v.abs() > r.hi {
+            let at = if p.len() > 1 {
+                format!("{key}[{i}]")
+            } else {
+                key.to_string()
+            };
+            c.push(
+                at,
+                v,
+                format!("must lie between -{} and {} {} ({})", r.hi, r.hi, r.unit, r.why),
+            );
+            ok = false;
+        }
+    }
+    ok
+}
+
 /// `[level]`: the lateral weighing (a right reaction or four wheel loads).
 fn lateral_weighing(c: &mut Checker, f: &WeighingFile) -> Option<LateralWeighing> {
     let w = f.total_weight_n;
@@ -358,7 +404,7 @@ fn lateral_weighing(c: &mut Checker, f: &WeighingFile) -> Option<LateralWeighing
             }
             match r.lateral_spacing_m {
                 Some(s) => {
-                    c.positive("reference.lateral_spacing_m", s);
+                    length(c, "reference.lateral_spacing_m", s);
                     Some(LateralWeighing::RightReaction { right: net, spacing: s })
                 }
                 None => {
@@ -394,8 +440,8 @@ fn lateral_weighing(c: &mut Checker, f: &WeighingFile) -> Option<LateralWeighing
             }
             match (r.front_track_m, r.rear_track_m) {
                 (Some(ft), Some(rt)) => {
-                    c.positive("reference.front_track_m", ft);
-                    c.positive("reference.rear_track_m", rt);
+                    length(c, "reference.front_track_m", ft);
+                    length(c, "reference.rear_track_m", rt);
                     Some(LateralWeighing::WheelLoads {
                         loads,
                         front_track: ft,
@@ -439,7 +485,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     let (rear_x, front_x) = (r.rear_support_x_m, r.rear_support_x_m + r.support_spacing_m);
     let radius = |c: &mut Checker, name: &str, v: Option<f64>| -> Option<f64> {
         match v {
-            Some(v) => c.positive(format_args!("reference.{name}"), v).then_some(v),
+            Some(v) => length(c, format_args!("reference.{name}"), v).then_some(v),
             None => {
                 c.push(
                     format!("reference.{name}"),
@@ -468,7 +514,7 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     };
     let support_point = match (b.support_point_m, f.kind) {
         (Some(p), _) => {
-            c.finite_vec(&format!("{key}.support_point_m"), &p);
+            coordinates(c, &format!("{key}.support_point_m"), &p);
             Vector2::from(p)
         }
         (None, TractorKind::Wheeled) => axle(c, staying),
@@ -483,11 +529,11 @@ fn lifted_weighing(c: &mut Checker, f: &WeighingFile, i: usize, b: &LiftedBlock)
     };
     let horizontal_distance = match (b.horizontal_distance_m, b.lift_point_m, f.kind) {
         (Some(d), _, _) => {
-            c.positive(format_args!("{key}.horizontal_distance_m"), d);
+            length(c, format_args!("{key}.horizontal_distance_m"), d);
             HorizontalDistance::Measured(d)
         }
         (None, Some(p), _) => {
-            c.finite_vec(&format!("{key}.lift_point_m"), &p);
+            coordinates(c, &format!("{key}.lift_point_m"), &p);
             HorizontalDistance::FromPoint(Vector2::from(p))
         }
         (None, None, TractorKind::Wheeled) => HorizontalDistance::FromPoint(axle(c, b.end)),
