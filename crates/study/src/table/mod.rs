@@ -12,7 +12,17 @@ pub use self::parquet::{column_types, parquet, ParquetColumnType, ParquetTable, 
 
 /// Unit suffixes of the file and document keys, longest first, with the unit
 /// they stand for.
-const UNIT_SUFFIXES: [(&str, &str); 22] = [
+const UNIT_SUFFIXES: [(&str, &str); 31] = [
+    // Rates: before the units they end in (`_per_m` ends in `_m`, `_per_s` in `_s`).
+    ("_n_m_s_per_rad", "N·m·s/rad"),
+    ("_n_m_per_rad", "N·m/rad"),
+    ("_n_s_per_m2", "N·s/m²"),
+    ("_n_s_per_m", "N·s/m"),
+    ("_n_per_m2", "N/m²"),
+    ("_n_per_m", "N/m"),
+    ("_deg_per_s", "deg/s"),
+    ("_per_rad", "1/rad"),
+    ("_km_h", "km/h"),
     ("_kg_m2", "kg·m²"),
     ("_kg_m3", "kg/m³"),
     ("_m_s2", "m/s²"),
