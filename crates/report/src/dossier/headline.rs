@@ -229,6 +229,40 @@ fn sides(s: &SidesDoc, f: impl Fn(Option<f64>) -> String) -> String {
     format!("{} right, {} left", f(s.right), f(s.left))
 }
 
+/// The tilt row where a side slid or stopped unsettled: that side has no
+/// overturn angle, and is not "stable up to the largest angle searched".
+fn tilt_ended_otherwise_row(q: &str, s: &SidesDoc, end: &TiltEndDoc, tilt_std: &str) -> StandardDoc {
+    // A side that did overturn is still held to the standard: below it,
+    // the row fails whatever the other side did.
+    let side = |right: bool, v: Option<f64>| end.side(right).unwrap_or_else(|| deg(v));
+    let below: Vec<String> = [(true, "right", s.right), (false, "left", s.left)]
+        .into_iter()
+        .filter_map(|(right, name, v)| match (end.side(right), v) {
+            (None, Some(a)) if a < OECD_TILT_TABLE_DEG => Some(format!(
+                "{:.1}° below {OECD_TILT_TABLE_DEG:.0}° to the {name}",
+                OECD_TILT_TABLE_DEG - a
+            )),
+            _ => None,
+        })
+        .collect();
+    let otherwise = "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)";
+    StandardDoc {
+        quantity: q.into(),
+        value: format!("{} right, {} left", side(true, s.right), side(false, s.left)),
+        source: "tilt".into(),
+        standard: Some(tilt_std.into()),
+        verdict: if below.is_empty() {
+            otherwise.into()
+        } else {
+            format!(
+                "{}; the other side has no overturn angle: the tractor slid on the table, or stopped settling (see the tilt entry)",
+                below.join(", ")
+            )
+        },
+        within: if below.is_empty() { None } else { Some(false) },
+    }
+}
+
 /// The summary rows, in the page's order.
 pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
     let mut out = Vec::new();
@@ -267,42 +301,15 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         None => missing(q, "static_compliance"),
     });
     let q = "tilt-table test, simulated in 3D: overturn angle";
-    out.push(match (&h.tilt_table_overturn_deg, &h.tilt_table_ended_without_overturn_deg) {
-        (Some(s), Some(end)) if end.side(true).is_some() || end.side(false).is_some() => {
-            // A side that slid or stopped unsettled has no overturn angle, and
-            // is not "stable up to the largest angle searched".
-            // A side that did overturn is still held to the standard: below
-            // it, the row fails whatever the other side did.
-            let side = |right: bool, v: Option<f64>| end.side(right).unwrap_or_else(|| deg(v));
-            let below: Vec<String> = [(true, "right", s.right), (false, "left", s.left)]
-                .into_iter()
-                .filter_map(|(right, name, v)| match (end.side(right), v) {
-                    (None, Some(a)) if a < OECD_TILT_TABLE_DEG => {
-                        Some(format!("{:.1}° below {OECD_TILT_TABLE_DEG:.0}° to the {name}", OECD_TILT_TABLE_DEG - a))
-                    }
-                    _ => None,
-                })
-                .collect();
-            let otherwise = "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)";
-            StandardDoc {
-                quantity: q.into(),
-                value: format!("{} right, {} left", side(true, s.right), side(false, s.left)),
-                source: "tilt".into(),
-                standard: Some(tilt_std.clone()),
-                verdict: if below.is_empty() {
-                    otherwise.into()
-                } else {
-                    format!(
-                        "{}; the other side has no overturn angle: the tractor slid on the table, or stopped settling (see the tilt entry)",
-                        below.join(", ")
-                    )
-                },
-                within: if below.is_empty() { None } else { Some(false) },
+    out.push(
+        match (&h.tilt_table_overturn_deg, &h.tilt_table_ended_without_overturn_deg) {
+            (Some(s), Some(end)) if end.side(true).is_some() || end.side(false).is_some() => {
+                tilt_ended_otherwise_row(q, s, end, &tilt_std)
             }
-        }
-        (Some(s), _) => angle_row(q, "tilt", s),
-        (None, _) => missing(q, "tilt"),
-    });
+            (Some(s), _) => angle_row(q, "tilt", s),
+            (None, _) => missing(q, "tilt"),
+        },
+    );
     let q = "least stable heading on a slope";
     out.push(
         match (h.least_stable_heading_deg, h.least_stable_heading_critical_slope_deg) {
