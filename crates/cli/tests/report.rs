@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{example, json, run, temp_dir};
+use common::{example, json, run, temp_dir, CRAWLER};
 
 fn report(args: &[&str]) -> serde_json::Value {
     let out = run(args);
@@ -175,14 +175,7 @@ fn a_tilt_side_below_the_standard_fails_though_the_other_slid() {
 fn a_drive_test_without_a_circle_is_not_reported_as_not_run() {
     let dir = temp_dir("report-no-circle");
     let t = dir.join("crawler.toml");
-    std::fs::write(
-        &t,
-        "schema = \"overturn.tractor.v1\"\nname = \"crawler\"\nkind = \"tracked\"\n\
-         [mass]\ntotal_kg = 3000.0\ncog_m = [1.0, 0.0, 0.7]\n\
-         [envelope]\nlength_m = 3.0\nwidth_m = 1.8\nheight_m = 2.2\n\
-         [tracks]\ngauge_m = 1.4\ncontact_length_m = 2.0\nshoe_width_m = 0.35\nsprocket_height_m = 0.4\nidler_height_m = 0.4\n",
-    )
-    .unwrap();
+    std::fs::write(&t, CRAWLER).unwrap();
     let out = dir.join("report");
     let doc = report(&["report", t.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(analysis(&doc, "drive")["status"], "done");

@@ -215,6 +215,16 @@ fn drive_min_turning_radius_of_the_miniature() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The text's line that says why a drive test gave no turning radius.
+fn no_radius_note(out: std::process::Output) -> String {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    text.lines()
+        .find(|l| l.contains("no turning radius"))
+        .unwrap_or_else(|| panic!("{text}"))
+        .to_string()
+}
+
 /// A full-size crawler counter-rotating its tracks at the miniature test's
 /// 0.04 km/h turns through less than the 10° of arc a radius is reported
 /// from in the default 20 s: the text says so and names a duration that
@@ -223,22 +233,10 @@ fn drive_min_turning_radius_of_the_miniature() {
 fn drive_says_why_a_slow_turn_has_no_turning_radius() {
     let dir = temp_dir("drive-short-arc");
     let t = dir.join("crawler.toml");
-    std::fs::write(
-        &t,
-        "schema = \"overturn.tractor.v1\"\nname = \"crawler\"\nkind = \"tracked\"\n\
-         [mass]\ntotal_kg = 3000.0\ncog_m = [1.0, 0.0, 0.7]\n\
-         [envelope]\nlength_m = 3.0\nwidth_m = 1.8\nheight_m = 2.2\n\
-         [tracks]\ngauge_m = 1.4\ncontact_length_m = 2.0\nshoe_width_m = 0.35\nsprocket_height_m = 0.4\nidler_height_m = 0.4\n",
-    )
-    .unwrap();
+    std::fs::write(&t, CRAWLER).unwrap();
     let t = t.to_str().unwrap();
     let out = run(&["drive", t, "--test", "min-turning-radius"]);
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let note = text
-        .lines()
-        .find(|l| l.contains("no turning radius"))
-        .unwrap_or_else(|| panic!("{text}"));
+    let note = no_radius_note(out);
     assert!(note.contains("less than the 10 deg"), "{note}");
     let secs: &str = note
         .split("a --duration of at least ")
@@ -251,12 +249,7 @@ fn drive_says_why_a_slow_turn_has_no_turning_radius() {
     // accepts covers the arc (it named one of 3e23 s, which is refused).
     let f = example("reference_4wd.toml");
     let out = run(&["drive", &f, "--speed", "2", "--steer", "0", "--duration", "4"]);
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let note = text
-        .lines()
-        .find(|l| l.contains("no turning radius"))
-        .unwrap_or_else(|| panic!("{text}"));
+    let note = no_radius_note(out);
     assert!(!note.contains("a --duration of at least"), "{note}");
     assert!(
         note.contains("not even the longest --duration, 3600 s") || note.contains("does not turn"),

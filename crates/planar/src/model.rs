@@ -2249,7 +2249,7 @@ mod tests {
             "{forward}, {stiffest}, {trace}"
         );
         // The J-turn example's straight run (docs/validation.md §9): the
-        // trace 768/s, its stiffest mode 452/s.
+        // trace 768/s, its stiffest mode 452/s (±1/s: quoted to the unit).
         assert!(
             (trace - 768.0).abs() < 1.0 && (stiffest - 452.0).abs() < 1.0,
             "{trace}, {stiffest}"

@@ -42,3 +42,10 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// A 3 t rubber-tracked crawler with its CoG on its turning centre: it turns
+/// on the spot, slowly at the miniature test's track speeds.
+pub const CRAWLER: &str = "schema = \"overturn.tractor.v1\"\nname = \"crawler\"\nkind = \"tracked\"\n\
+     [mass]\ntotal_kg = 3000.0\ncog_m = [1.0, 0.0, 0.7]\n\
+     [envelope]\nlength_m = 3.0\nwidth_m = 1.8\nheight_m = 2.2\n\
+     [tracks]\ngauge_m = 1.4\ncontact_length_m = 2.0\nshoe_width_m = 0.35\nsprocket_height_m = 0.4\nidler_height_m = 0.4\n";
