@@ -69,6 +69,13 @@ pub struct TiltOptions {
     pub settle_tolerance: f64,
     /// Longest settling time per increment, s. Default 3.
     pub max_settle_s: f64,
+    /// The longest step of a fall, in regular steps (see
+    /// [`Simulation::advance_long`]): a tractor that keeps gathering speed
+    /// for half a period of its slowest contact mode is falling and steps
+    /// over the slow part of its fall, the contacts' switches still met at
+    /// the regular step. 1: regular steps throughout. Default 16. Domain
+    /// key `tilt.long_step_factor`: from 1 to 64.
+    pub long_step_factor: f64,
 }
 
 impl Default for TiltOptions {
@@ -83,6 +90,7 @@ impl Default for TiltOptions {
             step_s: None,
             settle_tolerance: 2e-5,
             max_settle_s: 3.0,
+            long_step_factor: 16.0,
         }
     }
 }
@@ -346,6 +354,13 @@ fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
     }
     pos("tilt.settle_tolerance", o.settle_tolerance)?;
     pos("tilt.max_settle_s", o.max_settle_s)?;
+    if !(o.long_step_factor >= 1.0 && o.long_step_factor <= MAX_LONG_STEP_FACTOR) {
+        return Err(Rigid3dError::invalid(
+            "tilt.long_step_factor",
+            o.long_step_factor,
+            format!("must lie between 1 and {MAX_LONG_STEP_FACTOR}"),
+        ));
+    }
     if let Some(h) = o.step_s {
         pos("tilt.step_s", h)?;
     }
@@ -405,6 +420,30 @@ const CORRECTOR_TARGET: f64 = 0.01;
 /// Largest move of a corrector iteration, fraction of the track width: a
 /// larger one means there is no equilibrium nearby (the tractor tips).
 const CORRECTOR_MAX_MOVE: f64 = 0.01;
+
+/// Steps of rising kinetic energy after which an increment found falling
+/// before (it landed on its stop, say) takes long steps again.
+const RISING_WHILE_FALLING: u32 = 10;
+/// Largest `tilt.long_step_factor`.
+const MAX_LONG_STEP_FACTOR: f64 = 64.0;
+
+/// When a settling increment may take long steps, and how long.
+#[derive(Debug, Clone, Copy)]
+struct LongSteps {
+    /// Steps of steadily rising kinetic energy after which the increment is
+    /// falling: half a period of the slowest contact mode, longer than any
+    /// ringing of the contacts gains energy.
+    after: u32,
+    /// The longest step, in regular steps.
+    factor: f64,
+}
+
+impl LongSteps {
+    const NONE: LongSteps = LongSteps {
+        after: u32::MAX,
+        factor: 1.0,
+    };
+}
 
 enum Settle {
     /// Settled, with the support margin of the final state, m.
@@ -518,9 +557,25 @@ impl TiltTableTest {
             hinge_y: sim.terrain.hinge_y,
             sense: sim.terrain.sense,
             upslope,
+            long: if o.long_step_factor >= 2.0 {
+                LongSteps {
+                    after: (std::f64::consts::PI / (omega_min * h)).ceil().clamp(10.0, 1e6) as u32,
+                    factor: o.long_step_factor,
+                }
+            } else {
+                LongSteps::NONE
+            },
         };
         // Settle on the level table.
-        let first = settle(&mut sim, (v_tol, a_tol), o.max_settle_s.max(1.0), &[], upslope);
+        // No long steps on the level table: the tractor settles there from its start.
+        let first = settle(
+            &mut sim,
+            (v_tol, a_tol),
+            o.max_settle_s.max(1.0),
+            &[],
+            upslope,
+            LongSteps::NONE,
+        );
         ctx.start_up = sim
             .contacts()
             .iter()
@@ -657,7 +712,14 @@ impl TiltTableTest {
                 let target = (k + span) as f64 * fine;
                 self.move_table(sim, angle, target);
                 ctx.predict(sim, target);
-                let s = settle(sim, (v_tol, a_tol), o.max_settle_s, &ctx.start_up, ctx.upslope);
+                let s = settle(
+                    sim,
+                    (v_tol, a_tol),
+                    o.max_settle_s,
+                    &ctx.start_up,
+                    ctx.upslope,
+                    ctx.long,
+                );
                 let after = loaded_pattern(sim);
                 let eventful = !matches!(s, Settle::Settled(_)) || before != after || sim.at_stop() != saved.at_stop();
                 if !eventful {
@@ -704,6 +766,7 @@ impl TiltTableTest {
             self.options.max_settle_s,
             &ctx.start_up,
             ctx.upslope,
+            ctx.long,
         ) {
             s @ Settle::Settled(_) => {
                 ctx.consecutive_unsettled = 0;
@@ -884,22 +947,47 @@ fn settled_margin(s: &Settle) -> Option<f64> {
 /// standing on one track rolls on its shoe width at 34 Hz with 11 % of
 /// critical damping: 200 to 1 500 steps an increment without it), and is
 /// integrated on from there.
-fn settle(sim: &mut Simulation<TiltTable>, tol: (f64, f64), max_s: f64, start_up: &[f64], upslope: Side) -> Settle {
+fn settle(
+    sim: &mut Simulation<TiltTable>,
+    tol: (f64, f64),
+    max_s: f64,
+    start_up: &[f64],
+    upslope: Side,
+    long: LongSteps,
+) -> Settle {
     let (v_tol, a_tol) = tol;
     let t0 = sim.time;
     let slide_off = 0.05 * sim.model.width;
     let mut n = 0u64;
     let mut limit = max_s;
     let mut ke_at_check = f64::INFINITY;
+    // Steps of rising kinetic energy, and whether the increment was found falling.
+    let (mut rising, mut ke_last, mut falling) = (0u32, f64::INFINITY, false);
     loop {
-        if sim.advance().is_err() {
+        // A tractor that keeps gathering speed is falling, and still falling
+        // when it speeds up again after an event (the axle landing on its
+        // stop): long steps while nothing can switch.
+        falling |= rising >= long.after;
+        let long_step = if falling && rising >= RISING_WHILE_FALLING {
+            match sim.advance_long(long.factor) {
+                Ok(taken) => taken,
+                Err(_) => return Settle::TimedOut,
+            }
+        } else if sim.advance().is_err() {
             return Settle::TimedOut;
-        }
+        } else {
+            false
+        };
         n += 1;
+        let ke = sim.kinetic_energy();
+        rising = if ke > ke_last { rising + 1 } else { 0 };
+        ke_last = ke;
         if sim.overturned() {
             return Settle::Overturned;
         }
-        if sim.max_contact_speed() < v_tol && sim.max_contact_acceleration() < a_tol {
+        // A long step's accelerations are those of its stiffened matrix: the
+        // settling test reads a regular step's.
+        if !long_step && sim.max_contact_speed() < v_tol && sim.max_contact_acceleration() < a_tol {
             let margin = sim.support_margin();
             if margin >= 0.0 {
                 return Settle::Settled(margin);
@@ -995,6 +1083,8 @@ struct RunCtx {
     sense: f64,
     /// The side that rises.
     upslope: Side,
+    /// When an increment may take long steps.
+    long: LongSteps,
 }
 
 impl RunCtx {

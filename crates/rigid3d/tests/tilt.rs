@@ -311,6 +311,74 @@ fn invalid_options_are_errors_naming_the_key() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("friction"), "{e}");
+    for factor in [0.5, 65.0, f64::NAN] {
+        let o = TiltOptions {
+            long_step_factor: factor,
+            ..TiltOptions::default()
+        };
+        let e = tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("tilt.long_step_factor") && e.contains("between 1 and 64"),
+            "{e}"
+        );
+    }
+}
+
+/// The fall's long steps against regular steps throughout. They begin only
+/// once the tractor has gathered speed for half a period of its slowest
+/// contact mode in the increment it overturns in, after the last settled
+/// state: every angle read from the settled states, and the table angle of
+/// the stop and the overturn, are the same numbers (compared to 1e-12°, the
+/// printing's rounding). The fall takes a fraction of the steps (measured:
+/// 0.51 of them on the reference 4WD, 0.43 on the miniature and 0.29 on the
+/// DaeHo at 0.01°; here with 1° coarse increments, so the fall is most of the
+/// run), and its energy error stays within the suite's 1 %.
+#[test]
+fn the_fall_takes_long_steps_and_keeps_every_angle() {
+    for name in ["reference_4wd.toml", "tracked_miniature_1to11.toml", "daeho_rt135.toml"] {
+        let t = load(name);
+        let run = |factor: f64| {
+            let o = TiltOptions {
+                long_step_factor: factor,
+                ..options(&[Side::Right])
+            };
+            tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o).unwrap()
+        };
+        let (long, regular) = (run(16.0), run(1.0));
+        let (a, b) = (&long.sides[0], &regular.sides[0]);
+        assert!(b.overturn.is_some(), "{name}: no overturn");
+        let angles = |s: &tilt::SideResult| {
+            [
+                s.lift_off,
+                s.rear_lift,
+                s.front_lift,
+                s.stop_contact,
+                s.overturn,
+                s.sliding,
+            ]
+            .map(deg)
+        };
+        for (x, y) in angles(a).iter().zip(angles(b)) {
+            match (x, y) {
+                (Some(x), Some(y)) => assert!((x - y).abs() < 1e-12, "{name}: {x} against {y}"),
+                _ => assert_eq!(*x, y, "{name}"),
+            }
+        }
+        let ratio = a.steps as f64 / b.steps as f64;
+        assert!(
+            ratio < 0.6,
+            "{name}: {} long against {} regular steps",
+            a.steps,
+            b.steps
+        );
+        assert!(
+            long.energy_error_fraction < 0.01,
+            "{name}: {}",
+            long.energy_error_fraction
+        );
+    }
 }
 
 #[test]

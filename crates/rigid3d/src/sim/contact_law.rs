@@ -115,6 +115,52 @@ impl Kin {
         (lin_n, lin_t)
     }
 
+    /// Does this loaded contact stay in its regime (pressing, sticking)
+    /// over a long step of `h` seconds taken `h_last` after its last force
+    /// evaluation, at the generalised velocity `u`? The penetration may not
+    /// close, nor the tangential force reach the Coulomb limit, within
+    /// `safety` times what the velocity gives over the step; `deflection`
+    /// is its anchored deflection now.
+    pub(super) fn keeps_regime(
+        &self,
+        u: &V7,
+        pr: &PointProperties,
+        deflection: f64,
+        (h, h_last, safety): (f64, f64, f64),
+    ) -> bool {
+        if self.sliding {
+            return false;
+        }
+        let v = self.velocity(u);
+        let (kn, cn) = (pr.normal_stiffness.value, pr.normal_damping.value);
+        let (kt, ct) = (pr.tangential_stiffness.value, pr.tangential_damping.value);
+        // The least penetration over the step and the least normal force.
+        let delta = self.delta - v[0] * h_last - v[0].max(0.0) * h * safety;
+        let fnorm = kn * delta - cn * v[0].abs() * safety;
+        if delta <= 0.0 || fnorm <= 0.0 {
+            return false;
+        }
+        let vs = self.slip(&v);
+        let slip = (vs[0] * vs[0] + vs[1] * vs[1]).sqrt();
+        let ft = kt * (deflection + slip * (h_last + h * safety)) + ct * slip * safety;
+        ft <= LONG_STEP_FRICTION_MARGIN * pr.friction.value * fnorm
+    }
+
+    /// Does this contact, clear of the ground by `gap` at its last force
+    /// evaluation `h_last` ago, stay clear over a long step of `h` seconds
+    /// with `safety` times its approach at the velocity `u`?
+    pub(super) fn stays_clear(
+        &self,
+        u: &crate::model::Vec7,
+        rot: &Matrix3<f64>,
+        gap: f64,
+        (h, h_last, safety): (f64, f64, f64),
+    ) -> bool {
+        let v = super::point_velocity(u, rot, &self.rho, self.sigma.as_ref()) - self.surface_velocity;
+        let rate = self.normal.dot(&v);
+        gap + rate * h_last + rate.min(0.0) * h * safety > 0.0
+    }
+
     /// Slip velocity (lateral, forward): the tangential velocity less the rim's.
     #[inline]
     fn slip(&self, v: &[f64; 3]) -> [f64; 2] {
@@ -160,9 +206,10 @@ impl Kin {
     }
 
     /// Add the explicit generalised force (at the patch) and the linear
-    /// dampers' matrix `Σ c·g_patch·g_rimᵀ`.
+    /// dampers' matrix `Σ c·g_patch·g_rimᵀ` (on a long step `Σ (c + κ·k)·…`,
+    /// [`StepFrame::kappa`]).
     #[inline]
-    fn add_to(&self, q: &mut V7, c: &mut M7, g: Option<&GenVectors>, pr: &PointProperties) {
+    fn add_to(&self, q: &mut V7, c: &mut M7, g: Option<&GenVectors>, pr: &PointProperties, kappa: f64) {
         let f = &self.force_x;
         let fw = self.normal * f[0] + self.lateral * f[1] + self.forward * f[2];
         let fb = self.axes[0] * f[0] + self.axes[1] * f[1] + self.axes[2] * f[2];
@@ -187,10 +234,15 @@ impl Kin {
         // A rear-body point does not move with the axle: its vectors end in 0.
         let ger = if self.sigma.is_some() { ger7 } else { ger6 };
         if self.lin_n {
-            ger(c, pr.normal_damping.value, &g[3], &g[0]);
+            ger(
+                c,
+                pr.normal_damping.value + kappa * pr.normal_stiffness.value,
+                &g[3],
+                &g[0],
+            );
         }
         if self.lin_t {
-            let ct = pr.tangential_damping.value;
+            let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
             ger(c, ct, &g[4], &g[1]);
             if !self.free {
                 ger(c, ct, &g[5], &g[2]);
@@ -217,13 +269,14 @@ impl Kin {
         ]
     }
 
-    /// The implicit forces at `ū`: returns true (and switches the damper to
-    /// its clamped or capped force) if the normal one would pull or the
-    /// tangential one exceed the Coulomb limit.
-    fn settle_implicit(&mut self, u_bar: &V7, g: &mut GenVectors, pr: &PointProperties) -> bool {
+    /// The implicit forces at `ū` (on a long step with the springs' share,
+    /// `κ·k`): returns true (and switches the damper to its clamped or capped
+    /// force) if the normal one would pull or the tangential one exceed the
+    /// Coulomb limit.
+    fn settle_implicit(&mut self, u_bar: &V7, g: &mut GenVectors, pr: &PointProperties, kappa: f64) -> bool {
         let v = self.velocity(u_bar);
         let fnorm = if self.lin_n {
-            self.force_x[0] - pr.normal_damping.value * (v[0] - self.v_lag[0])
+            self.force_x[0] - (pr.normal_damping.value + kappa * pr.normal_stiffness.value) * (v[0] - self.v_lag[0])
         } else {
             self.force_x[0]
         };
@@ -231,7 +284,7 @@ impl Kin {
             self.clamp = true;
             self.cap = None;
         } else if self.lin_t {
-            let ct = pr.tangential_damping.value;
+            let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
             let (vs, vl) = (self.slip(&v), self.slip(&self.v_lag));
             let ft = [
                 self.force_x[1] - ct * (vs[0] - vl[0]),
@@ -279,6 +332,10 @@ impl Kin {
     }
 }
 
+/// The share of the Coulomb limit a sticking contact may reach over a long
+/// step (the rest keeps it sticking against what the estimate leaves out).
+const LONG_STEP_FRICTION_MARGIN: f64 = 0.9;
+
 /// The generalised vectors of one contact's axes (normal, lateral, forward)
 /// at the rim point (velocities: `g·u`) and then where its force acts (the
 /// tyre's patch), for the implicit dampers' matrix.
@@ -297,6 +354,9 @@ pub(super) struct StopState {
     lin: bool,
     /// The stop's damping, N·m·s/rad.
     damping: f64,
+    /// Its coefficient in the step's matrix: the damping, on a long step
+    /// plus `κ` times the stiffness, N·m·s/rad.
+    coeff: f64,
 }
 
 impl StopState {
@@ -305,7 +365,7 @@ impl StopState {
     fn add_to(&self, q: &mut V7, c: &mut M7) {
         q[6] -= self.sgn * self.tau;
         if self.lin {
-            c[6][6] += self.damping;
+            c[6][6] += self.coeff;
         }
     }
 }
@@ -463,7 +523,13 @@ impl<T: Terrain> Simulation<T> {
             kin.lin_t = lin_t && implicit;
             let g = if implicit { Some(&mut self.gen[i]) } else { None };
             kin.patch_axes(g);
-            kin.add_to(&mut q, &mut c_mat, implicit.then(|| &self.gen[i]), &p.props);
+            kin.add_to(
+                &mut q,
+                &mut c_mat,
+                implicit.then(|| &self.gen[i]),
+                &p.props,
+                frame.kappa,
+            );
             let vs = kin.slip(&kin.v_lag);
             st.slip_velocity = lat * vs[0] + fwd * vs[1];
         }
@@ -499,6 +565,7 @@ impl<T: Terrain> Simulation<T> {
             tau: trial.max(0.0),
             lin: frame.implicit && trial > 0.0,
             damping,
+            coeff: damping + frame.kappa * stiffness,
         };
         self.note_stop(was);
         stop.add_to(&mut loads.q, &mut loads.c);
@@ -510,15 +577,21 @@ impl<T: Terrain> Simulation<T> {
     /// clamped alike). Returns whether any did (the loads are then
     /// assembled again).
     #[inline(always)]
-    pub(super) fn settle_implicit_dampers(&mut self, u_bar: &V7, u_lag: &V7, stop: &mut Option<StopState>) -> bool {
+    pub(super) fn settle_implicit_dampers(
+        &mut self,
+        u_bar: &V7,
+        u_lag: &V7,
+        stop: &mut Option<StopState>,
+        kappa: f64,
+    ) -> bool {
         let mut changed = false;
         for ((kin, g), p) in self.kin.iter_mut().zip(&mut self.gen).zip(&self.model.contacts) {
-            if kin.active && (kin.lin_n || kin.lin_t) && kin.settle_implicit(u_bar, g, &p.props) {
+            if kin.active && (kin.lin_n || kin.lin_t) && kin.settle_implicit(u_bar, g, &p.props, kappa) {
                 changed = true;
             }
         }
         if let Some(s) = stop {
-            if s.lin && s.tau + s.damping * s.sgn * (u_bar[6] - u_lag[6]) < 0.0 {
+            if s.lin && s.tau + s.coeff * s.sgn * (u_bar[6] - u_lag[6]) < 0.0 {
                 s.lin = false;
                 s.tau = 0.0;
                 changed = true;
@@ -527,15 +600,47 @@ impl<T: Terrain> Simulation<T> {
         changed
     }
 
+    /// The springs' share of a long step's kinetic energy in the audit:
+    /// the scheme with the stiffened matrix `M + β·K` conserves
+    /// `½·u(n−½)ᵀ(M + β·K)·u(n+½)` plus the stored energy on linear springs,
+    /// so this is `½·β·Σ k·(g_rim·u(n−½))·(g_patch·u(n+½))` over the springs
+    /// in the matrix (`β = κ·h`, [`StepFrame::kappa`]), J.
+    pub(super) fn stiffened_kinetic_energy(&self, beta: f64, u_lag: &V7, u_lead: &V7, stop: Option<&StopState>) -> f64 {
+        let dot = |a: &V7, b: &V7| (0..7).map(|i| a[i] * b[i]).sum::<f64>();
+        let mut e = 0.0;
+        for ((kin, g), p) in self.kin.iter().zip(&self.gen).zip(&self.model.contacts) {
+            if !kin.active {
+                continue;
+            }
+            let pr = &p.props;
+            if kin.lin_n {
+                e += pr.normal_stiffness.value * dot(&g[0], u_lag) * dot(&g[3], u_lead);
+            }
+            if kin.lin_t {
+                let kt = pr.tangential_stiffness.value;
+                e += kt * dot(&g[1], u_lag) * dot(&g[4], u_lead);
+                if !kin.free {
+                    e += kt * dot(&g[2], u_lag) * dot(&g[5], u_lead);
+                }
+            }
+        }
+        if let (Some(s), Some(f)) = (stop, &self.model.front) {
+            if s.lin {
+                e += f.stop.stiffness * u_lag[6] * u_lead[6];
+            }
+        }
+        0.5 * beta * e
+    }
+
     /// Assemble the step's loads again from gravity, the active contacts'
     /// explicit forces and the stop (after [`Simulation::settle_implicit_dampers`]).
     #[inline(always)]
-    pub(super) fn reassemble(&self, stop: Option<&StopState>, loads: &mut StepLoads) {
+    pub(super) fn reassemble(&self, stop: Option<&StopState>, loads: &mut StepLoads, kappa: f64) {
         loads.q = loads.q_gravity;
         loads.c = [[0.0; 7]; 7];
         for ((kin, g), p) in self.kin.iter().zip(&self.gen).zip(&self.model.contacts) {
             if kin.active {
-                kin.add_to(&mut loads.q, &mut loads.c, Some(g), &p.props);
+                kin.add_to(&mut loads.q, &mut loads.c, Some(g), &p.props, kappa);
             }
         }
         if let Some(s) = stop {
@@ -586,7 +691,7 @@ impl<T: Terrain> Simulation<T> {
         u_now: &V7,
         loads: &mut StepLoads,
     ) -> ContactPowers {
-        let (h, rot, u_lag) = (frame.h, frame.rot, frame.u_lag);
+        let (h, rot, u_lag) = (frame.h_drift, frame.rot, frame.u_lag);
         let mut stop_extra = 0.0;
         if let Some(s) = stop {
             let tau = if s.lin {

@@ -44,13 +44,15 @@
 //! settling and, after the solve, the forces that acted and the update of
 //! the anchors), `step` (the step size, the solve, the kick, the energy
 //! audit, the drift), `events` (lift-off, touch-down, the stop, the
-//! overturn), `linalg` (the fixed-size vectors and solves),
+//! overturn), `linalg` (the fixed-size vectors and solves), `long_step`
+//! (long steps over the slow part of a fall, docs/methods.md §8),
 //! `quasi_static` (configurations, the static residual and its Newton
 //! correction) and `support` (the support margin).
 
 mod contact_law;
 mod events;
 mod linalg;
+mod long_step;
 mod quasi_static;
 mod step;
 mod support;
@@ -58,8 +60,9 @@ mod support;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use overturn_model::Body;
 
-use self::contact_law::{GenVectors, Kin};
-use self::linalg::{rows7, V7};
+use self::contact_law::{GenVectors, Kin, StepLoads, StopState};
+use self::linalg::{rows7, M7, V7};
+use self::step::StepFrame;
 use super::audit::EnergyAudit;
 use super::model::{point_velocity, Model, Vec7, WheelDrive};
 use super::terrain::Terrain;
@@ -206,6 +209,8 @@ pub struct Simulation<T: Terrain> {
     last_patch_power: f64,
     audit_started: bool,
     overturn_clearance: f64,
+    /// The last step's drift, s (0 before the first step).
+    last_drift: f64,
     /// The static corrector's saved configurations (its start, and the state
     /// before a trial iteration), kept so that a correction allocates nothing.
     corrector_saved: [Configuration; 2],
@@ -297,6 +302,7 @@ impl<T: Terrain> Simulation<T> {
             last_patch_power: 0.0,
             audit_started: false,
             overturn_clearance: clearance,
+            last_drift: 0.0,
             corrector_saved: Default::default(),
         };
         if sim.model.front.is_none() {
@@ -489,22 +495,40 @@ impl<T: Terrain> Simulation<T> {
         let frame = self.step_frame();
         let mut loads = self.contact_forces(&frame);
         let mut stop = self.axle_stop(&frame, &mut loads);
-        // The mass matrix (as rows) and the velocity terms at u(n−½).
+        let (m_rows, b) = self.mass_rows(&frame);
+        let (acc, _) = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;
+        self.complete_step(&frame, &m_rows, &acc, &mut loads, stop.as_ref())
+    }
+
+    /// The mass matrix (as rows) and the velocity terms at `u(n−½)`.
+    #[inline(always)]
+    fn mass_rows(&self, frame: &StepFrame) -> (M7, V7) {
         let (m, b) = self
             .model
             .mass_and_bias_with(&frame.rot, frame.front.as_ref(), &self.u_half);
-        let m_rows = rows7(&m);
-        let b: V7 = b.into();
-        let acc = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;
-        let (u_lead, u_now) = self.kick(&frame, &acc)?;
+        (rows7(&m), b.into())
+    }
+
+    /// The phases after the solve: the kick, the contacts' update, the audit,
+    /// the events and the drift.
+    #[inline(always)]
+    fn complete_step(
+        &mut self,
+        frame: &StepFrame,
+        m_rows: &M7,
+        acc: &V7,
+        loads: &mut StepLoads,
+        stop: Option<&StopState>,
+    ) -> Result<(), Rigid3dError> {
+        let (u_lead, u_now) = self.kick(frame, acc)?;
         // Open differential: equal longitudinal spring deflection on the two channels.
         if self.inputs.open_differential {
-            self.update_differential(&u_lead, frame.h);
+            self.update_differential(&u_lead, frame.h_drift);
         }
-        let powers = self.update_contacts(&frame, stop.as_ref(), &u_lead, &u_now, &mut loads);
-        self.book_energy(&frame, &m_rows, &u_lead, &loads, &powers);
+        let powers = self.update_contacts(frame, stop, &u_lead, &u_now, loads);
+        self.book_energy(frame, m_rows, &u_lead, loads, &powers, stop);
         self.detect_events();
-        self.drift(&u_lead, frame.h);
+        self.drift(&u_lead, frame.h_drift);
         Ok(())
     }
 

@@ -15,8 +15,19 @@ use crate::Rigid3dError;
 /// What every phase of a step reads: the step, the pose's rotations and the
 /// lagging half-step velocity.
 pub(super) struct StepFrame {
-    /// Time step, s.
+    /// The kick's step, s: the mean of the last step and this one (the
+    /// velocities live at half steps), `h` itself while the step is constant.
     pub(super) h: f64,
+    /// This step's drift, s: the time from `q(n)` to `q(n+1)`.
+    pub(super) h_drift: f64,
+    /// The last step's drift, s: the time from `q(n−1)` to `q(n)`, over which
+    /// the audit's powers are summed.
+    pub(super) h_prev: f64,
+    /// The springs of the contacts in their linear range and of the engaged
+    /// stop act at the trapezoidal position of a long step (0 on a regular
+    /// step): each adds `κ·k` to its damper's coefficient in the step's
+    /// matrix, `κ = h_drift/2` ([`Simulation::advance_long`]).
+    pub(super) kappa: f64,
     /// Rotation from vehicle to world axes.
     pub(super) rot: Matrix3<f64>,
     /// Its transpose.
@@ -161,23 +172,39 @@ impl<T: Terrain> Simulation<T> {
     /// The frame of the step from the current state.
     #[inline(always)]
     pub(super) fn step_frame(&self) -> StepFrame {
+        self.step_frame_with(self.step, 0.0, self.implicit_damping())
+    }
+
+    /// The frame of a step of `h_drift` seconds with the springs' share
+    /// `kappa` in its matrix (see [`StepFrame::kappa`]).
+    #[inline(always)]
+    pub(super) fn step_frame_with(&self, h_drift: f64, kappa: f64, implicit: bool) -> StepFrame {
         let rot = self.q.to_rotation_matrix().into_inner();
         let front = self.model.front_state(self.phi);
         let rx = front.as_ref().map(|f| f.rx).unwrap_or_else(Matrix3::identity);
+        let h_prev = if self.last_drift > 0.0 {
+            self.last_drift
+        } else {
+            h_drift
+        };
         StepFrame {
-            h: self.step,
+            h: 0.5 * (h_prev + h_drift),
+            h_drift,
+            h_prev,
+            kappa,
             rot,
             rot_t: rot.transpose(),
             front,
             rx,
             u_lag: self.u_half.into(),
-            implicit: self.implicit_damping(),
+            implicit,
         }
     }
 
     /// The accelerations `M⁻¹(Q − b)`; with implicit damping
     /// `(M + h/2·C)⁻¹(Q − b)`, solved again while a damper leaves its linear
     /// range at `ū` (a contact only ever leaves the linear set, so this ends).
+    /// Also returns whether any did.
     #[inline(never)]
     pub(super) fn accelerations(
         &mut self,
@@ -186,7 +213,7 @@ impl<T: Terrain> Simulation<T> {
         stop: &mut Option<StopState>,
         m_rows: &M7,
         b: &V7,
-    ) -> Result<V7, Rigid3dError> {
+    ) -> Result<(V7, bool), Rigid3dError> {
         let (h, u_lag) = (frame.h, frame.u_lag);
         let nc = self.model.contacts.len();
         let mut passes = 0;
@@ -202,16 +229,16 @@ impl<T: Terrain> Simulation<T> {
                 )));
             };
             if !frame.implicit {
-                return Ok(acc);
+                return Ok((acc, false));
             }
             let mut u_bar = u_lag;
             axpy7(&mut u_bar, 0.5 * h, &acc);
-            let changed = self.settle_implicit_dampers(&u_bar, &u_lag, stop);
+            let changed = self.settle_implicit_dampers(&u_bar, &u_lag, stop, frame.kappa);
             passes += 1;
             if !changed || passes > 2 * nc + 3 {
-                return Ok(acc);
+                return Ok((acc, passes > 1));
             }
-            self.reassemble(stop.as_ref(), loads);
+            self.reassemble(stop.as_ref(), loads, frame.kappa);
         }
     }
 
@@ -256,7 +283,7 @@ impl<T: Terrain> Simulation<T> {
         let mut u_lead = u_lag;
         axpy7(&mut u_lead, h, acc);
         let mut u_now = u_lag;
-        axpy7(&mut u_now, 0.5 * h, acc);
+        axpy7(&mut u_now, 0.5 * frame.h_prev, acc);
         if !u_lead.iter().all(|v| v.is_finite()) {
             return Err(Rigid3dError::Numerical(format!(
                 "the velocities became non-finite at t = {:.6} s (step {:.3e} s too large for the contact stiffness?)",
@@ -283,8 +310,9 @@ impl<T: Terrain> Simulation<T> {
         u_lead: &V7,
         loads: &StepLoads,
         powers: &ContactPowers,
+        stop: Option<&StopState>,
     ) {
-        let (h, u_lag) = (frame.h, frame.u_lag);
+        let (h, u_lag) = (frame.h_prev, frame.u_lag);
         let (elastic, slide_diss) = (loads.elastic, loads.slide_diss);
         let (p_in, p_diss, p_patch) = (powers.input, powers.dissipated, powers.patch);
         let mut ke = 0.0;
@@ -292,6 +320,9 @@ impl<T: Terrain> Simulation<T> {
             ke += u_lag[i] * dot7(&m_rows[i], u_lead);
         }
         ke *= 0.5;
+        if frame.kappa > 0.0 {
+            ke += self.stiffened_kinetic_energy(frame.kappa * frame.h, &u_lag, u_lead, stop);
+        }
         let pe = self
             .model
             .potential_energy_with(&self.r, &frame.rot, frame.front.as_ref());
@@ -322,6 +353,7 @@ impl<T: Terrain> Simulation<T> {
         self.q.renormalize_fast();
         self.phi += u_lead[6] * h;
         self.time += h;
+        self.last_drift = h;
         self.steps += 1;
     }
 }
