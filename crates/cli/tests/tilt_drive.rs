@@ -361,3 +361,40 @@ fn bad_input_exits_with_code_2_and_names_the_problem() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// The stderr of a refused run (exit 2).
+fn refusal(args: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
+}
+
+/// A refused `--step` names the default step the command takes, and the
+/// lower bound is a hundredth of it: the tilt test's 0.5/ω_max and the
+/// drive's at most 2 ms (both named the general 0.3/ω_max: 2.695e-4 s for a
+/// tilt step of 4.491e-4 s, 7.203e-3 s for a drive step of 2 ms).
+#[test]
+fn a_refused_step_names_the_default_the_command_takes() {
+    let reference = example("reference_4wd.toml");
+    let v = json(&["tilt", &reference, "--coarse", "1", "--side", "right"]);
+    let h = v["step_s"].as_f64().unwrap();
+    let err = refusal(&["tilt", &reference, "--step", "0.0009"]);
+    assert!(err.contains("must not exceed"), "{err}");
+    assert!(err.contains(&format!("the default is {h:.3e} s")), "{h:.3e}: {err}");
+    let err = refusal(&["tilt", &reference, "--step", "2e-6"]);
+    assert!(
+        err.contains(&format!("must be at least {:.3e} s", h / 100.0)),
+        "{:.3e}: {err}",
+        h / 100.0
+    );
+    assert!(err.contains(&format!("below the default ({h:.3e} s)")), "{err}");
+    // The box's soft tyres would allow 7.2 ms; the drive takes its 2 ms cap.
+    let rigid_box = example("rigid_box.toml");
+    let drive = ["drive", rigid_box.as_str(), "--test", "min-turning-radius", "--step"];
+    let err = refusal(&[&drive[..], &["1"]].concat());
+    assert!(err.contains("the default is 2.000e-3 s"), "{err}");
+    let err = refusal(&[&drive[..], &["1e-5"]].concat());
+    assert!(err.contains("must be at least 2.000e-5 s"), "{err}");
+    assert!(err.contains("below the default (2.000e-3 s)"), "{err}");
+}

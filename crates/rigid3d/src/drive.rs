@@ -9,7 +9,7 @@ use overturn_model::{Side, Tractor, TractorKind};
 
 use super::contact::{self, ContactModel, ResolvedContacts};
 use super::model::{Model, WheelDrive};
-use super::sim::{ContactEvent, Simulation};
+use super::sim::{ContactEvent, DefaultStep, Simulation, STEP_FACTOR_STIFFNESS};
 use super::terrain::FixedPlane;
 use super::Rigid3dError;
 
@@ -24,6 +24,15 @@ fn side_channel(side: Side) -> usize {
 
 /// Largest time step of a driving test, s (see [`DrivingTest::run`]).
 pub const MAX_DRIVE_STEP_S: f64 = 2e-3;
+
+/// The driving test's default step: the general one, at most
+/// [`MAX_DRIVE_STEP_S`] to resolve the rolling slip dynamics too (the rim
+/// speeds of the open differential and the tyre relaxation are split from
+/// the force evaluation, an error of first order in the step).
+pub const DRIVE_DEFAULT_STEP: DefaultStep = DefaultStep {
+    factor: STEP_FACTOR_STIFFNESS,
+    cap: MAX_DRIVE_STEP_S,
+};
 
 /// km/h to m/s.
 pub const KMH: f64 = 1.0 / 3.6;
@@ -449,13 +458,8 @@ impl DrivingTest {
         // The tractor heads along world +x; in vehicle axes the ground falls toward (−sin β, −cos β).
         let fall = (-beta.cos()).atan2(-beta.sin());
         let plane = FixedPlane::inclined(slope, fall);
-        let mut sim = Simulation::new(self.model.clone(), plane, 0.0, 0.0, 0.0, o.step_s)?;
-        if o.step_s.is_none() {
-            // Resolve the rolling slip dynamics too: the rim speeds of the open
-            // differential and the tyre relaxation are split from the force
-            // evaluation, an error of first order in the step.
-            sim.step = sim.step.min(MAX_DRIVE_STEP_S);
-        }
+        let mut sim =
+            Simulation::with_default_step(self.model.clone(), plane, 0.0, 0.0, 0.0, o.step_s, DRIVE_DEFAULT_STEP)?;
         sim.inputs.steer = self.steer;
         sim.inputs.open_differential = self.kind == TractorKind::Wheeled;
         sim.inputs.channel_speed = [0.0, 0.0];

@@ -37,7 +37,7 @@ pub use audit::EnergyAudit;
 pub use contact::{ContactModel, ContactPreset, PointProperties, ResolvedContacts, Sourced, ValueSource};
 pub use drive::{DriveCommand, DriveOptions, DriveResult, DrivingTest};
 pub use model::{ContactPoint, Model, WheelDrive};
-pub use sim::{ContactEvent, Inputs, Pose, Simulation};
+pub use sim::{ContactEvent, DefaultStep, Inputs, Pose, Simulation};
 pub use terrain::{FixedPlane, SurfacePoint, Terrain, TiltTable};
 pub use tilt::{TiltMode, TiltOptions, TiltResult, TiltTableTest};
 

@@ -25,7 +25,7 @@ use overturn_model::{ContactGroup, Side, Tractor, TractorKind};
 
 use super::contact::{self, ContactModel, ResolvedContacts};
 use super::model::{Model, WheelDrive};
-use super::sim::{Configuration, ContactEvent, Simulation};
+use super::sim::{Configuration, ContactEvent, DefaultStep, Simulation};
 use super::terrain::TiltTable;
 use super::Rigid3dError;
 use overturn_model::tractor::fmt_num;
@@ -413,6 +413,12 @@ fn zero_crossing(samples: &[(f64, f64)]) -> Option<f64> {
 /// takes 40 % fewer steps.
 pub const TILT_STEP_FACTOR: f64 = 0.5;
 
+/// The tilt test's default step, [`TILT_STEP_FACTOR`]`/ω_max`.
+pub const TILT_DEFAULT_STEP: DefaultStep = DefaultStep {
+    factor: TILT_STEP_FACTOR,
+    cap: f64::INFINITY,
+};
+
 /// Newton iterations of the static corrector per increment.
 const CORRECTOR_ITERATIONS: usize = 4;
 /// The corrector's target residual as a fraction of the settling tolerance.
@@ -520,11 +526,7 @@ impl TiltTableTest {
                 _ => WheelDrive::Braked,
             };
         }
-        let mut sim = Simulation::new(model, table, 0.0, 0.0, 0.0, self.options.step_s)?;
-        if self.options.step_s.is_none() {
-            sim.step = sim.stable_step_with(TILT_STEP_FACTOR)?;
-        }
-        Ok(sim)
+        Simulation::with_default_step(model, table, 0.0, 0.0, 0.0, self.options.step_s, TILT_DEFAULT_STEP)
     }
 
     /// Run one side; returns the result, the step and ω_max.

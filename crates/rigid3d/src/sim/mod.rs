@@ -233,6 +233,25 @@ pub const MAX_STEP_OMEGA: f64 = 1.0;
 /// years).
 pub const MAX_STEP_REDUCTION: f64 = 100.0;
 
+/// The default step of a test, `min(factor/ω_max, 4/γ_max, cap)`: the step
+/// taken when none is given, and the one a given step's bounds name and
+/// are read against.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultStep {
+    /// `h·ω_max` of the stiffest contact mode.
+    pub factor: f64,
+    /// Longest step, s (`f64::INFINITY`: none).
+    pub cap: f64,
+}
+
+impl DefaultStep {
+    /// The general default, `0.3/ω_max` ([`STEP_FACTOR_STIFFNESS`]).
+    pub const GENERAL: DefaultStep = DefaultStep {
+        factor: STEP_FACTOR_STIFFNESS,
+        cap: f64::INFINITY,
+    };
+}
+
 /// Explicit (lagged) damping is used while `h·γ_max ≤ 0.8`; beyond it the
 /// dampers act implicitly (see [`Simulation::advance`]).
 pub const STEP_FACTOR_DAMPING: f64 = 0.8;
@@ -245,7 +264,8 @@ impl<T: Terrain> Simulation<T> {
     /// Place the tractor on the terrain with its vehicle origin above the
     /// world point `(x, y)`, heading `heading` rad from the world x axis, its
     /// vehicle z axis along the surface normal, every contact just touching.
-    /// `step`: time step, s (`None`: chosen from the contact stiffness).
+    /// `step`: time step, s (`None`: chosen from the contact stiffness, the
+    /// general [`DefaultStep::GENERAL`]).
     pub fn new(
         model: Model,
         terrain: T,
@@ -253,6 +273,21 @@ impl<T: Terrain> Simulation<T> {
         y: f64,
         heading: f64,
         step: Option<f64>,
+    ) -> Result<Self, Rigid3dError> {
+        Self::with_default_step(model, terrain, x, y, heading, step, DefaultStep::GENERAL)
+    }
+
+    /// [`Simulation::new`] with the default step of a test: taken where
+    /// `step` is `None`, and named by the refusal of a given step beyond
+    /// its bounds (at most `1/ω_max`, at least a hundredth of the default).
+    pub fn with_default_step(
+        model: Model,
+        terrain: T,
+        x: f64,
+        y: f64,
+        heading: f64,
+        step: Option<f64>,
+        default: DefaultStep,
     ) -> Result<Self, Rigid3dError> {
         let guess = Vector3::new(x, y, 0.0);
         let s = terrain.surface(&guess);
@@ -314,11 +349,12 @@ impl<T: Terrain> Simulation<T> {
             );
         }
         sim.gamma_max = sim.fastest_modes().1.max(0.0);
+        if let Some(h) = step.filter(|h| !(h.is_finite() && *h > 0.0)) {
+            return Err(Rigid3dError::invalid("step_s", h, "must be a positive number"));
+        }
+        let default_step = sim.stable_step_with(default.factor)?.min(default.cap);
         let h = match step {
             Some(h) => {
-                if !(h.is_finite() && h > 0.0) {
-                    return Err(Rigid3dError::invalid("step_s", h, "must be a positive number"));
-                }
                 // The leapfrog is stable below 2/ω_max; half of that keeps the
                 // contact-switching energy error O((hω)²) in bounds.
                 let (omega, _) = sim.fastest_modes();
@@ -327,26 +363,24 @@ impl<T: Terrain> Simulation<T> {
                         "step_s",
                         h,
                         format!(
-                            "must not exceed {:.3e} s ({MAX_STEP_OMEGA}/ω_max, half the integrator's stability limit, with the stiffest contact mode ω_max = {omega:.1} rad/s; the default is {:.3e} s)",
+                            "must not exceed {:.3e} s ({MAX_STEP_OMEGA}/ω_max, half the integrator's stability limit, with the stiffest contact mode ω_max = {omega:.1} rad/s; the default is {default_step:.3e} s)",
                             MAX_STEP_OMEGA / omega,
-                            sim.stable_step()?
                         ),
                     ));
                 }
-                let stable = sim.stable_step()?;
-                if h < stable / MAX_STEP_REDUCTION {
+                if h < default_step / MAX_STEP_REDUCTION {
                     return Err(Rigid3dError::invalid(
                         "step_s",
                         h,
                         format!(
-                            "must be at least {:.3e} s: a step more than {MAX_STEP_REDUCTION} times below the default ({stable:.3e} s) changes no answer and multiplies the work",
-                            stable / MAX_STEP_REDUCTION
+                            "must be at least {:.3e} s: a step more than {MAX_STEP_REDUCTION} times below the default ({default_step:.3e} s) changes no answer and multiplies the work",
+                            default_step / MAX_STEP_REDUCTION
                         ),
                     ));
                 }
                 h
             }
-            None => sim.stable_step()?,
+            None => default_step,
         };
         sim.step = h;
         Ok(sim)
