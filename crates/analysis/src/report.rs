@@ -18,7 +18,8 @@
 use overturn_model::{Tractor, TractorKind};
 use overturn_planar::Preset;
 use overturn_report::dossier::{
-    non_continuous_rolling_slope_deg, AnalysisDoc, Dossier, Entry, Outcome, TurnRadius, BANK_ID, SLOPE_ID,
+    non_continuous_rolling_slope_deg, AnalysisDoc, Dossier, Entry, Outcome, TurnRadius, BANK_ID, SKIPPED_BY_QUICK,
+    SLOPE_ID,
 };
 use rayon::prelude::*;
 
@@ -136,7 +137,7 @@ fn unique(id: String, taken: &mut Vec<String>) -> String {
     out
 }
 
-const QUICK: &str = "left out by --quick (a simulation of a second or more)";
+const QUICK: &str = "(a simulation of a second or more)";
 
 /// Run every analysis that applies to `t` and gather the report.
 /// `tractor_file` is the tractor file's name as given (in the commands shown).
@@ -160,14 +161,22 @@ pub fn run<'t>(
             "static",
             "Static stability with tyre compliance",
             format!("static {tf} --compliance"),
-            Outcome::Skipped("left out by --quick (the iterated deflections take about a second)".into()),
+            Outcome::Skipped(format!(
+                "{SKIPPED_BY_QUICK} (the iterated deflections take about a second)"
+            )),
         ))
     } else {
         Job::Static { compliance: true }
     });
     jobs.push(Job::Backward);
     let long = |id: &str, analysis: &'static str, title: &str, command: String| {
-        Job::Skip(entry(id, analysis, title, command, Outcome::Skipped(QUICK.into())))
+        Job::Skip(entry(
+            id,
+            analysis,
+            title,
+            command,
+            Outcome::Skipped(format!("{SKIPPED_BY_QUICK} {QUICK}")),
+        ))
     };
     jobs.push(if o.quick {
         long("tilt", "tilt", "Tilt-table test (3D)", format!("tilt {tf}"))
@@ -286,6 +295,8 @@ pub fn run<'t>(
                     "kinematic: rear-axle centre at wheelbase / tan(steering lock) + half the front track, to the CoG ({})",
                     if drive_ran {
                         "the drive test found no circle of the CoG"
+                    } else if o.quick {
+                        "the drive test was skipped by --quick"
                     } else {
                         "the drive test did not run"
                     }

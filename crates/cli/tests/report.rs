@@ -103,6 +103,59 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     assert!(html.contains("Analyses not run") && html.contains("needs a wheeled tractor"));
 }
 
+/// What `--quick` leaves out is said to be left out by it, with the command
+/// that runs it, in the summary rows of the text and of `report.json` (they
+/// read "the analysis did not run", and the turn's radius "the drive test did
+/// not run").
+#[test]
+fn analyses_left_out_by_quick_are_reported_as_skipped_by_it() {
+    for (name, expected) in [
+        (
+            "reference_4wd.toml",
+            vec![
+                ("static_compliance", "`overturn static {t} --compliance`"),
+                ("tilt", "`overturn tilt {t}`"),
+                ("turn", "the drive test was skipped by --quick"),
+            ],
+        ),
+        (
+            "tracked_miniature_1to11.toml",
+            vec![
+                ("static_compliance", "`overturn static {t} --compliance`"),
+                ("tilt", "`overturn tilt {t}`"),
+                ("turn", "`overturn drive {t} --test min-turning-radius`"),
+            ],
+        ),
+    ] {
+        let dir = temp_dir(&format!("report-quick-{name}"));
+        let t = example(name);
+        let args = ["report", t.as_str(), "--quick", "--out", dir.to_str().unwrap()];
+        let out = run(&args);
+        assert!(out.status.success(), "{name}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(!text.contains("did not run"), "{name}: {text}");
+        let doc = report(&args);
+        let rows = doc["standards"].as_array().unwrap();
+        for (source, needle) in expected {
+            let needle = needle.replace("{t}", &t);
+            let verdict = rows
+                .iter()
+                .filter(|r| r["source"] == source)
+                .map(|r| r["verdict"].as_str().unwrap())
+                .find(|v| v.contains("--quick"))
+                .unwrap_or_else(|| panic!("{name}: no {source} row says --quick: {rows:?}"));
+            assert!(verdict.contains("skipped by --quick"), "{name} {source}: {verdict}");
+            assert!(verdict.contains(&needle), "{name} {source}: {verdict}");
+            assert!(text.contains(verdict), "{name} {source}: {text}");
+        }
+        assert!(
+            rows.iter()
+                .all(|r| !r["verdict"].as_str().unwrap().contains("did not run")),
+            "{name}: {rows:?}"
+        );
+    }
+}
+
 /// A tilt test that ends with the tractor sliding has no overturn angle: the
 /// summary shows the sliding angle and does not read it against the 38° as
 /// "stable up to the largest angle searched" (the reference 4WD with its CoG

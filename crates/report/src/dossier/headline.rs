@@ -263,8 +263,18 @@ fn tilt_ended_otherwise_row(q: &str, s: &SidesDoc, end: &TiltEndDoc, tilt_std: &
     }
 }
 
-/// The summary rows, in the page's order.
-pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
+/// Where `--quick` left the entry `id` out: that it did, and how to get it.
+pub(crate) fn skipped_by_quick(d: &Dossier<'_>, id: &str) -> Option<String> {
+    let e = d.entry(id).filter(|e| e.skipped_by_quick())?;
+    Some(format!(
+        "skipped by --quick: run the report without --quick, or `overturn {}`",
+        e.command
+    ))
+}
+
+/// The summary rows, in the page's order. `quick`: for an entry id that
+/// `--quick` left out, the words that say so.
+pub(crate) fn standards(h: &HeadlineDoc, quick: &dyn Fn(&str) -> Option<String>) -> Vec<StandardDoc> {
     let mut out = Vec::new();
     let tilt_std = format!("OECD Codes 6/7: lateral stability {OECD_TILT_TABLE_DEG:.0}° on the tilt table");
     let angle_row = |quantity: &str, source: &str, s: &SidesDoc| {
@@ -287,7 +297,7 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
         value: "not computed".into(),
         source: source.into(),
         standard: None,
-        verdict: "the analysis did not run (see its entry)".into(),
+        verdict: quick(source).unwrap_or_else(|| "the analysis did not run (see its entry)".into()),
         within: None,
     };
     let q = "static falling angle, rigid tyres (general method)";
@@ -368,7 +378,10 @@ pub(crate) fn standards(h: &HeadlineDoc) -> Vec<StandardDoc> {
                 standard: None,
                 verdict: match &h.min_turning_radius_source {
                     Some(why) => format!("no minimum turning radius: {}", why.trim_start_matches("none: ")),
-                    None => "no minimum turning radius: the drive test did not run (see its entry)".into(),
+                    None => match quick("drive") {
+                        Some(q) => format!("no minimum turning radius: the drive test was {q}"),
+                        None => "no minimum turning radius: the drive test did not run (see its entry)".into(),
+                    },
                 },
                 within: None,
             },

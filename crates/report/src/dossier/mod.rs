@@ -107,6 +107,9 @@ impl AnalysisDoc {
     }
 }
 
+/// How the reason of an analysis that `--quick` left out begins.
+pub const SKIPPED_BY_QUICK: &str = "left out by --quick";
+
 /// What became of one analysis.
 #[derive(Debug, Clone)]
 pub enum Outcome {
@@ -147,6 +150,11 @@ impl Entry {
             Outcome::Done { doc, .. } => Some(doc),
             _ => None,
         }
+    }
+
+    /// Whether `--quick` left it out.
+    pub fn skipped_by_quick(&self) -> bool {
+        matches!(&self.outcome, Outcome::Skipped(r) if r.starts_with(SKIPPED_BY_QUICK))
     }
 
     /// The files, re-rooted under the entry's folder (`handling_j-turn/path.svg`).
@@ -300,7 +308,7 @@ pub fn document(d: &Dossier<'_>) -> ReportDoc {
         kind: crate::kind_name(d.tractor.kind()),
         quick: d.quick,
         standards_note: STANDARDS_NOTE,
-        standards: headline::standards(&headline),
+        standards: headline::standards(&headline, &|id| headline::skipped_by_quick(d, id)),
         headline,
         measured_comparison: measured(d),
         measured_note: d.tractor.measured.note.clone(),
