@@ -74,6 +74,84 @@ fn ballast_reports_every_combination() {
     assert_eq!(c["rear_axle"]["over_tyre_capacity"], true);
 }
 
+/// A configuration file on the reference 4WD with `loads` (TOML `[[load]]` entries).
+fn reference_configuration(dir: &std::path::Path, name: &str, loads: &str) -> String {
+    let tractor = example("reference_4wd.toml").replace('\\', "/");
+    let text = format!("schema = \"overturn.configuration.v1\"\nname = \"{name}\"\ntractor = \"{tractor}\"\n{loads}");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn load(name: &str, kind: &str, mass: f64, x: f64) -> String {
+    format!(
+        "[[load]]\nname = \"{name}\"\nkind = \"{kind}\"\nmass_kg = {mass:?}\ncarried_by = \"rear_body\"\ncog_m = [{x:?}, 0.0, 0.8]\n"
+    )
+}
+
+/// A minimum ballast of zero or below is no ballast, and a tractor that tips
+/// over an axle standing is told so with what the other end's rule asks for.
+/// A 6 t implement 2.5 m behind the rear axle tipped the 4WD backwards and
+/// printed "minimum rear ballast -280.2 kg"; a front weight hung 0.5 m
+/// behind the rear axle, under a 3 t implement, printed "NOT MET; minimum
+/// front ballast -4091.2 kg ..., add 0.0 kg" (no mass there loads the front axle).
+#[test]
+fn ballast_prints_no_negative_mass_and_says_why_a_tractor_cannot_stand() {
+    let dir = temp_dir("ballast-cannot-stand");
+    let heavy = reference_configuration(&dir, "heavy", &load("plough", "rear_implement", 6000.0, -2.5));
+    let misplaced = reference_configuration(
+        &dir,
+        "misplaced",
+        &(load("plough", "rear_implement", 3000.0, -1.5) + &load("weight", "front_ballast", 200.0, -0.5)),
+    );
+    for (conf, tips, front, rear, texts) in [
+        (
+            &heavy,
+            "backwards",
+            "needed",
+            "none_needed",
+            vec![
+                "no rear ballast needed",
+                "it tips over backwards: the CoG lies 0.968 m behind the rear axle",
+                "the front rule asks for 3848.3 kg more front ballast at a = 0.960 m",
+            ],
+        ),
+        (
+            &misplaced,
+            "backwards",
+            "impossible",
+            "none_needed",
+            vec![
+                "NOT MET; no front ballast at a = -2.800 m can meet the rule: that position lies at or behind the rear axle",
+                "it tips over backwards: the rear body's CoG",
+                "no front ballast at a = -2.800 m can put load back on the front axle",
+            ],
+        ),
+    ] {
+        let out = run(&["ballast", conf]);
+        assert!(out.status.success(), "{conf}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(!text.contains("ballast -"), "{text}");
+        for t in texts {
+            assert!(text.contains(t), "no {t:?} in {text}");
+        }
+        let d = json(&["ballast", conf]);
+        let c = &d["combinations"][0];
+        assert_eq!(c["tips_over"], tips, "{c}");
+        assert_eq!(c["rules"]["front_ballast_need"], front, "{c}");
+        assert_eq!(c["rules"]["rear_ballast_need"], rear, "{c}");
+        assert!(c["stability"].is_null());
+        let why = c["not_standing"].as_str().unwrap();
+        assert!(why.starts_with(&format!("it tips over {tips}")), "{why}");
+    }
+    // The worked example stands: nothing tips, and its needs are the formulas'.
+    let d = json(&["ballast", &example("reference_4wd_sprayer.toml")]);
+    let c = &d["combinations"][0];
+    assert!(c["tips_over"].is_null(), "{c}");
+    assert_eq!(c["rules"]["front_ballast_need"], "needed");
+    assert_eq!(c["rules"]["rear_ballast_need"], "none_needed");
+}
+
 #[test]
 fn bad_configurations_exit_2_naming_the_key() {
     let dir = temp_dir("configuration");

@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 
 use overturn_model::{Configuration, MassProperties};
 use overturn_stability::ballast::{
-    AxleLoad, BallastAnalysis, Combination, StabilityFigures, FRONT_AXLE_MIN_SHARE, REAR_AXLE_MIN_SHARE,
+    AxleLoad, BallastAnalysis, BallastNeed, Combination, StabilityFigures, Tipping, FRONT_AXLE_MIN_SHARE,
+    REAR_AXLE_MIN_SHARE,
 };
 use serde::Serialize;
 
@@ -121,6 +122,13 @@ pub struct RulesDoc {
     pub rear_rule_applies: bool,
     /// `true` when the rear axle carries at least its share.
     pub rear_rule_met: bool,
+    /// What the minimum front ballast comes to: `needed` (at least G_V,min
+    /// at a), `none_needed` (the rule is met without any front mass; G_V,min
+    /// is then zero or negative) or `impossible` (a mass at a, at or behind
+    /// the rear axle, puts no load on the front axle).
+    pub front_ballast_need: &'static str,
+    /// The same for the rear ballast at c + d (`impossible`: at or ahead of the front axle).
+    pub rear_ballast_need: &'static str,
     /// G_V,min by the manual formula, kg (negative: none needed).
     pub front_ballast_min_manual_kg: f64,
     /// The same by the moment balance of the mass properties, kg.
@@ -129,9 +137,11 @@ pub struct RulesDoc {
     pub rear_ballast_min_manual_kg: f64,
     /// The same by the moment balance, kg.
     pub rear_ballast_min_moment_balance_kg: f64,
-    /// Front mass to add at a, kg: max(0, G_V,min − G_V).
+    /// Front mass to add at a, kg: max(0, G_V,min − G_V) (0 also where
+    /// `front_ballast_need` is `impossible`).
     pub front_ballast_to_add_kg: f64,
-    /// Rear mass to add at c + d, kg: max(0, G_H,min − G_H).
+    /// Rear mass to add at c + d, kg: max(0, G_H,min − G_H) (0 also where
+    /// `rear_ballast_need` is `impossible`).
     pub rear_ballast_to_add_kg: f64,
     /// T_V,act by the manual formula, kg.
     pub front_axle_load_manual_kg: f64,
@@ -164,6 +174,10 @@ pub struct CombinationDoc {
     pub manual_inputs: ManualInputsDoc,
     /// The rules and the minimum ballast.
     pub rules: RulesDoc,
+    /// `backwards` where the CoG (on an oscillating front axle also the rear
+    /// body's) lies at or behind the rear axle, `forwards` where it lies at
+    /// or ahead of the front axle: the tractor tips over that axle standing.
+    pub tips_over: Option<&'static str>,
     /// Stability; absent where the combination cannot stand on level ground.
     pub stability: Option<StabilityDoc>,
     /// Its change against the bare tractor.
@@ -256,6 +270,78 @@ fn matrix(m: &MassProperties) -> [[f64; 3]; 3] {
     out
 }
 
+/// The mass to add to `have` for a rule, kg (none where none is needed or
+/// none can meet it).
+fn to_add(n: BallastNeed, have: f64) -> f64 {
+    match n {
+        BallastNeed::AtLeast(min) => (min - have).max(0.0),
+        BallastNeed::NoneNeeded | BallastNeed::Impossible => 0.0,
+    }
+}
+
+fn need_name(n: BallastNeed) -> &'static str {
+    match n {
+        BallastNeed::NoneNeeded => "none_needed",
+        BallastNeed::AtLeast(_) => "needed",
+        BallastNeed::Impossible => "impossible",
+    }
+}
+
+/// Where the CoG lies beyond an axle: which way the tractor tips standing,
+/// and what the other end's ballast rule does about it, in words.
+fn tipping(c: &Combination) -> Option<(&'static str, String)> {
+    let m = &c.manual;
+    let r = &c.results;
+    let (way, cog, beyond, end, other, load, at, have, need, share) = match c.tips? {
+        Tipping::Backwards { behind, rear_body } => (
+            "backwards",
+            if rear_body {
+                "the rear body's CoG (on the rear wheels and the front axle's pivot)"
+            } else {
+                "the CoG"
+            },
+            format!("{behind:.3} m behind the rear axle"),
+            "front",
+            "behind the rear axle",
+            c.front.load,
+            format!("a = {:.3} m", m.front_distance),
+            m.front_mass,
+            r.front_ballast,
+            FRONT_AXLE_MIN_SHARE,
+        ),
+        Tipping::Forwards { ahead } => (
+            "forwards",
+            "the CoG",
+            format!("{ahead:.3} m ahead of the front axle"),
+            "rear",
+            "ahead of the front axle",
+            c.rear.load,
+            format!("c+d = {:.3} m", m.rear_distance),
+            m.rear_mass,
+            r.rear_ballast,
+            REAR_AXLE_MIN_SHARE,
+        ),
+    };
+    let cure = match need {
+        BallastNeed::AtLeast(min) => format!(
+            "the {end} rule asks for {:.1} kg more {end} ballast at {at} ({min:.1} kg of {end} mass in all), which gives the {end} axle {:.0} % of T_L",
+            to_add(need, have),
+            100.0 * share
+        ),
+        BallastNeed::NoneNeeded => format!(
+            "the {end} mass at {at} takes load off the {end} axle: without it the {end} axle would carry {:.0} % of T_L",
+            100.0 * share
+        ),
+        BallastNeed::Impossible => format!(
+            "no {end} ballast at {at} can put load back on the {end} axle: that position lies at or {other}"
+        ),
+    };
+    Some((
+        way,
+        format!("it tips over {way}: {cog} lies {beyond} (the {end} axle load is {load:.1} kg); {cure}"),
+    ))
+}
+
 fn combination_doc(c: &Combination, bare: &StabilityFigures) -> CombinationDoc {
     let m = &c.manual;
     let r = &c.results;
@@ -266,19 +352,23 @@ fn combination_doc(c: &Combination, bare: &StabilityFigures) -> CombinationDoc {
         rear_axle_min_share: REAR_AXLE_MIN_SHARE,
         rear_rule_applies: m.front_mass > 0.0,
         rear_rule_met: c.rear_share() >= REAR_AXLE_MIN_SHARE,
+        front_ballast_need: need_name(r.front_ballast),
+        rear_ballast_need: need_name(r.rear_ballast),
         front_ballast_min_manual_kg: r.front_ballast_min,
         front_ballast_min_moment_balance_kg: c.balance.front_ballast_min,
         rear_ballast_min_manual_kg: r.rear_ballast_min,
         rear_ballast_min_moment_balance_kg: c.balance.rear_ballast_min,
-        front_ballast_to_add_kg: (r.front_ballast_min - m.front_mass).max(0.0),
-        rear_ballast_to_add_kg: (r.rear_ballast_min - m.rear_mass).max(0.0),
+        front_ballast_to_add_kg: to_add(r.front_ballast, m.front_mass),
+        rear_ballast_to_add_kg: to_add(r.rear_ballast, m.rear_mass),
         front_axle_load_manual_kg: r.front_axle_load,
         rear_axle_load_manual_kg: r.rear_axle_load,
         total_manual_kg: r.total,
     };
-    let (stability, change, not_standing) = match &c.stability {
-        Ok(s) => (Some(stability_doc(s)), Some(change_doc(s, bare)), None),
-        Err(e) => (None, None, Some(e.clone())),
+    let tips = tipping(c);
+    let (stability, change, not_standing) = match (&c.stability, &tips) {
+        (Ok(s), _) => (Some(stability_doc(s)), Some(change_doc(s, bare)), None),
+        (Err(e), Some((_, why))) => (None, None, Some(format!("{why}. {e}"))),
+        (Err(e), None) => (None, None, Some(e.clone())),
     };
     CombinationDoc {
         positions: c.positions.clone(),
@@ -302,6 +392,7 @@ fn combination_doc(c: &Combination, bare: &StabilityFigures) -> CombinationDoc {
             rear_distance_assumed: m.rear_distance_assumed,
         },
         rules,
+        tips_over: tips.map(|t| t.0),
         stability,
         change_against_bare: change,
         not_standing,
@@ -380,6 +471,25 @@ fn flag(v: Option<bool>) -> &'static str {
     }
 }
 
+/// A rule's minimum ballast in words; `kg`: the manual formula's minimum,
+/// the moment balance's and the mass to add. A minimum of zero or below is
+/// no ballast, not a negative mass.
+fn ballast_text(end: &str, need: &str, at: &str, kg: [f64; 3]) -> String {
+    match need {
+        "none_needed" => format!("no {end} ballast needed (the rule is met without any {end} mass)"),
+        "impossible" => format!(
+            "no {end} ballast at {at} can meet the rule: that position lies at or {} and puts no load on the {end} axle",
+            if end == "front" { "behind the rear axle" } else { "ahead of the front axle" }
+        ),
+        _ => format!(
+            "minimum {end} ballast {} kg at {at} (moment balance {} kg), add {} kg",
+            f(kg[0], 1),
+            f(kg[1], 1),
+            f(kg[2], 1)
+        ),
+    }
+}
+
 /// Text for people.
 pub fn text(d: &BallastDoc) -> String {
     let mut s = String::new();
@@ -431,24 +541,44 @@ pub fn text(d: &BallastDoc) -> String {
         }
         let r = &c.rules;
         s += &format!(
-            "    front ≥ {} % of T_L: {}{}; minimum front ballast {} kg at a = {} m (moment balance {} kg), add {} kg\n",
+            "    front ≥ {} % of T_L: {}{}; {}\n",
             f(100.0 * r.front_axle_min_share, 0),
             if r.front_rule_met { "met" } else { "NOT MET" },
-            if r.front_rule_applies { "" } else { " (no rear implement)" },
-            f(r.front_ballast_min_manual_kg, 1),
-            f(c.manual_inputs.front_distance_m, 3),
-            f(r.front_ballast_min_moment_balance_kg, 1),
-            f(r.front_ballast_to_add_kg, 1)
+            if r.front_rule_applies {
+                ""
+            } else {
+                " (no rear implement)"
+            },
+            ballast_text(
+                "front",
+                r.front_ballast_need,
+                &format!("a = {} m", f(c.manual_inputs.front_distance_m, 3)),
+                [
+                    r.front_ballast_min_manual_kg,
+                    r.front_ballast_min_moment_balance_kg,
+                    r.front_ballast_to_add_kg
+                ]
+            )
         );
         s += &format!(
-            "    rear  ≥ {} % of T_L: {}{}; minimum rear ballast {} kg at c+d = {} m (moment balance {} kg), add {} kg\n",
+            "    rear  ≥ {} % of T_L: {}{}; {}\n",
             f(100.0 * r.rear_axle_min_share, 0),
             if r.rear_rule_met { "met" } else { "NOT MET" },
-            if r.rear_rule_applies { "" } else { " (no front implement)" },
-            f(r.rear_ballast_min_manual_kg, 1),
-            f(c.manual_inputs.rear_distance_m, 3),
-            f(r.rear_ballast_min_moment_balance_kg, 1),
-            f(r.rear_ballast_to_add_kg, 1)
+            if r.rear_rule_applies {
+                ""
+            } else {
+                " (no front implement)"
+            },
+            ballast_text(
+                "rear",
+                r.rear_ballast_need,
+                &format!("c+d = {} m", f(c.manual_inputs.rear_distance_m, 3)),
+                [
+                    r.rear_ballast_min_manual_kg,
+                    r.rear_ballast_min_moment_balance_kg,
+                    r.rear_ballast_to_add_kg
+                ]
+            )
         );
         match (&c.stability, &c.change_against_bare) {
             (Some(st), Some(ch)) => {
@@ -484,6 +614,16 @@ pub fn text(d: &BallastDoc) -> String {
     s
 }
 
+/// A minimum ballast in the CSV: 0 where none is needed, empty where none
+/// can meet the rule.
+fn csv_minimum(need: &str, kg: f64) -> f64 {
+    match need {
+        "none_needed" => 0.0,
+        "impossible" => f64::NAN,
+        _ => kg,
+    }
+}
+
 /// `--out` files: one row per combination.
 pub fn artifacts(d: &BallastDoc) -> Vec<Artifact> {
     let mut t = Table::new(&[
@@ -511,8 +651,8 @@ pub fn artifacts(d: &BallastDoc) -> Vec<Artifact> {
             c.cog_m[2],
             c.front_axle.load_kg,
             c.rear_axle.load_kg,
-            c.rules.front_ballast_min_manual_kg,
-            c.rules.rear_ballast_min_manual_kg,
+            csv_minimum(c.rules.front_ballast_need, c.rules.front_ballast_min_manual_kg),
+            csv_minimum(c.rules.rear_ballast_need, c.rules.rear_ballast_min_manual_kg),
             o(st.and_then(|s| s.falling_angle_right_deg)),
             o(st.and_then(|s| s.falling_angle_left_deg)),
             o(st.and_then(|s| s.critical_lateral_acceleration_left_turn_m_s2)),

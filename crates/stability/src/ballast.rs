@@ -93,14 +93,47 @@ pub struct ManualInputs {
     pub rear_distance_assumed: bool,
 }
 
+/// What a rule's minimum ballast comes to at its position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BallastNeed {
+    /// The rule is met without any mass at that position (the formula's
+    /// minimum is zero or negative).
+    NoneNeeded,
+    /// At least this mass at that position, kg.
+    AtLeast(f64),
+    /// A mass at that position puts no load on the axle, or takes load off
+    /// it (a front mass at or behind the rear axle, a rear mass at or ahead
+    /// of the front axle): no mass there meets the rule.
+    Impossible,
+}
+
+impl BallastNeed {
+    /// From the moment about the other axle that the mass must supply,
+    /// kg·m, and its lever, m: `m·lever ≥ moment`.
+    fn of(moment: f64, lever: f64) -> Self {
+        if moment <= 0.0 {
+            BallastNeed::NoneNeeded
+        } else if lever <= 0.0 {
+            BallastNeed::Impossible
+        } else {
+            BallastNeed::AtLeast(moment / lever)
+        }
+    }
+}
+
 /// The manual formulas' results, kg.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ManualResults {
     /// G_V,min: the front mass at a that gives the front axle 20 % of T_L
-    /// (negative: none needed).
+    /// (negative: none needed; see `front_ballast`).
     pub front_ballast_min: f64,
     /// G_H,min: the rear mass at c + d that gives the rear axle 45 % of T_L.
     pub rear_ballast_min: f64,
+    /// What G_V,min comes to: a negative mass is none, and a mass at or
+    /// behind the rear axle cannot load the front axle whatever the sign.
+    pub front_ballast: BallastNeed,
+    /// What G_H,min comes to.
+    pub rear_ballast: BallastNeed,
     /// T_V,act.
     pub front_axle_load: f64,
     /// T_H,act.
@@ -117,14 +150,37 @@ impl ManualInputs {
         let (gv, gh) = (self.front_mass, self.rear_mass);
         let front_axle_load = (gv * (a + b) + tv * b - gh * cd) / b;
         let total = gv + tl + gh;
+        let front_moment = gh * cd - tv * b + FRONT_AXLE_MIN_SHARE * tl * b;
+        let rear_moment = gv * a - th * b + REAR_AXLE_MIN_SHARE * tl * b;
         ManualResults {
-            front_ballast_min: (gh * cd - tv * b + FRONT_AXLE_MIN_SHARE * tl * b) / (a + b),
-            rear_ballast_min: (gv * a - th * b + REAR_AXLE_MIN_SHARE * tl * b) / (b + cd),
+            front_ballast_min: front_moment / (a + b),
+            rear_ballast_min: rear_moment / (b + cd),
+            front_ballast: BallastNeed::of(front_moment, a + b),
+            rear_ballast: BallastNeed::of(rear_moment, b + cd),
             front_axle_load,
             rear_axle_load: total - front_axle_load,
             total,
         }
     }
+}
+
+/// Which way a combination tips over an axle standing on level ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tipping {
+    /// Over the rear axle: the CoG lies this far behind it, m (`rear_body`:
+    /// the rear body's CoG, which stands on the rear wheels and the pivot of
+    /// a pivoting front axle).
+    Backwards {
+        /// Distance behind the rear axle, m.
+        behind: f64,
+        /// Whether it is the rear body's CoG.
+        rear_body: bool,
+    },
+    /// Over the front axle: the CoG lies this far ahead of it, m.
+    Forwards {
+        /// Distance ahead of the front axle, m.
+        ahead: f64,
+    },
 }
 
 /// The same from the general moment balance of the combination's mass properties, kg.
@@ -169,6 +225,8 @@ pub struct Combination {
     pub balance: BalanceResults,
     /// Stability; `Err` with the reason where the loaded tractor cannot stand.
     pub stability: Result<StabilityFigures, String>,
+    /// Where its CoG lies beyond an axle: the way it tips standing.
+    pub tips: Option<Tipping>,
 }
 
 impl Combination {
@@ -313,6 +371,21 @@ pub fn analyse(conf: &Configuration, options: &BallastOptions) -> Result<Ballast
             Ok(t) => Ok(stability(&t, options.gravity)?),
             Err(e) => Err(e.to_string()),
         };
+        // An oscillating front axle holds the rear body on its pivot alone
+        // (the standing check's triangle).
+        let rear_body_x = t.front_axle.filter(|a| a.limit > 0.0).map(|_| t.rear_body().cog.x);
+        let tips = match rear_body_x {
+            _ if m.cog.x <= 0.0 => Some(Tipping::Backwards {
+                behind: -m.cog.x,
+                rear_body: false,
+            }),
+            Some(x) if x <= 0.0 => Some(Tipping::Backwards {
+                behind: -x,
+                rear_body: true,
+            }),
+            _ if m.cog.x >= b => Some(Tipping::Forwards { ahead: m.cog.x - b }),
+            _ => None,
+        };
         combinations.push(Combination {
             positions,
             mass: m,
@@ -323,6 +396,7 @@ pub fn analyse(conf: &Configuration, options: &BallastOptions) -> Result<Ballast
             results: manual.results(),
             balance,
             stability,
+            tips,
         });
     }
     Ok(BallastAnalysis {
