@@ -965,6 +965,7 @@ fn settle(
     let mut ke_at_check = f64::INFINITY;
     // Steps of rising kinetic energy, and whether the increment was found falling.
     let (mut rising, mut ke_last, mut falling) = (0u32, f64::INFINITY, false);
+    let mut events_last = (sim.events().len(), sim.at_stop());
     loop {
         // A tractor that keeps gathering speed is falling, and still falling
         // when it speeds up again after an event (the axle landing on its
@@ -982,8 +983,15 @@ fn settle(
         };
         n += 1;
         let ke = sim.kinetic_energy();
-        rising = if ke > ke_last { rising + 1 } else { 0 };
-        ke_last = ke;
+        // An event (the stop reached, a wheel lifting or landing) starts the
+        // count again: the tractor may come to rest after it.
+        let events = (sim.events().len(), sim.at_stop());
+        rising = if ke > ke_last && events == events_last {
+            rising + 1
+        } else {
+            0
+        };
+        (ke_last, events_last) = (ke, events);
         if sim.overturned() {
             return Settle::Overturned;
         }

@@ -7,7 +7,7 @@
 //! the criterion bench.
 
 use overturn_model::{Side, Tractor};
-use overturn_rigid3d::{tilt, ContactModel, ContactPreset, TiltMode, TiltOptions, TiltResult};
+use overturn_rigid3d::{tilt, ContactEvent, ContactModel, ContactPreset, TiltMode, TiltOptions, TiltResult};
 use overturn_stability::general::{self, GeneralOptions};
 
 use overturn_testkit::example_tractor as load;
@@ -332,9 +332,13 @@ fn invalid_options_are_errors_naming_the_key() {
 /// state: every angle read from the settled states, and the table angle of
 /// the stop and the overturn, are the same numbers (compared to 1e-12°, the
 /// printing's rounding). The fall takes a fraction of the steps (measured:
-/// 0.51 of them on the reference 4WD, 0.43 on the miniature and 0.29 on the
+/// 0.54 of them on the reference 4WD, 0.45 on the miniature and 0.39 on the
 /// DaeHo at 0.01°; here with 1° coarse increments, so the fall is most of the
-/// run), and its energy error stays within the suite's 1 %.
+/// run), and its energy error stays within the suite's 1 %. No switch falls
+/// inside a long step: the runs record the same events (lifts, landings,
+/// the stop) in the same order (a stop test that let long steps run through
+/// the axle's impact gave the DaeHo a stop release and a wheel's lift and
+/// landing that regular steps do not have).
 #[test]
 fn the_fall_takes_long_steps_and_keeps_every_angle() {
     for name in ["reference_4wd.toml", "tracked_miniature_1to11.toml", "daeho_rt135.toml"] {
@@ -366,6 +370,18 @@ fn the_fall_takes_long_steps_and_keeps_every_angle() {
                 _ => assert_eq!(*x, y, "{name}"),
             }
         }
+        let kinds = |s: &tilt::SideResult| {
+            s.events
+                .iter()
+                .map(|e| match e {
+                    ContactEvent::GroupLift { group, .. } => (0, *group),
+                    ContactEvent::GroupTouch { group, .. } => (1, *group),
+                    ContactEvent::StopReached { .. } => (2, 0),
+                    ContactEvent::Overturn { .. } => (3, 0),
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(kinds(a), kinds(b), "{name}: the events");
         let ratio = a.steps as f64 / b.steps as f64;
         assert!(
             ratio < 0.6,

@@ -117,48 +117,69 @@ impl Kin {
 
     /// Does this loaded contact stay in its regime (pressing, sticking)
     /// over a long step of `h` seconds taken `h_last` after its last force
-    /// evaluation, at the generalised velocity `u`? The penetration may not
-    /// close, nor the tangential force reach the Coulomb limit, within
-    /// `safety` times what the velocity gives over the step; `deflection`
-    /// is its anchored deflection now.
+    /// evaluation, at the generalised velocity `u` and acceleration `acc`?
+    /// The penetration may not close, nor the tangential force reach 90 % of
+    /// the Coulomb limit, within `safety` times what the velocity and the
+    /// acceleration give over the step, and the contact's rebound at the
+    /// slowest contact mode `omega_min` (amplitude `|v|/ω`) may not take it
+    /// off the ground; `deflection` is its anchored deflection now.
     pub(super) fn keeps_regime(
         &self,
-        u: &V7,
+        (u, acc): (&V7, &V7),
         pr: &PointProperties,
         deflection: f64,
+        omega_min: f64,
         (h, h_last, safety): (f64, f64, f64),
     ) -> bool {
         if self.sliding {
             return false;
         }
         let v = self.velocity(u);
+        let a_n = self.along_normal(acc);
         let (kn, cn) = (pr.normal_stiffness.value, pr.normal_damping.value);
         let (kt, ct) = (pr.tangential_stiffness.value, pr.tangential_damping.value);
         // The least penetration over the step and the least normal force.
-        let delta = self.delta - v[0] * h_last - v[0].max(0.0) * h * safety;
+        let reach = h * safety;
+        let delta = self.delta - v[0] * h_last - v[0].max(0.0) * reach - 0.5 * a_n.abs() * reach * reach;
+        let rebound = safety * v[0].abs() / omega_min.max(1e-9);
         let fnorm = kn * delta - cn * v[0].abs() * safety;
-        if delta <= 0.0 || fnorm <= 0.0 {
+        if delta <= rebound || fnorm <= 0.0 {
             return false;
         }
         let vs = self.slip(&v);
         let slip = (vs[0] * vs[0] + vs[1] * vs[1]).sqrt();
-        let ft = kt * (deflection + slip * (h_last + h * safety)) + ct * slip * safety;
+        let ft = kt * (deflection + slip * (h_last + reach)) + ct * slip * safety;
         ft <= LONG_STEP_FRICTION_MARGIN * pr.friction.value * fnorm
     }
 
     /// Does this contact, clear of the ground by `gap` at its last force
     /// evaluation `h_last` ago, stay clear over a long step of `h` seconds
-    /// with `safety` times its approach at the velocity `u`?
+    /// with `safety` times its approach at the velocity `u` and the
+    /// acceleration `acc`?
     pub(super) fn stays_clear(
         &self,
-        u: &crate::model::Vec7,
+        (u, acc): (&crate::model::Vec7, &crate::model::Vec7),
         rot: &Matrix3<f64>,
         gap: f64,
         (h, h_last, safety): (f64, f64, f64),
     ) -> bool {
         let v = super::point_velocity(u, rot, &self.rho, self.sigma.as_ref()) - self.surface_velocity;
-        let rate = self.normal.dot(&v);
-        gap + rate * h_last + rate.min(0.0) * h * safety > 0.0
+        let a = super::point_velocity(acc, rot, &self.rho, self.sigma.as_ref());
+        let (rate, a_n) = (self.normal.dot(&v), self.normal.dot(&a));
+        let reach = h * safety;
+        gap + rate * h_last + rate.min(0.0) * reach - 0.5 * a_n.abs() * reach * reach > 0.0
+    }
+
+    /// The component along the contact normal of the point's motion for the
+    /// generalised velocity (or acceleration) `u`, the surface's left out.
+    #[inline]
+    fn along_normal(&self, u: &V7) -> f64 {
+        let mut rel = Vector3::new(u[3], u[4], u[5]).cross(&self.rho);
+        if let Some(s) = &self.sigma {
+            rel.y -= u[6] * s.z;
+            rel.z += u[6] * s.y;
+        }
+        self.normal.dot(&Vector3::new(u[0], u[1], u[2])) + self.axes[0].dot(&rel)
     }
 
     /// Slip velocity (lateral, forward): the tangential velocity less the rim's.
@@ -604,7 +625,7 @@ impl<T: Terrain> Simulation<T> {
     /// the scheme with the stiffened matrix `M + β·K` conserves
     /// `½·u(n−½)ᵀ(M + β·K)·u(n+½)` plus the stored energy on linear springs,
     /// so this is `½·β·Σ k·(g_rim·u(n−½))·(g_patch·u(n+½))` over the springs
-    /// in the matrix (`β = κ·h`, [`StepFrame::kappa`]), J.
+    /// in the matrix (`β = κ·h/2 = h_drift·h/4`, [`StepFrame::kappa`]), J.
     pub(super) fn stiffened_kinetic_energy(&self, beta: f64, u_lag: &V7, u_lead: &V7, stop: Option<&StopState>) -> f64 {
         let dot = |a: &V7, b: &V7| (0..7).map(|i| a[i] * b[i]).sum::<f64>();
         let mut e = 0.0;

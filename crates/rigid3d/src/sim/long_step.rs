@@ -13,12 +13,15 @@
 //! by its accuracy alone.
 //!
 //! A long step is taken only where no contact can change its state within
-//! it (a loaded one keeps its load and sticks, one in the air stays there,
-//! the stop stays as it is, each with a safety factor on its approach at
-//! the current velocity), where no contact slides, and where the body turns
-//! by at most a few milliradians. Where any of these fails, and where a
-//! damper of the long step leaves its linear range, the step is a regular
-//! one: every switch is met at the regular step as before.
+//! it (a loaded one keeps its load, sticks and cannot rebound off the
+//! ground, one in the air stays there, the stop stays engaged or free, each
+//! with a safety factor on its approach at the current velocity and
+//! acceleration), where no contact slides, and where the body turns by at
+//! most a few milliradians. Where any of these fails, and where a damper of
+//! the long step leaves its linear range, the step is a regular one: every
+//! switch is met at the regular step as before. The first regular-length
+//! step after a long one keeps the springs' share (its kick spans half the
+//! long step).
 
 use super::contact_law::StepLoads;
 use super::Simulation;
@@ -32,16 +35,18 @@ const MAX_TURN: f64 = 2e-3;
 /// Largest long step, s: the slow motion of a tipping tractor grows at a few
 /// per second, so 5 ms keeps `h·λ` near 0.02.
 const MAX_LONG_STEP_S: f64 = 5e-3;
+/// A step whose drift exceeds this many regular steps was a long one.
+const TRANSITION: f64 = 1.5;
 
 impl<T: Terrain> Simulation<T> {
     /// One step of up to `factor` regular steps where nothing can switch
-    /// within it (see the module documentation), else a regular step.
-    /// Returns whether the step was long. A long step's accelerations are
-    /// those of the stiffened matrix: a settling test must not read them.
+    /// within it (see the module documentation), else a regular one.
+    /// Returns whether the step's matrix was stiffened (a long step, or the
+    /// regular-length step right after one): its accelerations are then
+    /// those of the stiffened matrix, which a settling test must not read.
     pub fn advance_long(&mut self, factor: f64) -> Result<bool, Rigid3dError> {
         let Some(h) = self.long_step(factor) else {
-            self.advance()?;
-            return Ok(false);
+            return self.regular_step(None);
         };
         let frame = self.step_frame_with(h, 0.5 * h, true);
         let mut loads = self.contact_forces(&frame);
@@ -49,31 +54,42 @@ impl<T: Terrain> Simulation<T> {
         let (m_rows, b) = self.mass_rows(&frame);
         let (acc, switched) = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;
         if switched {
-            // A damper left its linear range: the regular step, with what the
-            // contact pass booked for the contacts that left the ground.
-            self.regular_step_after(loads)?;
-            return Ok(false);
+            // A damper left its linear range: a regular step instead.
+            return self.regular_step(Some(loads));
         }
         self.complete_step(&frame, &m_rows, &acc, &mut loads, stop.as_ref())?;
         Ok(true)
     }
 
-    /// A regular step after a long one was given up: the contact pass books
-    /// the elastic energy of a contact that left the ground once, so the
-    /// given-up pass's booking is carried over.
-    fn regular_step_after(&mut self, given_up: StepLoads) -> Result<(), Rigid3dError> {
-        let frame = self.step_frame();
+    /// A regular-length step. Right after a long step it keeps the springs'
+    /// share in its matrix: its kick spans half the long step, which with
+    /// explicit springs would set the stiff modes ringing. `given_up`: the
+    /// loads of a long step given up (the contact pass books the elastic
+    /// energy of a contact that left the ground once: it is carried over).
+    fn regular_step(&mut self, given_up: Option<StepLoads>) -> Result<bool, Rigid3dError> {
+        let after_long = self.last_drift > TRANSITION * self.step;
+        if given_up.is_none() && !after_long {
+            self.advance()?;
+            return Ok(false);
+        }
+        let frame = if after_long {
+            self.step_frame_with(self.step, 0.5 * self.step, true)
+        } else {
+            self.step_frame()
+        };
         let mut loads = self.contact_forces(&frame);
-        loads.slide_diss += given_up.slide_diss;
+        loads.slide_diss += given_up.map_or(0.0, |g| g.slide_diss);
         let mut stop = self.axle_stop(&frame, &mut loads);
         let (m_rows, b) = self.mass_rows(&frame);
         let (acc, _) = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;
-        self.complete_step(&frame, &m_rows, &acc, &mut loads, stop.as_ref())
+        self.complete_step(&frame, &m_rows, &acc, &mut loads, stop.as_ref())?;
+        Ok(after_long)
     }
 
     /// The long step's length, or `None` where a regular step is needed.
     fn long_step(&self, factor: f64) -> Option<f64> {
-        if self.steps == 0 || !self.audit_started {
+        // `factor` below 2 (or NaN) asks for no long steps.
+        if self.steps == 0 || !self.audit_started || factor.is_nan() || factor < 2.0 {
             return None;
         }
         let u = &self.u_half;
@@ -86,24 +102,33 @@ impl<T: Terrain> Simulation<T> {
             return None;
         }
         let margins = (h, self.last_drift, SAFETY);
-        let u7: [f64; 7] = (*u).into();
+        let (u7, a7): ([f64; 7], [f64; 7]) = ((*u).into(), self.acc.into());
         let rot = self.q.to_rotation_matrix().into_inner();
         for ((kin, st), p) in self.kin.iter().zip(&self.contacts).zip(&self.model.contacts) {
             let keeps = if kin.active {
-                kin.keeps_regime(&u7, &p.props, st.deflection.norm(), margins)
+                kin.keeps_regime((&u7, &a7), &p.props, st.deflection.norm(), self.omega_min, margins)
             } else {
-                kin.stays_clear(u, &rot, st.gap, margins)
+                kin.stays_clear((u, &self.acc), &rot, st.gap, margins)
             };
             if !keeps {
                 return None;
             }
         }
         if let Some(f) = &self.model.front {
-            // The stop engaged stays engaged (and pressing), a free axle free.
+            // The stop engaged stays engaged, pressing and clear of its
+            // rebound, as a loaded contact; a free axle stays free.
+            let reach = h * SAFETY;
             let e = self.phi.abs() - f.limit;
             let rate = self.phi.signum() * u[6];
-            let e_next = e + rate * (h * SAFETY);
-            if (e > 0.0) != (e_next > 0.0) || (e > 0.0 && f.stop.stiffness * e_next + f.stop.damping * rate <= 0.0) {
+            let drift = 0.5 * self.acc[6].abs() * reach * reach;
+            let stays = if e > 0.0 {
+                let e_min = e + rate.min(0.0) * reach - drift;
+                let omega = self.omega_min.max(1e-9);
+                e_min > SAFETY * rate.abs() / omega && f.stop.stiffness * e_min > SAFETY * f.stop.damping * rate.abs()
+            } else {
+                e + rate.max(0.0) * reach + drift < 0.0
+            };
+            if !stays {
                 return None;
             }
         }

@@ -197,6 +197,9 @@ pub struct Simulation<T: Terrain> {
     /// The contacts' generalised vectors (implicit damping only).
     gen: Vec<GenVectors>,
     gamma_max: f64,
+    /// The slowest contact mode's natural frequency, rad/s (the long steps'
+    /// bound on a contact's rebound).
+    omega_min: f64,
     rigid_inverse: Option<Matrix3<f64>>,
     group_loaded: Vec<bool>,
     at_stop: bool,
@@ -325,6 +328,7 @@ impl<T: Terrain> Simulation<T> {
             kin: vec![Kin::default(); nc],
             gen: vec![[[0.0; 7]; 6]; nc],
             gamma_max: 0.0,
+            omega_min: 0.0,
             rigid_inverse: None,
             group_loaded: vec![true; ng],
             at_stop: false,
@@ -348,7 +352,9 @@ impl<T: Terrain> Simulation<T> {
                     .ok_or_else(|| Rigid3dError::Numerical("the inertia tensor is singular".into()))?,
             );
         }
-        sim.gamma_max = sim.fastest_modes().1.max(0.0);
+        let (omega_min, _, gamma_max) = sim.contact_modes();
+        sim.gamma_max = gamma_max.max(0.0);
+        sim.omega_min = omega_min;
         if let Some(h) = step.filter(|h| !(h.is_finite() && *h > 0.0)) {
             return Err(Rigid3dError::invalid("step_s", h, "must be a positive number"));
         }

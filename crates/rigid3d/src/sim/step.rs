@@ -321,7 +321,7 @@ impl<T: Terrain> Simulation<T> {
         }
         ke *= 0.5;
         if frame.kappa > 0.0 {
-            ke += self.stiffened_kinetic_energy(frame.kappa * frame.h, &u_lag, u_lead, stop);
+            ke += self.stiffened_kinetic_energy(0.5 * frame.kappa * frame.h, &u_lag, u_lead, stop);
         }
         let pe = self
             .model
