@@ -978,10 +978,14 @@ fn settle(
                 Ok(taken) => taken,
                 Err(_) => return Settle::TimedOut,
             }
-        } else if sim.advance().is_err() {
-            return Settle::TimedOut;
         } else {
-            false
+            // The step after a long one keeps the springs' share (see
+            // `Simulation::regular_frame`): its accelerations are not read either.
+            let stiffened = sim.after_long_step();
+            if sim.advance().is_err() {
+                return Settle::TimedOut;
+            }
+            stiffened
         };
         n += 1;
         let ke = sim.kinetic_energy();

@@ -24,6 +24,7 @@
 //! long step).
 
 use super::contact_law::StepLoads;
+use super::step::StepFrame;
 use super::Simulation;
 use crate::terrain::Terrain;
 use crate::Rigid3dError;
@@ -61,22 +62,31 @@ impl<T: Terrain> Simulation<T> {
         Ok(true)
     }
 
-    /// A regular-length step. Right after a long step it keeps the springs'
-    /// share in its matrix: its kick spans half the long step, which with
-    /// explicit springs would set the stiff modes ringing. `given_up`: the
-    /// loads of a long step given up (the contact pass books the elastic
-    /// energy of a contact that left the ground once: it is carried over).
-    fn regular_step(&mut self, given_up: Option<StepLoads>) -> Result<bool, Rigid3dError> {
-        let after_long = self.last_drift > TRANSITION * self.step;
-        if given_up.is_none() && !after_long {
-            self.advance()?;
-            return Ok(false);
-        }
-        let frame = if after_long {
+    /// The frame of a regular-length step. Right after a long step it keeps
+    /// the springs' share in its matrix: its kick spans half the long step,
+    /// which with explicit springs would set the stiff modes ringing.
+    #[inline(always)]
+    pub(super) fn regular_frame(&self) -> StepFrame {
+        if self.after_long_step() {
             self.step_frame_with(self.step, 0.5 * self.step, true)
         } else {
             self.step_frame()
-        };
+        }
+    }
+
+    /// Was the last step a long one?
+    #[inline(always)]
+    pub fn after_long_step(&self) -> bool {
+        self.last_drift > TRANSITION * self.step
+    }
+
+    /// A regular-length step ([`Simulation::regular_frame`]); returns
+    /// whether its matrix was stiffened. `given_up`: the loads of a long step
+    /// given up (the contact pass books the elastic energy of a contact that
+    /// left the ground once: it is carried over).
+    fn regular_step(&mut self, given_up: Option<StepLoads>) -> Result<bool, Rigid3dError> {
+        let after_long = self.after_long_step();
+        let frame = self.regular_frame();
         let mut loads = self.contact_forces(&frame);
         loads.slide_diss += given_up.map_or(0.0, |g| g.slide_diss);
         let mut stop = self.axle_stop(&frame, &mut loads);

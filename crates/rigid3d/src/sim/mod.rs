@@ -513,7 +513,9 @@ impl<T: Terrain> Simulation<T> {
         self.run_steps(n)
     }
 
-    /// One step of the integrator.
+    /// One step of the integrator (right after a long step,
+    /// [`Simulation::advance_long`], with the springs' share kept, see
+    /// `Simulation::regular_frame`).
     ///
     /// One pass over the contacts evaluates the forces with the lagging
     /// half-step velocity, in each contact's own axes (normal, lateral,
@@ -532,7 +534,7 @@ impl<T: Terrain> Simulation<T> {
     /// small ones are inlined: measured by instruction counts, one fully
     /// inlined step spends more on moving its state around the stack.
     pub fn advance(&mut self) -> Result<(), Rigid3dError> {
-        let frame = self.step_frame();
+        let frame = self.regular_frame();
         let mut loads = self.contact_forces(&frame);
         let mut stop = self.axle_stop(&frame, &mut loads);
         let (m_rows, b) = self.mass_rows(&frame);
