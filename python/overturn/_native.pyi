@@ -109,12 +109,14 @@ class Tractor:
         track_points: Optional[int] = None,
         step_s: Optional[float] = None,
         settle_tolerance: float = 2e-5,
+        long_steps: float = 16.0,
     ) -> Document:
         """``overturn tilt``: dynamic tilt-table test; lift-off, axle-stop and
         overturn angles per side (deg). ``increment_deg``: table increment, deg;
         ``coarse_deg``: coarse increment, deg; ``ramp_deg_s``: continuous ramp
         instead, deg/s; ``max_angle_deg``: deg; ``friction``: table surface;
-        ``step_s``: integration step, s; ``settle_tolerance``: fraction of g."""
+        ``step_s``: integration step, s; ``settle_tolerance``: fraction of g;
+        ``long_steps``: the longest step of a fall, in regular steps (1: none)."""
     def drive(
         self,
         *,

@@ -17,6 +17,7 @@ pub const OPTION_KEYS: &[OptionKey] = &[
     option_key("tilt.max_angle", "max_angle_deg", f64::to_degrees),
     option_key("tilt.settle_tolerance", "settle_tolerance", same),
     option_key("tilt.step_s", "step_s", same),
+    option_key("tilt.long_step_factor", "long_steps", same),
 ];
 
 /// [`TiltDoc::static_rigid_falling_angle`]'s contact assumption.
@@ -83,6 +84,8 @@ pub struct Options {
     pub step_s: Option<f64>,
     /// `--settle-tolerance`, fraction of g.
     pub settle_tolerance: f64,
+    /// `--long-steps`: the longest step of a fall, in regular steps (below 2: none).
+    pub long_steps: f64,
 }
 
 impl Default for Options {
@@ -98,6 +101,7 @@ impl Default for Options {
             track_points: None,
             step_s: None,
             settle_tolerance: 2e-5,
+            long_steps: TiltOptions::default().long_step_factor,
         }
     }
 }
@@ -163,6 +167,7 @@ pub fn run(t: &Tractor, o: &Options) -> Result<Run, AnalysisError> {
         },
         step_s: o.step_s,
         settle_tolerance: o.settle_tolerance,
+        long_step_factor: o.long_steps,
         ..TiltOptions::default()
     };
     let result = tilt::tilt_table_test(t, &contacts, &options)?;

@@ -74,6 +74,7 @@ pub const TILT: &[Flag] = &[
     },
     angle("tilt.max_angle", "--max-angle"),
     flag("tilt.settle_tolerance", "--settle-tolerance"),
+    flag("tilt.long_step_factor", "--long-steps"),
     flag("tilt.step_s", "--step"),
     flag("step_s", "--step"),
     flag("friction", "--friction"),

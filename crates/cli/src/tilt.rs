@@ -92,6 +92,12 @@ pub struct Args {
     /// the weight, about 180·tol degrees on a lift-off angle).
     #[arg(long, default_value_t = 2e-5, value_name = "FRACTION", allow_negative_numbers = true)]
     pub settle_tolerance: f64,
+    /// The longest step of the fall at the overturn, in regular steps: the
+    /// slow part of a fall is stepped over where no contact can switch, every
+    /// switch still met at the regular step (docs/methods.md §8). 1: regular
+    /// steps throughout, to check a fall against them.
+    #[arg(long, default_value_t = 16.0, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub long_steps: f64,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -113,6 +119,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         track_points: a.track_points,
         step_s: a.step,
         settle_tolerance: a.settle_tolerance,
+        long_steps: a.long_steps,
     };
     let r = tilt::run(&t, &options).map_err(|e| crate::flags::rename_analysis(e, crate::flags::TILT))?;
     emit_document(

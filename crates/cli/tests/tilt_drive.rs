@@ -398,3 +398,40 @@ fn a_refused_step_names_the_default_the_command_takes() {
     assert!(err.contains("must be at least 2.000e-5 s"), "{err}");
     assert!(err.contains("below the default (2.000e-3 s)"), "{err}");
 }
+
+/// `--long-steps 1` takes regular steps throughout: the same angles as the
+/// default's long steps over the fall to 0.001°, the speed issue's tolerance
+/// (at 0.01° everywhere they are the same numbers on the examples; with 1°
+/// coarse increments a coarse step's long transient may take long steps
+/// before it settles and move a lift-off within the settling tolerance:
+/// 9e-6° here, docs/validation.md §8), in more steps, and the document says
+/// which it took. A factor outside 1–64 is refused naming the flag.
+#[test]
+fn long_steps_can_be_turned_off_and_change_no_angle() {
+    let f = example("reference_4wd.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["tilt", f.as_str(), "--side", "right", "--coarse", "1"];
+        args.extend_from_slice(extra);
+        json(&args)
+    };
+    let (long, regular) = (run(&[]), run(&["--long-steps", "1"]));
+    assert_eq!(long["long_step_factor"], 16.0);
+    assert!(regular["long_step_factor"].is_null());
+    let (a, b) = (&long["sides"]["right"], &regular["sides"]["right"]);
+    for key in ["lift_off_deg", "front_lift_deg", "stop_contact_deg", "overturn_deg"] {
+        let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+        assert!((x - y).abs() < 1e-3, "{key}: {x} against {y}");
+    }
+    assert!(a["steps"].as_u64().unwrap() < b["steps"].as_u64().unwrap());
+    let out = run_refused(&f);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--long-steps") && err.contains("0.5") && err.contains("between 1 and 64"),
+        "{err}"
+    );
+}
+
+fn run_refused(f: &str) -> std::process::Output {
+    run(&["tilt", f, "--long-steps", "0.5"])
+}

@@ -354,7 +354,8 @@ impl PyTractor {
     /// `coarse_deg` (deg), `ramp_deg_s` (a ramp instead of increments, deg/s),
     /// `max_angle_deg` (75, deg), `contact` ("file", "no-sideslip",
     /// "realistic"), `friction`, `track_points`, `step_s` (s),
-    /// `settle_tolerance` (2e-5, fraction of g).
+    /// `settle_tolerance` (2e-5, fraction of g), `long_steps` (16: the longest
+    /// step of a fall, in regular steps; 1: regular steps throughout).
     #[pyo3(signature = (**options))]
     fn tilt<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Tilt, options)

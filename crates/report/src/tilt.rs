@@ -275,6 +275,9 @@ pub struct TiltDoc {
     /// The contact and stop dampers acted implicitly (trapezoidal rule), the
     /// step being beyond the explicit damping limit.
     pub implicit_damping: bool,
+    /// The longest step of a fall, in regular steps (`null`: regular steps
+    /// throughout, and on a ramp).
+    pub long_step_factor: Option<f64>,
     /// Largest energy error fraction of the sides.
     pub energy_error_fraction: f64,
     /// Per side.
@@ -422,6 +425,8 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
         step_s: r.step_s,
         omega_max_rad_s: r.omega_max_rad_s,
         implicit_damping: r.implicit_damping,
+        long_step_factor: (r.options.mode == TiltMode::Increments && r.options.long_step_factor >= 2.0)
+            .then_some(r.options.long_step_factor),
         energy_error_fraction: r.energy_error_fraction,
         sides: TiltSidesDoc {
             right: find(Side::Right).map(side_doc),
@@ -469,9 +474,11 @@ pub fn text(d: &TiltDoc) -> String {
         _ => format!("  table turned at {} deg/s", d.ramp_deg_per_s.unwrap_or(0.0)),
     };
     s += &format!(
-        "; time step {:.3e} s{}; contacts: {} preset{}\n",
+        "; time step {:.3e} s{}{}; contacts: {} preset{}\n",
         d.step_s,
         if d.implicit_damping { " (dampers implicit)" } else { "" },
+        d.long_step_factor
+            .map_or(String::new(), |f| format!(", the fall in steps of up to {f}")),
         d.contact_model.preset,
         if d.contact_model.file_values {
             " where the tractor file gives no value"

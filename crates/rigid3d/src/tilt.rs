@@ -74,9 +74,8 @@ pub struct TiltOptions {
     /// for half a period of its slowest contact mode is falling and steps
     /// over the slow part of its fall, the contacts' switches still met at
     /// the regular step. Below 2: regular steps throughout. Default 16.
-    /// Checked as `tilt.long_step_factor`: from 1 to 64 (an API setting; the
-    /// command and the study take the default). Increments only: a ramp
-    /// takes regular steps.
+    /// Domain key `tilt.long_step_factor` (`--long-steps`): from 1 to 64.
+    /// Increments only: a ramp takes regular steps.
     pub long_step_factor: f64,
 }
 
