@@ -7,7 +7,7 @@
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::Body;
 
-use super::linalg::{generalised_axis, ger6, ger7, M7, V7};
+use super::linalg::{dot7, generalised_axis, ger6, ger7, M7, V7};
 use super::step::StepFrame;
 use super::Simulation;
 use crate::contact::PointProperties;
@@ -135,7 +135,9 @@ impl Kin {
             return false;
         }
         let v = self.velocity(u);
-        let a_n = self.along_normal(acc);
+        // The point's acceleration along the normal (the surface's velocity
+        // that `velocity` takes off added back).
+        let a_n = self.velocity(acc)[0] + self.surf[0];
         let (kn, cn) = (pr.normal_stiffness.value, pr.normal_damping.value);
         let (kt, ct) = (pr.tangential_stiffness.value, pr.tangential_damping.value);
         // The least penetration over the step and the least normal force.
@@ -168,18 +170,6 @@ impl Kin {
         let (rate, a_n) = (self.normal.dot(&v), self.normal.dot(&a));
         let reach = h * safety;
         gap + rate * h_last + rate.min(0.0) * reach - 0.5 * a_n.abs() * reach * reach > 0.0
-    }
-
-    /// The component along the contact normal of the point's motion for the
-    /// generalised velocity (or acceleration) `u`, the surface's left out.
-    #[inline]
-    fn along_normal(&self, u: &V7) -> f64 {
-        let mut rel = Vector3::new(u[3], u[4], u[5]).cross(&self.rho);
-        if let Some(s) = &self.sigma {
-            rel.y -= u[6] * s.z;
-            rel.z += u[6] * s.y;
-        }
-        self.normal.dot(&Vector3::new(u[0], u[1], u[2])) + self.axes[0].dot(&rel)
     }
 
     /// Slip velocity (lateral, forward): the tangential velocity less the rim's.
@@ -627,7 +617,6 @@ impl<T: Terrain> Simulation<T> {
     /// so this is `½·β·Σ k·(g_rim·u(n−½))·(g_patch·u(n+½))` over the springs
     /// in the matrix (`β = κ·h/2 = h_drift·h/4`, [`StepFrame::kappa`]), J.
     pub(super) fn stiffened_kinetic_energy(&self, beta: f64, u_lag: &V7, u_lead: &V7, stop: Option<&StopState>) -> f64 {
-        let dot = |a: &V7, b: &V7| (0..7).map(|i| a[i] * b[i]).sum::<f64>();
         let mut e = 0.0;
         for ((kin, g), p) in self.kin.iter().zip(&self.gen).zip(&self.model.contacts) {
             if !kin.active {
@@ -635,13 +624,13 @@ impl<T: Terrain> Simulation<T> {
             }
             let pr = &p.props;
             if kin.lin_n {
-                e += pr.normal_stiffness.value * dot(&g[0], u_lag) * dot(&g[3], u_lead);
+                e += pr.normal_stiffness.value * dot7(&g[0], u_lag) * dot7(&g[3], u_lead);
             }
             if kin.lin_t {
                 let kt = pr.tangential_stiffness.value;
-                e += kt * dot(&g[1], u_lag) * dot(&g[4], u_lead);
+                e += kt * dot7(&g[1], u_lag) * dot7(&g[4], u_lead);
                 if !kin.free {
-                    e += kt * dot(&g[2], u_lag) * dot(&g[5], u_lead);
+                    e += kt * dot7(&g[2], u_lag) * dot7(&g[5], u_lead);
                 }
             }
         }
