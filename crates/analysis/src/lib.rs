@@ -324,13 +324,14 @@ pub fn document_reading(
 
 /// The document, or for a reader of some paths only what they reach
 /// (`overturn_report::document_value_at`: the same values at those paths). A
-/// path that it does not reach gets the whole document, so that the reader's
-/// message lists the paths the document has.
+/// path that leaves it (`overturn_study::json_reach`; one through a null or
+/// past an array's end stays: a missing output either way) gets the whole
+/// document, so that the reader's message lists the paths the document has.
 fn value_reading<D: Serialize>(schema: &str, doc: &D, reads: Reads<'_>) -> serde_json::Value {
     if let Reads::Paths(paths) = reads {
         let pruned = paths.parsed.as_ref().and_then(|p| {
             overturn_report::document_value_at(schema, doc, p)
-                .filter(|v| p.iter().all(|p| overturn_study::json_at(v, p).is_some()))
+                .filter(|v| p.iter().all(|p| overturn_study::json_reach(v, p).is_some()))
         });
         if let Some(v) = pruned {
             return v;
@@ -710,6 +711,14 @@ mod tests {
             let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
             assert_eq!(keys(&part), keys(&full), "{analysis:?}: the whole document");
         }
+        // A path through a null (no printed model without a material) or past
+        // an array's end reaches no value in the whole document either: the
+        // document stays pruned, not built whole for every case.
+        let scale: toml::Table = toml::from_str("scale = 10.0").unwrap();
+        let beyond = ["printed.printed_mass_kg".to_string(), "model_cog_m[7]".to_string()];
+        let part = document_reading(Analysis::Scale, &t, None, &scale, Reads::Paths(&ReadPaths::new(&beyond))).unwrap();
+        assert_eq!(part["printed"], serde_json::Value::Null, "{part}");
+        assert!(part.get("model_mass_kg").is_none(), "pruned: {part}");
     }
 
     /// A library check of the statics names the option in the option's unit,

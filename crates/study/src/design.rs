@@ -12,7 +12,7 @@ use overturn_model::Analysis;
 use crate::dist::{cholesky_psd, normal_quantile, Marginal, Permutation};
 use crate::error::{Problem, Problems, StudyError};
 use crate::file::{Combine, CorrelatedBlock, Sampling, Sensitivity, StudyFile, VaryBlock, DEFAULT_COVARIANCE_PATH};
-use crate::paths::{self, locate, missing_leaf_problem, parse_path, Segment, Slot};
+use crate::paths::{self, locate, missing_leaf_problem, parse_path, Reached, Segment, Slot};
 
 /// Most cases one study may have (2⁴⁸).
 pub const MAX_CASES: u64 = 1 << 48;
@@ -1441,11 +1441,10 @@ impl Study {
             .map(|(i, o)| {
                 // The key is formatted only for a message: this runs for every case.
                 let key = || format!("output[{i}].path");
-                let v = match paths::json_at(doc, &o.path) {
-                    Some(v) => v,
-                    None => paths::json_get(doc, &o.path, &key())?,
-                };
-                output_value(v, &key, &o.path_text)
+                match paths::json_output(doc, &o.path, &key())? {
+                    Reached::Value(v) => output_value(v, &key, &o.path_text),
+                    Reached::Missing => Ok(None),
+                }
             })
             .collect()
     }
@@ -1463,7 +1462,14 @@ impl Study {
             };
             // A string, array or object is no output in any case: refused
             // here, not as a failed row of every case.
-            if let Err(e) = paths::json_get(doc, &o.path, &key()).and_then(|v| output_value(v, &key, &o.path_text)) {
+            // A path through a null or past an array's end may reach a value
+            // in another case: only a path that leaves the document otherwise
+            // (a key its object lacks) is refused.
+            let checked = paths::json_output(doc, &o.path, &key()).and_then(|r| match r {
+                Reached::Value(v) => output_value(v, &key, &o.path_text).map(|_| ()),
+                Reached::Missing => Ok(()),
+            });
+            if let Err(e) = checked {
                 p.add(e);
             }
         }

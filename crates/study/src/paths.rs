@@ -258,7 +258,8 @@ pub(crate) fn get<'a>(root: &'a toml::Value, segments: &[Segment]) -> Option<&'a
 
 // ---------------------------------------------------------------- JSON documents
 
-/// Every leaf that can be an output (numbers, booleans, nulls), in document order.
+/// Every leaf that reads as a number (numbers and booleans), in document
+/// order: a null may stand for an object or a string, so it is no suggestion.
 pub(crate) fn json_leaf_paths(v: &serde_json::Value) -> Vec<String> {
     fn walk(v: &serde_json::Value, prefix: &mut Vec<Segment>, out: &mut Vec<String>) {
         match v {
@@ -276,7 +277,7 @@ pub(crate) fn json_leaf_paths(v: &serde_json::Value) -> Vec<String> {
                     prefix.pop();
                 }
             }
-            serde_json::Value::String(_) => {}
+            serde_json::Value::String(_) | serde_json::Value::Null => {}
             _ => out.push(path_text(prefix)),
         }
     }
@@ -294,25 +295,65 @@ pub fn json_at<'a>(doc: &'a serde_json::Value, segments: &[Segment]) -> Option<&
     })
 }
 
+/// Where a path leads in a JSON document ([`json_reach`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reached<'a> {
+    /// The value at the path.
+    Value(&'a serde_json::Value),
+    /// The path goes through a null or past an array's end: this document
+    /// has no value there (another case's may), so the output is missing.
+    Missing,
+}
+
+/// Follow a path in a JSON document: `None` where it leaves the document
+/// otherwise (a key that an object lacks, a step into a number or a string,
+/// a key into an array or an index into an object), as a typo does.
+pub fn json_reach<'a>(doc: &'a serde_json::Value, segments: &[Segment]) -> Option<Reached<'a>> {
+    let mut cur = doc;
+    for seg in segments {
+        cur = match (seg, cur) {
+            (_, serde_json::Value::Null) => return Some(Reached::Missing),
+            (Segment::Key(k), serde_json::Value::Object(m)) => m.get(k)?,
+            (Segment::Index(i), serde_json::Value::Array(a)) => match a.get(*i) {
+                Some(v) => v,
+                None => return Some(Reached::Missing),
+            },
+            _ => return None,
+        };
+    }
+    Some(Reached::Value(cur))
+}
+
 /// Follow a path in a JSON document; the error lists the nearest output paths.
 pub(crate) fn json_get<'a>(
     doc: &'a serde_json::Value,
     segments: &[Segment],
     key: &str,
 ) -> Result<&'a serde_json::Value, Problem> {
-    json_at(doc, segments).ok_or_else(|| {
-        let all = json_leaf_paths(doc);
-        let near = nearest(&path_text(segments), &all, 8);
-        Problem::new(
-            key,
-            format!("\"{}\"", path_text(segments)),
-            format!(
-                "is not in the analysis document; the nearest of its {} numeric paths: {}",
-                all.len(),
-                list(&near)
-            ),
-        )
-    })
+    json_at(doc, segments).ok_or_else(|| not_in_document(doc, segments, key))
+}
+
+/// [`json_reach`], with the error of [`json_get`] where the path leaves the document.
+pub(crate) fn json_output<'a>(
+    doc: &'a serde_json::Value,
+    segments: &[Segment],
+    key: &str,
+) -> Result<Reached<'a>, Problem> {
+    json_reach(doc, segments).ok_or_else(|| not_in_document(doc, segments, key))
+}
+
+fn not_in_document(doc: &serde_json::Value, segments: &[Segment], key: &str) -> Problem {
+    let all = json_leaf_paths(doc);
+    let near = nearest(&path_text(segments), &all, 8);
+    Problem::new(
+        key,
+        format!("\"{}\"", path_text(segments)),
+        format!(
+            "is not in the analysis document; the nearest of its {} numeric paths: {}",
+            all.len(),
+            list(&near)
+        ),
+    )
 }
 
 #[cfg(test)]

@@ -1047,13 +1047,79 @@ fn an_output_path_not_in_the_document_lists_the_nearest() {
     assert_eq!(p.value, "\"sides.right.general.overtrun_deg\"");
     assert!(
         p.constraint
-            .contains("the nearest of its 4 numeric paths: `sides.right.general.overturn_deg`"),
+            .contains("the nearest of its 3 numeric paths: `sides.right.general.overturn_deg`"),
         "{p}"
     );
     // During a run the same problem is the case's message.
     let (rows, _) = run_all(&s, lever);
     assert_eq!(rows[0].status, Status::Failed);
     assert!(rows[0].message.contains("overturn_deg"), "{}", rows[0].message);
+}
+
+/// The lever with a left side and a second event only when the CoG is
+/// above 1 m (null and a one-event array below), as a tilt document of one
+/// side or a handling run with fewer events has them.
+fn lever_with_optional_parts(c: CaseInputs) -> Result<Value, CaseFailure> {
+    let mut d = lever(c)?;
+    let high = d["h"].as_f64().unwrap() > 1.0;
+    d["sides"]["left"] = if high { json!({ "overturn_deg": 1.0 }) } else { Value::Null };
+    d["events"] = if high {
+        json!([{ "time_s": 0.5 }, { "time_s": 1.5 }])
+    } else {
+        json!([{ "time_s": 0.5 }])
+    };
+    Ok(d)
+}
+
+/// A path through a null or past an array's end is a missing output of
+/// that case, not a failed case (the other outputs stay), and the check on
+/// the base document accepts it: another case's document may have the value.
+/// A key that an object lacks and a step into a number are still refused,
+/// and the nearest paths offered are numbers and booleans only.
+#[test]
+fn an_output_path_through_a_null_or_past_an_array_end_is_missing() {
+    let outputs = "[[output]]\nname = \"angle\"\npath = \"sides.right.general.overturn_deg\"\n\
+                   [[output]]\nname = \"left\"\npath = \"sides.left.overturn_deg\"\n\
+                   [[output]]\nname = \"second\"\npath = \"events[1].time_s\"\n";
+    let s = study(&format!(
+        "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9, 1.1]\n{outputs}"
+    ));
+    let base = lever_with_optional_parts(CaseInputs {
+        case: &s.case(0),
+        tractor_entries: toml::Table::new(),
+        base_tractor: s.base_tractor(),
+        scenario: None,
+        options: toml::Table::new(),
+    })
+    .unwrap();
+    s.check_outputs(&base).unwrap_or_else(|e| panic!("{e}"));
+    let (rows, summary) = run_all(&s, lever_with_optional_parts);
+    assert_eq!(
+        rows.iter().map(|r| (r.status, r.message.as_str())).collect::<Vec<_>>(),
+        [(Status::Ok, ""), (Status::Ok, "")]
+    );
+    assert_eq!(rows[0].outputs[1..], [None, None]);
+    assert!(rows[0].outputs[0].is_some());
+    assert_eq!(rows[1].outputs[1..], [Some(1.0), Some(1.5)]);
+    assert_eq!(summary["outputs"]["left"]["missing"], 1, "{summary}");
+
+    let typos = study(&format!(
+        "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n\
+         [[output]]\nname = \"typo\"\npath = \"sides.rigth.general.overturn_deg\"\n\
+         [[output]]\nname = \"into\"\npath = \"h.more\"\n"
+    ));
+    let e = typos.check_outputs(&base).unwrap_err();
+    let p = e.problems();
+    assert_eq!(p.len(), 2, "{e}");
+    assert_eq!(p[0].value, "\"sides.rigth.general.overturn_deg\"");
+    assert!(
+        p[0].constraint.contains("the nearest of its 4 numeric paths: `sides.right.general.overturn_deg`")
+            && !p[0].constraint.contains("`sides.left`")
+            && !p[0].constraint.contains("`nothing`"),
+        "{}",
+        p[0]
+    );
+    assert_eq!(p[1].value, "\"h.more\"");
 }
 
 #[test]
