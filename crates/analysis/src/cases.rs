@@ -73,8 +73,21 @@ impl CaseRunner {
     /// case runs; `scenario_name` names the scenario file in messages.
     pub fn new(study: &Study, scenario_name: &str) -> Result<CaseRunner, AnalysisError> {
         let analysis = study.file().analysis;
-        check_options(analysis, study.base_options())?;
+        // Names and types first (of `options`, then of the varied options),
+        // so that a misspelt option is told as such, not as one missing.
+        crate::options_parse(analysis, study.base_options())
+            .or_else(|_| check_options(analysis, study.base_options()))?;
         check_varied_options(analysis, study)?;
+        // Options that need each other (drive's track speeds, scale's
+        // material) may be completed by the varied ones, as the base run is.
+        check_options(analysis, study.base_options()).or_else(|e| {
+            let completed = study.base_run_options();
+            if &completed != study.base_options() && check_options(analysis, &completed).is_ok() {
+                Ok(())
+            } else {
+                Err(e)
+            }
+        })?;
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
@@ -252,6 +265,50 @@ mod tests {
             },
         )
         .unwrap()
+    }
+
+    /// A study of `analysis` on an example tractor; `body` holds its options, varied keys and outputs.
+    fn study_of(tractor: &str, analysis: &str, body: &str) -> Study {
+        let file = StudyFile::from_toml_str(&format!(
+            "schema = \"overturn.study.v1\"\nname = \"t\"\ntractor = \"t.toml\"\nanalysis = \"{analysis}\"\n{body}"
+        ))
+        .unwrap();
+        let base = BaseFiles {
+            tractor: overturn_testkit::example_text(tractor),
+            ..Default::default()
+        };
+        Study::new(file, base).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Options that need each other (drive's two track speeds, scale's
+    /// material with its infill) may come from the varied options: the
+    /// options are checked, and the base run made, with the first case's
+    /// values of those that `options` leaves out. A misspelt varied option
+    /// is told as such, not as the options' missing one.
+    #[test]
+    fn varied_options_complete_the_options_they_need() {
+        let tracks = |left: &str| {
+            format!(
+                "options = {{ duration_s = 2.0 }}\n[[vary]]\nkey = \"option:{left}\"\nvalues = [-0.04, 0.02]\n\
+                 [[vary]]\nkey = \"option:right_track_kmh\"\nvalues = [0.04]\n[[output]]\npath = \"turning_radius_m\"\n"
+            )
+        };
+        let drive = study_of("tracked_miniature_1to11.toml", "drive", &tracks("left_track_kmh"));
+        CaseRunner::new(&drive, "").unwrap_or_else(|e| panic!("{e}"));
+        let typo = study_of("tracked_miniature_1to11.toml", "drive", &tracks("left_track_zzz"));
+        let m = CaseRunner::new(&typo, "").unwrap_err().to_string();
+        assert!(
+            m.contains("option:left_track_zzz") && m.contains("is not an option of drive"),
+            "{m}"
+        );
+        let scale = study_of(
+            "daeho_rt135.toml",
+            "scale",
+            "options = { scale = 20.0, infill = 0.1 }\n[[vary]]\nkey = \"option:material\"\nvalues = [\"pla\", \"petg\"]\n\
+             [[output]]\npath = \"printed.printed_mass_kg\"\n",
+        );
+        let runner = CaseRunner::new(&scale, "").unwrap_or_else(|e| panic!("{e}"));
+        runner.check_base(&scale).unwrap_or_else(|e| panic!("{e}"));
     }
 
     fn document(runner: &CaseRunner, study: &Study, i: u64) -> Result<serde_json::Value, CaseFailure> {
