@@ -220,13 +220,15 @@ fn unvaried_option_hint(study: &Study, mut f: CaseFailure) -> CaseFailure {
 
 /// Each `option:` key a study varies names an option of its analysis, and
 /// each of its grid values (a drawn input: its first case's) has the
-/// option's type: checked before any case runs, since a misspelt option
+/// option's type, and a string value is one the option takes (a preset's
+/// or a soil's name): checked before any case runs, since a misspelt option
 /// would make every case invalid. (Values out of range stay the cases' own:
 /// they are invalid rows.)
 fn check_varied_options(analysis: Analysis, study: &Study) -> Result<(), AnalysisError> {
+    let completed = study.base_run_options();
     for (key, value, options) in study.option_trials() {
+        let name = key.strip_prefix("option:").unwrap_or(&key);
         if let Err(m) = crate::options_parse(analysis, &options) {
-            let name = key.strip_prefix("option:").unwrap_or(&key);
             return Err(if m.starts_with("unknown field") {
                 AnalysisError::option(
                     &key,
@@ -240,6 +242,19 @@ fn check_varied_options(analysis: Analysis, study: &Study) -> Result<(), Analysi
                 };
                 AnalysisError::option(&key, value, format!("is not a value of the option `{name}`: {m}"))
             });
+        }
+        // A string names one of a set (a preset, a soil): a misspelt one
+        // would make every case with it invalid. Only that option's own
+        // refusal counts here; what it does with others is the cases'.
+        let top = name.split(['.', '[']).next().unwrap_or(name);
+        if let (InputValue::Text(t), Some(v)) = (&value, options.get(top)) {
+            let mut trial = completed.clone();
+            trial.insert(top.to_string(), v.clone());
+            if let Err(AnalysisError::Option(p)) = check_options(analysis, &trial) {
+                if p.key == top {
+                    return Err(AnalysisError::option(&key, format!("\"{t}\""), p.constraint));
+                }
+            }
         }
     }
     Ok(())
@@ -355,6 +370,39 @@ mod tests {
         let runner = CaseRunner::new(&range, "").unwrap();
         let e = document(&runner, &range, 0).unwrap_err();
         assert!(e.message.contains("heading_step_deg"), "{}", e.message);
+    }
+
+    /// A string value of a varied option must be one the option takes (a
+    /// handling preset, an impact soil), every value of the grid, before any
+    /// case runs.
+    #[test]
+    fn varied_option_names_are_checked_before_any_case() {
+        let preset = study_of(
+            "reference_4wd.toml",
+            "handling",
+            "[[vary]]\nkey = \"option:scenario\"\nvalues = [\"j-turn\", \"lane-change\"]\n\
+             [[output]]\npath = \"tip_over_time_s\"\n",
+        );
+        let m = CaseRunner::new(&preset, "").unwrap_err().to_string();
+        assert!(
+            m.contains("`option:scenario` = \"lane-change\"") && m.contains("must be a preset (") && m.contains("j-turn"),
+            "{m}"
+        );
+        let soil = study_of(
+            "reference_4wd_rops.toml",
+            "impact",
+            "options = { scenario = \"slope\" }\n[[vary]]\nkey = \"option:soil\"\nvalues = [\"firm\", \"mud\"]\n\
+             [[output]]\npath = \"half_rolls\"\n",
+        );
+        let m = CaseRunner::new(&soil, "").unwrap_err().to_string();
+        assert!(m.contains("`option:soil` = \"mud\"") && m.contains("must be one of"), "{m}");
+        let good = study_of(
+            "reference_4wd_rops.toml",
+            "impact",
+            "options = { scenario = \"slope\" }\n[[vary]]\nkey = \"option:soil\"\nvalues = [\"firm\", \"soft\"]\n\
+             [[output]]\npath = \"half_rolls\"\n",
+        );
+        CaseRunner::new(&good, "").unwrap_or_else(|e| panic!("{e}"));
     }
 
     /// A case gets the document of its own files whatever ran before on the
