@@ -226,6 +226,14 @@ fn grid(key: &str, (a, b, n): (f64, f64, u64), geometric: bool) -> Result<Vec<f6
         ));
     }
     if n == 1 {
+        // One value cannot include two different ends.
+        if a != b {
+            return Err(Problem::new(
+                k,
+                shown,
+                "n = 1 gives one value, which cannot be both first and last: give n ≥ 2, or first = last",
+            ));
+        }
         return Ok(vec![a]);
     }
     Ok((0..n)
@@ -592,13 +600,27 @@ impl Study {
         let (edit, key, base, default_name) = self.vary_edit(i, v, seen)?;
         let factor_of = if v.relative {
             match &base {
-                Some(b) => Some(number(b).ok_or_else(|| {
-                    Problem::new(
-                        format!("{at}.relative"),
-                        "true",
-                        format!("needs a number in the file at `{key}`; it is {}", kind_of(b)),
-                    )
-                })?),
+                Some(b) => {
+                    let x = number(b).ok_or_else(|| {
+                        Problem::new(
+                            format!("{at}.relative"),
+                            "true",
+                            format!("needs a number in the file at `{key}`; it is {}", kind_of(b)),
+                        )
+                    })?;
+                    // Every factor on 0 gives 0: the input would not vary.
+                    if x == 0.0 {
+                        return Err(Problem::new(
+                            format!("{at}.relative"),
+                            "true",
+                            format!(
+                                "needs a non-zero number in the file at `{key}`; it is 0, which every factor \
+                                 leaves 0 (vary it by its values instead, without relative)"
+                            ),
+                        ));
+                    }
+                    Some(x)
+                }
                 None => {
                     return Err(Problem::new(
                         format!("{at}.relative"),

@@ -176,6 +176,17 @@ fn linspace_and_logspace_values() {
     assert_eq!(m[0], 1000.0);
     assert!((m[1] - 10000.0).abs() < 1e-9);
     assert_eq!(m[2], 100000.0);
+    // One value with both ends the same is a grid of one; with two ends it
+    // would quietly drop the last.
+    let one = study(&format!("[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nlinspace = [0.9, 0.9, 1]\n{OUT}"));
+    assert_eq!(one.case_count(), 1);
+    for what in ["linspace", "logspace"] {
+        let p = problem(&format!(
+            "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\n{what} = [0.9, 1.0, 1]\n{OUT}"
+        ));
+        assert_eq!((p.key.as_str(), p.value.as_str()), (format!("vary[0].{what}").as_str(), "[0.9, 1, 1]"));
+        assert!(p.constraint.contains("give n ≥ 2, or first = last"), "{p}");
+    }
 }
 
 #[test]
@@ -185,6 +196,16 @@ fn relative_values_are_factors_on_the_file_value() {
     ));
     let t: Vec<f64> = (0..3).map(|i| s.case(i).values[0].as_f64().unwrap()).collect();
     assert_eq!(t, vec![1.7 * 0.9, 1.7, 1.7 * 1.1]);
+    // Factors on a zero (the CoG's y) would leave every case at 0.
+    let p = problem(&format!(
+        "samples = 5\n[[vary]]\nkey = \"tractor:mass.cog_m[1]\"\nrelative = true\nnormal = {{ mean = 1.0, std = 0.1 }}\n{OUT}"
+    ));
+    assert_eq!((p.key.as_str(), p.value.as_str()), ("vary[0].relative", "true"));
+    assert!(
+        p.constraint
+            .contains("needs a non-zero number in the file at `tractor:mass.cog_m[1]`; it is 0"),
+        "{p}"
+    );
 }
 
 // ------------------------------------------------------------------ determinism
