@@ -528,3 +528,26 @@ fn example_studies_run() {
         assert!(text.contains("0 invalid, 0 failed"), "{s}: {text}");
     }
 }
+
+/// Options that go together may come from the varied ones: scale's
+/// `material` beside the `infill` of `options`, in the base run's check and
+/// in every case.
+#[test]
+fn a_varied_option_completes_the_options_it_goes_with() {
+    let dir = temp_dir("study-scale-material");
+    let f = write(
+        &dir,
+        "material.toml",
+        &study_text(
+            "options = { scale = 20.0, infill = 0.1 }\n[[vary]]\nkey = \"option:material\"\nvalues = [\"pla\", \"petg\"]\n\
+             [[output]]\nname = \"printed_kg\"\npath = \"printed.printed_mass_kg\"\n",
+        )
+        .replace("analysis = \"static\"", "analysis = \"scale\""),
+    );
+    let out = dir.join("out");
+    run_ok(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (header, rows) = read_csv(&out.join("cases.csv"));
+    let status = header.iter().position(|h| h == "status").unwrap();
+    assert!(rows.iter().all(|r| r[status] == "ok" && !r[2].is_empty()), "{rows:?}");
+    assert_ne!(rows[0][2], rows[1][2], "PLA and PETG weigh differently");
+}
