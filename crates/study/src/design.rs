@@ -1593,6 +1593,19 @@ fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name
         return Err(Problem::new(name, m, "the added mass must be a finite number, kg"));
     }
     let root = tree.as_table_mut().expect("a TOML file is a table");
+    // Refused here, not by the tractor's validation, whose message would name
+    // a part (`parts[9]`) that the user's file does not have.
+    let parts_tractor = matches!(root.get("parts"), Some(toml::Value::Array(a)) if !a.is_empty());
+    if parts_tractor && m < 0.0 {
+        return Err(Problem::new(
+            name,
+            m,
+            format!(
+                "is the study's added mass (`add_mass`), a point part `added mass ({name})` of this tractor built \
+                 from [[parts]], and a part's mass must be positive: to remove mass, vary the parts' masses"
+            ),
+        ));
+    }
     let mass = root
         .get_mut("mass")
         .and_then(|x| x.as_table_mut())

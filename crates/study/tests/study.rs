@@ -834,7 +834,7 @@ fn add_mass_on_a_parts_tractor_adds_a_point_part() {
         "{TRACTOR}\n[[parts]]\nname = \"body\"\nshape = \"box\"\nsize_m = [2.0, 1.0, 1.0]\ncentre_m = [1.0, 0.0, 0.9]\nballast = true\n"
     );
     let s = study_with(
-        &format!("[[vary]]\nadd_mass = {{ at_m = [-0.5, 0.0, 0.6] }}\nvalues = [200.0]\n{OUT}"),
+        &format!("[[vary]]\nname = \"implement_kg\"\nadd_mass = {{ at_m = [-0.5, 0.0, 0.6] }}\nvalues = [200.0, -100.0]\n{OUT}"),
         &tractor,
     )
     .unwrap();
@@ -846,6 +846,15 @@ fn add_mass_on_a_parts_tractor_adds_a_point_part() {
     assert_eq!(f(&t["mass"]["total_kg"]), 3200.0);
     // No inertia in the file: none is invented (the model estimates it as before).
     assert!(t["mass"].get("inertia_kg_m2").is_none());
+    // Removing mass would be a part of negative mass: the study's own refusal
+    // names its added mass, not a `parts[1]` that the user's file lacks.
+    let e = s.case_trees(&s.case(1)).unwrap_err();
+    assert_eq!((e.key.as_str(), e.value.as_str()), ("implement_kg", "-100"));
+    assert!(
+        e.constraint
+            .contains("is the study's added mass (`add_mass`), a point part `added mass (implement_kg)`"),
+        "{e}"
+    );
 }
 
 #[test]
