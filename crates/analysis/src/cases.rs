@@ -6,7 +6,7 @@
 use std::sync::Mutex;
 
 use overturn_model::{Problem, TractorFile};
-use overturn_study::{Case, CaseFailure, CaseInputs, InputValue, Study, StudyError};
+use overturn_study::{Case, CaseDocument, CaseFailure, CaseInputs, InputValue, Study, StudyError};
 
 use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
 
@@ -97,14 +97,15 @@ impl CaseRunner {
         })
     }
 
-    /// One case's document (only what the study's outputs read); an invalid
+    /// One case's document (only what the study's outputs read), with the
+    /// analysis's warnings that its results are unreliable; an invalid
     /// input is [`CaseFailure::invalid`], any other error
     /// [`CaseFailure::failed`].
-    pub fn document(&self, c: CaseInputs) -> Result<serde_json::Value, CaseFailure> {
+    pub fn document(&self, c: CaseInputs) -> Result<CaseDocument, CaseFailure> {
         self.document_reading(c, Reads::Paths(&self.outputs))
     }
 
-    fn document_reading(&self, c: CaseInputs, reads: Reads<'_>) -> Result<serde_json::Value, CaseFailure> {
+    fn document_reading(&self, c: CaseInputs, reads: Reads<'_>) -> Result<CaseDocument, CaseFailure> {
         // The base file with the edited entries read again; where one does not
         // parse, the whole tree, whose parse gives the message.
         let file = self.base_file.as_ref().and_then(|base| {
@@ -183,7 +184,7 @@ impl CaseRunner {
                     Reads::All,
                 )
                 .map_err(|f| BaseError::Failed(unvaried_option_hint(study, f)))?;
-            study.check_outputs(&doc).map_err(BaseError::Outputs)
+            study.check_outputs(&doc.value).map_err(BaseError::Outputs)
         };
         let as_written = check(study.base_options().clone());
         if as_written.is_err() {
@@ -329,13 +330,15 @@ mod tests {
     fn document(runner: &CaseRunner, study: &Study, i: u64) -> Result<serde_json::Value, CaseFailure> {
         let case = study.case(i);
         let (tractor_entries, scenario, options) = study.case_entries(&case).unwrap();
-        runner.document(CaseInputs {
-            case: &case,
-            tractor_entries,
-            base_tractor: study.base_tractor(),
-            scenario,
-            options,
-        })
+        runner
+            .document(CaseInputs {
+                case: &case,
+                tractor_entries,
+                base_tractor: study.base_tractor(),
+                scenario,
+                options,
+            })
+            .map(|d| d.value)
     }
 
     /// A varied option that the analysis does not have, or of the wrong

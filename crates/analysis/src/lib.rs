@@ -28,6 +28,7 @@
 use overturn_model::{Problem, Tractor};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
+use overturn_study::CaseDocument;
 
 pub mod backward;
 pub mod ballast;
@@ -275,7 +276,23 @@ pub fn document_reading(
     options: &toml::Table,
     reads: Reads<'_>,
 ) -> Result<serde_json::Value, AnalysisError> {
+    warned_reading(analysis, tractor, scenario, options, reads).map(|d| d.value)
+}
+
+/// [`document_reading`] with the warnings that the command's text gives
+/// when its results are unreliable (an energy audit closing above 1 %).
+fn warned_reading(
+    analysis: Analysis,
+    tractor: &Tractor,
+    scenario: Option<ScenarioText<'_>>,
+    options: &toml::Table,
+    reads: Reads<'_>,
+) -> Result<CaseDocument, AnalysisError> {
     use overturn_report as r;
+    let plain = |value| CaseDocument {
+        value,
+        warnings: Vec::new(),
+    };
     Ok(match analysis {
         Analysis::Static => {
             let mut o: statics::Options = options_from_table(analysis, options)?;
@@ -283,41 +300,50 @@ pub fn document_reading(
                 o.parts = statics::parts_for_paths(p.texts());
             }
             let run = statics::run(tractor, &o).map_err(|e| rename_options(e, statics::OPTION_KEYS))?;
-            value_reading(r::statics::SCHEMA, &run.doc, reads)
+            plain(value_reading(r::statics::SCHEMA, &run.doc, reads))
         }
         Analysis::Turn => {
             let run = turn::run(tractor, &options_from_table(analysis, options)?)
                 .map_err(|e| rename_options(e, turn::OPTION_KEYS))?;
-            value_reading(r::turn::SCHEMA, &run.doc, reads)
+            plain(value_reading(r::turn::SCHEMA, &run.doc, reads))
         }
         Analysis::Backward => {
             let run = backward::run(tractor, &options_from_table(analysis, options)?)
                 .map_err(|e| rename_options(e, backward::OPTION_KEYS))?;
-            value_reading(r::backward::SCHEMA, &run.doc, reads)
+            plain(value_reading(r::backward::SCHEMA, &run.doc, reads))
         }
         Analysis::Scale => {
             let run = scale::run(tractor, &options_from_table(analysis, options)?, None)
                 .map_err(|e| rename_options(e, scale::OPTION_KEYS))?;
-            value_reading(r::scale::SCHEMA, &run.doc, reads)
+            plain(value_reading(r::scale::SCHEMA, &run.doc, reads))
         }
         Analysis::Tilt => {
             let run = tilt::run(tractor, &options_from_table(analysis, options)?)
                 .map_err(|e| rename_rigid3d(e, tilt::OPTION_KEYS))?;
-            value_reading(r::tilt::SCHEMA, &run.doc, reads)
+            CaseDocument {
+                value: value_reading(r::tilt::SCHEMA, &run.doc, reads),
+                warnings: r::tilt::unreliable(&run.doc).into_iter().collect(),
+            }
         }
         Analysis::Drive => {
             let run = drive::run(tractor, &options_from_table(analysis, options)?, false)
                 .map_err(|e| rename_rigid3d(e, drive::OPTION_KEYS))?;
-            value_reading(r::drive::SCHEMA, &run.doc, reads)
+            CaseDocument {
+                value: value_reading(r::drive::SCHEMA, &run.doc, reads),
+                warnings: r::drive::unreliable(&run.doc).into_iter().collect(),
+            }
         }
         Analysis::Handling => {
             let run = handling::run(tractor, &options_from_table(analysis, options)?, scenario)?;
-            value_reading(r::handling::SCHEMA, &run.doc, reads)
+            plain(value_reading(r::handling::SCHEMA, &run.doc, reads))
         }
         Analysis::Impact => {
             let run = impact::run(tractor, &options_from_table(analysis, options)?, scenario)
                 .map_err(|e| rename_options(e, impact::OPTION_KEYS))?;
-            value_reading(r::impact::SCHEMA, &run.doc, reads)
+            CaseDocument {
+                value: value_reading(r::impact::SCHEMA, &run.doc, reads),
+                warnings: r::impact::unreliable(&run.doc),
+            }
         }
     })
 }
@@ -341,7 +367,7 @@ fn value_reading<D: Serialize>(schema: &str, doc: &D, reads: Reads<'_>) -> serde
 }
 
 /// [`document_reading`] from the TOML trees of the files (as a study edits
-/// them): the tractor tree goes through the normal parse and validation of a
+/// them), with the analysis's warnings that its results are unreliable: the tractor tree goes through the normal parse and validation of a
 /// tractor file, the scenario tree is written back to TOML for the scenario's
 /// parser (`scenario_name` names it in messages). An invalid tree is
 /// [`AnalysisError::Invalid`].
@@ -352,7 +378,7 @@ pub fn document_from_trees(
     scenario_name: &str,
     options: &toml::Table,
     reads: Reads<'_>,
-) -> Result<serde_json::Value, AnalysisError> {
+) -> Result<CaseDocument, AnalysisError> {
     let file: overturn_model::TractorFile = tractor
         .try_into()
         .map_err(|e: toml::de::Error| AnalysisError::Invalid(format!("tractor file: {}", e.message().trim())))?;
@@ -368,7 +394,7 @@ pub fn document_from_file(
     scenario_name: &str,
     options: &toml::Table,
     reads: Reads<'_>,
-) -> Result<serde_json::Value, AnalysisError> {
+) -> Result<CaseDocument, AnalysisError> {
     let t = Tractor::from_file(file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?;
     let text = match scenario {
         Some(s) => Some(toml::to_string(s).map_err(|e| AnalysisError::Invalid(format!("scenario file: {e}")))?),
@@ -378,7 +404,7 @@ pub fn document_from_file(
         text,
         name: scenario_name,
     });
-    document_reading(analysis, &t, scenario, options, reads)
+    warned_reading(analysis, &t, scenario, options, reads)
 }
 
 /// A domain key of a library's options (`tilt.increment`, in the library's

@@ -551,3 +551,36 @@ fn a_varied_option_completes_the_options_it_goes_with() {
     assert!(rows.iter().all(|r| r[status] == "ok" && !r[2].is_empty()), "{rows:?}");
     assert_ne!(rows[0][2], rows[1][2], "PLA and PETG weigh differently");
 }
+
+/// A case whose tilt test's energy audit closes above 1 % (the command's
+/// text: "results are unreliable") is ok with that warning as its message,
+/// and the summary counts it.
+#[test]
+fn an_unreliable_case_is_ok_with_the_analysis_warning() {
+    let dir = temp_dir("study-tilt-warning");
+    let t = example("tracked_miniature_1to11.toml");
+    let f = write(
+        &dir,
+        "tilt.toml",
+        &format!(
+            "schema = \"overturn.study.v1\"\nname = \"test\"\ntractor = {t:?}\nanalysis = \"tilt\"\n\
+             options = {{ side = \"right\", increment_deg = 0.5, coarse_deg = 2.0 }}\n\
+             [[vary]]\nkey = \"option:friction\"\nvalues = [0.3, 2.0]\n\
+             [[output]]\npath = \"sides.right.sliding_deg\"\n[[output]]\npath = \"energy_error_fraction\"\n"
+        ),
+    );
+    let out = dir.join("out");
+    let text = run_ok(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(text.contains("2 ok (1 of them warned unreliable"), "{text}");
+    let (header, rows) = read_csv(&out.join("cases.csv"));
+    let (status, message) = (header.len() - 2, header.len() - 1);
+    assert_eq!((rows[0][status].as_str(), rows[1][status].as_str()), ("ok", "ok"));
+    assert!(rows[0][2].parse::<f64>().unwrap() > 0.0 && rows[0][3].parse::<f64>().unwrap() > 0.01);
+    assert!(rows[0][message].ends_with("results are unreliable"), "{rows:?}");
+    assert_eq!(rows[1][message], "");
+    let tilt = run_ok(&["tilt", &t, "--side", "right", "--increment", "0.5", "--coarse", "2", "--friction", "0.3"]);
+    assert!(tilt.contains(&format!("WARNING: {}", rows[0][message])), "{tilt}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["cases"]["warned"], 1, "{summary}");
+}

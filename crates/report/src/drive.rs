@@ -324,6 +324,15 @@ fn short_arc_note(d: &DriveDoc, fit: &FitDoc) -> String {
     s + "\n"
 }
 
+/// The warning that the results are unreliable (an energy audit closing
+/// above 1 %, after the repeats at smaller steps), as the text and a study's
+/// row give it.
+pub fn unreliable(d: &DriveDoc) -> Option<String> {
+    (d.energy_error_fraction > 0.01).then(|| {
+        "the energy audit closes above 1 %: the step is too large for these contacts; results are unreliable".to_string()
+    })
+}
+
 /// Text for people.
 pub fn text(d: &DriveDoc) -> String {
     let mut s = format!("Driving test of {}\n", d.tractor);
@@ -385,8 +394,8 @@ pub fn text(d: &DriveDoc) -> String {
         d.energy.residual_j,
         d.energy.scale_j
     );
-    if d.energy_error_fraction > 0.01 {
-        s += "  WARNING: the energy audit closes above 1 %: the step is too large for these contacts; results are unreliable\n";
+    if let Some(w) = unreliable(d) {
+        s += &format!("  WARNING: {w}\n");
     }
     if d.overturned {
         s += "  the tractor OVERTURNED\n";

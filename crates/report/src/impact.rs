@@ -360,6 +360,23 @@ fn pct(v: Option<f64>) -> String {
         .unwrap_or_else(|| "—".into())
 }
 
+/// The warnings that the results are unreliable (an energy balance closing
+/// above 1 %, of the simulation or of the impulse model), as the text and a
+/// study's row give them.
+pub fn unreliable(d: &ImpactDoc) -> Vec<String> {
+    let unbalanced = |e: Option<f64>| e.is_none_or(|e| e > 0.01);
+    let mut out = Vec::new();
+    if unbalanced(d.energy_balance_error_fraction) {
+        out.push(
+            "the energy balance closes above 1 % of the energy absorbed (or nothing was absorbed): the results are unreliable; smaller steps (--step-before, --step-after) or the tractor's own characteristics".to_string(),
+        );
+    }
+    if d.impulse_model.as_ref().is_some_and(|i| unbalanced(i.energy_balance_error_fraction)) {
+        out.push("the impulse model's energy balance closes above 1 %".to_string());
+    }
+    out
+}
+
 /// Text for people.
 pub fn text(d: &ImpactDoc) -> String {
     let mut s = String::new();
@@ -466,17 +483,8 @@ pub fn text(d: &ImpactDoc) -> String {
             pct(i.energy_balance_error_fraction)
         );
     }
-    let unbalanced = |e: Option<f64>| e.is_none_or(|e| e > 0.01);
-    if unbalanced(d.energy_balance_error_fraction) {
-        let _ = writeln!(
-            s,
-            "  WARNING: the energy balance closes above 1 % of the energy absorbed (or nothing was absorbed): the results are unreliable; smaller steps (--step-before, --step-after) or the tractor's own characteristics"
-        );
-    }
-    if let Some(i) = &d.impulse_model {
-        if unbalanced(i.energy_balance_error_fraction) {
-            let _ = writeln!(s, "  WARNING: the impulse model's energy balance closes above 1 %");
-        }
+    for w in unreliable(d) {
+        let _ = writeln!(s, "  WARNING: {w}");
     }
     if d.diagnostics.any() {
         let _ = writeln!(

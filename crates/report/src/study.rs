@@ -57,8 +57,12 @@ pub fn text(summary: &Value) -> String {
         design_in_words(d).map(|w| format!(" ({w})")).unwrap_or_default()
     );
     let c = &summary["cases"];
+    let warned = match c["warned"].as_u64() {
+        Some(n) if n > 0 => format!(" ({n} of them warned unreliable: see their message)"),
+        _ => String::new(),
+    };
     s += &format!(
-        "cases: {} ok, {} invalid, {} failed\n\n",
+        "cases: {} ok{warned}, {} invalid, {} failed\n\n",
         c["ok"], c["invalid"], c["failed"]
     );
     let Some(outputs) = summary["outputs"].as_object() else {

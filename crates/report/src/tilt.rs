@@ -466,6 +466,17 @@ fn contact_assumption(c: &ContactModelDoc) -> String {
     format!("compliant contacts ({stiffness})")
 }
 
+/// The warning that the results are unreliable (an energy audit closing
+/// above 1 %), as the text and a study's row give it.
+pub fn unreliable(d: &TiltDoc) -> Option<String> {
+    (d.energy_error_fraction > 0.01).then(|| {
+        format!(
+            "the energy audit closes to {:.2} % only (above 1 %): the step is too large for these contacts; results are unreliable",
+            100.0 * d.energy_error_fraction
+        )
+    })
+}
+
 /// Text for people.
 pub fn text(d: &TiltDoc) -> String {
     let mut s = format!("Tilt-table test of {}\n", d.tractor);
@@ -525,11 +536,8 @@ pub fn text(d: &TiltDoc) -> String {
             );
         }
     }
-    if d.energy_error_fraction > 0.01 {
-        s += &format!(
-            "  WARNING: the energy audit closes to {:.2} % only (above 1 %): the step is too large for these contacts; results are unreliable\n",
-            100.0 * d.energy_error_fraction
-        );
+    if let Some(w) = unreliable(d) {
+        s += &format!("  WARNING: {w}\n");
     }
     s += &format!(
         "\n  {}: {} deg, on {}\n",

@@ -153,6 +153,26 @@ impl CaseFailure {
     }
 }
 
+/// An analysis's document of one case, with its warnings that the results
+/// are unreliable (the command's text gives them: an energy audit closing
+/// above 1 %); a case with warnings is ok, and they are its message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseDocument {
+    /// The JSON document (or what the study's output paths reach of it).
+    pub value: serde_json::Value,
+    /// The warnings, none for most cases.
+    pub warnings: Vec<String>,
+}
+
+impl From<serde_json::Value> for CaseDocument {
+    fn from(value: serde_json::Value) -> Self {
+        CaseDocument {
+            value,
+            warnings: Vec::new(),
+        }
+    }
+}
+
 /// What the analysis gets for one case: the base trees with the case applied.
 #[derive(Debug, Clone)]
 pub struct CaseInputs<'a> {
@@ -287,9 +307,10 @@ pub struct RunReport {
 }
 
 /// Run one case: apply, analyse, extract. Never fails: a problem is the row's status.
-pub fn run_case<F>(study: &Study, index: u64, analysis: &F) -> Row
+pub fn run_case<F, D>(study: &Study, index: u64, analysis: &F) -> Row
 where
-    F: Fn(CaseInputs) -> Result<serde_json::Value, CaseFailure> + Sync,
+    F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
+    D: Into<CaseDocument>,
 {
     let case = study.case(index);
     let n_out = study.outputs.len();
@@ -313,10 +334,14 @@ where
     };
     let result = catch_unwind(AssertUnwindSafe(|| analysis(inputs)));
     match result {
-        Ok(Ok(doc)) => match study.extract(&doc) {
-            Ok(out) => row(Status::Ok, String::new(), out),
-            Err(p) => row(Status::Failed, p.to_string(), vec![None; n_out]),
-        },
+        Ok(Ok(doc)) => {
+            let doc: CaseDocument = doc.into();
+            match study.extract(&doc.value) {
+                // A warning (results unreliable) is the ok row's message.
+                Ok(out) => row(Status::Ok, doc.warnings.join("; "), out),
+                Err(p) => row(Status::Failed, p.to_string(), vec![None; n_out]),
+            }
+        }
         Ok(Err(f)) => row(f.status, f.message, vec![None; n_out]),
         Err(panic) => {
             let what = panic
@@ -337,7 +362,7 @@ where
 /// computed (its cases in parallel on the current rayon pool, rows in case
 /// order) and stored as it finishes. Results depend only on the study and the
 /// case indices, never on the thread count, the shard split or what was resumed.
-pub fn run<F>(
+pub fn run<F, D>(
     study: &Study,
     shard: ShardSpec,
     analysis: F,
@@ -345,7 +370,8 @@ pub fn run<F>(
     progress: &dyn Progress,
 ) -> Result<RunReport, StudyError>
 where
-    F: Fn(CaseInputs) -> Result<serde_json::Value, CaseFailure> + Sync,
+    F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
+    D: Into<CaseDocument>,
 {
     let total = study.case_count();
     let done = sink.stored(study.hash(), shard)?;

@@ -526,6 +526,8 @@ pub struct Summarizer<'a> {
     next_case: u64,
     in_order: bool,
     statuses: [u64; 3],
+    /// Ok cases whose analysis warns that their results are unreliable.
+    warned: u64,
     /// Cases per base sample of a Sobol design (k + 2); `None` without one.
     sobol_width: Option<u64>,
     /// Per input, whether every value is a number.
@@ -551,6 +553,7 @@ impl<'a> Summarizer<'a> {
             next_case: 0,
             in_order: true,
             statuses: [0; 3],
+            warned: 0,
             sobol_width: study.is_sobol().then_some(k as u64 + 2),
             numeric: vec![true; k],
             stats: outputs.iter().map(|o| Stats::new(o.below, o.above)).collect(),
@@ -578,6 +581,7 @@ impl<'a> Summarizer<'a> {
         self.in_order &= row.case == self.next_case;
         self.next_case += 1;
         self.statuses[row.status as usize] += 1;
+        self.warned += u64::from(row.status == Status::Ok && !row.message.is_empty());
         for (j, v) in row.inputs.iter().enumerate() {
             self.numeric[j] &= matches!(v, InputValue::Number(_));
         }
@@ -658,6 +662,7 @@ impl<'a> Summarizer<'a> {
                 "ok": self.statuses[Status::Ok as usize],
                 "invalid": self.statuses[Status::Invalid as usize],
                 "failed": self.statuses[Status::Failed as usize],
+                "warned": self.warned,
             }),
         );
         doc.insert("outputs".into(), Value::Object(outputs));

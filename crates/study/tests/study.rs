@@ -4,7 +4,7 @@
 
 use overturn_study::{
     check_coverage, finish_passes, merge_chunks, normal_cdf, rows_in_case_order, run, summarize, BaseFiles,
-    CaseFailure, CaseInputs, ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Pass, Row, ShardSpec, Status,
+    CaseDocument, CaseFailure, CaseInputs, ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Pass, Row, ShardSpec, Status,
     Study, StudyError, StudyFile,
 };
 use serde_json::{json, Value};
@@ -461,9 +461,36 @@ fn failures_and_panics_are_rows() {
     assert!(rows[3].message.contains("panicked: boom"), "{}", rows[3].message);
     assert_eq!(
         summary["cases"],
-        json!({"total": 4, "ok": 2, "invalid": 1, "failed": 1})
+        json!({"total": 4, "ok": 2, "invalid": 1, "failed": 1, "warned": 0})
     );
     assert_eq!(summary["outputs"]["angle"]["count"], json!(2));
+}
+
+/// An analysis's warning that a case's results are unreliable (an energy
+/// audit closing above 1 %) is the ok row's message, its outputs kept, and
+/// the summary counts such cases.
+#[test]
+fn warnings_are_the_messages_of_ok_rows_and_counted() {
+    let s = study(&format!(
+        "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9, 1.0, 2.0]\n{OUT}"
+    ));
+    let (rows, summary) = run_all(&s, |c: CaseInputs| {
+        let value = lever(c)?;
+        let high = value["h"].as_f64().unwrap() > 1.5;
+        Ok(CaseDocument {
+            value,
+            warnings: if high { vec!["the energy audit closes above 1 %".into(), "results are unreliable".into()] } else { Vec::new() },
+        })
+    });
+    assert_eq!(rows.iter().map(|r| r.status).collect::<Vec<_>>(), [Status::Ok; 3]);
+    assert_eq!(rows[0].message, "");
+    assert_eq!(rows[2].message, "the energy audit closes above 1 %; results are unreliable");
+    assert!(rows[2].outputs[0].is_some());
+    assert_eq!(
+        summary["cases"],
+        json!({"total": 3, "ok": 3, "invalid": 0, "failed": 0, "warned": 1})
+    );
+    assert_eq!(summary["outputs"]["angle"]["count"], json!(3));
 }
 
 // ------------------------------------------------------------------ sampling
