@@ -388,7 +388,9 @@ mod tests {
         );
         let m = CaseRunner::new(&preset, "").unwrap_err().to_string();
         assert!(
-            m.contains("`option:scenario` = \"lane-change\"") && m.contains("must be a preset (") && m.contains("j-turn"),
+            m.contains("`option:scenario` = \"lane-change\"")
+                && m.contains("must be a preset (")
+                && m.contains("j-turn"),
             "{m}"
         );
         let soil = study_of(
@@ -398,7 +400,10 @@ mod tests {
              [[output]]\npath = \"half_rolls\"\n",
         );
         let m = CaseRunner::new(&soil, "").unwrap_err().to_string();
-        assert!(m.contains("`option:soil` = \"mud\"") && m.contains("must be one of"), "{m}");
+        assert!(
+            m.contains("`option:soil` = \"mud\"") && m.contains("must be one of"),
+            "{m}"
+        );
         let good = study_of(
             "reference_4wd_rops.toml",
             "impact",

@@ -26,9 +26,9 @@
 //! ```
 
 use overturn_model::{Problem, Tractor};
+use overturn_study::CaseDocument;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-use overturn_study::CaseDocument;
 
 pub mod backward;
 pub mod ballast;
@@ -742,7 +742,14 @@ mod tests {
         // document stays pruned, not built whole for every case.
         let scale: toml::Table = toml::from_str("scale = 10.0").unwrap();
         let beyond = ["printed.printed_mass_kg".to_string(), "model_cog_m[7]".to_string()];
-        let part = document_reading(Analysis::Scale, &t, None, &scale, Reads::Paths(&ReadPaths::new(&beyond))).unwrap();
+        let part = document_reading(
+            Analysis::Scale,
+            &t,
+            None,
+            &scale,
+            Reads::Paths(&ReadPaths::new(&beyond)),
+        )
+        .unwrap();
         assert_eq!(part["printed"], serde_json::Value::Null, "{part}");
         assert!(part.get("model_mass_kg").is_none(), "pruned: {part}");
     }

@@ -578,7 +578,18 @@ fn an_unreliable_case_is_ok_with_the_analysis_warning() {
     assert!(rows[0][2].parse::<f64>().unwrap() > 0.0 && rows[0][3].parse::<f64>().unwrap() > 0.01);
     assert!(rows[0][message].ends_with("results are unreliable"), "{rows:?}");
     assert_eq!(rows[1][message], "");
-    let tilt = run_ok(&["tilt", &t, "--side", "right", "--increment", "0.5", "--coarse", "2", "--friction", "0.3"]);
+    let tilt = run_ok(&[
+        "tilt",
+        &t,
+        "--side",
+        "right",
+        "--increment",
+        "0.5",
+        "--coarse",
+        "2",
+        "--friction",
+        "0.3",
+    ]);
     assert!(tilt.contains(&format!("WARNING: {}", rows[0][message])), "{tilt}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -329,7 +329,8 @@ fn short_arc_note(d: &DriveDoc, fit: &FitDoc) -> String {
 /// row give it.
 pub fn unreliable(d: &DriveDoc) -> Option<String> {
     (d.energy_error_fraction > 0.01).then(|| {
-        "the energy audit closes above 1 %: the step is too large for these contacts; results are unreliable".to_string()
+        "the energy audit closes above 1 %: the step is too large for these contacts; results are unreliable"
+            .to_string()
     })
 }
 

@@ -371,7 +371,10 @@ pub fn unreliable(d: &ImpactDoc) -> Vec<String> {
             "the energy balance closes above 1 % of the energy absorbed (or nothing was absorbed): the results are unreliable; smaller steps (--step-before, --step-after) or the tractor's own characteristics".to_string(),
         );
     }
-    if d.impulse_model.as_ref().is_some_and(|i| unbalanced(i.energy_balance_error_fraction)) {
+    if d.impulse_model
+        .as_ref()
+        .is_some_and(|i| unbalanced(i.energy_balance_error_fraction))
+    {
         out.push("the impulse model's energy balance closes above 1 %".to_string());
     }
     out

@@ -87,8 +87,8 @@ pub use merge::{check_coverage, merge_chunks, merge_owned_chunks, rows_in_case_o
 pub use passes::{finish_passes, Pass, Replay};
 pub use paths::{json_at, json_reach, parse_path, Reached, Segment};
 pub use run::{
-    check_threads, run, run_case, CaseDocument, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress, Progress, Row,
-    RunReport, ShardSpec, Status, CHUNK_CASES, MAX_THREADS,
+    check_threads, run, run_case, CaseDocument, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,
+    Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES, MAX_THREADS,
 };
 pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, Summarizer,

@@ -4,8 +4,8 @@
 
 use overturn_study::{
     check_coverage, finish_passes, merge_chunks, normal_cdf, rows_in_case_order, run, summarize, BaseFiles,
-    CaseDocument, CaseFailure, CaseInputs, ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Pass, Row, ShardSpec, Status,
-    Study, StudyError, StudyFile,
+    CaseDocument, CaseFailure, CaseInputs, ChunkId, ChunkSink, InputValue, MemorySink, NoProgress, Pass, Row,
+    ShardSpec, Status, Study, StudyError, StudyFile,
 };
 use serde_json::{json, Value};
 
@@ -95,9 +95,10 @@ fn ishigami(c: CaseInputs) -> Result<Value, CaseFailure> {
     Ok(json!({ "y": y }))
 }
 
-fn run_all<F>(s: &Study, analysis: F) -> (Vec<Row>, Value)
+fn run_all<F, D>(s: &Study, analysis: F) -> (Vec<Row>, Value)
 where
-    F: Fn(CaseInputs) -> Result<Value, CaseFailure> + Sync,
+    F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
+    D: Into<CaseDocument>,
 {
     let mut sink = MemorySink::default();
     run(s, ShardSpec::ALL, analysis, &mut sink, &NoProgress).unwrap();
@@ -178,13 +179,18 @@ fn linspace_and_logspace_values() {
     assert_eq!(m[2], 100000.0);
     // One value with both ends the same is a grid of one; with two ends it
     // would quietly drop the last.
-    let one = study(&format!("[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nlinspace = [0.9, 0.9, 1]\n{OUT}"));
+    let one = study(&format!(
+        "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nlinspace = [0.9, 0.9, 1]\n{OUT}"
+    ));
     assert_eq!(one.case_count(), 1);
     for what in ["linspace", "logspace"] {
         let p = problem(&format!(
             "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\n{what} = [0.9, 1.0, 1]\n{OUT}"
         ));
-        assert_eq!((p.key.as_str(), p.value.as_str()), (format!("vary[0].{what}").as_str(), "[0.9, 1, 1]"));
+        assert_eq!(
+            (p.key.as_str(), p.value.as_str()),
+            (format!("vary[0].{what}").as_str(), "[0.9, 1, 1]")
+        );
         assert!(p.constraint.contains("give n ≥ 2, or first = last"), "{p}");
     }
 }
@@ -479,12 +485,22 @@ fn warnings_are_the_messages_of_ok_rows_and_counted() {
         let high = value["h"].as_f64().unwrap() > 1.5;
         Ok(CaseDocument {
             value,
-            warnings: if high { vec!["the energy audit closes above 1 %".into(), "results are unreliable".into()] } else { Vec::new() },
+            warnings: if high {
+                vec![
+                    "the energy audit closes above 1 %".into(),
+                    "results are unreliable".into(),
+                ]
+            } else {
+                Vec::new()
+            },
         })
     });
     assert_eq!(rows.iter().map(|r| r.status).collect::<Vec<_>>(), [Status::Ok; 3]);
     assert_eq!(rows[0].message, "");
-    assert_eq!(rows[2].message, "the energy audit closes above 1 %; results are unreliable");
+    assert_eq!(
+        rows[2].message,
+        "the energy audit closes above 1 %; results are unreliable"
+    );
     assert!(rows[2].outputs[0].is_some());
     assert_eq!(
         summary["cases"],
@@ -1119,7 +1135,11 @@ fn an_output_path_not_in_the_document_lists_the_nearest() {
 fn lever_with_optional_parts(c: CaseInputs) -> Result<Value, CaseFailure> {
     let mut d = lever(c)?;
     let high = d["h"].as_f64().unwrap() > 1.0;
-    d["sides"]["left"] = if high { json!({ "overturn_deg": 1.0 }) } else { Value::Null };
+    d["sides"]["left"] = if high {
+        json!({ "overturn_deg": 1.0 })
+    } else {
+        Value::Null
+    };
     d["events"] = if high {
         json!([{ "time_s": 0.5 }, { "time_s": 1.5 }])
     } else {
@@ -1170,7 +1190,8 @@ fn an_output_path_through_a_null_or_past_an_array_end_is_missing() {
     assert_eq!(p.len(), 2, "{e}");
     assert_eq!(p[0].value, "\"sides.rigth.general.overturn_deg\"");
     assert!(
-        p[0].constraint.contains("the nearest of its 4 numeric paths: `sides.right.general.overturn_deg`")
+        p[0].constraint
+            .contains("the nearest of its 4 numeric paths: `sides.right.general.overturn_deg`")
             && !p[0].constraint.contains("`sides.left`")
             && !p[0].constraint.contains("`nothing`"),
         "{}",
