@@ -542,7 +542,8 @@ fn a_varied_option_completes_the_options_it_goes_with() {
             "options = { scale = 20.0, infill = 0.1 }\n[[vary]]\nkey = \"option:material\"\nvalues = [\"pla\", \"petg\"]\n\
              [[output]]\nname = \"printed_kg\"\npath = \"printed.printed_mass_kg\"\n",
         )
-        .replace("analysis = \"static\"", "analysis = \"scale\""),
+        .replace("analysis = \"static\"", "analysis = \"scale\"")
+        .replace(&example("rigid_box.toml"), &example("daeho_rt135.toml")),
     );
     let out = dir.join("out");
     run_ok(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
