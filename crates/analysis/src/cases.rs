@@ -189,8 +189,14 @@ impl CaseRunner {
         let as_written = check(study.base_options().clone());
         if as_written.is_err() {
             let completed = study.base_run_options();
-            if &completed != study.base_options() && check(completed).is_ok() {
-                return Ok(());
+            if &completed != study.base_options() {
+                match (&as_written, check(completed)) {
+                    (_, Ok(())) => return Ok(()),
+                    // The completed options run: their document's problem
+                    // (a misspelt path) is the one to tell, not the options'.
+                    (Err(BaseError::Failed(_)), Err(e @ BaseError::Outputs(_))) => return Err(e),
+                    _ => {}
+                }
             }
         }
         as_written
@@ -325,6 +331,20 @@ mod tests {
         );
         let runner = CaseRunner::new(&scale, "").unwrap_or_else(|e| panic!("{e}"));
         runner.check_base(&scale).unwrap_or_else(|e| panic!("{e}"));
+        // A misspelt path is told as such, not as the material that the
+        // options as written lack.
+        let typo = study_of(
+            "daeho_rt135.toml",
+            "scale",
+            "options = { scale = 20.0, infill = 0.1 }\n[[vary]]\nkey = \"option:material\"\nvalues = [\"pla\", \"petg\"]\n\
+             [[output]]\npath = \"printed.printed_mas_kg\"\n",
+        );
+        let runner = CaseRunner::new(&typo, "").unwrap_or_else(|e| panic!("{e}"));
+        let m = runner.check_base(&typo).unwrap_err().to_string();
+        assert!(
+            m.contains("printed.printed_mas_kg") && m.contains("`printed.printed_mass_kg`"),
+            "{m}"
+        );
     }
 
     fn document(runner: &CaseRunner, study: &Study, i: u64) -> Result<serde_json::Value, CaseFailure> {
