@@ -1180,11 +1180,11 @@ fn an_output_path_through_a_null_or_past_an_array_end_is_missing() {
     assert_eq!(rows[1].outputs[1..], [Some(1.0), Some(1.5)]);
     assert_eq!(summary["outputs"]["left"]["missing"], 1, "{summary}");
 
-    let typos = study(&format!(
+    let typos = study(
         "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n\
          [[output]]\nname = \"typo\"\npath = \"sides.rigth.general.overturn_deg\"\n\
-         [[output]]\nname = \"into\"\npath = \"h.more\"\n"
-    ));
+         [[output]]\nname = \"into\"\npath = \"h.more\"\n",
+    );
     let e = typos.check_outputs(&base).unwrap_err();
     let p = e.problems();
     assert_eq!(p.len(), 2, "{e}");
