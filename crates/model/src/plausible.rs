@@ -127,12 +127,13 @@ pub const STATIC_DEFLECTION_SHARE: Range = Range {
 
 /// Every length and coordinate of a weighing file (support spacing, tracks,
 /// wheel radii, support and lifting points, horizontal distances), m, in
-/// magnitude: inside the envelope of the longest machine (`ENVELOPE`).
+/// magnitude: inside the envelope of the longest machine (`ENVELOPE`, read
+/// here so that the two cannot part).
 pub const WEIGHING_LENGTH: Range = Range {
     lo: 0.0,
-    hi: 25.0,
-    unit: "m",
-    why: "every length of a weighing lies within the tractor's envelope, at most 25 m: a length in millimetres gives a CoG metres away",
+    hi: ENVELOPE.hi,
+    unit: ENVELOPE.unit,
+    why: "every length of a weighing lies within the tractor's envelope, no longer than the longest machine's: a length in millimetres gives a CoG metres away",
 };
 
 #[cfg(test)]
@@ -144,5 +145,14 @@ mod tests {
         let c = MASS.constraint();
         assert!(c.starts_with("must lie between 0.005 and 60000 kg ("), "{c}");
         assert!(MASS.contains(4700.0) && !MASS.contains(f64::NAN) && !MASS.contains(1e15));
+    }
+
+    /// The weighing's lengths end where the envelope does: the number is
+    /// `ENVELOPE`'s alone (the reason repeated its 25 m).
+    #[test]
+    fn weighing_lengths_end_at_the_longest_envelope() {
+        assert_eq!((WEIGHING_LENGTH.hi, WEIGHING_LENGTH.unit), (ENVELOPE.hi, ENVELOPE.unit));
+        let c = WEIGHING_LENGTH.constraint();
+        assert_eq!(c.matches(&format!("{}", ENVELOPE.hi)).count(), 1, "{c}");
     }
 }
