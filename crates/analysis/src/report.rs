@@ -18,8 +18,8 @@
 use overturn_model::{Tractor, TractorKind};
 use overturn_planar::Preset;
 use overturn_report::dossier::{
-    non_continuous_rolling_slope_deg, AnalysisDoc, Dossier, Entry, Outcome, TurnRadius, BANK_ID, SKIPPED_BY_QUICK,
-    SLOPE_ID,
+    non_continuous_rolling_slope_deg, not_run_sentence, AnalysisDoc, Dossier, Entry, Outcome, TurnRadius, BANK_ID,
+    SKIPPED_BY_QUICK, SLOPE_ID,
 };
 use rayon::prelude::*;
 
@@ -282,6 +282,12 @@ pub fn run<'t>(
         _ => None,
     });
     let drive_ran = entries.iter().any(|e| matches!(e.doc(), Some(AnalysisDoc::Drive(_))));
+    // Why the drive test gave no circle, where --quick is not the reason.
+    let drive_not_run = entries
+        .iter()
+        .find(|e| e.id == "drive" && !e.skipped_by_quick())
+        .and_then(Entry::not_run)
+        .map(|why| not_run_sentence("the drive test", &why));
     let turn_radius = match (drive_radius, t.wheels()) {
         (Some(r), _) => Some(TurnRadius {
             radius_m: r,
@@ -295,6 +301,8 @@ pub fn run<'t>(
                     "kinematic: rear-axle centre at wheelbase / tan(steering lock) + half the front track, to the CoG ({})",
                     if drive_ran {
                         "the drive test found no circle of the CoG"
+                    } else if let Some(why) = &drive_not_run {
+                        why
                     } else if o.quick {
                         "the drive test was skipped by --quick"
                     } else {

@@ -156,6 +156,37 @@ fn analyses_left_out_by_quick_are_reported_as_skipped_by_it() {
     }
 }
 
+/// An analysis skipped for a reason of its own, not --quick, says that reason
+/// in its summary row (text, `report.json` and the page): the FIAT file has
+/// no tyre stiffness, and its compliant statics' row read "the analysis did
+/// not run (see its entry)".
+#[test]
+fn an_analysis_skipped_for_a_missing_key_says_so_in_its_summary_row() {
+    let dir = temp_dir("report-skipped-reason");
+    let t = example("fiat_666dt.toml");
+    let args = ["report", t.as_str(), "--out", dir.to_str().unwrap()];
+    let out = run(&args);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("did not run"), "{text}");
+    let doc = report(&args);
+    assert_eq!(analysis(&doc, "static_compliance")["status"], "skipped");
+    let rows = doc["standards"].as_array().unwrap();
+    let row = rows.iter().find(|r| r["source"] == "static_compliance").unwrap();
+    let verdict = row["verdict"].as_str().unwrap();
+    assert!(
+        verdict.starts_with("skipped: `wheels.front_tyre.vertical_stiffness_n_per_m` is missing"),
+        "{row}"
+    );
+    assert!(text.contains(verdict), "{text}");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("skipped: <code>wheels.front_tyre.vertical_stiffness_n_per_m</code> is missing"),
+        "{html}"
+    );
+    assert!(!html.contains("did not run"));
+}
+
 /// A tilt test that ends with the tractor sliding has no overturn angle: the
 /// summary shows the sliding angle and does not read it against the 38° as
 /// "stable up to the largest angle searched" (the reference 4WD with its CoG

@@ -2,7 +2,10 @@
 
 use serde::Serialize;
 
-use super::{non_continuous_rolling_slope_deg, AnalysisDoc, Dossier, OECD_SIDE_ENERGY_J_PER_KG, OECD_TILT_TABLE_DEG};
+use super::{
+    non_continuous_rolling_slope_deg, not_run_sentence, AnalysisDoc, Dossier, OECD_SIDE_ENERGY_J_PER_KG,
+    OECD_TILT_TABLE_DEG,
+};
 use crate::impact::ImpactDoc;
 use crate::statics::StaticDoc;
 
@@ -263,18 +266,9 @@ fn tilt_ended_otherwise_row(q: &str, s: &SidesDoc, end: &TiltEndDoc, tilt_std: &
     }
 }
 
-/// Where `--quick` left the entry `id` out: that it did, and how to get it.
-pub(crate) fn skipped_by_quick(d: &Dossier<'_>, id: &str) -> Option<String> {
-    let e = d.entry(id).filter(|e| e.skipped_by_quick())?;
-    Some(format!(
-        "skipped by --quick: run the report without --quick, or `overturn {}`",
-        e.command
-    ))
-}
-
-/// The summary rows, in the page's order. `quick`: for an entry id that
-/// `--quick` left out, the words that say so.
-pub(crate) fn standards(h: &HeadlineDoc, quick: &dyn Fn(&str) -> Option<String>) -> Vec<StandardDoc> {
+/// The summary rows, in the page's order. `not_run`: for an entry id without
+/// a result, the words that say why ([`super::Entry::not_run`]).
+pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String>) -> Vec<StandardDoc> {
     let mut out = Vec::new();
     let tilt_std = format!("OECD Codes 6/7: lateral stability {OECD_TILT_TABLE_DEG:.0}° on the tilt table");
     let angle_row = |quantity: &str, source: &str, s: &SidesDoc| {
@@ -297,7 +291,7 @@ pub(crate) fn standards(h: &HeadlineDoc, quick: &dyn Fn(&str) -> Option<String>)
         value: "not computed".into(),
         source: source.into(),
         standard: None,
-        verdict: quick(source).unwrap_or_else(|| "the analysis did not run (see its entry)".into()),
+        verdict: not_run(source).unwrap_or_else(|| "the analysis did not run (see its entry)".into()),
         within: None,
     };
     let q = "static falling angle, rigid tyres (general method)";
@@ -378,8 +372,11 @@ pub(crate) fn standards(h: &HeadlineDoc, quick: &dyn Fn(&str) -> Option<String>)
                 standard: None,
                 verdict: match &h.min_turning_radius_source {
                     Some(why) => format!("no minimum turning radius: {}", why.trim_start_matches("none: ")),
-                    None => match quick("drive") {
-                        Some(q) => format!("no minimum turning radius: the drive test was {q}"),
+                    None => match not_run("drive") {
+                        Some(why) => format!(
+                            "no minimum turning radius: {}",
+                            not_run_sentence("the drive test", &why)
+                        ),
                         None => "no minimum turning radius: the drive test did not run (see its entry)".into(),
                     },
                 },

@@ -189,6 +189,26 @@ fn open_section(out: &mut String, id: &str, title: &str, first: bool) {
     );
 }
 
+/// Escaped text, its backticked spans (a key, a command) set as code.
+fn with_code(s: &str) -> String {
+    let parts: Vec<String> = s.split('`').map(escape).collect();
+    // An odd count of backticks is not a set of spans: left as they are.
+    if parts.len() % 2 == 0 {
+        return escape(s);
+    }
+    parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if i % 2 == 1 {
+                format!("<code>{p}</code>")
+            } else {
+                p.clone()
+            }
+        })
+        .collect()
+}
+
 /// The section id of an entry (ids are folder names; `.` is kept out of anchors).
 pub(crate) fn anchor(id: &str) -> String {
     id.replace('.', "_")
@@ -253,7 +273,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
                 format!("<strong>{}</strong>", escape(&s.value)),
                 format!(
                     "{mark}{}{}",
-                    escape(&s.verdict),
+                    with_code(&s.verdict),
                     s.standard.as_ref().map_or(String::new(), |st| format!(
                         "<br><span class=\"muted\">{}</span>",
                         escape(st)
@@ -357,7 +377,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
                 vec![
                     escape(&e.title),
                     status.into(),
-                    escape(why),
+                    with_code(why),
                     format!("<code>overturn {}</code>", escape(&e.command)),
                 ]
             })
@@ -382,4 +402,18 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
         escape(super::STANDARDS_NOTE)
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::with_code;
+
+    #[test]
+    fn backticked_spans_are_code_and_the_rest_escaped() {
+        assert_eq!(
+            with_code("skipped: `wheels.front_tyre` is missing & <needed>"),
+            "skipped: <code>wheels.front_tyre</code> is missing &amp; &lt;needed&gt;"
+        );
+        assert_eq!(with_code("a ` b"), "a ` b");
+    }
 }

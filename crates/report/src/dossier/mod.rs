@@ -110,6 +110,16 @@ impl AnalysisDoc {
 /// How the reason of an analysis that `--quick` left out begins.
 pub const SKIPPED_BY_QUICK: &str = "left out by --quick";
 
+/// `subject` and an entry's [`Entry::not_run`] in one sentence: "the drive
+/// test was skipped: …", "the drive test failed: …".
+pub fn not_run_sentence(subject: &str, why: &str) -> String {
+    if why.starts_with("failed") {
+        format!("{subject} {why}")
+    } else {
+        format!("{subject} was {why}")
+    }
+}
+
 /// What became of one analysis.
 #[derive(Debug, Clone)]
 pub enum Outcome {
@@ -155,6 +165,21 @@ impl Entry {
     /// Whether `--quick` left it out.
     pub fn skipped_by_quick(&self) -> bool {
         matches!(&self.outcome, Outcome::Skipped(r) if r.starts_with(SKIPPED_BY_QUICK))
+    }
+
+    /// Why it has no result, as a summary row says it: skipped by `--quick`
+    /// (with how to get it), skipped for its own reason (a key the tractor
+    /// file lacks), or failed. `None` when it ran.
+    pub fn not_run(&self) -> Option<String> {
+        match &self.outcome {
+            Outcome::Skipped(_) if self.skipped_by_quick() => Some(format!(
+                "skipped by --quick: run the report without --quick, or `overturn {}`",
+                self.command
+            )),
+            Outcome::Skipped(why) => Some(format!("skipped: {why}")),
+            Outcome::Failed(why) => Some(format!("failed: {why}")),
+            Outcome::Done { .. } => None,
+        }
     }
 
     /// The files, re-rooted under the entry's folder (`handling_j-turn/path.svg`).
@@ -308,7 +333,7 @@ pub fn document(d: &Dossier<'_>) -> ReportDoc {
         kind: crate::kind_name(d.tractor.kind()),
         quick: d.quick,
         standards_note: STANDARDS_NOTE,
-        standards: headline::standards(&headline, &|id| headline::skipped_by_quick(d, id)),
+        standards: headline::standards(&headline, &|id| d.entry(id).and_then(Entry::not_run)),
         headline,
         measured_comparison: measured(d),
         measured_note: d.tractor.measured.note.clone(),
