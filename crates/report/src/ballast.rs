@@ -474,20 +474,108 @@ fn flag(v: Option<bool>) -> &'static str {
 /// A rule's minimum ballast in words; `kg`: the manual formula's minimum,
 /// the moment balance's and the mass to add. A minimum of zero or below is
 /// no ballast, not a negative mass.
-fn ballast_text(end: &str, need: &str, at: &str, kg: [f64; 3]) -> String {
+fn ballast_text(end: End, need: &str, at: &str, kg: [f64; 3]) -> String {
+    let name = end.name();
     match need {
-        "none_needed" => format!("no {end} ballast needed (the rule is met without any {end} mass)"),
+        "none_needed" => format!("no {name} ballast needed (the rule is met without any {name} mass)"),
         "impossible" => format!(
-            "no {end} ballast at {at} can meet the rule: that position lies at or {} and puts no load on the {end} axle",
-            if end == "front" { "behind the rear axle" } else { "ahead of the front axle" }
+            "no {name} ballast at {at} can meet the rule: that position lies at or {} and puts no load on the {name} axle",
+            match end {
+                End::Front => "behind the rear axle",
+                End::Rear => "ahead of the front axle",
+            }
         ),
         _ => format!(
-            "minimum {end} ballast {} kg at {at} (moment balance {} kg), add {} kg",
+            "minimum {name} ballast {} kg at {at} (moment balance {} kg), add {} kg",
             f(kg[0], 1),
             f(kg[1], 1),
             f(kg[2], 1)
         ),
     }
+}
+
+/// One end of the tractor, for the rows that read alike at both.
+#[derive(Clone, Copy, PartialEq)]
+enum End {
+    Front,
+    Rear,
+}
+
+impl End {
+    fn name(self) -> &'static str {
+        match self {
+            End::Front => "front",
+            End::Rear => "rear",
+        }
+    }
+}
+
+/// An axle's load and limits.
+fn axle_row(c: &CombinationDoc, end: End) -> String {
+    let a = match end {
+        End::Front => &c.front_axle,
+        End::Rear => &c.rear_axle,
+    };
+    let limits = format!(
+        "; permissible {} kg: {}; tyres {} kg: {}",
+        fo(a.permissible_kg, 0),
+        flag(a.over_permissible),
+        fo(a.tyre_capacity_kg, 0),
+        flag(a.over_tyre_capacity)
+    );
+    format!(
+        "    {:<5} axle {} kg ({} % of T_L){limits}\n",
+        end.name(),
+        f(a.load_kg, 1),
+        f(100.0 * a.share_of_unladen, 1)
+    )
+}
+
+/// An axle's minimum share of T_L, whether it is met, and the ballast at the
+/// end's position that the rule asks for.
+fn rule_row(c: &CombinationDoc, end: End) -> String {
+    let r = &c.rules;
+    let m = &c.manual_inputs;
+    let (share, met, applies, need, at, kg, other) = match end {
+        End::Front => (
+            r.front_axle_min_share,
+            r.front_rule_met,
+            r.front_rule_applies,
+            r.front_ballast_need,
+            format!("a = {} m", f(m.front_distance_m, 3)),
+            [
+                r.front_ballast_min_manual_kg,
+                r.front_ballast_min_moment_balance_kg,
+                r.front_ballast_to_add_kg,
+            ],
+            End::Rear,
+        ),
+        End::Rear => (
+            r.rear_axle_min_share,
+            r.rear_rule_met,
+            r.rear_rule_applies,
+            r.rear_ballast_need,
+            format!("c+d = {} m", f(m.rear_distance_m, 3)),
+            [
+                r.rear_ballast_min_manual_kg,
+                r.rear_ballast_min_moment_balance_kg,
+                r.rear_ballast_to_add_kg,
+            ],
+            End::Front,
+        ),
+    };
+    format!(
+        "    {:<5} ≥ {} % of T_L: {}{}; {}\n",
+        end.name(),
+        f(100.0 * share, 0),
+        if met { "met" } else { "NOT MET" },
+        if applies {
+            String::new()
+        } else {
+            format!(" (no {} implement)", other.name())
+        },
+        ballast_text(end, need, &at, kg)
+    )
 }
 
 /// Text for people.
@@ -528,58 +616,10 @@ pub fn text(d: &BallastDoc) -> String {
             fo(c.permissible_total_kg, 0),
             flag(c.over_permissible_total)
         );
-        for (name, a) in [("front", &c.front_axle), ("rear", &c.rear_axle)] {
-            s += &format!(
-                "    {name:<5} axle {} kg ({} % of T_L); permissible {} kg: {}; tyres {} kg: {}\n",
-                f(a.load_kg, 1),
-                f(100.0 * a.share_of_unladen, 1),
-                fo(a.permissible_kg, 0),
-                flag(a.over_permissible),
-                fo(a.tyre_capacity_kg, 0),
-                flag(a.over_tyre_capacity)
-            );
-        }
-        let r = &c.rules;
-        s += &format!(
-            "    front ≥ {} % of T_L: {}{}; {}\n",
-            f(100.0 * r.front_axle_min_share, 0),
-            if r.front_rule_met { "met" } else { "NOT MET" },
-            if r.front_rule_applies {
-                ""
-            } else {
-                " (no rear implement)"
-            },
-            ballast_text(
-                "front",
-                r.front_ballast_need,
-                &format!("a = {} m", f(c.manual_inputs.front_distance_m, 3)),
-                [
-                    r.front_ballast_min_manual_kg,
-                    r.front_ballast_min_moment_balance_kg,
-                    r.front_ballast_to_add_kg
-                ]
-            )
-        );
-        s += &format!(
-            "    rear  ≥ {} % of T_L: {}{}; {}\n",
-            f(100.0 * r.rear_axle_min_share, 0),
-            if r.rear_rule_met { "met" } else { "NOT MET" },
-            if r.rear_rule_applies {
-                ""
-            } else {
-                " (no front implement)"
-            },
-            ballast_text(
-                "rear",
-                r.rear_ballast_need,
-                &format!("c+d = {} m", f(c.manual_inputs.rear_distance_m, 3)),
-                [
-                    r.rear_ballast_min_manual_kg,
-                    r.rear_ballast_min_moment_balance_kg,
-                    r.rear_ballast_to_add_kg
-                ]
-            )
-        );
+        s += &axle_row(c, End::Front);
+        s += &axle_row(c, End::Rear);
+        s += &rule_row(c, End::Front);
+        s += &rule_row(c, End::Rear);
         match (&c.stability, &c.change_against_bare) {
             (Some(st), Some(ch)) => {
                 s += &format!(
