@@ -89,6 +89,17 @@ fn load(name: &str, kind: &str, mass: f64, x: f64) -> String {
     )
 }
 
+/// `overturn ballast CONF`'s text, which must hold every one of `texts`.
+fn ballast_text(conf: &str, texts: &[&str]) -> String {
+    let out = run(&["ballast", conf]);
+    assert!(out.status.success(), "{conf}");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    for t in texts {
+        assert!(text.contains(t), "no {t:?} in {text}");
+    }
+    text
+}
+
 /// A minimum ballast of zero or below is no ballast, and a tractor that tips
 /// over an axle standing is told so with what the other end's rule asks for.
 /// A 6 t implement 2.5 m behind the rear axle tipped the 4WD backwards and
@@ -128,13 +139,8 @@ fn ballast_prints_no_negative_mass_and_says_why_a_tractor_cannot_stand() {
             ],
         ),
     ] {
-        let out = run(&["ballast", conf]);
-        assert!(out.status.success(), "{conf}");
-        let text = String::from_utf8_lossy(&out.stdout);
+        let text = ballast_text(conf, &texts);
         assert!(!text.contains("ballast -"), "{text}");
-        for t in texts {
-            assert!(text.contains(t), "no {t:?} in {text}");
-        }
         let d = json(&["ballast", conf]);
         let c = &d["combinations"][0];
         assert_eq!(c["tips_over"], tips, "{c}");
@@ -150,6 +156,65 @@ fn ballast_prints_no_negative_mass_and_says_why_a_tractor_cannot_stand() {
     assert!(c["tips_over"].is_null(), "{c}");
     assert_eq!(c["rules"]["front_ballast_need"], "needed");
     assert_eq!(c["rules"]["rear_ballast_need"], "none_needed");
+}
+
+/// An axle that a combination lifts is not "ok": a 6 t implement 2.5 m
+/// behind the 4WD printed "front axle -4510.6 kg (-95.6 % of T_L);
+/// permissible 3500 kg: ok; tyres 3400 kg: ok", a 10 t loader ahead of the
+/// front axle "rear axle -1856.3 kg ...: ok". A load beside the wheels is
+/// told which way the CoG lies and what to change (the message named the
+/// tractor file's `front_axle.mass_kg` and `cog_m`, which the user did not set).
+#[test]
+fn ballast_says_a_lifted_axle_is_lifted_and_what_moves_a_side_load_back() {
+    let dir = temp_dir("ballast-lifted");
+    let heavy = reference_configuration(&dir, "heavy", &load("plough", "rear_implement", 6000.0, -2.5));
+    let loader = reference_configuration(&dir, "loader", &load("loader", "front_implement", 10000.0, 3.35));
+    // The whole CoG ahead of the rear axle, the rear body's behind it: the
+    // rear body tips on its pivot and lifts the front axle's 11.1 kg.
+    let misplaced = reference_configuration(
+        &dir,
+        "misplaced",
+        &(load("plough", "rear_implement", 3000.0, -1.5) + &load("weight", "front_ballast", 200.0, -0.5)),
+    );
+    let side = reference_configuration(
+        &dir,
+        "side",
+        &load("mower", "rear_implement", 8000.0, 1.0).replace("[1.0, 0.0, 0.8]", "[1.0, 1.15, 0.8]"),
+    );
+    for (conf, texts) in [
+        (
+            &heavy,
+            vec![
+                "front axle -4510.6 kg (-95.6 % of T_L): LIFTED, it tips over backwards (permissible 3500 kg, tyres 3400 kg)\n",
+                "rear  axle 15230.6 kg (322.7 % of T_L); permissible 5500 kg: EXCEEDED",
+            ],
+        ),
+        (
+            &misplaced,
+            vec!["front axle 11.1 kg (0.2 % of T_L): LIFTED, it tips over backwards (permissible 3500 kg, tyres 3400 kg)\n"],
+        ),
+        (
+            &loader,
+            vec![
+                "front axle 16576.3 kg (351.2 % of T_L); permissible 3500 kg: EXCEEDED",
+                "rear  axle -1856.3 kg (-39.3 % of T_L): LIFTED, it tips over forwards (permissible 5500 kg, tyres 5600 kg)\n",
+                "the loads put the rear body's CoG 0.1156 m ahead of the triangle",
+                "move a load back (a smaller cog_m x)",
+            ],
+        ),
+        (
+            &side,
+            vec![
+                "front axle 5489.4 kg (116.3 % of T_L); permissible 3500 kg: EXCEEDED",
+                "cannot stand on level ground: `load` = mower",
+                "the loads put the rear body's CoG 0.1780 m to the left of the triangle of the rear contacts and the front axle's pivot",
+                "move a load nearer the centreline (its cog_m's y nearer 0), or lighten it (mass_kg)",
+            ],
+        ),
+    ] {
+        let text = ballast_text(conf, &texts);
+        assert!(!text.contains("front_axle.mass_kg"), "{text}");
+    }
 }
 
 #[test]

@@ -360,6 +360,7 @@ impl Configuration {
                 t.cog.y,
                 t.cog.z
             ),
+            validate::Cause::Loads,
         );
         // The loaded tractor within the plausible ranges of a tractor file's
         // (docs/files.md): its mass, and its tyres or tracks under their loads.
@@ -843,9 +844,31 @@ positions = { work = [-0.8, 0.0, 0.3], transport = [-0.9, 0.0, 0.8] }
             e.contains("`load`") && e.contains("mower") && e.contains("support polygon"),
             "{e}"
         );
+        assert!(
+            e.contains("m behind the support polygon") && e.contains("move a load forward"),
+            "{e}"
+        );
         // ... but its mass properties are there for the ballast arithmetic.
         let c = conf(&format!("{BASE}{heavy}")).unwrap();
         assert_eq!(c.loaded(&Positions::new()).unwrap().mass, 4000.0);
+    }
+
+    /// A load that puts the CoG beside the wheels says which way and what to
+    /// change (the message named the CoG alone, and on a pivoting front axle
+    /// the tractor file's `front_axle` keys).
+    #[test]
+    fn a_load_to_the_side_says_which_way_and_what_to_change() {
+        let side = MOWER
+            .replace("mass_kg = 200.0", "mass_kg = 10000.0")
+            .replace("cog_m = [-0.8, 0.0, 0.5]", "cog_m = [0.8, -0.79, 0.5]");
+        let e = err(&format!("{BASE}{side}"));
+        assert!(
+            e.contains("`load`")
+                && e.contains("m to the right of the support polygon")
+                && e.contains("nearer the centreline")
+                && e.contains("mass_kg"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -72,7 +72,13 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
         loads: Vec::new(),
         configuration: None,
     };
-    standing(&mut c, &tractor, "mass.cog_m", format_args!("{:?}", cog_array(&cog)));
+    standing(
+        &mut c,
+        &tractor,
+        "mass.cog_m",
+        format_args!("{:?}", cog_array(&cog)),
+        Cause::TractorFile,
+    );
     contact_deflection(&mut c, &tractor);
     c.finish()?;
     Ok(tractor)
@@ -712,20 +718,77 @@ fn inertia(
     }
 }
 
+/// What puts a CoG where it cannot stand, for the standing check's messages
+/// to name what to change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Cause {
+    /// The tractor file's mass keys.
+    TractorFile,
+    /// A configuration's loads on the tractor.
+    Loads,
+}
+
+/// Which way `p` lies outside the polygon `vertices`, from the polygon's
+/// nearest point (beyond a corner that is the corner's way, not an edge's):
+/// `left`, `right`, `ahead` or `behind`.
+fn beyond(vertices: &[Vector2<f64>], p: &Vector2<f64>) -> &'static str {
+    let mut out = (f64::INFINITY, Vector2::zeros());
+    for (i, a) in vertices.iter().enumerate() {
+        let e = vertices[(i + 1) % vertices.len()] - a;
+        let s = ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+        let d = p - (a + s * e);
+        if d.norm() < out.0 {
+            out = (d.norm(), d);
+        }
+    }
+    let d = out.1;
+    match (d.y.abs() >= d.x.abs(), d.y > 0.0, d.x > 0.0) {
+        (true, true, _) => "left",
+        (true, false, _) => "right",
+        (false, _, true) => "ahead",
+        (false, _, false) => "behind",
+    }
+}
+
+/// What the loads must change for a CoG `margin` m outside `region` that way
+/// (`beyond`'s word).
+fn loads_cure(what: &str, margin: f64, side: &str, region: &str) -> String {
+    let (at, cure) = match side {
+        "left" | "right" => (
+            format!("to the {side} of"),
+            "move a load nearer the centreline (its cog_m's y nearer 0)",
+        ),
+        "ahead" => ("ahead of".into(), "move a load back (a smaller cog_m x)"),
+        _ => ("behind".into(), "move a load forward (a larger cog_m x)"),
+    };
+    format!(
+        "the loads put {what} {margin:.4} m {at} {region}: the tractor cannot stand on level ground; {cure}, or lighten it (mass_kg)"
+    )
+}
+
 /// The tractor can stand on level ground: the rear body's CoG inside the
 /// envelope and inside the triangle of the rear contacts and the pivot, the
-/// whole CoG inside the support polygon. `key` and `value` name the CoG in messages.
-/// `value` is formatted only when there is a problem to report.
-pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: impl std::fmt::Display) {
+/// whole CoG inside the support polygon. `key` and `value` name the CoG in
+/// messages, `cause` what the user changes to move it. `value` is formatted
+/// only when there is a problem to report.
+pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: impl std::fmt::Display, cause: Cause) {
     let envelope = &tractor.envelope;
     if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
         let rb = tractor.rear_body();
+        let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
         if !envelope.contains(&rb.cog, envelope_tolerance(envelope)) {
-            c.push(
-                "front_axle",
-                format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z),
-                "mass.total_kg, mass.cog_m and the front axle's mass_kg and cog_m together put the rear body's CoG outside the envelope",
-            );
+            match cause {
+                Cause::TractorFile => c.push(
+                    "front_axle",
+                    rb_cog,
+                    "mass.total_kg, mass.cog_m and the front axle's mass_kg and cog_m together put the rear body's CoG outside the envelope",
+                ),
+                Cause::Loads => c.push(
+                    key,
+                    format!("{value} ({rb_cog})"),
+                    "the loads put the rear body's CoG outside the envelope: the tractor cannot stand on level ground; move a load nearer the middle of the tractor (its cog_m), or lighten it (mass_kg)",
+                ),
+            }
         } else if a.limit > 0.0 {
             // On level ground the rear body stands on its two rear wheels and the pivot.
             let tri = SupportPolygon::from_points(&[
@@ -733,7 +796,8 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
                 Vector2::new(0.0, 0.5 * w.rear_track),
                 Vector2::new(a.pivot.x, a.pivot.y),
             ]);
-            let margin = tri.signed_distance(&Vector2::new(rb.cog.x, rb.cog.y));
+            let p = Vector2::new(rb.cog.x, rb.cog.y);
+            let margin = tri.signed_distance(&p);
             if margin <= 0.0 {
                 c.push(
                     key,
@@ -741,18 +805,37 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
                         "{value} (rear body CoG [{:.4}, {:.4}], {:.4} m outside)",
                         rb.cog.x, rb.cog.y, -margin
                     ),
-                    "with front_axle.mass_kg and front_axle.cog_m, the rear body's CoG lies outside the triangle of the rear contacts and the pivot: the tractor cannot stand on level ground",
+                    match cause {
+                        Cause::TractorFile => "with front_axle.mass_kg and front_axle.cog_m, the rear body's CoG lies outside the triangle of the rear contacts and the pivot: the tractor cannot stand on level ground".into(),
+                        Cause::Loads => loads_cure(
+                            "the rear body's CoG",
+                            -margin,
+                            beyond(&tri.vertices, &p),
+                            "the triangle of the rear contacts and the front axle's pivot, on which it stands",
+                        ),
+                    },
                 );
             }
         }
     }
     let poly = tractor.support_polygon();
     let p = Vector2::new(tractor.cog.x, tractor.cog.y);
-    if poly.signed_distance(&p) <= 0.0 {
+    let margin = poly.signed_distance(&p);
+    if margin <= 0.0 {
         c.push(
             key,
             &value,
-            "the CoG lies outside the support polygon on level ground: the tractor cannot stand",
+            match cause {
+                Cause::TractorFile => {
+                    "the CoG lies outside the support polygon on level ground: the tractor cannot stand".into()
+                }
+                Cause::Loads => loads_cure(
+                    "the CoG",
+                    -margin,
+                    beyond(&poly.vertices, &p),
+                    "the support polygon of its contacts",
+                ),
+            },
         );
     }
 }

@@ -508,21 +508,41 @@ impl End {
             End::Rear => "rear",
         }
     }
+
+    /// The way the tractor tips when this end's axle lifts (`tips_over`).
+    fn lifted_by(self) -> &'static str {
+        match self {
+            End::Front => "backwards",
+            End::Rear => "forwards",
+        }
+    }
 }
 
-/// An axle's load and limits.
+/// An axle's load and limits. Where the combination tips over the other
+/// axle, this one is lifted (its load negative, or a pivoting axle raised
+/// with the rear body): no limit is met or exceeded, and the row says so
+/// instead of "ok".
 fn axle_row(c: &CombinationDoc, end: End) -> String {
     let a = match end {
         End::Front => &c.front_axle,
         End::Rear => &c.rear_axle,
     };
-    let limits = format!(
-        "; permissible {} kg: {}; tyres {} kg: {}",
-        fo(a.permissible_kg, 0),
-        flag(a.over_permissible),
-        fo(a.tyre_capacity_kg, 0),
-        flag(a.over_tyre_capacity)
-    );
+    let limits = if c.tips_over == Some(end.lifted_by()) {
+        format!(
+            ": LIFTED, it tips over {} (permissible {} kg, tyres {} kg)",
+            end.lifted_by(),
+            fo(a.permissible_kg, 0),
+            fo(a.tyre_capacity_kg, 0)
+        )
+    } else {
+        format!(
+            "; permissible {} kg: {}; tyres {} kg: {}",
+            fo(a.permissible_kg, 0),
+            flag(a.over_permissible),
+            fo(a.tyre_capacity_kg, 0),
+            flag(a.over_tyre_capacity)
+        )
+    };
     format!(
         "    {:<5} axle {} kg ({} % of T_L){limits}\n",
         end.name(),
