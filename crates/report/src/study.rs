@@ -64,16 +64,24 @@ pub fn text(summary: &Value) -> String {
     let Some(outputs) = summary["outputs"].as_object() else {
         return s;
     };
-    let width = outputs.keys().map(|k| k.chars().count()).max().unwrap_or(6).max(6);
+    // Each output with the unit its path names (as the CSV's header).
+    let labelled: Vec<(&String, String, &Value)> = outputs
+        .iter()
+        .map(|(name, o)| {
+            let unit = o["path"].as_str().and_then(overturn_study::table::unit_of_path);
+            (name, unit.map_or_else(|| name.clone(), |u| format!("{name} ({u})")), o)
+        })
+        .collect();
+    let width = labelled.iter().map(|l| l.1.chars().count()).max().unwrap_or(6).max(6);
     s += &format!(
         "{:<width$} {:>7} {:>12} {:>11} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
         "output", "count", "mean", "std", "min", "p05", "p50", "p95", "max"
     );
-    for (name, o) in outputs {
+    for (_, label, o) in &labelled {
         let q = &o["quantiles"];
         s += &format!(
             "{:<width$} {:>7} {:>12} {:>11} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
-            name,
+            label,
             o["count"].to_string(),
             num(&o["mean"], 4),
             num(&o["std"], 4),
@@ -83,9 +91,18 @@ pub fn text(summary: &Value) -> String {
             num(&q["p95"], 4),
             num(&o["max"], 4),
         );
-        let missing = o["missing"].as_u64().unwrap_or(0) + o["failed"].as_u64().unwrap_or(0);
+        // A value the analysis did not give (an event that did not happen)
+        // apart from a case that gave none (invalid or failed).
+        let (missing, failed) = (o["missing"].as_u64().unwrap_or(0), o["failed"].as_u64().unwrap_or(0));
+        let mut without = Vec::new();
         if missing > 0 {
-            s += &format!("{:<width$}   ({missing} cases without a value)\n", "");
+            without.push(format!("{} without this value", plural(missing, "case", "cases")));
+        }
+        if failed > 0 {
+            without.push(format!("{} invalid or failed", plural(failed, "case", "cases")));
+        }
+        if !without.is_empty() {
+            s += &format!("{:<width$}   ({})\n", "", without.join("; "));
         }
         if let Some(se) = o.get("standard_error_of_mean") {
             s += &format!("{:<width$}   standard error of the mean {}\n", "", num(se, 5));
@@ -128,13 +145,30 @@ pub fn text(summary: &Value) -> String {
         }
     }
     if let Some(sobol) = summary["sensitivity"]["sobol"].as_object() {
-        s += "\nSobol indices (first order, total):\n";
+        s += "\nSobol indices (first order S, total S_T, each with its 95 % bootstrap interval):\n";
         for (name, m) in sobol {
-            s += &format!("  {name}:");
-            for (input, v) in m["indices"].as_object().into_iter().flatten() {
-                s += &format!("  {input} {} / {}", num(&v["first_order"], 3), num(&v["total"], 3));
+            let used = match (m["base_samples_used"].as_u64(), m["base_samples"].as_u64()) {
+                (Some(u), Some(n)) if u < n => format!(" ({u} of {n} base samples complete)"),
+                _ => String::new(),
+            };
+            s += &format!("  {name}{used}:");
+            match (m["indices"].as_object(), m["note"].as_str()) {
+                (Some(indices), _) => {
+                    s += "\n";
+                    for (input, v) in indices {
+                        let interval = |key: &str| format!("{} to {}", num(&v[key][0], 3), num(&v[key][1], 3));
+                        s += &format!(
+                            "    {input}: S {} ({}), S_T {} ({})\n",
+                            num(&v["first_order"], 3),
+                            interval("first_order_ci95"),
+                            num(&v["total"], 3),
+                            interval("total_ci95")
+                        );
+                    }
+                }
+                (None, Some(note)) => s += &format!(" {note}\n"),
+                (None, None) => s += " no indices\n",
             }
-            s += "\n";
         }
     }
     s
@@ -143,6 +177,46 @@ pub fn text(summary: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table names each output's unit, tells values an analysis did not
+    /// give from cases that gave none, and the Sobol indices come with their
+    /// intervals, the base samples they rest on, or why there are none.
+    #[test]
+    fn the_text_says_units_missing_values_and_sobol_intervals() {
+        let summary = serde_json::json!({
+            "name": "s", "analysis": "static",
+            "design": {"cases": 250, "grid_points": 1, "samples": 50, "sampling": "lhs", "sobol": true},
+            "cases": {"ok": 246, "invalid": 4, "failed": 0},
+            "outputs": {
+                "right": {"path": "sides.right.general.overturn_deg", "count": 240, "missing": 6, "failed": 4,
+                          "mean": 40.0, "std": 1.0, "min": 38.0, "max": 42.0,
+                          "quantiles": {"p05": 38.5, "p50": 40.0, "p95": 41.5}},
+                "lift": {"path": "sides.right.general.group_lifts[0].lift_deg", "count": 0, "missing": 246, "failed": 4,
+                         "quantiles": {}}
+            },
+            "sensitivity": {"sobol": {
+                "right": {"base_samples": 50, "base_samples_used": 27, "indices": {
+                    "tractor:mass.cog_m[2]": {"first_order": 0.9, "first_order_ci95": [0.7, 1.1],
+                                               "total": 0.95, "total_ci95": [0.8, 1.05]}}},
+                "lift": {"base_samples": 50, "base_samples_used": 0, "note": "fewer than 2 complete base samples"}
+            }}
+        });
+        let t = text(&summary);
+        assert!(t.contains("right (deg)") && t.contains("lift (deg)"), "{t}");
+        assert!(
+            t.contains("(6 cases without this value; 4 cases invalid or failed)"),
+            "{t}"
+        );
+        assert!(t.contains("right (27 of 50 base samples complete):"), "{t}");
+        assert!(
+            t.contains("tractor:mass.cog_m[2]: S 0.900 (0.700 to 1.100), S_T 0.950 (0.800 to 1.050)"),
+            "{t}"
+        );
+        assert!(
+            t.contains("lift (0 of 50 base samples complete): fewer than 2 complete base samples"),
+            "{t}"
+        );
+    }
 
     /// The design line names what the study varied, in words.
     #[test]

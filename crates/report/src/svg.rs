@@ -83,14 +83,37 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     t
 }
 
-fn fmt_tick(v: f64) -> String {
-    let a = v.abs();
-    if a != 0.0 && !(1e-3..1e5).contains(&a) {
-        format!("{v:.2e}")
-    } else {
-        let s = format!("{v:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
+/// The labels of an axis's ticks, in one notation for the whole axis:
+/// scientific where a tick is 10⁵ or more, or below 10⁻³ but not zero, in
+/// magnitude (a "80000" beside a "1.00e5" reads as a change of scale);
+/// otherwise decimal, trailing zeros dropped.
+fn tick_labels(ticks: &[f64]) -> Vec<String> {
+    let scientific = ticks.iter().any(|t| {
+        let a = t.abs();
+        a != 0.0 && !(1e-3..1e5).contains(&a)
+    });
+    ticks
+        .iter()
+        .map(|&v| {
+            if scientific {
+                format!("{v:.2e}")
+            } else {
+                let s = format!("{v:.4}");
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            }
+        })
+        .collect()
+}
+
+/// `(lo, hi)`, or an interval around a flat one (a single value) with the
+/// value in its middle: a few per cent of its size, half a unit where it is zero.
+fn centred_if_flat(lo: f64, hi: f64) -> (f64, f64) {
+    if hi - lo >= 1e-12 * (1.0 + lo.abs().max(hi.abs())) {
+        return (lo, hi);
     }
+    let mid = 0.5 * (lo + hi);
+    let d = if mid == 0.0 { 0.5 } else { 0.05 * mid.abs() };
+    (mid - d, mid + d)
 }
 
 /// Font size of a bold title that fits in `width` px (16 px, smaller for a long one).
@@ -193,12 +216,9 @@ impl LinePlot {
             y0 = y0.min(0.0);
             y1 = y1.max(0.0);
         }
-        if x1 - x0 < 1e-12 {
-            x1 = x0 + 1.0;
-        }
-        if y1 - y0 < 1e-12 {
-            y1 = y0 + 1.0;
-        }
+        // A single value (one case, or a constant) in the middle of its axis.
+        (x0, x1) = centred_if_flat(x0, x1);
+        (y0, y1) = centred_if_flat(y0, y1);
         let pad = 0.04 * (y1 - y0);
         let xt = nice_ticks(x0, x1, 8);
         let yt = nice_ticks(y0 - pad, y1 + pad, 6);
@@ -227,15 +247,15 @@ impl LinePlot {
         s.raw(&format!(
             "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"#444\"/>"
         ));
-        for &t in &xt {
+        for (&t, label) in xt.iter().zip(tick_labels(&xt)) {
             let x = sx(t);
             s.line(x, mt, x, mt + ph, "#e0e0e0", 1.0);
-            s.text(x, mt + ph + 18.0, &fmt_tick(t), "middle", 12.0, "normal");
+            s.text(x, mt + ph + 18.0, &label, "middle", 12.0, "normal");
         }
-        for &t in &yt {
+        for (&t, label) in yt.iter().zip(tick_labels(&yt)) {
             let y = sy(t);
             s.line(ml, y, ml + pw, y, if t == 0.0 { "#999" } else { "#e0e0e0" }, 1.0);
-            s.text(ml - 6.0, y + 4.0, &fmt_tick(t), "end", 12.0, "normal");
+            s.text(ml - 6.0, y + 4.0, &label, "end", 12.0, "normal");
         }
         s.text(ml + pw / 2.0, h - 12.0, &self.x_label, "middle", 13.0, "normal");
         s.raw(&format!(
@@ -367,12 +387,12 @@ impl PolarPlot {
         let rmax = ticks.last().copied().unwrap_or(1.0).max(data_max).max(1e-9);
         let mut s = Svg::new(w, h);
         s.text(w / 2.0, 26.0, &self.title, "middle", 16.0, "bold");
-        for &t in ticks.iter().filter(|t| **t > 0.0) {
+        for (&t, label) in ticks.iter().zip(tick_labels(&ticks)).filter(|(t, _)| **t > 0.0) {
             s.raw(&format!(
                 "<circle cx=\"{cx}\" cy=\"{cy}\" r=\"{:.2}\" fill=\"none\" stroke=\"#ddd\"/>",
                 t / rmax * r
             ));
-            s.text(cx + 4.0, cy - t / rmax * r - 3.0, &fmt_tick(t), "start", 11.0, "normal");
+            s.text(cx + 4.0, cy - t / rmax * r - 3.0, &label, "start", 11.0, "normal");
         }
         for k in 0..12 {
             let a = (k as f64 * 30.0).to_radians();
@@ -500,20 +520,33 @@ impl Frame {
 
     /// Box, grid lines, tick labels and the axis labels (y label rotated at the left edge).
     fn axes(&self, s: &mut Svg, xt: &[f64], yt: &[f64], x_label: &str, y_label: &str, grid: bool) {
+        let labelled = |t: &[f64]| t.iter().copied().zip(tick_labels(t)).collect::<Vec<_>>();
+        self.axes_labelled(s, &labelled(xt), &labelled(yt), (x_label, y_label), grid);
+    }
+
+    /// [`Frame::axes`] with the ticks' labels given.
+    fn axes_labelled(
+        &self,
+        s: &mut Svg,
+        xt: &[(f64, String)],
+        yt: &[(f64, String)],
+        (x_label, y_label): (&str, &str),
+        grid: bool,
+    ) {
         let (ml, mt, pw, ph) = (self.ml, self.mt, self.pw, self.ph);
-        for &t in xt {
-            let x = self.sx(t);
+        for (t, label) in xt {
+            let x = self.sx(*t);
             if grid {
                 s.line(x, mt, x, mt + ph, "#e0e0e0", 1.0);
             }
-            s.text(x, mt + ph + 18.0, &fmt_tick(t), "middle", 12.0, "normal");
+            s.text(x, mt + ph + 18.0, label, "middle", 12.0, "normal");
         }
-        for &t in yt {
-            let y = self.sy(t);
+        for (t, label) in yt {
+            let y = self.sy(*t);
             if grid {
-                s.line(ml, y, ml + pw, y, if t == 0.0 { "#999" } else { "#e0e0e0" }, 1.0);
+                s.line(ml, y, ml + pw, y, if *t == 0.0 { "#999" } else { "#e0e0e0" }, 1.0);
             }
-            s.text(ml - 6.0, y + 4.0, &fmt_tick(t), "end", 12.0, "normal");
+            s.text(ml - 6.0, y + 4.0, label, "end", 12.0, "normal");
         }
         s.raw(&format!(
             "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"#444\"/>"
@@ -570,14 +603,27 @@ pub struct Histogram {
 impl Histogram {
     /// Render as SVG.
     pub fn to_svg(&self) -> String {
+        let n = self.n;
+        let (lo, hi) = if n > 0 { self.range } else { (0.0, 1.0) };
+        // A threshold widens the axis to show its line only as far as the
+        // values' own span: one further away would squeeze the values into a
+        // sliver, and is named in the legend instead.
+        let reach = (hi - lo).max(0.05 * lo.abs().max(hi.abs())).max(1e-12);
+        let shown = |t: f64| (lo - reach..=hi + reach).contains(&t);
+        let threshold_labels: Vec<String> = (self.thresholds.iter().take(4))
+            .map(|(t, label)| match (shown(*t), *t < lo) {
+                (true, _) => label.clone(),
+                (false, true) => format!("{label} (left of the axis)"),
+                (false, false) => format!("{label} (right of the axis)"),
+            })
+            .collect();
         let labels: Vec<&str> = ["histogram", "cumulative fraction"]
             .into_iter()
-            .chain(self.thresholds.iter().take(4).map(|t| t.1.as_str()))
+            .chain(threshold_labels.iter().map(String::as_str))
             .collect();
         // Right margin: the CDF axis (64 px), then the legend.
         let mr = 64.0 + legend_margin(labels.iter().copied(), 28.0);
         let (w, h) = (620.0 + mr, 480.0);
-        let n = self.n;
         let mut s = Svg::new(w, h);
         s.text(
             w / 2.0,
@@ -587,10 +633,9 @@ impl Histogram {
             title_size(&self.title, w - 20.0),
             "bold",
         );
-        let (lo, hi) = if n > 0 { self.range } else { (0.0, 1.0) };
         let mut x0 = lo;
         let mut x1 = hi;
-        for (t, _) in &self.thresholds {
+        for (t, _) in self.thresholds.iter().filter(|(t, _)| shown(*t)) {
             x0 = x0.min(*t);
             x1 = x1.max(*t);
         }
@@ -625,11 +670,11 @@ impl Histogram {
         }
         // The empirical CDF on the right axis, exact at each point of `cdf`.
         let right = f.ml + f.pw;
-        for k in 0..=4 {
-            let p = k as f64 / 4.0;
+        let fractions = [0.0, 0.25, 0.5, 0.75, 1.0];
+        for (&p, label) in fractions.iter().zip(tick_labels(&fractions)) {
             let y = f.mt + f.ph - p * f.ph;
             s.line(right, y, right + 5.0, y, "#444", 1.0);
-            s.text(right + 8.0, y + 4.0, &fmt_tick(p), "start", 12.0, "normal");
+            s.text(right + 8.0, y + 4.0, &label, "start", 12.0, "normal");
         }
         let cy = f.mt + f.ph / 2.0;
         let rx = right + 44.0;
@@ -650,15 +695,21 @@ impl Histogram {
         let lx = right + 64.0;
         legend(&mut s, lx, f.mt, 0, PALETTE[0], "box", "histogram");
         legend(&mut s, lx, f.mt, 1, PALETTE[1], "line", "cumulative fraction");
-        for (i, (t, label)) in self.thresholds.iter().enumerate().take(4) {
-            let x = f.sx(*t);
+        for (i, ((t, _), label)) in self.thresholds.iter().zip(&threshold_labels).enumerate() {
             let color = PALETTE[2 + i];
-            s.raw(&format!(
-                "<line x1=\"{x:.2}\" y1=\"{}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"{color}\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>",
-                f.mt,
-                f.mt + f.ph
-            ));
+            if shown(*t) {
+                let x = f.sx(*t);
+                s.raw(&format!(
+                    "<line x1=\"{x:.2}\" y1=\"{}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"{color}\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>",
+                    f.mt,
+                    f.mt + f.ph
+                ));
+            }
             legend(&mut s, lx, f.mt, 2 + i, color, "dashed", label);
+        }
+        if n == 0 {
+            let (cx, cy) = (f.ml + f.pw / 2.0, f.mt + f.ph / 2.0);
+            s.text(cx, cy, "no case has a value", "middle", 14.0, "normal");
         }
         s.finish()
     }
@@ -697,12 +748,15 @@ pub struct HeatMap {
     pub xs: Vec<f64>,
     /// Grid values along y, ascending.
     pub ys: Vec<f64>,
-    /// `z[iy][ix]`; non-finite: no value (drawn hatched grey).
+    /// `z[iy][ix]`; non-finite: no value (drawn grey, with a "no value" key).
     pub z: Vec<Vec<f64>>,
 }
 
 impl HeatMap {
-    /// Render as SVG: one cell per grid point, cell edges midway between grid values.
+    /// Render as SVG: one cell of the same size per grid point, labelled
+    /// with its value. Grids are often uneven (a geometric series of radii):
+    /// cells sized by the spacing of their values hid the small ones and
+    /// crowded their labels.
     pub fn to_svg(&self) -> String {
         let (w, h) = (820.0, 560.0);
         let mut s = Svg::new(w, h);
@@ -714,41 +768,26 @@ impl HeatMap {
             title_size(&self.title, w - 20.0),
             "bold",
         );
-        let edges = |g: &[f64]| -> Vec<f64> {
-            match g.len() {
-                0 => vec![0.0, 1.0],
-                1 => vec![g[0] - 0.5 * g[0].abs().max(1e-3), g[0] + 0.5 * g[0].abs().max(1e-3)],
-                n => {
-                    let mut e = vec![g[0] - 0.5 * (g[1] - g[0])];
-                    e.extend((1..n).map(|i| 0.5 * (g[i - 1] + g[i])));
-                    e.push(g[n - 1] + 0.5 * (g[n - 1] - g[n - 2]));
-                    e
-                }
-            }
-        };
-        let (ex, ey) = (edges(&self.xs), edges(&self.ys));
-        let (f, _, _) = Frame::new(
-            (w, h),
-            (80.0, 200.0, 40.0, 62.0),
-            (ex[0], *ex.last().unwrap_or(&1.0)),
-            (ey[0], *ey.last().unwrap_or(&1.0)),
-        );
-        // Exact extent: the cells fill the box.
+        let (nx, ny) = (self.xs.len().max(1), self.ys.len().max(1));
+        let (f, _, _) = Frame::new((w, h), (80.0, 200.0, 40.0, 62.0), (0.0, 1.0), (0.0, 1.0));
+        // Index coordinates: cell i spans i ± 0.5.
         let f = Frame {
-            x: (ex[0], *ex.last().unwrap_or(&1.0)),
-            y: (ey[0], *ey.last().unwrap_or(&1.0)),
+            x: (-0.5, nx as f64 - 0.5),
+            y: (-0.5, ny as f64 - 0.5),
             ..f
         };
         let finite = self.z.iter().flatten().copied().filter(|v| v.is_finite());
         let (zmin, zmax) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         let span = if zmax > zmin { zmax - zmin } else { 1.0 };
+        let mut missing = false;
         for (iy, row) in self.z.iter().enumerate().take(self.ys.len()) {
             for (ix, &v) in row.iter().enumerate().take(self.xs.len()) {
-                let (xa, xb) = (f.sx(ex[ix]), f.sx(ex[ix + 1]));
-                let (ya, yb) = (f.sy(ey[iy + 1]), f.sy(ey[iy]));
+                let (xa, xb) = (f.sx(ix as f64 - 0.5), f.sx(ix as f64 + 0.5));
+                let (ya, yb) = (f.sy(iy as f64 + 0.5), f.sy(iy as f64 - 0.5));
                 let fill = if v.is_finite() {
                     viridis((v - zmin) / span)
                 } else {
+                    missing = true;
                     "#cccccc".into()
                 };
                 s.raw(&format!(
@@ -758,19 +797,29 @@ impl HeatMap {
                 ));
             }
         }
-        // Ticks at the grid values (at most ~10 labels per axis).
-        let pick = |g: &[f64]| -> Vec<f64> {
-            let step = g.len().div_ceil(10).max(1);
-            g.iter().copied().step_by(step).collect()
+        // Every k-th grid value labelled, k as small as lets the labels stand
+        // apart (12 px font: about 7 px a character, 14 px a line).
+        let ticks = |g: &[f64], room: f64, size_of: &dyn Fn(&str) -> f64| -> Vec<(f64, String)> {
+            let labels = tick_labels(g);
+            let widest = labels.iter().map(|l| size_of(l)).fold(0.0, f64::max);
+            let step = ((g.len() as f64 * widest / room).ceil() as usize).max(1);
+            labels
+                .into_iter()
+                .enumerate()
+                .step_by(step)
+                .map(|(i, l)| (i as f64, l))
+                .collect()
         };
-        f.axes(
-            &mut s,
-            &pick(&self.xs),
-            &pick(&self.ys),
-            &self.x_label,
-            &self.y_label,
-            false,
-        );
+        let xt = ticks(&self.xs, f.pw, &|l| 7.0 * l.chars().count() as f64 + 12.0);
+        let yt = ticks(&self.ys, f.ph, &|_| 18.0);
+        f.axes_labelled(&mut s, &xt, &yt, (&self.x_label, &self.y_label), false);
+        if missing {
+            let (x, y) = (f.ml + f.pw + 24.0, f.mt + f.ph + 14.0);
+            s.raw(&format!(
+                "<rect x=\"{x:.2}\" y=\"{y:.2}\" width=\"18\" height=\"12\" fill=\"#cccccc\" stroke=\"#444\"/>"
+            ));
+            s.text(x + 24.0, y + 10.0, "no value", "start", 12.0, "normal");
+        }
         // Colour bar.
         let (bx, bw) = (f.ml + f.pw + 24.0, 18.0);
         for k in 0..50 {
@@ -787,10 +836,11 @@ impl HeatMap {
             f.mt, f.ph
         ));
         if zmax >= zmin {
-            for &t in &nice_ticks(zmin, zmax.max(zmin + 1e-12), 5) {
+            let ticks = nice_ticks(zmin, zmax.max(zmin + 1e-12), 5);
+            for (&t, label) in ticks.iter().zip(tick_labels(&ticks)) {
                 let y = f.mt + f.ph * (1.0 - (t - zmin) / span);
                 s.line(bx + bw, y, bx + bw + 4.0, y, "#444", 1.0);
-                s.text(bx + bw + 7.0, y + 4.0, &fmt_tick(t), "start", 12.0, "normal");
+                s.text(bx + bw + 7.0, y + 4.0, &label, "start", 12.0, "normal");
             }
         }
         let cx = bx + bw + 76.0;
@@ -888,6 +938,13 @@ impl BarChart {
                 12.0,
                 "normal",
             );
+            // A category no series has a value for (an input the fit could not
+            // separate) says so rather than leaving an empty row.
+            if series.iter().all(|b| !b.values.get(c).is_some_and(|x| x.is_finite())) {
+                let y = f.mt + (c as f64 + 0.5) * cat_h + 4.0;
+                s.text(x0 + 6.0, y, "no value", "start", 12.0, "normal");
+                continue;
+            }
             for (k, b) in series.iter().enumerate() {
                 let (v, ci) = (&b.values, &b.intervals);
                 let color = PALETTE[k];
@@ -1011,6 +1068,131 @@ mod tests {
         assert_eq!(nice_ticks(0.0, 10.0, 5), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         let t = nice_ticks(-3.3, 47.0, 6);
         assert!(t.first().unwrap() <= &0.0 && t.last().unwrap() >= &40.0);
+    }
+
+    /// One notation per axis: "80000" beside "1.00e5" reads as a change of scale.
+    #[test]
+    fn an_axis_labels_its_ticks_in_one_notation() {
+        assert_eq!(
+            tick_labels(&[80000.0, 100000.0, 120000.0]),
+            ["8.00e4", "1.00e5", "1.20e5"]
+        );
+        assert_eq!(tick_labels(&[0.0, 0.25, 0.5, 1.0]), ["0", "0.25", "0.5", "1"]);
+        assert_eq!(tick_labels(&[0.0, 0.0005, 0.001]), ["0.00e0", "5.00e-4", "1.00e-3"]);
+    }
+
+    /// A single value (one case) sits in the middle of its axes, not in a corner.
+    #[test]
+    fn a_single_point_is_centred() {
+        assert_eq!(centred_if_flat(1.0, 2.0), (1.0, 2.0));
+        let (lo, hi) = centred_if_flat(42.25, 42.25);
+        assert!((0.5 * (lo + hi) - 42.25).abs() < 1e-12 && hi - lo > 1.0);
+        assert_eq!(centred_if_flat(0.0, 0.0), (-0.5, 0.5));
+        let mut plot = LinePlot::new("one case", "x (m)", "y (deg)")
+            .with_series(Series::new("cases", vec![(0.9, 42.25)]).markers());
+        plot.include_zero = false;
+        let svg = plot.to_svg();
+        let attr = |circle: &str, name: &str| -> f64 {
+            let v = circle.split(&format!("{name}=\"")).nth(1).unwrap();
+            v[..v.find('"').unwrap()].parse().unwrap()
+        };
+        // The plot area is 72–(w − 230) px wide and 40–(h − 56) px high; the
+        // legend's marker lies right of it.
+        let (w, h) = plot.size;
+        let (mx, my) = (0.5 * (72.0 + w - 230.0), 0.5 * (40.0 + h - 56.0));
+        let point = svg
+            .split("<circle")
+            .skip(1)
+            .find(|c| attr(c, "cx") < w - 230.0)
+            .unwrap();
+        assert!(
+            (attr(point, "cx") - mx).abs() < 0.1 * w && (attr(point, "cy") - my).abs() < 0.1 * h,
+            "{point}"
+        );
+    }
+
+    fn histogram(n: u64, thresholds: Vec<(f64, String)>) -> String {
+        Histogram {
+            title: "t".into(),
+            x_label: "E (J)".into(),
+            n,
+            range: if n > 0 { (13_000.0, 140_000.0) } else { (0.0, 0.0) },
+            counts: if n > 0 { vec![3, 5, 2] } else { Vec::new() },
+            cdf: if n > 0 {
+                vec![(13_000.0, 0.3), (140_000.0, 1.0)]
+            } else {
+                Vec::new()
+            },
+            thresholds,
+        }
+        .to_svg()
+    }
+
+    /// A threshold far from the values is named in the legend instead of
+    /// squeezing them into a sliver; one near them gets its line.
+    #[test]
+    fn a_far_threshold_does_not_stretch_the_axis() {
+        // The legend's swatch is dashed too: a drawn threshold makes two.
+        let dashes = |svg: &str| svg.matches("stroke-dasharray").count();
+        let far = histogram(10, vec![(-1e6, "P(> -1e6) = 1".into())]);
+        assert!(
+            far.contains("P(&gt; -1e6) = 1 (left of the axis)") && dashes(&far) == 1,
+            "{far}"
+        );
+        let near = histogram(10, vec![(8260.0, "P(> 8260) = 1".into())]);
+        assert!(!near.contains("of the axis") && dashes(&near) == 2, "{near}");
+    }
+
+    #[test]
+    fn an_empty_histogram_says_so() {
+        assert!(histogram(0, Vec::new()).contains("no case has a value"));
+        assert!(!histogram(10, Vec::new()).contains("no case has a value"));
+    }
+
+    /// Uneven grid values get cells of one size, and a cell without a value a key.
+    #[test]
+    fn heat_map_cells_are_even_and_missing_ones_are_keyed() {
+        let map = HeatMap {
+            title: "v".into(),
+            x_label: "slope (deg)".into(),
+            y_label: "radius (m)".into(),
+            value_label: "v (km/h)".into(),
+            xs: vec![0.0, 10.0, 25.0, 45.0],
+            ys: vec![2.0, 4.4721, 10.0, 22.3607, 50.0],
+            z: (0..5)
+                .map(|i| (0..4).map(|j| if j == 3 { f64::NAN } else { (i + j) as f64 }).collect())
+                .collect(),
+        }
+        .to_svg();
+        let widths: Vec<f64> = map
+            .split("<rect ")
+            .filter(|r| r.contains("fill=\"#") && !r.contains("fill=\"none\"") && r.contains("height"))
+            .filter_map(|r| r.split("width=\"").nth(1).and_then(|v| v[..v.find('"')?].parse().ok()))
+            .filter(|w: &f64| *w > 50.0)
+            .collect();
+        assert_eq!(widths.len(), 20, "one cell per grid point");
+        assert!(widths.iter().all(|w| (w - widths[0]).abs() < 1e-6), "{widths:?}");
+        assert!(map.contains(">no value<"));
+        for label in ["2", "4.4721", "10", "22.3607", "50"] {
+            assert!(map.contains(&format!(">{label}<")), "{label}");
+        }
+    }
+
+    /// An input without a coefficient (no fit) says so in its row.
+    #[test]
+    fn a_bar_chart_row_without_values_says_so() {
+        let chart = BarChart {
+            title: "s".into(),
+            x_label: "β".into(),
+            categories: vec!["a".into(), "b".into()],
+            series: vec![Bars {
+                name: "SRC".into(),
+                values: vec![0.5, f64::NAN],
+                intervals: None,
+            }],
+        }
+        .to_svg();
+        assert_eq!(chart.matches(">no value<").count(), 1);
     }
 
     #[test]

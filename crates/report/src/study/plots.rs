@@ -391,7 +391,7 @@ impl Plotter {
                     None => {
                         let s = &self.scatter[o][j];
                         let series = if s.step > 1 {
-                            format!("every {}th of {} cases", s.step, s.qualifying)
+                            format!("every {} of {} cases", ordinal(s.step), s.qualifying)
                         } else {
                             format!("{} cases", s.qualifying)
                         };
@@ -416,6 +416,7 @@ impl Plotter {
             }
             out.extend(sensitivity(summary, &stem, name));
         }
+        number_repeated_paths(&mut out);
         out
     }
 }
@@ -614,6 +615,33 @@ fn heat_map(stem: &str, o: &PlotColumn, inputs: &[PlotColumn]) -> crate::Artifac
 
 /// The sensitivity coefficients and indices of one output as bars; none
 /// without a fit (zip grids, a constant output).
+/// Names that differ only in characters a file name cannot hold (`angle/right`
+/// and `angle_right`) give the same file: the later ones are numbered
+/// (`-2.svg`, `-3.svg`, in the outputs' order) so that none overwrites another.
+fn number_repeated_paths(artifacts: &mut [crate::Artifact]) {
+    let mut seen = std::collections::HashSet::new();
+    for a in artifacts {
+        let stem = a.path.strip_suffix(".svg").unwrap_or(&a.path).to_string();
+        let mut k = 1;
+        while !seen.insert(a.path.clone()) {
+            k += 1;
+            a.path = format!("{stem}-{k}.svg");
+        }
+    }
+}
+
+/// `2nd`, `3rd`, `11th`, `21st`.
+fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 fn sensitivity(summary: &Value, stem: &str, name: &str) -> Option<crate::Artifact> {
     use crate::svg::{BarChart, Bars};
     // No fit (zip grids, a constant output): no tornado.
@@ -704,6 +732,39 @@ mod tests {
         let mut p = Plotter::new(&study);
         finish_passes(&mut rows.as_slice(), &mut [&mut p]).unwrap();
         p.artifacts(&summary)
+    }
+
+    #[test]
+    fn ordinals_read_as_english() {
+        let got: Vec<String> = [1, 2, 3, 4, 11, 12, 13, 21, 22, 101, 111].map(ordinal).to_vec();
+        assert_eq!(
+            got,
+            ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st", "111th"]
+        );
+    }
+
+    /// Two outputs whose names give the same file name keep a file each.
+    #[test]
+    fn repeated_plot_paths_are_numbered() {
+        let mut a: Vec<crate::Artifact> = [
+            "angle_right-histogram.svg",
+            "x.svg",
+            "angle_right-histogram.svg",
+            "angle_right-histogram.svg",
+        ]
+        .map(|p| crate::Artifact::new(p, ""))
+        .to_vec();
+        number_repeated_paths(&mut a);
+        let paths: Vec<&str> = a.iter().map(|a| a.path.as_str()).collect();
+        assert_eq!(
+            paths,
+            [
+                "angle_right-histogram.svg",
+                "x.svg",
+                "angle_right-histogram-2.svg",
+                "angle_right-histogram-3.svg"
+            ]
+        );
     }
 
     fn svg<'a>(a: &'a [crate::Artifact], suffix: &str) -> &'a str {
