@@ -116,7 +116,8 @@ class Tractor:
         ``coarse_deg``: coarse increment, deg; ``ramp_deg_s``: continuous ramp
         instead, deg/s; ``max_angle_deg``: deg; ``friction``: table surface;
         ``step_s``: integration step, s; ``settle_tolerance``: fraction of g;
-        ``long_steps``: the longest step of a fall, in regular steps (1: none)."""
+        ``long_steps``: the longest step of a fall, in regular steps (1: none;
+        a tractor whose front axle pivots takes none)."""
     def drive(
         self,
         *,

@@ -95,7 +95,9 @@ pub struct Args {
     /// The longest step of the fall at the overturn, in regular steps: the
     /// slow part of a fall is stepped over where no contact can switch, every
     /// switch still met at the regular step (docs/methods.md §8). 1: regular
-    /// steps throughout, to check a fall against them.
+    /// steps throughout, to check a fall against them. A tractor whose front
+    /// axle pivots takes regular steps whatever the factor (its swing onto the
+    /// stop is path sensitive).
     #[arg(long, default_value_t = 16.0, value_name = "FACTOR", allow_negative_numbers = true)]
     pub long_steps: f64,
     #[command(flatten)]

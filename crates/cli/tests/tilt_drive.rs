@@ -401,24 +401,28 @@ fn a_refused_step_names_the_default_the_command_takes() {
 
 /// `--long-steps 1` takes regular steps throughout: the same angles as the
 /// default's long steps over the fall to 0.001°, the speed issue's tolerance
-/// (at 0.01° everywhere they are the same numbers on the examples; with 1°
-/// coarse increments a coarse step's long transient may take long steps
-/// before it settles and move a lift-off within the settling tolerance:
-/// 9e-6° here, docs/validation.md §8), in more steps, and the document says
-/// which it took. A factor outside 1–64 is refused naming the flag.
+/// (at 0.01° everywhere they are the same numbers on the examples), in more
+/// steps, and the document says which it took. A tractor whose front axle
+/// pivots takes regular steps whatever the factor, and says so. A factor
+/// outside 1–64 is refused naming the flag.
 #[test]
 fn long_steps_can_be_turned_off_and_change_no_angle() {
-    let f = example("reference_4wd.toml");
-    let run = |extra: &[&str]| {
-        let mut args = vec!["tilt", f.as_str(), "--side", "right", "--coarse", "1"];
+    let run = |file: &str, extra: &[&str]| {
+        let mut args = vec!["tilt", file, "--side", "right", "--coarse", "1"];
         args.extend_from_slice(extra);
         json(&args)
     };
-    let (long, regular) = (run(&[]), run(&["--long-steps", "1"]));
+    let pivoting = example("reference_4wd.toml");
+    let (default, regular) = (run(&pivoting, &[]), run(&pivoting, &["--long-steps", "1"]));
+    assert!(default["long_step_factor"].is_null());
+    assert_eq!(default, regular, "a pivoting axle's fall in regular steps");
+    let f = example("fiat_666dt.toml");
+    let (long, regular) = (run(&f, &[]), run(&f, &["--long-steps", "1"]));
     assert_eq!(long["long_step_factor"], 16.0);
     assert!(regular["long_step_factor"].is_null());
     let (a, b) = (&long["sides"]["right"], &regular["sides"]["right"]);
-    for key in ["lift_off_deg", "front_lift_deg", "stop_contact_deg", "overturn_deg"] {
+    assert!(b["overturn_deg"].is_f64(), "{b}");
+    for key in ["lift_off_deg", "rear_lift_deg", "front_lift_deg", "overturn_deg"] {
         let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
         assert!((x - y).abs() < 1e-3, "{key}: {x} against {y}");
     }

@@ -355,7 +355,8 @@ impl PyTractor {
     /// `max_angle_deg` (75, deg), `contact` ("file", "no-sideslip",
     /// "realistic"), `friction`, `track_points`, `step_s` (s),
     /// `settle_tolerance` (2e-5, fraction of g), `long_steps` (16: the longest
-    /// step of a fall, in regular steps; 1: regular steps throughout).
+    /// step of a fall, in regular steps; 1: regular steps throughout, as on a
+    /// tractor whose front axle pivots).
     #[pyo3(signature = (**options))]
     fn tilt<'py>(&self, py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
         self.simple(py, Analysis::Tilt, options)

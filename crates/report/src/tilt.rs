@@ -276,7 +276,7 @@ pub struct TiltDoc {
     /// step being beyond the explicit damping limit.
     pub implicit_damping: bool,
     /// The longest step of a fall, in regular steps (`null`: regular steps
-    /// throughout, and on a ramp).
+    /// throughout: asked for, on a ramp, and where the front axle pivots).
     pub long_step_factor: Option<f64>,
     /// Largest energy error fraction of the sides.
     pub energy_error_fraction: f64,
@@ -425,8 +425,7 @@ pub fn document(t: &Tractor, r: &TiltResult) -> TiltDoc {
         step_s: r.step_s,
         omega_max_rad_s: r.omega_max_rad_s,
         implicit_damping: r.implicit_damping,
-        long_step_factor: (r.options.mode == TiltMode::Increments && r.options.long_step_factor >= 2.0)
-            .then_some(r.options.long_step_factor),
+        long_step_factor: r.long_step_factor,
         energy_error_fraction: r.energy_error_fraction,
         sides: TiltSidesDoc {
             right: find(Side::Right).map(side_doc),

@@ -75,7 +75,9 @@ pub struct TiltOptions {
     /// over the slow part of its fall, the contacts' switches still met at
     /// the regular step. Below 2: regular steps throughout. Default 16.
     /// Domain key `tilt.long_step_factor` (`--long-steps`): from 1 to 64.
-    /// Increments only: a ramp takes regular steps.
+    /// Increments only, and a tractor whose front axle does not pivot
+    /// ([`TiltTableTest::long_step_factor`]): a ramp, and the swing of a
+    /// pivoting axle onto its stop, take regular steps.
     pub long_step_factor: f64,
 }
 
@@ -232,6 +234,9 @@ pub struct TiltResult {
     pub group_labels: Vec<String>,
     /// Options used.
     pub options: TiltOptions,
+    /// The longest step of a fall, in regular steps, where falls took long
+    /// steps ([`TiltTableTest::long_step_factor`]); `None`: regular steps throughout.
+    pub long_step_factor: Option<f64>,
     /// Modelling assumptions.
     pub assumptions: Vec<String>,
     /// Mass properties of the bodies.
@@ -504,9 +509,23 @@ impl TiltTableTest {
             contact_labels: self.model.contacts.iter().map(|c| c.label.clone()).collect(),
             group_labels: self.model.groups.iter().map(|g| g.label.clone()).collect(),
             options: self.options.clone(),
+            long_step_factor: self.long_step_factor(),
             assumptions: self.model.assumptions.clone(),
             bodies: self.model.bodies(),
         })
+    }
+
+    /// The longest step of a fall, in regular steps, or `None` for regular
+    /// steps throughout: a ramp, a factor below 2, and a tractor whose front
+    /// axle pivots. Its rear body swings through the axle's play onto the
+    /// stop and either rocks back or tips over, and on a marginal case that
+    /// outcome turned on the long steps' energy error (docs/validation.md §8:
+    /// a tractor overturning 6.7° early), where the rigid axles and tracks
+    /// kept every angle.
+    pub fn long_step_factor(&self) -> Option<f64> {
+        let o = &self.options;
+        (o.mode == TiltMode::Increments && o.long_step_factor >= 2.0 && self.model.front.is_none())
+            .then_some(o.long_step_factor)
     }
 
     fn new_sim(&self, side: Side) -> Result<Simulation<TiltTable>, Rigid3dError> {
@@ -560,13 +579,12 @@ impl TiltTableTest {
             hinge_y: sim.terrain.hinge_y,
             sense: sim.terrain.sense,
             upslope,
-            long: if o.long_step_factor >= 2.0 {
-                LongSteps {
+            long: match self.long_step_factor() {
+                Some(factor) => LongSteps {
                     after: (std::f64::consts::PI / (omega_min * h)).ceil().clamp(10.0, 1e6) as u32,
-                    factor: o.long_step_factor,
-                }
-            } else {
-                LongSteps::NONE
+                    factor,
+                },
+                None => LongSteps::NONE,
             },
         };
         // Settle on the level table.

@@ -332,16 +332,36 @@ fn invalid_options_are_errors_naming_the_key() {
 /// state: every angle read from the settled states, and the table angle of
 /// the stop and the overturn, are the same numbers (compared to 1e-12°, the
 /// printing's rounding). The fall takes a fraction of the steps (measured:
-/// 0.54 of them on the reference 4WD, 0.45 on the miniature and 0.39 on the
-/// DaeHo at 0.01°; here with 1° coarse increments, so the fall is most of the
-/// run), and its energy error stays within the suite's 1 %. No switch falls
-/// inside a long step: the runs record the same events (lifts, landings,
-/// the stop) in the same order (a stop test that let long steps run through
-/// the axle's impact gave the DaeHo a stop release and a wheel's lift and
-/// landing that regular steps do not have).
+/// 0.45 of them on the miniature and 0.53 on the FIAT at 0.01°; here with 1°
+/// coarse increments, so the fall is most of the run), and its energy error
+/// stays within the suite's 1 %. No switch falls inside a long step: the
+/// runs record the same events (lifts, landings) in the same order.
+///
+/// A tractor whose front axle pivots takes regular steps whatever the factor
+/// (`TiltTableTest::long_step_factor`): the same result as regular steps,
+/// step for step. Its swing onto the stop is path sensitive, and long steps
+/// moved angles there (the stop test that once let them run through the
+/// axle's impact gave the DaeHo a stop release and a wheel's lift and
+/// landing that regular steps do not have; docs/validation.md §8).
 #[test]
 fn the_fall_takes_long_steps_and_keeps_every_angle() {
-    for name in ["reference_4wd.toml", "tracked_miniature_1to11.toml", "daeho_rt135.toml"] {
+    for name in ["reference_4wd.toml", "daeho_rt135.toml"] {
+        let t = load(name);
+        let run = |factor: f64| {
+            let o = TiltOptions {
+                long_step_factor: factor,
+                ..options(&[Side::Right])
+            };
+            tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o).unwrap()
+        };
+        let (default, regular) = (run(16.0), run(1.0));
+        assert_eq!(default.long_step_factor, None, "{name}");
+        assert_eq!(
+            default.sides, regular.sides,
+            "{name}: a pivoting axle's fall in regular steps"
+        );
+    }
+    for name in ["tracked_miniature_1to11.toml", "fiat_666dt.toml"] {
         let t = load(name);
         let run = |factor: f64| {
             let o = TiltOptions {
@@ -351,6 +371,11 @@ fn the_fall_takes_long_steps_and_keeps_every_angle() {
             tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o).unwrap()
         };
         let (long, regular) = (run(16.0), run(1.0));
+        assert_eq!(
+            (long.long_step_factor, regular.long_step_factor),
+            (Some(16.0), None),
+            "{name}"
+        );
         let (a, b) = (&long.sides[0], &regular.sides[0]);
         assert!(b.overturn.is_some(), "{name}: no overturn");
         let angles = |s: &tilt::SideResult| {
