@@ -58,8 +58,12 @@ pub fn wilson_interval(k: u64, n: u64) -> (f64, f64) {
     if n == 0 {
         return (f64::NAN, f64::NAN);
     }
-    let (k, n) = (k as f64, n as f64);
-    let p = k / n;
+    wilson_at(k as f64 / n as f64, n as f64)
+}
+
+/// The Wilson interval of a fraction `p` over `n` independent trials (`n`
+/// need not be whole: the draws a pooled fraction rests on).
+fn wilson_at(p: f64, n: f64) -> (f64, f64) {
     let z2 = Z95 * Z95;
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
@@ -215,7 +219,13 @@ impl Stats {
         s
     }
 
-    fn to_json(&self, path: &str, with_sem: bool) -> Value {
+    /// The statistics as JSON; `with_sem`: the standard error of the mean (a
+    /// Monte Carlo sample). `sharing`: how many cases share each draw (the
+    /// grid points of a grid × Monte Carlo design, which pools correlated
+    /// cases): an exceedance interval counts the draws, `n / sharing`, not
+    /// the cases. That is conservative: the fraction over the grid of one
+    /// draw varies at most as much as one case's indicator.
+    fn to_json(&self, path: &str, with_sem: bool, sharing: u64) -> Value {
         let n = self.n;
         let mut q = Map::new();
         for p in QUANTILE_LEVELS {
@@ -224,7 +234,11 @@ impl Stats {
         let mut exceed = Vec::new();
         for (side, t) in [("below", self.below), ("above", self.above)] {
             if let Some((t, k)) = t {
-                let (lo, hi) = wilson_interval(k, n);
+                let (lo, hi) = match sharing {
+                    1 => wilson_interval(k, n),
+                    _ if n == 0 => (f64::NAN, f64::NAN),
+                    g => wilson_at(k as f64 / n as f64, n as f64 / g as f64),
+                };
                 exceed.push(json!({
                     side: t,
                     "count": k,
@@ -627,10 +641,15 @@ impl<'a> Summarizer<'a> {
             ));
         }
         let f = study.file();
-        let mc = f.sampling == Sampling::Mc && study.samples() > 1;
+        // Over a grid × Monte Carlo design the cases of a draw are correlated
+        // (every grid point takes the same draws): no pooled standard error
+        // (each grid point's is in `grid_points`), and the exceedance
+        // intervals count the draws.
+        let mc = f.sampling == Sampling::Mc && study.samples() > 1 && study.grid_points() == 1;
+        let sharing = if self.points.is_some() { study.grid_points() } else { 1 };
         let mut outputs = Map::new();
         for ((o, name), s) in study.outputs.iter().zip(study.output_names()).zip(&self.stats) {
-            outputs.insert(name, s.to_json(&o.path_text, mc));
+            outputs.insert(name, s.to_json(&o.path_text, mc, sharing));
         }
         let mut doc = Map::new();
         doc.insert("schema".into(), json!(SUMMARY_SCHEMA));
@@ -701,7 +720,7 @@ fn point_json(study: &Study, start: u64, values: &[Vec<CaseValue>]) -> Value {
     let mc = study.file().sampling == Sampling::Mc && study.samples() > 1;
     let mut outs = Map::new();
     for ((o, name), v) in study.outputs.iter().zip(study.output_names()).zip(values) {
-        outs.insert(name, Stats::of(v, o.below, o.above).to_json(&o.path_text, mc));
+        outs.insert(name, Stats::of(v, o.below, o.above).to_json(&o.path_text, mc, 1));
     }
     json!({ "inputs": inputs, "outputs": outs })
 }

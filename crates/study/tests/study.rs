@@ -233,6 +233,34 @@ fn rows_and_summary_are_identical_for_1_2_4_threads() {
     assert_eq!(sum["grid_points"].as_array().unwrap().len(), 2);
 }
 
+/// A grid × Monte Carlo design pools cases that share their draws (both rear
+/// tracks take the same 1100 CoG heights): no pooled standard error (each
+/// grid point has its own), and the pooled exceedance interval counts the
+/// 1100 draws, not the 2200 cases: the Wilson interval of the pooled
+/// fraction over n/2 trials, computed here by hand. Each grid point keeps
+/// its own standard error and interval over its own draws.
+#[test]
+fn a_grid_of_shared_draws_pools_no_standard_error_and_counts_draws() {
+    let (_, sum) = run_all(&mixed_study(), lever);
+    let h = &sum["outputs"]["h"];
+    assert!(h.get("standard_error_of_mean").is_none(), "{h}");
+    let e = &h["exceedance"][0];
+    let (k, n) = (e["count"].as_f64().unwrap(), h["count"].as_f64().unwrap());
+    assert_eq!(n, 2200.0);
+    let (p, draws, z) = (k / n, n / 2.0, 1.959963984540054f64);
+    let denom = 1.0 + z * z / draws;
+    let centre = (p + z * z / (2.0 * draws)) / denom;
+    let half = z / denom * (p * (1.0 - p) / draws + z * z / (4.0 * draws * draws)).sqrt();
+    for (got, want) in e["ci95"].as_array().unwrap().iter().zip([centre - half, centre + half]) {
+        assert!((got.as_f64().unwrap() - want).abs() < 1e-12, "{got} against {want}");
+    }
+    for point in sum["grid_points"].as_array().unwrap() {
+        let o = &point["outputs"]["h"];
+        assert_eq!(o["count"], json!(1100));
+        assert!(o["standard_error_of_mean"].as_f64().unwrap() > 0.0, "{o}");
+    }
+}
+
 #[test]
 fn shards_merged_and_resumed_runs_equal_one_run() {
     let s = mixed_study();
