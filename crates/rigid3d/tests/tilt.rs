@@ -345,7 +345,8 @@ fn invalid_options_are_errors_naming_the_key() {
 /// landing that regular steps do not have; docs/validation.md §8).
 #[test]
 fn the_fall_takes_long_steps_and_keeps_every_angle() {
-    for name in ["reference_4wd.toml", "daeho_rt135.toml"] {
+    // The right side with long steps of up to 16 regular ones, and regular steps throughout.
+    let long_and_regular = |name: &str| {
         let t = load(name);
         let run = |factor: f64| {
             let o = TiltOptions {
@@ -354,7 +355,10 @@ fn the_fall_takes_long_steps_and_keeps_every_angle() {
             };
             tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o).unwrap()
         };
-        let (default, regular) = (run(16.0), run(1.0));
+        (run(16.0), run(1.0))
+    };
+    for name in ["reference_4wd.toml", "daeho_rt135.toml"] {
+        let (default, regular) = long_and_regular(name);
         assert_eq!(default.long_step_factor, None, "{name}");
         assert_eq!(
             default.sides, regular.sides,
@@ -362,15 +366,7 @@ fn the_fall_takes_long_steps_and_keeps_every_angle() {
         );
     }
     for name in ["tracked_miniature_1to11.toml", "fiat_666dt.toml"] {
-        let t = load(name);
-        let run = |factor: f64| {
-            let o = TiltOptions {
-                long_step_factor: factor,
-                ..options(&[Side::Right])
-            };
-            tilt::tilt_table_test(&t, &ContactModel::no_sideslip(), &o).unwrap()
-        };
-        let (long, regular) = (run(16.0), run(1.0));
+        let (long, regular) = long_and_regular(name);
         assert_eq!(
             (long.long_step_factor, regular.long_step_factor),
             (Some(16.0), None),
