@@ -568,8 +568,7 @@ mod tests {
     /// still read: its chunks and the new binary ones give the same rows.
     #[test]
     fn json_chunks_of_earlier_versions_are_read() {
-        let dir = std::env::temp_dir().join(format!("overturn-chunks-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
+        let dir = overturn_testkit::TempDir::new("chunks");
         let chunk = |ordinal| Chunk {
             study_hash: "0f".repeat(32),
             shard: ShardSpec::ALL,
@@ -584,11 +583,10 @@ mod tests {
         };
         let legacy = dir.join("shard-0-of-1-chunk-00000000.json");
         fs::write(&legacy, serde_json::to_vec(&chunk(0)).unwrap()).unwrap();
-        let mut store = FileStore { dir: dir.clone() };
+        let mut store = FileStore { dir: dir.to_path_buf() };
         store.store(chunk(1)).unwrap();
         let files = store.chunk_files(None).unwrap();
         let read: Vec<Chunk> = files.iter().map(|(_, p)| FileStore::read(p).unwrap()).collect();
-        fs::remove_dir_all(&dir).unwrap();
         assert_eq!(read, vec![chunk(0), chunk(1)]);
         assert_eq!(files[1].1.extension().unwrap(), "bin");
     }

@@ -177,7 +177,7 @@ fn step_control_flag() {
 #[test]
 fn text_and_out_directory() {
     let tractor = example("reference_4wd.toml");
-    let dir = std::env::temp_dir().join(format!("overturn-handling-{}", std::process::id()));
+    let dir = temp_dir("handling");
     let out = run(&[
         "handling",
         &tractor,
@@ -219,7 +219,6 @@ fn text_and_out_directory() {
     assert!(end > 1.0 && end < 6.0, "{end}");
     assert!(times.len() as f64 >= end / 0.01, "{} rows to {end} s", times.len());
     assert!(times.windows(2).all(|w| w[1] >= w[0]));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -285,8 +284,7 @@ fn bad_input_is_named() {
         &["wheeled"],
     );
     // A scenario file with an unknown key and one with a bad value.
-    let dir = std::env::temp_dir().join(format!("overturn-handling-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("handling-bad");
     let good = std::fs::read_to_string(examples().join("handling_j_turn.toml")).unwrap();
     let unknown = dir.join("unknown.toml");
     std::fs::write(&unknown, good.replace("initial_speed_m_s", "start_speed_m_s")).unwrap();
@@ -300,7 +298,6 @@ fn bad_input_is_named() {
         &["handling", &tractor, "--scenario", negative.to_str().unwrap()],
         &["duration_s", "-6", "greater than zero"],
     );
-    let _ = std::fs::remove_dir_all(&dir);
     // Neither or both of --scenario and --fit-braking.
     let out = run(&["handling", &tractor]);
     assert_eq!(out.status.code(), Some(2));

@@ -81,8 +81,7 @@ fn bank_preset_json_has_the_figures_and_the_impulse_model() {
 
 #[test]
 fn scenario_file_text_and_out_directory() {
-    let dir = std::env::temp_dir().join(format!("overturn-impact-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = overturn_testkit::TempDir::new("impact");
     let out = overturn(&[
         "impact",
         &example("reference_4wd_rops.toml"),
@@ -123,7 +122,6 @@ fn scenario_file_text_and_out_directory() {
     }
     let csv = std::fs::read_to_string(dir.join("impact/time_series.csv")).unwrap();
     assert!(csv.starts_with("time_s,cog_x_m,cog_z_m,roll_deg,"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -173,8 +171,7 @@ fn bad_input_exits_with_2_and_names_the_key() {
         assert!(err.contains(needle), "{args:?}: `{needle}` not in {err}");
     }
     // A scenario file with an unknown key.
-    let dir = std::env::temp_dir().join(format!("overturn-impact-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = overturn_testkit::TempDir::new("impact-bad");
     let f = dir.join("bad.toml");
     std::fs::write(
         &f,
@@ -185,5 +182,4 @@ fn bad_input_exits_with_2_and_names_the_key() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bank_hieght_m") && err.contains("unknown key"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,11 +5,13 @@ mod common;
 use common::*;
 use overturn_testkit::example_text;
 
-/// Writes `text` as a tractor file in a fresh directory and returns its path.
-fn tractor_file(name: &str, text: &str) -> String {
-    let p = temp_dir(name).join("tractor.toml");
+/// Writes `text` as a tractor file in a fresh directory and returns the
+/// directory's guard (keep it while the file is used) and the file's path.
+fn tractor_file(name: &str, text: &str) -> (TempDir, String) {
+    let dir = temp_dir(name);
+    let p = dir.join("tractor.toml");
     std::fs::write(&p, text).unwrap();
-    p.to_str().unwrap().to_string()
+    (dir, p.to_str().unwrap().to_string())
 }
 
 /// A preset's own steer angle must respect a small steering lock: the
@@ -19,7 +21,7 @@ fn tractor_file(name: &str, text: &str) -> String {
 fn handling_presets_run_within_a_small_steering_lock() {
     let text = example_text("reference_4wd.toml").replace("max_steer_angle_deg = 50.0", "max_steer_angle_deg = 20.0");
     assert!(text.contains("max_steer_angle_deg = 20.0"));
-    let t = tractor_file("lock", &text);
+    let (_dir, t) = tractor_file("lock", &text);
     for preset in ["step-steer", "j-turn", "steady-circle"] {
         let d = json(&["handling", &t, "--scenario", preset, "--duration", "2"]);
         assert_eq!(d["schema"], "overturn.handling.v1", "{preset}");
@@ -36,7 +38,7 @@ fn handling_presets_run_within_a_small_steering_lock() {
 /// charging it to any contact, and reported an energy balance error of 50 %.
 #[test]
 fn impulse_model_charges_the_final_stop_to_the_supports() {
-    let t = tractor_file(
+    let (_dir, t) = tractor_file(
         "impulse-rest",
         r#"
 schema = "overturn.tractor.v1"
@@ -94,7 +96,7 @@ ballast = true
 /// error 570 %); the default steps are now halved until the balance closes.
 #[test]
 fn impact_default_steps_resolve_a_light_tractor() {
-    let t = tractor_file(
+    let (_dir, t) = tractor_file(
         "impact-light",
         r#"
 schema = "overturn.tractor.v1"
@@ -360,7 +362,7 @@ fn refused(args: &[&str], needles: &[&str]) {
 }
 
 /// A reference-4WD file with `from` replaced by `to`.
-fn reference_with(name: &str, from: &str, to: &str) -> String {
+fn reference_with(name: &str, from: &str, to: &str) -> (TempDir, String) {
     let text = example_text("reference_4wd.toml");
     assert!(text.contains(from), "{from}");
     tractor_file(name, &text.replacen(from, to, 1))
@@ -452,17 +454,17 @@ fn implausible_mass_properties_are_refused_at_validation() {
             &["mass.cog_m", "invalid length 4"][..],
         ),
     ] {
-        let t = reference_with(name, from, to);
+        let (_dir, t) = reference_with(name, from, to);
         refused(&["check", &t], needles);
     }
     let miniature = example_text("tracked_miniature_1to11.toml");
-    let thin = tractor_file(
+    let (_thin_dir, thin) = tractor_file(
         "shoe-thin",
         &miniature.replacen("shoe_width_m = 0.05", "shoe_width_m = 1e-300", 1),
     );
     refused(&["check", &thin], &["tracks.shoe_width_m", "largest dimension"]);
     // A thousandth of the model's mass: lighter than air over its envelope.
-    let tiny = tractor_file(
+    let (_tiny_dir, tiny) = tractor_file(
         "tiny-tractor",
         &miniature.replace("total_kg = 6.0", "total_kg = 6.0e-3"),
     );
@@ -525,7 +527,8 @@ fn a_spin_out_under_braking_is_not_a_standstill() {
         )
         .replace("[4.2, 12000.0]", "[4.2, 40000.0]");
     assert!(spun.contains("40000.0") && spun.contains("[4.0, 8.0]"));
-    let path = temp_dir("spin-out").join("spin.toml");
+    let dir = temp_dir("spin-out");
+    let path = dir.join("spin.toml");
     std::fs::write(&path, spun).unwrap();
     let d = json(&[
         "handling",

@@ -85,8 +85,7 @@ fn cog_from_example_weighings() {
 
 #[test]
 fn out_dir_gets_csv_and_svg() {
-    let dir = std::env::temp_dir().join(format!("overturn-static-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = temp_dir("static");
     let f = examples().join("reference_4wd.toml");
     let out = run(&["static", f.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     assert!(out.status.success());
@@ -112,7 +111,6 @@ fn out_dir_gets_csv_and_svg() {
     for e in std::fs::read_dir(dir.join("static")).unwrap() {
         assert!(!e.unwrap().file_name().to_string_lossy().ends_with(".tmp"));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -240,8 +238,7 @@ fn broken_cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
 
 #[test]
 fn broken_files_give_a_message_and_exit_code_2() {
-    let dir = std::env::temp_dir().join(format!("overturn-broken-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("broken");
     for (name, text, fragments) in broken_cases() {
         let p = dir.join(format!("{}.toml", name.replace(' ', "_")));
         std::fs::write(&p, text).unwrap();
@@ -289,5 +286,4 @@ fn broken_files_give_a_message_and_exit_code_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,6 +2,9 @@
 //! tests and benchmarks of `overturn`.
 
 pub mod alloc_count;
+mod temp_dir;
+
+pub use temp_dir::TempDir;
 
 use std::path::{Path, PathBuf};
 

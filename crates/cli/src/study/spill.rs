@@ -197,8 +197,7 @@ path = "y"
                 message: String::new(),
             })
             .collect();
-        let dir = std::env::temp_dir().join(format!("overturn-spill-test-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
+        let dir = overturn_testkit::TempDir::new("spill");
         let mut spill = RowSpill::create(&dir, &study).unwrap();
         let path = spill.path.clone();
         spill.push(&rows[0]).unwrap();
@@ -216,6 +215,5 @@ path = "y"
         assert!(matches!(back[0].inputs[0], InputValue::Number(x) if x.is_sign_negative()));
         drop(spill);
         assert!(!path.exists(), "the spill file is removed");
-        fs::remove_dir_all(&dir).unwrap();
     }
 }
