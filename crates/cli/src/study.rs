@@ -155,6 +155,43 @@ fn parse_chunk_file_name(name: &str) -> Option<(ShardSpec, u64)> {
     Some((shard, o.parse().ok()?))
 }
 
+/// What to do with a damaged chunk file: delete it and resume its shard.
+fn recompute(path: &Path) -> String {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    let run = match parse_chunk_file_name(&name) {
+        Some((shard, _)) if shard.count > 1 => format!("a run with `--shard {shard} --resume`"),
+        _ => "a run with `--resume`".into(),
+    };
+    format!("delete it, and {run} computes its cases again")
+}
+
+/// The shards whose chunks a study directory's `chunks/` holds.
+fn shards_in(chunks_dir: &Path) -> anyhow::Result<BTreeSet<ShardSpec>> {
+    Ok(FileStore {
+        dir: chunks_dir.to_path_buf(),
+    }
+    .list()?
+    .into_iter()
+    .map(|(s, _, _)| s)
+    .collect())
+}
+
+/// A study directory's chunks are of one split (`--shard I/N` of one N, or
+/// the unsharded run): those of two splits repeat cases, or leave a merge
+/// unable to tell which to take.
+fn check_one_split(dir: &Path, shards: &BTreeSet<ShardSpec>) -> anyhow::Result<()> {
+    let splits: BTreeSet<u64> = shards.iter().map(|s| s.count).collect();
+    if splits.len() > 1 {
+        bail!(
+            "{}: holds chunks {}: a study directory must hold the chunks of one split; delete the chunk files of \
+             all splits but one (chunks/shard-I-of-N-chunk-*, N the split) and complete that split with `--resume`",
+            dir.display(),
+            overturn_study::describe_shards(shards)
+        );
+    }
+    Ok(())
+}
+
 /// Chunks as files in DIR/chunks, each written atomically (temporary file,
 /// then rename), so that a killed run leaves only whole chunks.
 struct FileStore {
@@ -182,10 +219,12 @@ impl FileStore {
 
     fn read(path: &Path) -> anyhow::Result<Chunk> {
         let bytes = fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        if path.extension().is_some_and(|e| e == "json") {
-            return serde_json::from_slice(&bytes).with_context(|| format!("{}: not a study chunk", path.display()));
-        }
-        Chunk::from_bytes(&bytes).map_err(|e| anyhow!("{}: not a study chunk: {e}", path.display()))
+        let chunk = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_slice(&bytes).map_err(|e| e.to_string())
+        } else {
+            Chunk::from_bytes(&bytes)
+        };
+        chunk.map_err(|e| anyhow!("{}: a damaged chunk file ({e}): {}", path.display(), recompute(path)))
     }
 
     /// The chunk files of the given shard (all shards with `None`).
@@ -337,10 +376,15 @@ fn write_outputs(
         StudyError::Sink(String::new())
     };
     let sink = |e: anyhow::Error| StudyError::Sink(format!("{e:#}"));
+    // The chunk last read: the library's check of a chunk's rows fails right after it is read.
+    let mut last: Option<&Path> = None;
     let streamed = overturn_study::rows_in_case_order(
         study,
         &ids,
-        |id| FileStore::read(paths[&id]).map_err(|e| stop(&mut failure, e)),
+        |id| {
+            last = Some(paths[&id]);
+            FileStore::read(paths[&id]).map_err(|e| stop(&mut failure, e))
+        },
         |row| {
             summarizer.row(&row);
             plotter.row(&row);
@@ -361,6 +405,12 @@ fn write_outputs(
         StudyError::Sink(s) => out(anyhow!(s)),
         e => anyhow!("{e}"),
     };
+    if let (Err(e), Some(path)) = (&streamed, last) {
+        if let Some(p) = e.problems().first().filter(|p| p.key.starts_with("chunk ")) {
+            let why = p.constraint.trim_end_matches(": run its shard again");
+            bail!("{}: {}: {why}; {}", path.display(), p.value, recompute(path));
+        }
+    }
     streamed.map_err(sink_error)?;
     summarizer.end_pass();
     plotter.end_pass();
@@ -439,6 +489,23 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         }
     }
     let chunks_dir = dir.join("chunks");
+    // An --out that cannot be read holds no chunks; creating it says why (exit 1).
+    let stored = shards_in(&chunks_dir).unwrap_or_default();
+    check_one_split(&dir, &stored)?;
+    if let Some(other) = stored.iter().find(|s| s.count != shard.count) {
+        let resume = if other.count == 1 {
+            "resume that run without `--shard`".to_string()
+        } else {
+            format!("resume its shards with `--shard I/{} --resume`", other.count)
+        };
+        bail!(
+            "--out {}: holds chunks {}, not {}: a study directory holds the chunks of one split; {resume}, or give \
+             this run another --out",
+            dir.display(),
+            overturn_study::describe_shards(&stored),
+            overturn_study::describe_shards(&BTreeSet::from([shard]))
+        );
+    }
     let prepare = || -> anyhow::Result<()> {
         fs::create_dir_all(&chunks_dir).with_context(|| format!("creating {}", chunks_dir.display()))?;
         write_manifest(&dir, &m)
@@ -507,7 +574,22 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
 fn merge(a: &MergeArgs) -> anyhow::Result<()> {
     let mut manifest: Option<Manifest> = None;
     let mut chunks = Vec::new();
+    let mut given: Vec<(PathBuf, &PathBuf)> = Vec::new();
     for d in &a.dirs {
+        // The same directory under two spellings is the same shard twice.
+        let real = fs::canonicalize(d).unwrap_or_else(|_| d.clone());
+        if let Some((_, first)) = given.iter().find(|(r, _)| *r == real) {
+            let also = if first.as_os_str() == d.as_os_str() {
+                String::new()
+            } else {
+                format!(" (also as {})", first.display())
+            };
+            bail!(
+                "{}: given twice{also}: give each study directory to the merge once",
+                d.display()
+            );
+        }
+        given.push((real, d));
         let m = read_manifest(d)?.ok_or_else(|| anyhow!("{}: no study.json: not a study directory", d.display()))?;
         if let Some(first) = &manifest {
             if first.texts.study_hash != m.texts.study_hash {
@@ -523,6 +605,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<()> {
         } else {
             manifest = Some(m);
         }
+        check_one_split(d, &shards_in(&d.join("chunks"))?)?;
         chunks.extend(FileStore { dir: d.join("chunks") }.chunk_files(None)?);
     }
     let m = manifest.ok_or_else(|| anyhow!("give at least one study directory"))?;

@@ -372,6 +372,141 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     same_outputs(&dir.join("t1"), &dir.join("t2"));
 }
 
+/// Refused with exit 2 and a message containing every `needle` (and never a
+/// message that repeats itself).
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: no {n:?} in {err}");
+    }
+    assert!(!err.contains("not a study chunk: not a study chunk"), "{err}");
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to.join("chunks")).unwrap();
+    std::fs::copy(from.join("study.json"), to.join("study.json")).unwrap();
+    for e in std::fs::read_dir(from.join("chunks")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, to.join("chunks").join(p.file_name().unwrap())).unwrap();
+    }
+}
+
+/// A directory of two shard splits is refused at `--resume` and at the merge,
+/// naming the splits; a directory given twice, a missing shard and a damaged
+/// chunk are named, with what to do (each message was a bare case list or
+/// "not a study chunk: not a study chunk"). Following the damaged chunk's
+/// advice gives the unsharded run's bytes.
+#[test]
+fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
+    let dir = temp_dir("study-merge-messages");
+    let s = mc_study(&dir);
+    let s = s.to_str().unwrap();
+    let d = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let chunk = |n: &str, shard: &str, o: u32| dir.join(n).join(format!("chunks/shard-{shard}-chunk-{o:08}.bin"));
+    run_ok(&["study", s, "--out", &d("whole"), "--quiet"]);
+    // An unsharded run killed after its first chunk, resumed as two shards.
+    run_ok(&["study", s, "--out", &d("killed"), "--quiet"]);
+    std::fs::remove_file(chunk("killed", "0-of-1", 1)).unwrap();
+    for shard in ["0/2", "1/2"] {
+        refused(
+            &[
+                "study",
+                s,
+                "--out",
+                &d("killed"),
+                "--shard",
+                shard,
+                "--resume",
+                "--quiet",
+            ],
+            &[
+                &format!(
+                    "--out {}: holds chunks of the unsharded run, not of shard {shard}",
+                    d("killed")
+                ),
+                "resume that run without `--shard`",
+            ],
+        );
+    }
+    assert!(!chunk("killed", "0-of-2", 0).exists(), "nothing ran");
+    run_ok(&["study", s, "--out", &d("s0"), "--shard", "0/2", "--quiet"]);
+    run_ok(&["study", s, "--out", &d("s1"), "--shard", "1/2", "--quiet"]);
+    refused(
+        &["study", s, "--out", &d("s0"), "--resume", "--quiet"],
+        &[
+            "holds chunks of shard 0/2, not of the unsharded run",
+            "`--shard I/2 --resume`",
+        ],
+    );
+    // Chunks of two splits in one directory.
+    copy_dir(&dir.join("killed"), &dir.join("mixed"));
+    copy_dir(&dir.join("s0"), &dir.join("mixed"));
+    refused(
+        &["study", "merge", &d("mixed"), "--out", &d("m")],
+        &[&format!(
+            "{}: holds chunks of shard 0/2 and of the unsharded run: a study directory must hold the chunks of one split",
+            d("mixed")
+        )],
+    );
+    // The same directory twice, as spelled and otherwise.
+    refused(
+        &["study", "merge", &d("s0"), &d("s1"), &d("s0"), "--out", &d("m")],
+        &[&format!(
+            "{}: given twice: give each study directory to the merge once",
+            d("s0")
+        )],
+    );
+    let s1_again = format!("{}/./", d("s1"));
+    refused(
+        &["study", "merge", &d("s0"), &d("s1"), &s1_again, "--out", &d("m")],
+        &[&format!("{s1_again}: given twice (also as {})", d("s1"))],
+    );
+    // A missing shard, and a shard's copy.
+    refused(
+        &["study", "merge", &d("s0"), "--out", &d("m")],
+        &["shard 1/2 (cases 1, 3, 5, …) is missing (1250 of 2500 cases): run it (`--shard 1/2`)"],
+    );
+    copy_dir(&dir.join("s1"), &dir.join("s1-copy"));
+    refused(
+        &["study", "merge", &d("s0"), &d("s1"), &d("s1-copy"), "--out", &d("m")],
+        &["the chunks of shard 1/2 are given more than once"],
+    );
+    // A damaged chunk (no header, then another chunk's bytes under its name):
+    // named, to be deleted and computed again with --resume.
+    let damaged = chunk("s1-copy", "1-of-2", 0);
+    std::fs::write(&damaged, "not a chunk").unwrap();
+    refused(
+        &["study", "merge", &d("s0"), &d("s1-copy"), "--out", &d("m")],
+        &[&format!(
+            "{}: a damaged chunk file (no OVTCHUNK header at its start): delete it, and a run with `--shard 1/2 --resume` computes its cases again",
+            damaged.display()
+        )],
+    );
+    std::fs::copy(chunk("s1-copy", "1-of-2", 1), &damaged).unwrap();
+    refused(
+        &["study", "merge", &d("s0"), &d("s1-copy"), "--out", &d("m")],
+        &[
+            &format!("{}: ", damaged.display()),
+            "does not hold the cases its name says (a damaged or renamed chunk file); delete it, and a run with `--shard 1/2 --resume`",
+        ],
+    );
+    std::fs::remove_file(&damaged).unwrap();
+    run_ok(&[
+        "study",
+        s,
+        "--out",
+        &d("s1-copy"),
+        "--shard",
+        "1/2",
+        "--resume",
+        "--quiet",
+    ]);
+    run_ok(&["study", "merge", &d("s0"), &d("s1-copy"), "--out", &d("m")]);
+    same_outputs(&dir.join("whole"), &dir.join("m"));
+}
+
 /// The Monte Carlo mean and spread of the rigid box's falling angle agree with
 /// the delta method: θ(h) = atan(0.8/h), mean ≈ θ(h₀) + ½θ''σ², std ≈ |θ'|σ,
 /// within 4 standard errors.

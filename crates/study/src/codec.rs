@@ -83,7 +83,7 @@ impl Chunk {
     /// A chunk from its bytes ([`Chunk::to_bytes`]); the error says what is wrong.
     pub fn from_bytes(bytes: &[u8]) -> Result<Chunk, String> {
         if bytes.get(..MAGIC.len()) != Some(MAGIC) {
-            return Err("not a study chunk (no OVTCHUNK header)".into());
+            return Err("no OVTCHUNK header at its start".into());
         }
         let version = Reader { bytes, at: 8 }.u32()?;
         if version != VERSION {
@@ -96,7 +96,7 @@ impl Chunk {
         };
         let (body, check) = bytes.split_at(body_len);
         if fnv1a(body).to_le_bytes() != check {
-            return Err("its check does not match its bytes (a damaged file)".into());
+            return Err("its check does not match its bytes".into());
         }
         let mut r = Reader { bytes: body, at: 12 };
         let study_hash = r.str()?;

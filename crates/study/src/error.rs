@@ -17,6 +17,16 @@ pub enum StudyError {
     /// The chunk store failed (the command line's files); the message says why.
     #[error("{0}")]
     Sink(String),
+    /// The chunks do not hold every case of the study exactly once: the
+    /// message says which cases, of which shards, and what to do; the problem
+    /// is the same as key, value and constraint.
+    #[error("{message}")]
+    Coverage {
+        /// The message in words.
+        message: String,
+        /// The cases, as key, value and constraint.
+        problem: Problem,
+    },
 }
 
 impl StudyError {
@@ -29,6 +39,7 @@ impl StudyError {
     pub fn problems(&self) -> &[Problem] {
         match self {
             StudyError::Invalid(p) => p,
+            StudyError::Coverage { problem, .. } => std::slice::from_ref(problem),
             _ => &[],
         }
     }

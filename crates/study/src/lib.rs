@@ -83,7 +83,7 @@ pub use file::{
     AddMassBlock, Combine, CorrelatedBlock, CovarianceFrom, MeanStd, MinMax, MinModeMax, OutputBlock, Sampling,
     Sensitivity, StudyFile, Thresholds, VaryBlock, DEFAULT_COVARIANCE_PATH, STUDY_SCHEMA,
 };
-pub use merge::{check_coverage, merge_chunks, merge_owned_chunks, rows_in_case_order, ChunkId};
+pub use merge::{check_coverage, describe_shards, merge_chunks, merge_owned_chunks, rows_in_case_order, ChunkId};
 pub use passes::{finish_passes, Pass, Replay};
 pub use paths::{json_at, parse_path, Segment};
 pub use run::{

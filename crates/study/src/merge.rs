@@ -4,10 +4,10 @@
 //! current case.
 
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashSet};
 
 use crate::design::Study;
-use crate::error::StudyError;
+use crate::error::{Problem, StudyError};
 use crate::run::{Chunk, Row, ShardSpec, CHUNK_CASES};
 
 /// A stored chunk's name: its shard and its number within the shard. The cases
@@ -47,8 +47,10 @@ pub fn merge_chunks<'a>(study: &Study, chunks: impl IntoIterator<Item = &'a Chun
 pub fn merge_owned_chunks(study: &Study, chunks: impl IntoIterator<Item = Chunk>) -> Result<Vec<Row>, StudyError> {
     let total = study.case_count();
     let mut rows: Vec<Row> = Vec::new();
+    let mut ids = Vec::new();
     for c in chunks {
         check_chunk(study, &c)?;
+        ids.push(ChunkId::of(&c));
         rows.extend(c.rows);
     }
     rows.sort_by_key(|r| r.case);
@@ -75,7 +77,7 @@ pub fn merge_owned_chunks(study: &Study, chunks: impl IntoIterator<Item = Chunk>
     if next < total {
         missing.push((next, total - 1));
     }
-    coverage(total, &missing, repeated)?;
+    coverage(total, &missing, repeated, &ids)?;
     Ok(rows)
 }
 
@@ -125,7 +127,7 @@ pub fn check_coverage(study: &Study, ids: &[ChunkId]) -> Result<(), StudyError> 
         c += 1;
     }
     repeated.sort_unstable();
-    coverage(total, &missing, repeated)
+    coverage(total, &missing, repeated, ids)
 }
 
 /// Call `visit` with every row of the study in case order. `ids` must cover
@@ -229,25 +231,126 @@ fn too_many(total: u64) -> StudyError {
     StudyError::invalid("cases", total, "are too many to check in this machine's memory")
 }
 
-/// The error for cases present more than once or missing, if any.
-fn coverage(total: u64, missing: &[(u64, u64)], mut repeated: Vec<u64>) -> Result<(), StudyError> {
+/// The error for cases present more than once or missing, if any; `ids` are
+/// the chunks given, whose shards the message names where it can.
+fn coverage(total: u64, missing: &[(u64, u64)], mut repeated: Vec<u64>, ids: &[ChunkId]) -> Result<(), StudyError> {
+    let shards: BTreeSet<ShardSpec> = ids.iter().map(|id| id.shard).collect();
     if !repeated.is_empty() {
         repeated.dedup();
-        return Err(StudyError::invalid(
+        let cases = ranges(&repeated.iter().map(|&c| (c, c)).collect::<Vec<_>>());
+        let problem = Problem::new(
             "cases",
-            ranges(&repeated.iter().map(|&c| (c, c)).collect::<Vec<_>>()),
+            &cases,
             "are present more than once: each case must come from exactly one shard",
-        ));
+        );
+        let mut seen = HashSet::new();
+        let twice: BTreeSet<ShardSpec> = ids.iter().filter(|id| !seen.insert(**id)).map(|id| id.shard).collect();
+        let splits: BTreeSet<u64> = shards.iter().map(|s| s.count).collect();
+        let message = if !twice.is_empty() {
+            format!(
+                "the chunks {} are given more than once: cases {cases} are present more than once; give each shard's \
+                 chunks once (not also a copy of its directory)",
+                describe_shards(&twice)
+            )
+        } else if splits.len() > 1 {
+            format!(
+                "cases {cases} are present more than once: they come from chunks {}, whose cases overlap: \
+                 merge the chunks of one split (every shard I/N of one N, or one unsharded run)",
+                describe_shards(&shards)
+            )
+        } else {
+            problem.to_string()
+        };
+        return Err(StudyError::Coverage { message, problem });
     }
     if !missing.is_empty() {
         let n: u64 = missing.iter().map(|(a, b)| b - a + 1).sum();
-        return Err(StudyError::invalid(
+        let problem = Problem::new(
             "cases",
             ranges(missing),
             format!("{n} of {total} cases are missing: run the missing shards or resume"),
-        ));
+        );
+        let message = match whole_shards(total, missing, &shards).as_deref() {
+            Some([one]) => format!(
+                "shard {one} (cases {}) is missing ({n} of {total} cases): run it (`--shard {one}`) and merge it with the others",
+                first_cases(missing)
+            ),
+            Some(several) => format!(
+                "shards {} (cases {}) are missing ({n} of {total} cases): run them (`--shard I/{}`) and merge them with the others",
+                list(&several.iter().map(ToString::to_string).collect::<Vec<_>>()),
+                first_cases(missing),
+                several[0].count
+            ),
+            None => problem.to_string(),
+        };
+        return Err(StudyError::Coverage { message, problem });
     }
     Ok(())
+}
+
+/// The shards, all of one split (`I/N`, N > 1) of those given, whose cases
+/// are exactly the `missing` ones, if there are such.
+fn whole_shards(total: u64, missing: &[(u64, u64)], given: &BTreeSet<ShardSpec>) -> Option<Vec<ShardSpec>> {
+    let counts: BTreeSet<u64> = given.iter().map(|s| s.count).filter(|&n| n > 1).collect();
+    counts.into_iter().find_map(|count| {
+        let mut per_shard: BTreeMap<u64, u64> = BTreeMap::new();
+        for &(a, b) in missing {
+            for c in a..=b {
+                *per_shard.entry(c % count).or_default() += 1;
+            }
+        }
+        let shards: Vec<ShardSpec> = per_shard.keys().map(|&index| ShardSpec { index, count }).collect();
+        per_shard
+            .iter()
+            .zip(&shards)
+            .all(|((_, &n), s)| n == s.case_count(total))
+            .then_some(shards)
+    })
+}
+
+/// The first three of the cases, then `…` if there are more: `2, 5, 8, …`.
+fn first_cases(r: &[(u64, u64)]) -> String {
+    let cases: Vec<u64> = r.iter().flat_map(|&(a, b)| a..=b).take(4).collect();
+    let mut parts: Vec<String> = cases.iter().take(3).map(u64::to_string).collect();
+    if cases.len() > 3 {
+        parts.push("…".into());
+    }
+    parts.join(", ")
+}
+
+/// The shards, grouped by split, in words: `of shard 0/2 and of the unsharded
+/// run`, `of shards 0/3 and 1/3`, `of shards 0/8, 1/8, 2/8, … (5 of 8)`.
+pub fn describe_shards(shards: &BTreeSet<ShardSpec>) -> String {
+    let mut splits: BTreeMap<u64, Vec<ShardSpec>> = BTreeMap::new();
+    for s in shards {
+        splits.entry(s.count).or_default().push(*s);
+    }
+    // The unsharded run last: "of shard 0/2 and of the unsharded run".
+    let mut parts: Vec<String> = splits
+        .iter()
+        .filter(|(&n, _)| n > 1)
+        .map(|(&n, s)| {
+            let names: Vec<String> = s.iter().map(ToString::to_string).collect();
+            match names.len() {
+                1 => format!("of shard {}", names[0]),
+                k if k <= 4 => format!("of shards {}", list(&names)),
+                k => format!("of shards {}, … ({k} of {n})", names[..3].join(", ")),
+            }
+        })
+        .collect();
+    if splits.contains_key(&1) {
+        parts.push("of the unsharded run".into());
+    }
+    parts.join(" and ")
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
 }
 
 fn ranges(r: &[(u64, u64)]) -> String {

@@ -311,7 +311,10 @@ fn shards_merged_and_resumed_runs_equal_one_run() {
     // A missing shard is named, from the ids alone as from the rows.
     let partial: Vec<_> = sink.chunks.iter().filter(|c| c.shard.index != 1).cloned().collect();
     let e = merge_chunks(&s, &partial).unwrap_err().to_string();
-    assert!(e.contains("cases are missing") && e.contains("1, 4, 7"), "{e}");
+    assert_eq!(
+        e,
+        "shard 1/3 (cases 1, 4, 7, …) is missing (733 of 2200 cases): run it (`--shard 1/3`) and merge it with the others"
+    );
     let partial_ids: Vec<ChunkId> = partial.iter().map(ChunkId::of).collect();
     assert_eq!(check_coverage(&s, &partial_ids).unwrap_err().to_string(), e);
     // A shard given twice is refused.
@@ -1205,6 +1208,68 @@ fn a_failing_store_ends_the_run_and_keeps_what_it_stored() {
     }));
     assert!(outcome.is_err(), "the store's panic reaches the caller");
     assert!(panicking.inner.chunks.is_empty());
+}
+
+/// Missing cases that are whole shards are named as the shards, other missing
+/// cases as the list; repeated cases say whether a shard's chunks came twice
+/// or two splits overlap; the problem keeps the key, value and constraint.
+#[test]
+fn missing_and_repeated_cases_name_their_shards() {
+    let s = mixed_study();
+    let shard = |t: &str| ShardSpec::parse(t).unwrap();
+    let chunks_of = |t: &str| {
+        let mut sink = MemorySink::default();
+        run(&s, shard(t), lever, &mut sink, &NoProgress).unwrap();
+        sink.chunks
+    };
+    let (half0, half1) = (chunks_of("0/2"), chunks_of("1/2"));
+    assert_eq!((half0.len(), half1.len()), (2, 2));
+    let both = |e: StudyError, chunks: &[overturn_study::Chunk]| {
+        let ids: Vec<ChunkId> = chunks.iter().map(ChunkId::of).collect();
+        let from_ids = check_coverage(&s, &ids).unwrap_err().to_string();
+        assert_eq!(e.to_string(), from_ids);
+        assert_eq!(e.problems()[0].key, "cases");
+        from_ids
+    };
+    let e = merge_chunks(&s, &half0).unwrap_err();
+    assert_eq!(
+        both(e, &half0),
+        "shard 1/2 (cases 1, 3, 5, …) is missing (1100 of 2200 cases): run it (`--shard 1/2`) and merge it with the others"
+    );
+    // Its second chunk lost: not a whole shard, so the cases are listed.
+    let partial: Vec<_> = half0.iter().chain(&half1[..1]).cloned().collect();
+    let e = both(merge_chunks(&s, &partial).unwrap_err(), &partial);
+    assert!(
+        e.starts_with("`cases` = 2049, 2051, 2053,") && e.contains("76 of 2200 cases are missing"),
+        "{e}"
+    );
+    let quarter = chunks_of("0/4");
+    let e = both(merge_chunks(&s, &quarter).unwrap_err(), &quarter);
+    assert!(
+        e.starts_with("shards 1/4, 2/4 and 3/4 (cases 1, 2, 3, …) are missing (1650 of 2200 cases)"),
+        "{e}"
+    );
+    // A shard's chunk twice, and two splits' chunks together.
+    let twice: Vec<_> = half0.iter().chain(&half1).chain(&half1[1..]).cloned().collect();
+    let e = both(merge_chunks(&s, &twice).unwrap_err(), &twice);
+    assert!(
+        e.starts_with("the chunks of shard 1/2 are given more than once: cases 2049, 2051"),
+        "{e}"
+    );
+    let mixed: Vec<_> = half0.iter().chain(&chunks_of("0/1")).cloned().collect();
+    let e = both(merge_chunks(&s, &mixed).unwrap_err(), &mixed);
+    assert!(
+        e.contains("present more than once: they come from chunks of shard 0/2 and of the unsharded run"),
+        "{e}"
+    );
+    let shards: std::collections::BTreeSet<ShardSpec> = ["0/8", "1/8", "2/8", "5/8", "7/8", "1/3", "0/1"]
+        .into_iter()
+        .map(shard)
+        .collect();
+    assert_eq!(
+        overturn_study::describe_shards(&shards),
+        "of shard 1/3 and of shards 0/8, 1/8, 2/8, … (5 of 8) and of the unsharded run"
+    );
 }
 
 /// A chunk whose rows do not have the study's inputs and outputs (a damaged
