@@ -351,16 +351,6 @@ fn a_bad_flag_is_named_in_every_command_family() {
     }
 }
 
-/// Exit code 2 and a message that contains every one of `needles`.
-fn refused(args: &[&str], needles: &[&str]) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: no {n:?} in {err}");
-    }
-}
-
 /// A reference-4WD file with `from` replaced by `to`.
 fn reference_with(name: &str, from: &str, to: &str) -> (TempDir, String) {
     let text = example_text("reference_4wd.toml");

@@ -372,15 +372,9 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     same_outputs(&dir.join("t1"), &dir.join("t2"));
 }
 
-/// Refused with exit 2 and a message containing every `needle` (and never a
-/// message that repeats itself).
-fn refused(args: &[&str], needles: &[&str]) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: no {n:?} in {err}");
-    }
+/// [`refused`], and never with a message that repeats itself.
+fn refused_once(args: &[&str], needles: &[&str]) {
+    let err = refused(args, needles);
     assert!(!err.contains("not a study chunk: not a study chunk"), "{err}");
 }
 
@@ -410,7 +404,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
     run_ok(&["study", s, "--out", &d("killed"), "--quiet"]);
     std::fs::remove_file(chunk("killed", "0-of-1", 1)).unwrap();
     for shard in ["0/2", "1/2"] {
-        refused(
+        refused_once(
             &[
                 "study",
                 s,
@@ -433,7 +427,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
     assert!(!chunk("killed", "0-of-2", 0).exists(), "nothing ran");
     run_ok(&["study", s, "--out", &d("s0"), "--shard", "0/2", "--quiet"]);
     run_ok(&["study", s, "--out", &d("s1"), "--shard", "1/2", "--quiet"]);
-    refused(
+    refused_once(
         &["study", s, "--out", &d("s0"), "--resume", "--quiet"],
         &[
             "holds chunks of shard 0/2, not of the unsharded run",
@@ -443,7 +437,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
     // Chunks of two splits in one directory.
     copy_dir(&dir.join("killed"), &dir.join("mixed"));
     copy_dir(&dir.join("s0"), &dir.join("mixed"));
-    refused(
+    refused_once(
         &["study", "merge", &d("mixed"), "--out", &d("m")],
         &[&format!(
             "{}: holds chunks of shard 0/2 and of the unsharded run: a study directory must hold the chunks of one split",
@@ -451,7 +445,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
         )],
     );
     // The same directory twice, as spelled and otherwise.
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), &d("s1"), &d("s0"), "--out", &d("m")],
         &[&format!(
             "{}: given twice: give each study directory to the merge once",
@@ -459,17 +453,17 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
         )],
     );
     let s1_again = format!("{}/./", d("s1"));
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), &d("s1"), &s1_again, "--out", &d("m")],
         &[&format!("{s1_again}: given twice (also as {})", d("s1"))],
     );
     // A missing shard, and a shard's copy.
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), "--out", &d("m")],
         &["shard 1/2 (cases 1, 3, 5, …) is missing (1250 of 2500 cases): run it (`--shard 1/2`)"],
     );
     copy_dir(&dir.join("s1"), &dir.join("s1-copy"));
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), &d("s1"), &d("s1-copy"), "--out", &d("m")],
         &["the chunks of shard 1/2 are given more than once"],
     );
@@ -477,7 +471,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
     // named, to be deleted and computed again with --resume.
     let damaged = chunk("s1-copy", "1-of-2", 0);
     std::fs::write(&damaged, "not a chunk").unwrap();
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), &d("s1-copy"), "--out", &d("m")],
         &[&format!(
             "{}: a damaged chunk file (no OVTCHUNK header at its start): delete it, and a run with `--shard 1/2 --resume` computes its cases again",
@@ -485,7 +479,7 @@ fn merge_and_resume_name_splits_shards_and_damaged_chunks() {
         )],
     );
     std::fs::copy(chunk("s1-copy", "1-of-2", 1), &damaged).unwrap();
-    refused(
+    refused_once(
         &["study", "merge", &d("s0"), &d("s1-copy"), "--out", &d("m")],
         &[
             &format!("{}: ", damaged.display()),

@@ -14,6 +14,17 @@ pub fn example(name: &str) -> String {
     overturn_testkit::example_path(name).to_str().unwrap().to_string()
 }
 
+/// Exit code 2 and a message that contains every one of `needles`; the message.
+pub fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: no {n:?} in {err}");
+    }
+    err
+}
+
 /// Run the `overturn` binary.
 pub fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_overturn"))
