@@ -24,6 +24,10 @@ fn km_h(v: f64) -> f64 {
 
 /// The test's domain keys (`overturn_rigid3d::DriveOptions`) and the options that set them.
 pub const OPTION_KEYS: &[OptionKey] = &[
+    // The pairs first: a constraint naming `drive.left_track/right_track` is
+    // renamed whole, before `drive.left_track` alone.
+    option_key("drive.left_track/right_track", "left_track_kmh, right_track_kmh", same),
+    option_key("drive.speed/steer", "speed_kmh, steer_deg", same),
     option_key("drive.slope", "slope_deg", f64::to_degrees),
     option_key("drive.heading", "heading_deg", f64::to_degrees),
     option_key("drive.steer", "steer_deg", f64::to_degrees),
@@ -34,6 +38,7 @@ pub const OPTION_KEYS: &[OptionKey] = &[
     option_key("drive.ramp_s", "ramp_s", same),
     option_key("drive.fit_after_s", "fit_after_s", same),
     option_key("drive.step_s", "step_s", same),
+    option_key("track_points_per_row", "track_points", same),
 ];
 
 /// Options of `overturn drive`, with the flags' names, units and defaults.

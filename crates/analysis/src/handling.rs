@@ -1,6 +1,6 @@
 //! `overturn handling`: planar handling manoeuvres.
 
-use overturn_model::{ModelError, Tractor};
+use overturn_model::{ModelError, Problem, Tractor};
 use overturn_planar::{
     simulate_with_criterion, HandlingRun, Preset, PresetOptions, Scenario, StepControl, TractionSoil,
 };
@@ -198,14 +198,38 @@ impl Options {
         }
         s.validate().map_err(|e| match e {
             ModelError::Invalid(problems) => AnalysisError::Problems {
-                context: "invalid handling scenario (after the command-line options)".into(),
-                problems,
+                context: "invalid handling scenario (after the options)".into(),
+                problems: problems.into_iter().map(|p| self.rename(p)).collect(),
             },
-            e => AnalysisError::Invalid(format!(
-                "invalid handling scenario (after the command-line options)\n{e}"
-            )),
+            e => AnalysisError::Invalid(format!("invalid handling scenario (after the options)\n{e}")),
         })?;
         Ok(s)
+    }
+
+    /// A scenario problem on a key that a given option set, as that option's
+    /// (`initial_speed_m_s` → `speed_m_s`, `step_s` in s → `step_ms` in ms):
+    /// the user gave the option, not the key. Other problems are the file's own.
+    fn rename(&self, p: Problem) -> Problem {
+        let ms = |v: f64| v * 1e3;
+        let (option, to_option_unit): (&str, fn(f64) -> f64) = match p.key.as_str() {
+            "initial_speed_m_s" if self.speed_m_s.is_some() => ("speed_m_s", crate::same),
+            "duration_s" if self.duration_s.is_some() => ("duration_s", crate::same),
+            "step_s" if self.step_ms.is_some() => ("step_ms", ms),
+            "gravity_m_s2" if self.gravity_m_s2.is_some() => ("gravity_m_s2", crate::same),
+            "soil.friction" if self.friction.is_some() => ("friction", crate::same),
+            "soil.cone_index_kpa" if self.cone_index_kpa.is_some() => ("cone_index_kpa", crate::same),
+            _ => return p,
+        };
+        let value = match p.value.parse::<f64>() {
+            Ok(v) => crate::short_number(to_option_unit(v)),
+            Err(_) => p.value,
+        };
+        let constraint = if option == "step_ms" {
+            crate::convert_units(&p.constraint, ("s", " ms"), ms)
+        } else {
+            p.constraint
+        };
+        Problem::new(option, value, constraint)
     }
 }
 

@@ -97,7 +97,7 @@ impl AnalysisError {
 
     /// The key, value and constraint of the (first) problem, where the error
     /// has them as values: an invalid option, a validation problem, or a
-    /// library's invalid-value error (rigid3d, stability, roll-plane).
+    /// library's invalid-value error (rigid3d, stability, roll-plane, planar).
     pub fn problem(&self) -> Option<Problem> {
         match self {
             AnalysisError::Option(p) => Some(p.clone()),
@@ -117,6 +117,12 @@ impl AnalysisError {
                 }
                 if let Some(overturn_rollplane::RollPlaneError::Invalid { key, value, constraint }) = b.downcast_ref() {
                     return Some(Problem::new(key, value, constraint.clone()));
+                }
+                // The handling model refusing the tractor (a tracked one).
+                if let Some(overturn_planar::PlanarError::Invalid(overturn_model::ModelError::Invalid(ps))) =
+                    b.downcast_ref()
+                {
+                    return ps.first().cloned();
                 }
                 None
             }

@@ -18,6 +18,7 @@ pub const OPTION_KEYS: &[OptionKey] = &[
     option_key("tilt.settle_tolerance", "settle_tolerance", same),
     option_key("tilt.step_s", "step_s", same),
     option_key("tilt.long_step_factor", "long_steps", same),
+    option_key("track_points_per_row", "track_points", same),
 ];
 
 /// [`TiltDoc::static_rigid_falling_angle`]'s contact assumption.

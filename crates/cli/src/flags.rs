@@ -134,24 +134,18 @@ pub const SCALE: &[Flag] = &[
     flag("scale.model_mass", "--model-mass-kg"),
 ];
 
-/// `overturn handling`: the scenario's keys the flags set (after the flags
-/// are applied the scenario is validated as a whole).
+/// `overturn handling`: the options (the analysis names a scenario key that
+/// an option set by the option, in its unit) and their flags.
 pub const HANDLING: &[Flag] = &[
+    flag("speed_m_s", "--speed"),
+    flag("steer_deg", "--steer"),
+    flag("brake_force_n", "--brake-force"),
     flag("duration_s", "--duration"),
-    Flag {
-        key: "step_s",
-        flag: "--step-ms",
-        to_flag_unit: ms,
-        units: Some(("s", " ms")),
-    },
+    flag("step_ms", "--step-ms"),
     flag("gravity_m_s2", "--gravity"),
-    flag("soil.friction", "--friction"),
-    flag("soil.cone_index_kpa", "--cone-index"),
+    flag("friction", "--friction"),
+    flag("cone_index_kpa", "--cone-index"),
 ];
-
-fn ms(v: f64) -> f64 {
-    v * 1e3
-}
 
 /// `overturn impact`: the library's domain keys and the analysis's option keys.
 pub const IMPACT: &[Flag] = &[

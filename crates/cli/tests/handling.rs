@@ -298,6 +298,22 @@ fn bad_input_is_named() {
         &["handling", &tractor, "--scenario", negative.to_str().unwrap()],
         &["duration_s", "-6", "greater than zero"],
     );
+    // The scenario's validation names the flag that set a value, in the
+    // flag's unit, and a file's own value by its key.
+    fails(
+        &["handling", &tractor, "--scenario", "braking", "--speed", "1000000"],
+        &["`--speed` = 1000000"],
+    );
+    fails(
+        &["handling", &tractor, "--scenario", "braking", "--friction", "100"],
+        &["`--friction` = 100"],
+    );
+    let step = dir.join("step.toml");
+    std::fs::write(&step, good.replace("[soil]", "step_s = 0.5\n\n[soil]")).unwrap();
+    let out = run(&["handling", &tractor, "--scenario", step.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("`step_s` = 0.5") && !err.contains("--step-ms"), "{err}");
     // Neither or both of --scenario and --fit-braking.
     let out = run(&["handling", &tractor]);
     assert_eq!(out.status.code(), Some(2));

@@ -634,6 +634,10 @@ impl Tractor {
 
 /// A number without trailing zeros.
 pub fn fmt_num(v: f64) -> String {
+    // Fixed notation of 1e300 is 301 digits.
+    if v.is_finite() && v.abs() >= 1e12 {
+        return format!("{v:e}");
+    }
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     s.to_string()
