@@ -21,8 +21,8 @@ class Tractor:
     @staticmethod
     def from_file(path: PathLike, positions: Optional[Sequence[str]] = None) -> Tractor:
         """Read a tractor or configuration file (the tractor file a configuration
-        names is relative to it). ``positions``: ``"LOAD=POSITION"`` or
-        ``"POSITION"`` items, as ``--position``."""
+        names is relative to it). ``positions``: a list of ``"LOAD=POSITION"``
+        or ``"POSITION"`` items, as ``--position``."""
     @staticmethod
     def from_toml(text: str, name: str = "tractor (text)") -> Tractor:
         """A tractor from a tractor file's text; ``name`` names it in messages."""
@@ -30,9 +30,11 @@ class Tractor:
     def from_dict(d: Dict[str, Any], name: str = "tractor (dict)") -> Tractor:
         """A tractor from a dict of the tractor file's keys and units (``to_dict``'s form)."""
     def to_dict(self) -> Dict[str, Any]:
-        """The tractor file's keys (for a configuration: its tractor file, without the loads)."""
+        """The tractor file's keys. For a configuration: its tractor file with the
+        configuration's name, loads (at the chosen positions) and hitch loads
+        added, so that ``from_dict`` builds the same loaded tractor."""
     def to_toml(self) -> str:
-        """The tractor file's text."""
+        """The tractor file's text (for a configuration: ``to_dict``'s, without comments)."""
     @property
     def name(self) -> str:
         """The file name it is reported under."""

@@ -26,10 +26,11 @@ Example, on a Slurm cluster through dask-jobqueue::
 
 from __future__ import annotations
 
+import operator
 import os
 from typing import Any, Dict, List, Optional, Union
 
-from . import StudyResult, _native
+from . import InputError, StudyResult, _native
 
 
 def _run_shard(bundle: str, index: int, count: int, threads: Optional[int]) -> bytes:
@@ -85,8 +86,14 @@ def run_study(
     if shards is None:
         slots = sum(client.nthreads().values()) or 1
         shards = max(1, min(4 * slots, count))
-    if shards < 1:
-        raise ValueError(f"shards = {shards}: must be at least 1")
+    try:
+        count_ok = not isinstance(shards, bool) and operator.index(shards) >= 1
+    except TypeError:
+        count_ok = False
+    if not count_ok:
+        constraint = "must be a whole number of at least 1"
+        raise InputError(f"`shards` = {shards!r}: {constraint}", "shards", repr(shards), constraint)
+    shards = operator.index(shards)
     task = _task or _run_shard
     futures = {
         client.submit(

@@ -151,3 +151,24 @@ def test_option_names_match_the_stubs():
         names = set(overturn.option_names(analysis))
         extra = {"scale": {"measured"}}.get(analysis, set())
         assert stubbed[analysis] == names | extra, analysis
+
+
+def without_configuration(doc):
+    """A document without what says that a configuration file built the tractor."""
+    doc = dict(doc)
+    doc.pop("configuration", None)
+    doc["assumptions"] = [a for a in doc.get("assumptions", []) if not a.startswith("configuration ")]
+    return doc
+
+
+@pytest.mark.parametrize("configuration", CONFIGURATIONS)
+def test_a_configurations_dict_keeps_its_loads(configuration):
+    path = EXAMPLES / configuration
+    positions = ["raised"] if configuration == "reference_4wd_front_loader.toml" else []
+    t = overturn.Tractor.from_file(path, positions=positions)
+    for u in (overturn.Tractor.from_dict(t.to_dict()), overturn.Tractor.from_toml(t.to_toml())):
+        assert_same(without_configuration(plain(u.check())), without_configuration(plain(t.check())))
+        assert_same(
+            without_configuration(plain(u.static(heading_step_deg=30.0))),
+            without_configuration(plain(t.static(heading_step_deg=30.0))),
+        )

@@ -126,3 +126,158 @@ def test_an_option_of_the_wrong_type_names_it(t):
         t.static(heading_step_deg="5")
     assert e.value.key == "heading_step_deg"
     assert str(e.value).startswith('`heading_step_deg` = "5": ')
+
+
+@pytest.mark.parametrize(
+    "value, shown",
+    [
+        (object(), None),
+        (1j, "1j"),
+        (10**30, "1e30"),  # too large for TOML's 64-bit integers; written short
+        ({1, 2}, "{1, 2}"),
+    ],
+)
+def test_a_value_of_no_toml_type_names_its_key(t, value, shown):
+    with pytest.raises(overturn.InputError) as e:
+        t.static(heading_step_deg=value)
+    assert e.value.key == "heading_step_deg"
+    assert e.value.value == (shown or repr(value))
+    assert e.value.constraint.startswith("must be")
+
+
+def test_a_none_in_a_list_and_a_key_that_is_no_str_name_their_place(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.turn(radii_m=[None, 10.0])
+    assert (e.value.key, e.value.value) == ("radii_m[0]", "None")
+    d = t.to_dict()
+    d["mass"][1] = 2.0
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_dict(d)
+    assert (e.value.key, e.value.value) == ("mass.(key)", "1")
+
+
+@pytest.mark.parametrize(
+    "call, key",
+    [
+        (lambda: overturn.Tractor.from_file(5), "path"),
+        (lambda: overturn.cog(None), "weighings"),
+        (lambda: overturn.study(5, progress=False), "study"),
+    ],
+)
+def test_an_argument_that_is_no_path_names_itself(call, key):
+    with pytest.raises(overturn.InputError) as e:
+        call()
+    assert e.value.key == key and e.value.constraint.startswith("must be")
+
+
+def test_a_scenario_of_the_wrong_type_and_a_misspelt_preset(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.handling(None)
+    assert e.value.key == "scenario" and "preset" in e.value.constraint
+    with pytest.raises(overturn.InputError) as e:
+        t.handling("j-trun")
+    assert e.value.key == "scenario" and 'did you mean "j-turn"' in e.value.constraint
+    with pytest.raises(overturn.InputError) as e:
+        t.impact("bnak")
+    assert 'did you mean "bank"' in e.value.constraint
+
+
+@pytest.mark.parametrize(
+    "wrong, meant",
+    [("heading_stpe_deg", "heading_step_deg"), ("heading_step", "heading_step_deg"), ("max_slope", "max_slope_deg")],
+)
+def test_a_misspelt_option_suggests_the_nearest(t, wrong, meant):
+    with pytest.raises(overturn.InputError) as e:
+        t.static(**{wrong: 5.0})
+    assert e.value.key == wrong
+    assert f"did you mean `{meant}`?" in e.value.constraint
+
+
+def test_a_far_off_option_suggests_nothing(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.static(colour=5.0)
+    assert "did you mean" not in e.value.constraint
+
+
+def test_positions_must_be_a_list():
+    path = EXAMPLES / "reference_4wd_front_loader.toml"
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_file(path, positions="raised")
+    assert e.value.key == "positions" and e.value.value == "'raised'"
+    assert '["raised"]' in e.value.constraint
+    assert overturn.Tractor.from_file(path, positions=("raised",)).positions == ["raised"]
+
+
+def test_compare_impulse_takes_a_bool_as_the_options_do(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.impact(compare_impulse=1)
+    assert (e.value.key, e.value.value) == ("compare_impulse", "1")
+
+
+@pytest.mark.parametrize("threads", [-1, 2.0, True, "2"])
+def test_threads_of_the_wrong_kind_are_refused(threads):
+    study = EXAMPLES / "studies" / "rear_ballast_sweep.toml"
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(study, threads=threads, progress=False)
+    assert e.value.key == "threads" and e.value.value == repr(threads)
+
+
+@pytest.mark.parametrize(
+    "analysis, kwargs",
+    [("tilt", {"increment_deg": 0.5, "track_points": 1}), ("drive", {"speed_kmh": 5.0, "steer_deg": 5.0, "track_points": 1})],
+)
+def test_track_points_is_named_as_the_option(t, analysis, kwargs):
+    with pytest.raises(overturn.InputError) as e:
+        getattr(t, analysis)(**kwargs)
+    assert (e.value.key, e.value.value) == ("track_points", "1")
+
+
+def test_a_wheel_speed_on_a_tracked_tractor_names_the_options():
+    tracked = overturn.Tractor.from_file(EXAMPLES / "tracked_miniature_1to11.toml")
+    with pytest.raises(overturn.InputError) as e:
+        tracked.drive(speed_kmh=2.0, steer_deg=10.0, duration_s=2.0)
+    assert e.value.key == "speed_kmh, steer_deg"
+
+
+@pytest.mark.parametrize(
+    "kwargs, key, value",
+    [
+        ({"speed_m_s": 1e6}, "speed_m_s", "1000000"),
+        ({"step_ms": 1e6}, "step_ms", "1000000"),
+        ({"friction": 100.0}, "friction", "100"),
+    ],
+)
+def test_a_handling_option_the_scenario_refuses_is_named_as_given(t, kwargs, key, value):
+    with pytest.raises(overturn.InputError) as e:
+        t.handling("braking", **kwargs)
+    assert (e.value.key, e.value.value) == (key, value)
+    assert "command-line" not in str(e.value)
+    if key == "step_ms":
+        assert "5 ms" in e.value.constraint  # the bound in the option's unit
+
+
+def test_a_missing_key_is_the_key_named(t):
+    d = t.to_dict()
+    del d["mass"]
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_dict(d)
+    assert e.value.key == "mass" and e.value.constraint == "is required"
+    with pytest.raises(overturn.InputError) as e:
+        t.handling({})
+    assert e.value.key == "schema"
+    with pytest.raises(overturn.InputError) as e:
+        overturn.cog({})
+    assert e.value.key == "schema"
+
+
+def test_a_huge_number_in_a_message_is_short(t):
+    with pytest.raises(overturn.InputError) as e:
+        t.tilt(ramp_deg_s=1e-300)
+    assert len(str(e.value)) < 300
+
+
+def test_a_tractor_the_handling_model_cannot_take_is_an_input_error():
+    tracked = overturn.Tractor.from_file(EXAMPLES / "tracked_miniature_1to11.toml")
+    with pytest.raises(overturn.InputError) as e:
+        tracked.handling("braking")
+    assert (e.value.key, e.value.value) == ("kind", '"tracked"') and "wheeled" in e.value.constraint

@@ -9,12 +9,37 @@
 //! document read back with `json.loads` compares equal item by item.
 
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::PyTypeError;
+use overturn_model::Problem;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::Value;
 
-/// A Python value as TOML; `None` (Python's `None`) means "not given".
+use crate::errors;
+
+/// A value as Python writes it, for a message.
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "(no repr)".into())
+}
+
+/// A value that cannot be written to TOML: an `InputError` naming its key
+/// (`what`), the value (its `repr`) and what it must be.
+fn unwritable(obj: &Bound<'_, PyAny>, what: &str, constraint: &str) -> PyErr {
+    let value = repr(obj);
+    let key = if what.is_empty() { "(top level)" } else { what };
+    errors::problem(obj.py(), &Problem::new(key, value, constraint))
+}
+
+const TYPES: &str = "must be a bool, int, float, str, list or dict";
+
+/// An int of TOML's range (a 64-bit integer).
+fn integer(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
+    obj.extract::<i64>()
+        .map(toml::Value::Integer)
+        .map_err(|_| unwritable(obj, what, "must be a whole number between -2**63 and 2**63 - 1"))
+}
+
+/// A Python value as TOML; `None` (Python's `None`) means "not given". A value
+/// of no TOML type is an `InputError` naming its key.
 pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::Value>> {
     if obj.is_none() {
         return Ok(None);
@@ -23,7 +48,7 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
         return Ok(Some(toml::Value::Boolean(obj.extract()?)));
     }
     if obj.is_instance_of::<PyInt>() {
-        return Ok(Some(toml::Value::Integer(obj.extract()?)));
+        return integer(obj, what).map(Some);
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Some(toml::Value::Float(obj.extract()?)));
@@ -38,13 +63,10 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
         let mut items = Vec::new();
         for (i, item) in obj.try_iter()?.enumerate() {
             let item = item?;
-            match py_to_toml(&item, &format!("{what}[{i}]"))? {
+            let key = format!("{what}[{i}]");
+            match py_to_toml(&item, &key)? {
                 Some(v) => items.push(v),
-                None => {
-                    return Err(PyTypeError::new_err(format!(
-                        "{what}[{i}]: None cannot be an item of a list"
-                    )))
-                }
+                None => return Err(unwritable(&item, &key, "an item of a list cannot be None")),
             }
         }
         return Ok(Some(toml::Value::Array(items)));
@@ -57,24 +79,29 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
         return py_to_toml(&obj.call_method0("__fspath__")?, what);
     }
     if obj.hasattr("__index__")? {
-        return Ok(Some(toml::Value::Integer(obj.extract()?)));
+        return integer(obj, what).map(Some);
     }
     if obj.hasattr("__float__")? {
-        return Ok(Some(toml::Value::Float(obj.extract()?)));
+        return match obj.extract::<f64>() {
+            Ok(f) => Ok(Some(toml::Value::Float(f))),
+            Err(_) => Err(unwritable(obj, what, TYPES)),
+        };
     }
-    Err(PyTypeError::new_err(format!(
-        "{what}: a {} cannot be written to a TOML file (give a bool, int, float, str, list or dict)",
-        obj.get_type().name()?
-    )))
+    Err(unwritable(obj, what, TYPES))
 }
 
 /// A dict with string keys as a TOML table (items that are `None` left out).
 pub fn dict_to_table(d: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err(format!("{what}: every key must be a str, not {k}")))?;
+        let Ok(key) = k.extract::<String>() else {
+            let key = if what.is_empty() {
+                "(key)".to_string()
+            } else {
+                format!("{what}.(key)")
+            };
+            return Err(unwritable(&k, &key, "every key of a dict must be a str"));
+        };
         let path = if what.is_empty() {
             key.clone()
         } else {

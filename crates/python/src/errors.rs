@@ -66,6 +66,11 @@ pub fn read_error(py: Python<'_>, e: ReadError<PyErr>) -> PyErr {
 /// The key, value and constraint of a parse error's message (`FILE, line N,
 /// key `K`: CONSTRAINT` then the line itself, as the model's parser writes it).
 fn parse_problem(text: &str) -> Option<Problem> {
+    // A required key left out: that key, not the one the parser stood at.
+    if let Some((_, rest)) = text.split_once("missing key `") {
+        let (key, _) = rest.split_once('`')?;
+        return Some(Problem::new(key, "(missing)", "is required"));
+    }
     let (_, rest) = text.split_once("key `")?;
     let (key, rest) = rest.split_once('`')?;
     let mut lines = rest.lines();
@@ -96,7 +101,8 @@ pub fn analysis_error(py: Python<'_>, e: &AnalysisError) -> PyErr {
         return input_error(py, message, Some(&p));
     }
     if e.is_invalid_input() {
-        return input_error(py, message, None);
+        // A scenario file's parse error: its key, as for a tractor file.
+        return input_error(py, message.clone(), parse_problem(&message).as_ref());
     }
     if let AnalysisError::Failed(b) = e {
         if let Some(overturn_stability::StabilityError::MissingData { key, needed_for }) = b.downcast_ref() {

@@ -38,15 +38,41 @@ fn read_text(py: Python<'_>, path: &Path) -> PyResult<String> {
     })
 }
 
-/// A path from a str or an os.PathLike.
-fn path_arg(obj: &Bound<'_, PyAny>) -> PyResult<std::path::PathBuf> {
-    let p = obj
-        .py()
+/// A path from a str or an os.PathLike; anything else is an `InputError`
+/// naming `key` and saying what it takes (`what`).
+fn path_arg(obj: &Bound<'_, PyAny>, key: &str, what: &str) -> PyResult<std::path::PathBuf> {
+    let py = obj.py();
+    let refused = || errors::problem(py, &Problem::new(key, convert::repr(obj), format!("must be {what}")));
+    let p = py
         .import("os")?
         .getattr("fspath")?
         .call1((obj,))
-        .map_err(|_| PyTypeError::new_err("expected a path (str or os.PathLike)"))?;
-    Ok(std::path::PathBuf::from(p.extract::<String>()?))
+        .map_err(|_| refused())?;
+    p.extract::<String>()
+        .map(std::path::PathBuf::from)
+        .map_err(|_| refused())
+}
+
+const A_PATH: &str = "a path (str or os.PathLike)";
+
+/// The `positions` of `from_file`: a list (or tuple) of str; a bare str,
+/// which would read as its letters, is refused.
+fn positions_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let refused = |hint: &str| {
+        let p = Problem::new(
+            "positions",
+            convert::repr(obj),
+            format!("must be a list of \"LOAD=POSITION\" or \"POSITION\" strings{hint}"),
+        );
+        errors::problem(obj.py(), &p)
+    };
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Err(refused(&format!(" (give [{:?}])", s.to_cow()?)));
+    }
+    obj.extract::<Vec<String>>().map_err(|_| refused(""))
 }
 
 /// Where a tractor came from, enough to build it again (pickling, `to_dict`).
@@ -121,19 +147,22 @@ fn scenario_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, presets: &[&str], names:
             return Ok(ScenarioArg::Preset(s.to_string()));
         }
     }
-    let path = path_arg(obj)?;
+    let path = path_arg(
+        obj,
+        "scenario",
+        &format!("a preset ({names}), a scenario file's path or a dict of its keys"),
+    )?;
     if !path.exists() {
-        let p = Problem::new(
-            "scenario",
-            path.display().to_string(),
-            format!("neither a preset ({names}) nor an existing scenario file"),
-        );
+        let shown = path.display().to_string();
+        let hint = match options::nearest(&shown, presets) {
+            Some(n) => format!(" (did you mean {n:?}?)"),
+            None => String::new(),
+        };
+        let constraint = format!("neither a preset ({names}) nor an existing scenario file{hint}");
+        let p = Problem::new("scenario", &shown, &constraint);
         return Err(errors::input_error(
             py,
-            format!(
-                "scenario {}: neither a preset ({names}) nor an existing scenario file",
-                path.display()
-            ),
+            format!("scenario {shown}: {constraint}"),
             Some(&p),
         ));
     }
@@ -181,8 +210,9 @@ impl PyTractor {
     /// (`overturn.configuration.v1`, the tractor file it names relative to it).
     #[staticmethod]
     #[pyo3(signature = (path, positions = None))]
-    fn from_file(py: Python<'_>, path: &Bound<'_, PyAny>, positions: Option<Vec<String>>) -> PyResult<PyTractor> {
-        let path = path_arg(path)?;
+    fn from_file(py: Python<'_>, path: &Bound<'_, PyAny>, positions: Option<&Bound<'_, PyAny>>) -> PyResult<PyTractor> {
+        let path = path_arg(path, "path", A_PATH)?;
+        let positions = positions_arg(positions)?;
         let text = read_text(py, &path)?;
         let name = path.display().to_string();
         errors::guard(py, || {
@@ -197,7 +227,6 @@ impl PyTractor {
                 Ok(Some(t))
             })
             .map_err(|e| errors::read_error(py, e))?;
-            let positions = positions.unwrap_or_default();
             let source = match named {
                 None => Source {
                     name,
@@ -280,16 +309,20 @@ impl PyTractor {
 
     /// The tractor file's keys as a dict (file units: m, kg, degrees where the
     /// file has degrees). For a tractor read from a configuration file, the
-    /// tractor file it names, without the loads.
+    /// tractor file it names with the configuration's name, loads (each at
+    /// the position chosen) and hitch loads added: `from_dict` builds the same
+    /// tractor.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v: toml::Value = toml::from_str(&self.source.text)
-            .map_err(|e| errors::input_error(py, format!("{}: {e}", self.source.name), None))?;
-        convert::toml_to_py(py, &v)
+        convert::toml_to_py(py, &toml::Value::Table(self.file_table(py)?))
     }
 
-    /// The tractor file's text.
-    fn to_toml(&self) -> String {
-        self.source.text.clone()
+    /// The tractor file's text; for a configuration, the tractor file of
+    /// `to_dict` (written anew, without the files' comments).
+    fn to_toml(&self, py: Python<'_>) -> PyResult<String> {
+        if self.source.configuration.is_none() {
+            return Ok(self.source.text.clone());
+        }
+        toml::to_string(&self.file_table(py)?).map_err(|e| errors::internal(py, e.to_string()))
     }
 
     /// The name the tractor is reported under (its file's path as given).
@@ -392,7 +425,11 @@ impl PyTractor {
         };
         let m: Arc<Tractor> = match m.cast::<PyTractor>() {
             Ok(t) => t.get().tractor.clone(),
-            Err(_) => PyTractor::from_file(py, m, None)?.tractor,
+            Err(_) => {
+                let what = format!("a Tractor or {A_PATH} of a tractor file with a [measured] block");
+                path_arg(m, "measured", &what)?;
+                PyTractor::from_file(py, m, None)?.tractor
+            }
         };
         let table = options::table(py, Analysis::Scale, options)?;
         let Some(measurements) = overturn_analysis::scale::measurements(&m) else {
@@ -467,14 +504,28 @@ impl PyTractor {
     /// `roll_to` ("right", "left"), `start` ("tipping", "upright"),
     /// `roll_rate_deg_s` (deg/s), `forward_speed_m_s` (m/s), `duration_s`,
     /// `step_before_s`, `step_after_s` (s), `restitution`.
-    #[pyo3(signature = (scenario = None, compare_impulse = false, **options))]
+    #[pyo3(
+        signature = (scenario = None, compare_impulse = None, **options),
+        text_signature = "($self, scenario=None, compare_impulse=False, **options)"
+    )]
     fn impact<'py>(
         &self,
         py: Python<'py>,
         scenario: Option<&Bound<'py, PyAny>>,
-        compare_impulse: bool,
+        compare_impulse: Option<&Bound<'py, PyAny>>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let compare_impulse = match compare_impulse {
+            None => false,
+            Some(c) => match convert::py_to_toml(c, "compare_impulse")? {
+                None => false,
+                Some(toml::Value::Boolean(b)) => b,
+                Some(v) => {
+                    let p = Problem::new("compare_impulse", v, "must be True or False");
+                    return Err(errors::problem(py, &p));
+                }
+            },
+        };
         let mut table = options::table(py, Analysis::Impact, options)?;
         if table.contains_key("scenario") || table.contains_key("compare_impulse") {
             let p = Problem::new(
@@ -502,6 +553,50 @@ impl PyTractor {
 }
 
 impl PyTractor {
+    /// The tractor file's table of [`to_dict`](Self::to_dict).
+    fn file_table(&self, py: Python<'_>) -> PyResult<toml::Table> {
+        let parse = |name: &str, text: &str| {
+            toml::from_str::<toml::Table>(text).map_err(|e| errors::input_error(py, format!("{name}: {e}"), None))
+        };
+        let mut table = parse(&self.source.name, &self.source.text)?;
+        let Some((cname, ctext)) = &self.source.configuration else {
+            return Ok(table);
+        };
+        let conf_table = parse(cname, ctext)?;
+        let conf = source_configuration(py, &self.source)?;
+        let chosen = conf
+            .choose(&self.source.positions)
+            .map_err(|e| errors::model_error(py, cname, &e))?;
+        if let Some(name) = conf_table.get("name") {
+            table.insert("name".into(), name.clone());
+        }
+        for key in ["load", "hitch_load"] {
+            if let Some(toml::Value::Array(added)) = conf_table.get(key) {
+                match table.entry(key).or_insert_with(|| toml::Value::Array(Vec::new())) {
+                    toml::Value::Array(a) => a.extend(added.iter().cloned()),
+                    _ => {
+                        return Err(errors::internal(
+                            py,
+                            format!("{}: `{key}` is not an array", self.source.name),
+                        ))
+                    }
+                }
+            }
+        }
+        if let Some(toml::Value::Array(loads)) = table.get_mut("load") {
+            for load in loads.iter_mut().filter_map(toml::Value::as_table_mut) {
+                let position = load
+                    .get("name")
+                    .and_then(toml::Value::as_str)
+                    .and_then(|n| chosen.get(n));
+                if let Some(p) = position {
+                    load.insert("position".into(), toml::Value::String(p.clone()));
+                }
+            }
+        }
+        Ok(table)
+    }
+
     fn simple<'py>(
         &self,
         py: Python<'py>,
@@ -525,7 +620,11 @@ fn cog<'py>(py: Python<'py>, weighings: &Bound<'py, PyAny>) -> PyResult<Bound<'p
             )
         }
         Err(_) => {
-            let path = path_arg(weighings)?;
+            let path = path_arg(
+                weighings,
+                "weighings",
+                &format!("{A_PATH} of a weighing file or a dict of its keys"),
+            )?;
             (read_text(py, &path)?, path.display().to_string())
         }
     };

@@ -53,6 +53,34 @@ pub fn names(analysis: Analysis) -> &'static [&'static str] {
     }
 }
 
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        cur[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+/// The option a misspelt name most likely meant: the command's flag written
+/// with `-` or without its unit suffix (`heading-step` → `heading_step_deg`),
+/// or a name a few edits away (`heading_stp_deg`); `None` where none is near.
+pub fn nearest<'a>(wanted: &str, known: &[&'a str]) -> Option<&'a str> {
+    let norm = |s: &str| s.trim_start_matches('-').replace('-', "_").to_lowercase();
+    let w = norm(wanted);
+    let prefix = |k: &str| k == w || k.strip_prefix(w.as_str()).is_some_and(|r| r.starts_with('_'));
+    if let Some(k) = known.iter().find(|k| prefix(&norm(k))) {
+        return Some(k);
+    }
+    let (d, k) = known.iter().map(|k| (edit_distance(&w, &norm(k)), *k)).min()?;
+    (d <= (w.chars().count() / 3).max(2)).then_some(k)
+}
+
 fn repr(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => format!("{s:?}"),
@@ -70,11 +98,15 @@ pub fn table(py: Python<'_>, analysis: Analysis, kwargs: Option<&Bound<'_, PyDic
     let known = names(analysis);
     for (k, v) in &table {
         if !known.contains(&k.as_str()) {
+            let hint = match nearest(k, known) {
+                Some(n) => format!(" (did you mean `{n}`?)"),
+                None => String::new(),
+            };
             let p = overturn_model::Problem::new(
                 k,
                 repr(v),
                 format!(
-                    "is not an option of {}: the options are {}",
+                    "is not an option of {}{hint}: the options are {}",
                     analysis.name(),
                     known.join(", ")
                 ),

@@ -77,7 +77,10 @@ fn bundle(py: Python<'_>, study_file: String, text: String, dir: &Path) -> PyRes
 #[pyfunction]
 #[pyo3(signature = (study, base_dir = None))]
 fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
-    let base_dir = base_dir.map(path_arg).transpose()?;
+    let base_dir = base_dir
+        .filter(|d| !d.is_none())
+        .map(|d| path_arg(d, "base_dir", "a directory (str or os.PathLike)"))
+        .transpose()?;
     let b = errors::guard(py, || match study.cast::<PyDict>() {
         Ok(d) => {
             let table = convert::dict_to_table(d, "")?;
@@ -85,7 +88,11 @@ fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Boun
             bundle(py, "study (dict)".into(), text, &base_dir.unwrap_or_default())
         }
         Err(_) => {
-            let path = path_arg(study)?;
+            let path = path_arg(
+                study,
+                "study",
+                "a study file's path (str or os.PathLike) or a dict of its keys",
+            )?;
             let text = read_text(py, &path)?;
             let dir = base_dir.unwrap_or_else(|| path.parent().map(Path::to_path_buf).unwrap_or_default());
             bundle(py, path.display().to_string(), text, &dir)
@@ -103,6 +110,33 @@ fn case_runner(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner
     py.detach(|| runner.check_base(study))
         .map_err(|e| errors::input_error(py, format!("{}: {e}", b.texts.study_file), e.problem()))?;
     Ok(runner)
+}
+
+/// The `threads` argument: `None` (one per core) or a whole number, checked
+/// as `--threads` is; any other value is an `InputError` naming it.
+fn threads_arg(py: Python<'_>, threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(t) = threads.filter(|t| !t.is_none()) else {
+        return Ok(None);
+    };
+    let value = || convert::repr(t);
+    if t.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(errors::problem(
+            py,
+            &overturn_model::Problem::new("threads", value(), "must be a whole number of worker threads"),
+        ));
+    }
+    let n: i128 = t.extract().map_err(|_| {
+        errors::problem(
+            py,
+            &overturn_model::Problem::new("threads", value(), "must be a whole number of worker threads"),
+        )
+    })?;
+    let n = usize::try_from(n.max(0)).unwrap_or(usize::MAX);
+    overturn_study::check_threads("threads", n).map_err(|p| {
+        // A negative count is reported as given, not as 0.
+        errors::problem(py, &overturn_model::Problem::new(p.key, value(), p.constraint))
+    })?;
+    Ok(Some(n))
 }
 
 /// Progress counted by the worker threads and read by the Python thread.
@@ -137,9 +171,6 @@ fn run_chunks(
 ) -> PyResult<(Study, Vec<Chunk>, RunReport)> {
     let study = b.study(py)?;
     let runner = case_runner(py, &study, b)?;
-    if let Some(n) = threads {
-        overturn_study::check_threads("threads", n).map_err(|p| errors::problem(py, &p))?;
-    }
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         pool = pool.num_threads(n);
@@ -248,9 +279,10 @@ fn outputs<'py>(py: Python<'py>, study: &Study, rows: &[Row]) -> PyResult<(Bound
 fn run_study<'py>(
     py: Python<'py>,
     bundle: &str,
-    threads: Option<usize>,
+    threads: Option<&Bound<'py, PyAny>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let threads = threads_arg(py, threads)?;
     let b = Bundle::from_json(py, bundle)?;
     let (study, chunks, report) = run_chunks(py, &b, ShardSpec::ALL, threads, progress)?;
     let rows = merge_owned_chunks(&study, chunks).map_err(|e| study_error(py, &b.texts.study_file, &e))?;
@@ -268,8 +300,9 @@ fn run_shard<'py>(
     bundle: &str,
     index: u64,
     count: u64,
-    threads: Option<usize>,
+    threads: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyBytes>> {
+    let threads = threads_arg(py, threads)?;
     let b = Bundle::from_json(py, bundle)?;
     let shard = ShardSpec::parse(&format!("{index}/{count}")).map_err(|p| errors::problem(py, &p))?;
     let (_, chunks, _) = run_chunks(py, &b, shard, threads, None)?;
