@@ -70,3 +70,30 @@ def test_shards_merge_to_the_whole_study():
     assert missing == [] and summary == whole.summary and parquet == whole.to_parquet_bytes()
     parquet, summary, missing = _native.merge_shards(bundle, parts[:2])
     assert summary is None and missing == _native.shard_cases(bundle, 2, 3)
+
+
+def small_study(**changes):
+    study = {
+        "schema": "overturn.study.v1",
+        "name": "small",
+        "tractor": str(EXAMPLES / "reference_4wd.toml"),
+        "analysis": "static",
+        "vary": [{"name": "z", "key": "tractor:mass.cog_m[2]", "values": [0.9, 1.1]}],
+        "output": [{"name": "a", "path": "sides.right.general.overturn_deg"}],
+    }
+    study.update(changes)
+    return study
+
+
+def test_a_misspelt_option_of_a_study_is_named_with_the_nearest():
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(small_study(options={"heading_step": 5.0}), progress=False)
+    assert (e.value.key, e.value.value) == ("options.heading_step", "5.0")
+    assert "did you mean `heading_step_deg`?" in e.value.constraint
+
+
+@pytest.mark.parametrize("changes, key", [({"analysis": "statc"}, "analysis"), ({"samples": -1}, "samples")])
+def test_a_study_file_that_does_not_parse_names_its_key(changes, key):
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(small_study(**changes), progress=False)
+    assert e.value.key == key and e.value.constraint

@@ -65,7 +65,7 @@ pub fn read_error(py: Python<'_>, e: ReadError<PyErr>) -> PyErr {
 
 /// The key, value and constraint of a parse error's message (`FILE, line N,
 /// key `K`: CONSTRAINT` then the line itself, as the model's parser writes it).
-fn parse_problem(text: &str) -> Option<Problem> {
+pub fn parse_problem(text: &str) -> Option<Problem> {
     // A required key left out: that key, not the one the parser stood at.
     if let Some((_, rest)) = text.split_once("missing key `") {
         let (key, _) = rest.split_once('`')?;

@@ -95,38 +95,47 @@ pub fn table(py: Python<'_>, analysis: Analysis, kwargs: Option<&Bound<'_, PyDic
         Some(k) => dict_to_table(k, "")?,
         None => toml::Table::new(),
     };
-    let known = names(analysis);
-    for (k, v) in &table {
-        if !known.contains(&k.as_str()) {
-            let hint = match nearest(k, known) {
-                Some(n) => format!(" (did you mean `{n}`?)"),
-                None => String::new(),
-            };
-            let p = overturn_model::Problem::new(
-                k,
-                repr(v),
-                format!(
-                    "is not an option of {}{hint}: the options are {}",
-                    analysis.name(),
-                    known.join(", ")
-                ),
-            );
-            return Err(errors::problem(py, &p));
-        }
-    }
-    // One key at a time: a type error names its key and value.
-    for (k, v) in &table {
-        let mut one = toml::Table::new();
-        one.insert(k.clone(), v.clone());
-        if let Err(constraint) = overturn_analysis::options_parse(analysis, &one) {
-            let p = overturn_model::Problem::new(k, repr(v), constraint);
-            return Err(errors::problem(py, &p));
-        }
-    }
+    check(analysis, &table, "").map_err(|p| errors::problem(py, &p))?;
     Ok(table)
 }
 
 /// A study's refused base options (before any case runs) as an `InputError`.
 pub fn options_error(py: Python<'_>, e: &overturn_analysis::AnalysisError, context: &str) -> PyErr {
     errors::input_error(py, format!("{context}: options: {e}"), e.problem().as_ref())
+}
+
+/// The first problem of an options table (`prefix` before its keys, as
+/// `options.` in a study file): a key that is no option of the analysis
+/// (with the nearest one), or a value of the wrong type.
+pub fn check(analysis: Analysis, table: &toml::Table, prefix: &str) -> Result<(), overturn_model::Problem> {
+    let known = names(analysis);
+    for (k, v) in table {
+        if !known.contains(&k.as_str()) {
+            let hint = match nearest(k, known) {
+                Some(n) => format!(" (did you mean `{n}`?)"),
+                None => String::new(),
+            };
+            return Err(overturn_model::Problem::new(
+                format!("{prefix}{k}"),
+                repr(v),
+                format!(
+                    "is not an option of {}{hint}: the options are {}",
+                    analysis.name(),
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    // One key at a time: a type error names its key and value.
+    for (k, v) in table {
+        let one = toml::Table::from_iter([(k.clone(), v.clone())]);
+        if let Err(constraint) = overturn_analysis::options_parse(analysis, &one) {
+            return Err(overturn_model::Problem::new(
+                format!("{prefix}{k}"),
+                repr(v),
+                constraint,
+            ));
+        }
+    }
+    Ok(())
 }

@@ -30,7 +30,14 @@ struct Bundle {
 }
 
 fn study_error(py: Python<'_>, context: &str, e: &StudyError) -> PyErr {
-    errors::input_error(py, format!("{context}: {e}"), e.problems().first())
+    let message = e.to_string();
+    // A study file that does not parse has its key only in the message.
+    let parsed = errors::parse_problem(&message);
+    errors::input_error(
+        py,
+        format!("{context}: {message}"),
+        e.problems().first().or(parsed.as_ref()),
+    )
 }
 
 impl Bundle {
@@ -105,6 +112,14 @@ fn study_bundle(py: Python<'_>, study: &Bound<'_, PyAny>, base_dir: Option<&Boun
 /// once (without the GIL): the options and every output path are checked
 /// before any case runs.
 fn case_runner(py: Python<'_>, study: &Study, b: &Bundle) -> PyResult<CaseRunner> {
+    // The options table key by key first, as keyword options are checked.
+    if let Err(p) = options::check(study.file().analysis, study.base_options(), "options.") {
+        return Err(errors::input_error(
+            py,
+            format!("{}: {p}", b.texts.study_file),
+            Some(&p),
+        ));
+    }
     let runner = CaseRunner::new(study, b.texts.scenario_name.as_deref().unwrap_or_default())
         .map_err(|e| options::options_error(py, &e, &b.texts.study_file))?;
     py.detach(|| runner.check_base(study))
