@@ -281,3 +281,15 @@ def test_a_tractor_the_handling_model_cannot_take_is_an_input_error():
     with pytest.raises(overturn.InputError) as e:
         tracked.handling("braking")
     assert (e.value.key, e.value.value) == ("kind", '"tracked"') and "wheeled" in e.value.constraint
+
+
+def test_a_dict_or_list_that_holds_itself_is_refused_not_a_crash(t):
+    d = {"schema": "overturn.tractor.v1"}
+    d["mass"] = d
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_dict(d)
+    assert e.value.key.startswith("mass.mass") and "deeper than" in e.value.constraint
+    loop = []
+    loop.append(loop)
+    with pytest.raises(overturn.InputError):
+        t.turn(radii_m=loop)

@@ -41,6 +41,18 @@ fn integer(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
 /// A Python value as TOML; `None` (Python's `None`) means "not given". A value
 /// of no TOML type is an `InputError` naming its key.
 pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::Value>> {
+    nested(obj, what, 0)
+}
+
+/// Deeper than this a value is refused: a dict or list that holds itself
+/// would recurse until the stack overflows (no file nests so deep).
+const MAX_DEPTH: usize = 64;
+
+fn nested(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Option<toml::Value>> {
+    if depth > MAX_DEPTH {
+        let constraint = format!("nests deeper than {MAX_DEPTH} levels (does a dict or list hold itself?)");
+        return Err(unwritable(obj, what, &constraint));
+    }
     if obj.is_none() {
         return Ok(None);
     }
@@ -57,14 +69,14 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
         return Ok(Some(toml::Value::String(s.to_cow()?.into_owned())));
     }
     if let Ok(d) = obj.cast::<PyDict>() {
-        return Ok(Some(toml::Value::Table(dict_to_table(d, what)?)));
+        return Ok(Some(toml::Value::Table(table_at(d, what, depth + 1)?)));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut items = Vec::new();
         for (i, item) in obj.try_iter()?.enumerate() {
             let item = item?;
             let key = format!("{what}[{i}]");
-            match py_to_toml(&item, &key)? {
+            match nested(&item, &key, depth + 1)? {
                 Some(v) => items.push(v),
                 None => return Err(unwritable(&item, &key, "an item of a list cannot be None")),
             }
@@ -73,10 +85,10 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
     }
     // numpy arrays and scalars, os.PathLike.
     if obj.hasattr("tolist")? && obj.hasattr("ndim")? {
-        return py_to_toml(&obj.call_method0("tolist")?, what);
+        return nested(&obj.call_method0("tolist")?, what, depth + 1);
     }
     if obj.hasattr("__fspath__")? {
-        return py_to_toml(&obj.call_method0("__fspath__")?, what);
+        return nested(&obj.call_method0("__fspath__")?, what, depth + 1);
     }
     if obj.hasattr("__index__")? {
         return integer(obj, what).map(Some);
@@ -92,6 +104,10 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<toml::V
 
 /// A dict with string keys as a TOML table (items that are `None` left out).
 pub fn dict_to_table(d: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table> {
+    table_at(d, what, 0)
+}
+
+fn table_at(d: &Bound<'_, PyDict>, what: &str, depth: usize) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
         let Ok(key) = k.extract::<String>() else {
@@ -107,7 +123,7 @@ pub fn dict_to_table(d: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table>
         } else {
             format!("{what}.{key}")
         };
-        if let Some(v) = py_to_toml(&v, &path)? {
+        if let Some(v) = nested(&v, &path, depth)? {
             t.insert(key, v);
         }
     }
