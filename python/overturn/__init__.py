@@ -163,6 +163,7 @@ def _progress_bar(total_hint: int) -> Optional[Callable[[int, int], None]]:
         if total and done >= total:
             bar.close()
 
+    update.close = bar.close  # type: ignore[attr-defined]
     return update
 
 
@@ -190,6 +191,10 @@ def study(
     """
     bundle = _native.study_bundle(study, base_dir)
     count, digest, name = _native.study_info(bundle)
-    callback = progress if callable(progress) else (_progress_bar(count) if progress else None)
-    parquet, summary, report = _native.run_study(bundle, threads, callback)
+    bar = None if callable(progress) or not progress else _progress_bar(count)
+    try:
+        parquet, summary, report = _native.run_study(bundle, threads, progress if callable(progress) else bar)
+    finally:
+        if bar is not None:  # a run that fails or is interrupted leaves no bar behind
+            bar.close()
     return StudyResult(parquet, summary, name=name, hash=digest, report=report)

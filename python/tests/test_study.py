@@ -97,3 +97,20 @@ def test_a_study_file_that_does_not_parse_names_its_key(changes, key):
     with pytest.raises(overturn.InputError) as e:
         overturn.study(small_study(**changes), progress=False)
     assert e.value.key == key and e.value.constraint
+
+
+def test_the_progress_bar_is_closed_when_the_run_fails(monkeypatch):
+    tqdm = pytest.importorskip("tqdm.auto")
+    closed = []
+
+    class Bar(tqdm.tqdm):
+        def close(self):
+            closed.append(self.n)
+            super().close()
+
+    monkeypatch.setattr(overturn, "_interactive", lambda: True)
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    # `e` keeps the failed run's frames, and so the bar, alive: only the run closes it.
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(small_study(options={"heading_step": 5.0}))
+    assert closed == [0] and e.value.key == "options.heading_step"
