@@ -293,3 +293,14 @@ def test_a_dict_or_list_that_holds_itself_is_refused_not_a_crash(t):
     loop.append(loop)
     with pytest.raises(overturn.InputError):
         t.turn(radii_m=loop)
+
+
+def test_a_configuration_given_as_a_tractor_text_is_told_as_such():
+    text = (EXAMPLES / "reference_4wd_front_loader.toml").read_text()
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_toml(text)
+    assert (e.value.key, e.value.value) == ("schema", '"overturn.configuration.v1"')
+    assert "configuration file" in e.value.constraint
+    with pytest.raises(overturn.InputError) as e:
+        overturn.Tractor.from_file(EXAMPLES / "studies" / "rear_ballast_sweep.toml")
+    assert e.value.key == "schema" and "overturn.tractor.v1" in e.value.constraint

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use overturn_model::configuration::is_configuration;
 use overturn_model::error::parse_toml;
+use overturn_model::file::{CONFIGURATION_SCHEMA, TRACTOR_SCHEMA};
 use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
 
 /// An input file's problems with what a front end says before them:
@@ -52,8 +53,29 @@ fn invalid(name: &str, what: &str) -> impl Fn(ModelError) -> InputError {
 /// loads); `name` names the file in messages.
 pub fn tractor_file(text: &str, name: &str) -> Result<Configuration, InputError> {
     let invalid = invalid(name, "invalid tractor file");
+    // Another file's schema is told first: its keys are not a tractor file's,
+    // and "unknown key `tractor`" would not say what the file is.
+    if let Some(schema) = other_schema(text) {
+        let hint = if schema == CONFIGURATION_SCHEMA {
+            " (this is a configuration file: read it from its file, which names its tractor file)"
+        } else {
+            ""
+        };
+        return Err(invalid(ModelError::invalid(
+            "schema",
+            format!("{schema:?}"),
+            format!("must be \"{TRACTOR_SCHEMA}\"{hint}"),
+        )));
+    }
     let file: TractorFile = parse_toml(text, name).map_err(&invalid)?;
     Configuration::from_tractor_file(&file).map_err(invalid)
+}
+
+/// The `schema` of a TOML text where it is a string other than a tractor file's.
+fn other_schema(text: &str) -> Option<String> {
+    let table = text.parse::<toml::Table>().ok()?;
+    let schema = table.get("schema")?.as_str()?;
+    (schema != TRACTOR_SCHEMA).then(|| schema.to_string())
 }
 
 /// The configuration of the file at `path` with the text `text`: a tractor
@@ -125,6 +147,19 @@ mod tests {
 
     fn example(name: &str) -> String {
         overturn_testkit::example_text(name)
+    }
+
+    #[test]
+    fn another_files_schema_is_told_before_its_keys() {
+        let e = tractor_file(&example("reference_4wd_front_loader.toml"), "c.toml").unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("`schema` = \"overturn.configuration.v1\"") && m.contains("configuration file"),
+            "{m}"
+        );
+        assert!(!m.contains("unknown key"), "{m}");
+        let e = tractor_file("schema = \"overturn.study.v1\"\ntractor = \"t.toml\"\n", "s.toml").unwrap_err();
+        assert!(e.to_string().contains("must be \"overturn.tractor.v1\""), "{e}");
     }
 
     #[test]
