@@ -66,7 +66,7 @@ fn bench(c: &mut Criterion) {
     // The bare loop's tractors: the same cases, built before the clock starts.
     let tractors: Vec<overturn_model::Tractor> = (0..CASES)
         .map(|i| {
-            let (t, _, _) = s.case_trees(&s.case(i)).unwrap();
+            let t = s.case_trees(&s.case(i)).unwrap().tractor;
             let f: overturn_model::TractorFile = t.try_into().unwrap();
             overturn_model::Tractor::from_file(&f).unwrap()
         })

@@ -116,12 +116,21 @@ impl CaseRunner {
                 .try_fold(copy, |f, (k, v)| f.with_entry(k, v.clone())?.ok())?;
             Some(EditedCopy { edited, file })
         });
-        let (scenario, options) = (c.scenario.as_ref(), &c.options);
+        let (configuration, scenario, options) = (c.configuration.as_ref(), c.scenario.as_ref(), &c.options);
         let document = match &file {
-            Some(f) => document_from_file(self.analysis, &f.file, scenario, &self.scenario_name, options, reads),
+            Some(f) => document_from_file(
+                self.analysis,
+                &f.file,
+                configuration,
+                scenario,
+                &self.scenario_name,
+                options,
+                reads,
+            ),
             None => document_from_trees(
                 self.analysis,
                 c.tractor(),
+                configuration,
                 scenario,
                 &self.scenario_name,
                 options,
@@ -178,6 +187,7 @@ impl CaseRunner {
                         case: &base,
                         tractor_entries: toml::Table::new(),
                         base_tractor: study.base_tractor(),
+                        configuration: study.base_configuration().cloned(),
                         scenario: study.base_scenario().cloned(),
                         options,
                     },
@@ -349,14 +359,15 @@ mod tests {
 
     fn document(runner: &CaseRunner, study: &Study, i: u64) -> Result<serde_json::Value, CaseFailure> {
         let case = study.case(i);
-        let (tractor_entries, scenario, options) = study.case_entries(&case).unwrap();
+        let trees = study.case_entries(&case).unwrap();
         runner
             .document(CaseInputs {
                 case: &case,
-                tractor_entries,
+                tractor_entries: trees.tractor.as_table().unwrap().clone(),
                 base_tractor: study.base_tractor(),
-                scenario,
-                options,
+                configuration: trees.configuration,
+                scenario: trees.scenario,
+                options: trees.options,
             })
             .map(|d| d.value)
     }

@@ -367,13 +367,17 @@ fn value_reading<D: Serialize>(schema: &str, doc: &D, reads: Reads<'_>) -> serde
 }
 
 /// [`document_reading`] from the TOML trees of the files (as a study edits
-/// them), with the analysis's warnings that its results are unreliable: the tractor tree goes through the normal parse and validation of a
-/// tractor file, the scenario tree is written back to TOML for the scenario's
-/// parser (`scenario_name` names it in messages). An invalid tree is
-/// [`AnalysisError::Invalid`].
+/// them), with the analysis's warnings that its results are unreliable: the
+/// tractor tree goes through the normal parse and validation of a tractor
+/// file, a configuration tree (where the study's `tractor` names a
+/// configuration file) through a configuration file's, with its loads at
+/// their file positions, the scenario tree is written back to TOML for the
+/// scenario's parser (`scenario_name` names it in messages). An invalid tree
+/// is [`AnalysisError::Invalid`].
 pub fn document_from_trees(
     analysis: Analysis,
     tractor: toml::Value,
+    configuration: Option<&toml::Value>,
     scenario: Option<&toml::Value>,
     scenario_name: &str,
     options: &toml::Table,
@@ -382,20 +386,35 @@ pub fn document_from_trees(
     let file: overturn_model::TractorFile = tractor
         .try_into()
         .map_err(|e: toml::de::Error| AnalysisError::Invalid(format!("tractor file: {}", e.message().trim())))?;
-    document_from_file(analysis, &file, scenario, scenario_name, options, reads)
+    document_from_file(analysis, &file, configuration, scenario, scenario_name, options, reads)
 }
 
 /// [`document_from_trees`] with the tractor file already read: its
-/// validation, then the analysis.
+/// validation (with the configuration's loads), then the analysis.
 pub fn document_from_file(
     analysis: Analysis,
     file: &overturn_model::TractorFile,
+    configuration: Option<&toml::Value>,
     scenario: Option<&toml::Value>,
     scenario_name: &str,
     options: &toml::Table,
     reads: Reads<'_>,
 ) -> Result<CaseDocument, AnalysisError> {
-    let t = Tractor::from_file(file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?;
+    let t = match configuration {
+        None => Tractor::from_file(file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?,
+        Some(tree) => {
+            let invalid = |e: String| AnalysisError::Invalid(format!("configuration file: {e}"));
+            let c: overturn_model::ConfigurationFile = tree
+                .clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| invalid(e.message().trim().to_string()))?;
+            overturn_model::Configuration::from_tractor_file(file)
+                .map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?
+                .with_file(&c)
+                .and_then(|conf| conf.tractor(&Default::default()))
+                .map_err(|e| invalid(e.to_string()))?
+        }
+    };
     let text = match scenario {
         Some(s) => Some(toml::to_string(s).map_err(|e| AnalysisError::Invalid(format!("scenario file: {e}")))?),
         None => None,

@@ -103,7 +103,13 @@ fn read_study(path: &Path) -> anyhow::Result<Manifest> {
     let text = crate::input::read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let texts = StudyTexts::read(path.display().to_string(), text, dir, |p, key| {
-        crate::input::read_text(p).with_context(|| format!("the study's `{key}`"))
+        crate::input::read_text(p).with_context(|| {
+            if key == overturn_study::CONFIGURATION_TRACTOR_KEY {
+                "the tractor file of the study's `tractor` (a configuration file: its `tractor`)".to_string()
+            } else {
+                format!("the study's `{key}`")
+            }
+        })
     })
     .map_err(|e| match e {
         ReadError::Read(e) => e,

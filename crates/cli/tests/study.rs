@@ -725,3 +725,99 @@ fn an_unreliable_case_is_ok_with_the_analysis_warning() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["cases"]["warned"], 1, "{summary}");
 }
+
+/// A configuration file as the study's `tractor`: `configuration:` keys edit
+/// its loads, `tractor:` keys the tractor file it names, and each case's
+/// falling angles are those of `overturn static` on the configuration with
+/// the case's values written into copies of both files (bit for bit: the
+/// same parse, validation and analysis).
+#[test]
+fn a_configuration_is_studied_with_its_loads() {
+    let dir = temp_dir("study-configuration");
+    let conf = example("reference_4wd_front_loader.toml");
+    let s = write(
+        &dir,
+        "loader.toml",
+        &format!(
+            "schema = \"overturn.study.v1\"\nname = \"loader\"\ntractor = {conf:?}\nanalysis = \"static\"\n\
+             options = {{ heading_step_deg = 30.0 }}\n\
+             [[vary]]\nname = \"loader_kg\"\nkey = \"configuration:load[0].mass_kg\"\nvalues = [600.0, 1400.0]\n\
+             [[vary]]\nname = \"h_m\"\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9, 1.0]\n\
+             [[output]]\nname = \"right_deg\"\npath = \"sides.right.general.overturn_deg\"\n\
+             [[output]]\nname = \"left_deg\"\npath = \"sides.left.general.overturn_deg\"\n"
+        ),
+    );
+    let out = dir.join("out");
+    run_ok(&["study", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (header, rows) = read_csv(&out.join("cases.csv"));
+    assert_eq!(header[1..3], ["loader_kg (kg)", "h_m (m)"]);
+    assert_eq!(rows.len(), 4);
+    let tractor_text = std::fs::read_to_string(examples().join("reference_4wd.toml")).unwrap();
+    let conf_text = std::fs::read_to_string(&conf).unwrap();
+    for r in &rows {
+        assert_eq!(r[5], "ok", "{r:?}");
+        let t = write(
+            &dir,
+            &format!("t{}.toml", r[0]),
+            &tractor_text.replace("cog_m = [0.98, 0.0, 0.95]", &format!("cog_m = [0.98, 0.0, {}]", r[2])),
+        );
+        let c = write(
+            &dir,
+            &format!("c{}.toml", r[0]),
+            &conf_text
+                .replace(
+                    "tractor = \"reference_4wd.toml\"",
+                    &format!("tractor = {:?}", t.file_name().unwrap()),
+                )
+                .replace("mass_kg = 1000.0", &format!("mass_kg = {}.0", r[1])),
+        );
+        let doc = json(&["static", c.to_str().unwrap(), "--heading-step", "30"]);
+        for (col, side) in [(3, "right"), (4, "left")] {
+            let expected = doc["sides"][side]["general"]["overturn_deg"].as_f64().unwrap();
+            assert_eq!(r[col].parse::<f64>().unwrap(), expected, "case {} {side}", r[0]);
+        }
+    }
+    // The heavier loader on the nose: a different answer, not the bare tractor's.
+    assert_ne!(rows[0][3], rows[2][3]);
+}
+
+/// The keys of a configuration study: `configuration:` needs one, its
+/// `tractor` is read once, and a `tractor:load` path that the tractor file
+/// lacks says where the configuration's loads are.
+#[test]
+fn configuration_keys_are_checked_before_any_case() {
+    let dir = temp_dir("study-configuration-keys");
+    let conf = example("reference_4wd_front_loader.toml");
+    let body = |tractor: &str, key: &str| {
+        format!(
+            "schema = \"overturn.study.v1\"\nname = \"k\"\ntractor = {tractor:?}\nanalysis = \"static\"\n\
+             [[vary]]\nkey = \"{key}\"\nvalues = [1.0]\n[[output]]\npath = \"sides.right.general.overturn_deg\"\n"
+        )
+    };
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let not_a_configuration = write(
+        &dir,
+        "a.toml",
+        &body(&example("reference_4wd.toml"), "configuration:load[0].mass_kg"),
+    );
+    refused(
+        &["study", not_a_configuration.to_str().unwrap(), "--out", o],
+        &[
+            "vary[0].key",
+            "is a tractor file, not a configuration file",
+            "`tractor:load[N]",
+        ],
+    );
+    let in_the_tractor = write(&dir, "b.toml", &body(&conf, "tractor:load[0].mass_kg"));
+    refused(
+        &["study", in_the_tractor.to_str().unwrap(), "--out", o],
+        &["tractor:load[0].mass_kg", "`configuration:load[0].mass_kg`"],
+    );
+    let its_tractor = write(&dir, "c.toml", &body(&conf, "configuration:tractor"));
+    refused(
+        &["study", its_tractor.to_str().unwrap(), "--out", o],
+        &["configuration:tractor", "cannot be varied"],
+    );
+    assert!(!out.exists(), "nothing written before the cases");
+}

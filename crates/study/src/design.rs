@@ -25,8 +25,12 @@ pub(crate) const STREAM_BOOTSTRAP: u64 = u64::MAX - 1;
 /// The texts of the files a study names (the caller reads them; this crate does no I/O).
 #[derive(Debug, Clone, Default)]
 pub struct BaseFiles {
-    /// The tractor file's text.
+    /// The tractor file's text: where the study's `tractor` names a
+    /// configuration file, the text of the tractor file it names.
     pub tractor: String,
+    /// The configuration file's text (`overturn.configuration.v1`), where the
+    /// study's `tractor` names one.
+    pub configuration: Option<String>,
     /// The scenario file's text, if the study names one.
     pub scenario: Option<String>,
     /// The covariance documents (JSON text), keyed by the name the study file gives
@@ -87,6 +91,7 @@ pub struct Case {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Target {
     Tractor,
+    Configuration,
     Scenario,
     Option,
 }
@@ -161,6 +166,7 @@ pub struct Study {
     file: StudyFile,
     hash: String,
     tractor: toml::Value,
+    configuration: Option<toml::Value>,
     scenario: Option<toml::Value>,
     options: toml::Table,
     inputs: Vec<Input>,
@@ -173,6 +179,24 @@ pub struct Study {
     case_count: u64,
     rng: ChaCha20Rng,
     permutations: Vec<Permutation>,
+}
+
+/// A case's edited trees ([`Study::case_trees`], [`Study::case_entries`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseTrees {
+    /// The tractor file's tree (of [`Study::case_entries`]: only its edited
+    /// top-level entries).
+    pub tractor: toml::Value,
+    /// The configuration file's tree, where the study's `tractor` names one.
+    pub configuration: Option<toml::Value>,
+    /// The scenario file's tree, if the study has one.
+    pub scenario: Option<toml::Value>,
+    /// The analysis options.
+    pub options: toml::Table,
+}
+
+fn is_configuration(tree: &toml::Value) -> bool {
+    tree.get("schema").and_then(toml::Value::as_str) == Some(overturn_model::file::CONFIGURATION_SCHEMA)
 }
 
 fn parse_base(text: &str, what: &str) -> Result<toml::Value, StudyError> {
@@ -258,15 +282,32 @@ impl Study {
     /// runs a case.
     pub fn new(file: StudyFile, base: BaseFiles) -> Result<Study, StudyError> {
         let tractor = parse_base(&base.tractor, "tractor file")?;
-        if tractor.get("schema").and_then(toml::Value::as_str) == Some("overturn.configuration.v1") {
-            // Its tractor is another file: the edits would miss it, and the
-            // tractor parser's message (unknown field `tractor`) says nothing of this.
+        if is_configuration(&tractor) {
+            // Its tractor is another file, which the caller reads with it
+            // (`StudyTexts::read` does); the tractor parser's message
+            // (unknown field `tractor`) would say nothing of this.
             return Err(StudyError::invalid(
                 "tractor",
                 format!("\"{}\"", file.tractor),
-                "is a configuration file (`overturn.configuration.v1`): a study edits one tractor file; copy the configuration's [[load]] and [[hitch_load]] entries into its tractor file and name that (docs/studies.md, Loads)",
+                "is a configuration file (`overturn.configuration.v1`) given as the tractor file's text: give it as \
+                 the configuration's text and the tractor file it names as the tractor's (`BaseFiles`; \
+                 `StudyTexts::read` reads both)",
             ));
         }
+        let configuration = match &base.configuration {
+            Some(text) => {
+                let c = parse_base(text, "configuration file")?;
+                if !is_configuration(&c) {
+                    return Err(StudyError::invalid(
+                        "tractor",
+                        format!("\"{}\"", file.tractor),
+                        "the configuration's text is not a configuration file (`schema = \"overturn.configuration.v1\"`)",
+                    ));
+                }
+                Some(c)
+            }
+            None => None,
+        };
         if let Some(sc) = &file.scenario {
             // Only these read one: a scenario named for another is a mistake,
             // not a file to pass over in silence.
@@ -296,6 +337,7 @@ impl Study {
         let mut study = Study {
             hash: String::new(),
             tractor,
+            configuration,
             scenario,
             options: file.options.clone(),
             inputs: Vec::new(),
@@ -355,6 +397,8 @@ impl Study {
     fn target(&self, i: usize, key: &str) -> Result<(Target, Vec<Segment>, &'static str), Problem> {
         let (t, rest, what) = if let Some(r) = key.strip_prefix("tractor:") {
             (Target::Tractor, r, "tractor file")
+        } else if let Some(r) = key.strip_prefix("configuration:") {
+            (Target::Configuration, r, "configuration file")
         } else if let Some(r) = key.strip_prefix("scenario:") {
             (Target::Scenario, r, "scenario file")
         } else if let Some(r) = key.strip_prefix("option:") {
@@ -363,9 +407,25 @@ impl Study {
             return Err(Problem::new(
                 format!("vary[{i}].key"),
                 format!("\"{key}\""),
-                "must start with `tractor:`, `scenario:` or `option:`",
+                "must start with `tractor:`, `configuration:`, `scenario:` or `option:`",
             ));
         };
+        if t == Target::Configuration && self.configuration.is_none() {
+            return Err(Problem::new(
+                format!("vary[{i}].key"),
+                format!("\"{key}\""),
+                "the study's `tractor` is a tractor file, not a configuration file (`overturn.configuration.v1`): \
+                 its loads are `tractor:load[N]...` and `tractor:hitch_load[N]...`",
+            ));
+        }
+        if t == Target::Configuration && matches!(rest, "tractor" | "schema") {
+            return Err(Problem::new(
+                format!("vary[{i}].key"),
+                format!("\"{key}\""),
+                "cannot be varied: the configuration's tractor file is read once, with the study (vary its keys \
+                 as `tractor:...`, or run a study per tractor file)",
+            ));
+        }
         if t == Target::Scenario && self.scenario.is_none() {
             return Err(Problem::new(
                 format!("vary[{i}].key"),
@@ -381,15 +441,28 @@ impl Study {
     fn base_value(&self, key: &str, t: Target, path: &[Segment], what: &str) -> Result<Option<toml::Value>, Problem> {
         let mut root = match t {
             Target::Tractor => self.tractor.clone(),
+            Target::Configuration => self.configuration.clone().expect("checked"),
             Target::Scenario => self.scenario.clone().expect("checked"),
             Target::Option => toml::Value::Table(self.options.clone()),
         };
         let probe = root.clone();
-        match locate(&mut root, path, key, what)? {
-            Slot::Present(v) => Ok(Some(v.clone())),
-            Slot::MissingLeaf(..) if t == Target::Option => Ok(None),
-            Slot::MissingLeaf(..) => Err(missing_leaf_problem(&probe, path, key, what)),
-        }
+        let found = match locate(&mut root, path, key, what) {
+            Ok(Slot::Present(v)) => Ok(Some(v.clone())),
+            Ok(Slot::MissingLeaf(..)) if t == Target::Option => Ok(None),
+            Ok(Slot::MissingLeaf(..)) => Err(missing_leaf_problem(&probe, path, key, what)),
+            Err(e) => Err(e),
+        };
+        // The loads of a configuration are in its own file, not in its tractor's.
+        let a_load = matches!(path.first(), Some(Segment::Key(k)) if k == "load" || k == "hitch_load");
+        found.map_err(|mut e| {
+            if t == Target::Tractor && a_load && self.configuration.is_some() {
+                e.constraint.push_str(&format!(
+                    "; the configuration's own loads are `configuration:{}`",
+                    key.trim_start_matches("tractor:")
+                ));
+            }
+            e
+        })
     }
 
     /// The entry with `add_mass.mass_kg` as its `values` grid, where the
@@ -1158,6 +1231,12 @@ impl Study {
         &self.tractor
     }
 
+    /// The base configuration tree, where the study's `tractor` names a
+    /// configuration file (its tractor file is [`Study::base_tractor`]).
+    pub fn base_configuration(&self) -> Option<&toml::Value> {
+        self.configuration.as_ref()
+    }
+
     /// The base scenario tree.
     pub fn base_scenario(&self) -> Option<&toml::Value> {
         self.scenario.as_ref()
@@ -1361,6 +1440,7 @@ impl Study {
         &self,
         case: &Case,
         tractor: &mut toml::Value,
+        mut configuration: Option<&mut toml::Value>,
         mut scenario: Option<&mut toml::Value>,
         options: &mut toml::Table,
     ) -> Result<(), Problem> {
@@ -1370,6 +1450,13 @@ impl Study {
             if let Edit::Set { target, path } = &x.edit {
                 let (root, what) = match target {
                     Target::Tractor => (&mut *tractor, "tractor file"),
+                    Target::Configuration => match configuration.as_deref_mut() {
+                        Some(c) => (c, "configuration file"),
+                        None => {
+                            result = Err(Problem::new(&x.name, v, "the case has no configuration tree to edit"));
+                            break;
+                        }
+                    },
                     Target::Scenario => match scenario.as_deref_mut() {
                         Some(s) => (s, "scenario file"),
                         None => {
@@ -1403,12 +1490,21 @@ impl Study {
     }
 
     /// Copies of the base trees with case `index` applied.
-    pub fn case_trees(&self, case: &Case) -> Result<(toml::Value, Option<toml::Value>, toml::Table), Problem> {
-        let mut t = self.tractor.clone();
-        let mut s = self.scenario.clone();
-        let mut o = self.options.clone();
-        self.apply(case, &mut t, s.as_mut(), &mut o)?;
-        Ok((t, s, o))
+    pub fn case_trees(&self, case: &Case) -> Result<CaseTrees, Problem> {
+        let mut t = CaseTrees {
+            tractor: self.tractor.clone(),
+            configuration: self.configuration.clone(),
+            scenario: self.scenario.clone(),
+            options: self.options.clone(),
+        };
+        self.apply(
+            case,
+            &mut t.tractor,
+            t.configuration.as_mut(),
+            t.scenario.as_mut(),
+            &mut t.options,
+        )?;
+        Ok(t)
     }
 
     /// Whether an edit of the study may touch the tractor file's top-level entry `key`.
@@ -1428,26 +1524,29 @@ impl Study {
     /// edited): the whole tree is the base file's with these entries replaced
     /// ([`CaseInputs::tractor`](crate::CaseInputs::tractor)), and the other
     /// entries are neither copied nor read again.
-    pub fn case_entries(&self, case: &Case) -> Result<(toml::Table, Option<toml::Value>, toml::Table), Problem> {
+    pub fn case_entries(&self, case: &Case) -> Result<CaseTrees, Problem> {
         let base = self.tractor.as_table().expect("a TOML file is a table");
         let edited: toml::Table = base
             .iter()
             .filter(|(k, _)| self.edits_entry(k))
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect();
-        let mut t = toml::Value::Table(edited);
-        let mut s = self.scenario.clone();
-        let mut o = self.options.clone();
-        match self.apply(case, &mut t, s.as_mut(), &mut o) {
-            Ok(()) => match t {
-                toml::Value::Table(t) => Ok((t, s, o)),
-                _ => unreachable!("the edits keep the root a table"),
-            },
+        let mut t = CaseTrees {
+            tractor: toml::Value::Table(edited),
+            configuration: self.configuration.clone(),
+            scenario: self.scenario.clone(),
+            options: self.options.clone(),
+        };
+        match self.apply(
+            case,
+            &mut t.tractor,
+            t.configuration.as_mut(),
+            t.scenario.as_mut(),
+            &mut t.options,
+        ) {
+            Ok(()) => Ok(t),
             // A refusal names the nearest keys of the whole file: the whole trees again.
-            Err(_) => self.case_trees(case).map(|(t, s, o)| match t {
-                toml::Value::Table(t) => (t, s, o),
-                _ => unreachable!("the edits keep the root a table"),
-            }),
+            Err(_) => self.case_trees(case),
         }
     }
 
@@ -1672,6 +1771,10 @@ fn study_hash(file: &StudyFile, base: &BaseFiles) -> String {
     part("engine", concat!("overturn-study ", env!("CARGO_PKG_VERSION")));
     part("study", &file.canonical_text());
     part("tractor", &base.tractor);
+    // Absent from the hash of a study of a tractor file, which stays what it was.
+    if let Some(c) = &base.configuration {
+        part("configuration", c);
+    }
     if file.scenario.is_some() {
         part("scenario", base.scenario.as_deref().unwrap_or(""));
     }

@@ -76,7 +76,7 @@ pub mod table;
 mod texts;
 
 pub use codec::{chunks_from_bytes, chunks_to_bytes};
-pub use design::{BaseFiles, Case, InputInfo, InputValue, Study, MAX_CASES};
+pub use design::{BaseFiles, Case, CaseTrees, InputInfo, InputValue, Study, MAX_CASES};
 pub use dist::{normal_cdf, normal_quantile, Marginal};
 pub use error::{Problem, StudyError};
 pub use file::{
@@ -94,4 +94,4 @@ pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, Summarizer,
     BOOTSTRAP_RESAMPLES, QUANTILE_LEVELS, SUMMARY_SCHEMA,
 };
-pub use texts::{ReadError, StudyTexts};
+pub use texts::{ReadError, StudyTexts, CONFIGURATION_TRACTOR_KEY};

@@ -183,6 +183,9 @@ pub struct CaseInputs<'a> {
     pub tractor_entries: toml::Table,
     /// The base tractor file's tree.
     pub base_tractor: &'a toml::Value,
+    /// The configuration file's tree, edited, where the study's `tractor`
+    /// names one: its loads join the tractor file's.
+    pub configuration: Option<toml::Value>,
     /// The scenario file's tree, if the study has one.
     pub scenario: Option<toml::Value>,
     /// The analysis options.
@@ -321,16 +324,20 @@ where
         status,
         message,
     };
-    let (tractor_entries, scenario, options) = match study.case_entries(&case) {
+    let trees = match study.case_entries(&case) {
         Ok(t) => t,
         Err(p) => return row(Status::Invalid, p.to_string(), vec![None; n_out]),
     };
     let inputs = CaseInputs {
         case: &case,
-        tractor_entries,
+        tractor_entries: match trees.tractor {
+            toml::Value::Table(t) => t,
+            _ => unreachable!("the edits keep the root a table"),
+        },
         base_tractor: study.base_tractor(),
-        scenario,
-        options,
+        configuration: trees.configuration,
+        scenario: trees.scenario,
+        options: trees.options,
     };
     let result = catch_unwind(AssertUnwindSafe(|| analysis(inputs)));
     match result {

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::design::{BaseFiles, Study};
 use crate::error::StudyError;
 use crate::file::StudyFile;
+use overturn_model::configuration::is_configuration;
 
 /// A study file's text, the texts of the files it names and the study's hash.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -20,16 +21,34 @@ pub struct StudyTexts {
     pub study_file: String,
     /// The study file's text.
     pub study_text: String,
-    /// The tractor file's path (relative to the study file's folder, joined).
+    /// The tractor file's path (relative to the study file's folder, joined;
+    /// where the study's `tractor` is a configuration file, the tractor file
+    /// it names, relative to the configuration's folder).
     pub tractor_name: String,
     /// The tractor file's text.
     pub tractor: String,
+    /// The configuration file's path, where the study's `tractor` names one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub configuration_name: Option<String>,
+    /// The configuration file's text.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub configuration: Option<String>,
     /// The scenario file's path, if the study names one.
     pub scenario_name: Option<String>,
     /// The scenario file's text.
     pub scenario: Option<String>,
     /// The covariance documents' texts, by the name the study file gives.
     pub documents: BTreeMap<String, String>,
+}
+
+/// The `key` that [`StudyTexts::read`] gives its reader for the tractor file
+/// that the study's configuration file names.
+pub const CONFIGURATION_TRACTOR_KEY: &str = "configuration:tractor";
+
+/// The tractor file a configuration file's text names (`tractor = "..."`).
+fn configuration_tractor(text: &str) -> Option<String> {
+    let t: toml::Table = text.parse().ok()?;
+    t.get("tractor")?.as_str().map(str::to_string)
 }
 
 /// Why [`StudyTexts::read`] gave no texts: the front end's reader failed, or
@@ -46,8 +65,9 @@ impl StudyTexts {
     /// The texts of the study file `study_file` (its text `text`) and of the
     /// files it names relative to `dir`, each given by the front end's
     /// `read(path, key)` (`key`: the study file's key that names it:
-    /// `tractor`, `scenario`, `covariance_from.document`); the study is built
-    /// once to check it and give its hash.
+    /// `tractor`, `scenario`, `covariance_from.document`; for the tractor file
+    /// that a configuration file names, [`CONFIGURATION_TRACTOR_KEY`]); the
+    /// study is built once to check it and give its hash.
     pub fn read<E>(
         study_file: String,
         text: String,
@@ -55,8 +75,23 @@ impl StudyTexts {
         mut read: impl FnMut(&Path, &str) -> Result<String, E>,
     ) -> Result<StudyTexts, ReadError<E>> {
         let file = StudyFile::from_toml_str(&text).map_err(ReadError::Study)?;
-        let tractor_path = dir.join(&file.tractor);
-        let tractor = read(&tractor_path, "tractor").map_err(ReadError::Read)?;
+        let named = dir.join(&file.tractor);
+        let named_text = read(&named, "tractor").map_err(ReadError::Read)?;
+        // A configuration's tractor is the file it names, relative to it.
+        let (tractor_path, tractor, configuration_name, configuration) = if is_configuration(&named_text) {
+            let inner = configuration_tractor(&named_text).ok_or_else(|| {
+                ReadError::Study(StudyError::invalid(
+                    "tractor",
+                    format!("\"{}\"", file.tractor),
+                    "is a configuration file without a `tractor = \"...\"` naming its tractor file",
+                ))
+            })?;
+            let p = named.parent().unwrap_or(Path::new("")).join(inner);
+            let text = read(&p, CONFIGURATION_TRACTOR_KEY).map_err(ReadError::Read)?;
+            (p, text, Some(named.display().to_string()), Some(named_text))
+        } else {
+            (named, named_text, None, None)
+        };
         let (scenario_name, scenario) = match &file.scenario {
             Some(s) => {
                 let p = dir.join(s);
@@ -76,6 +111,8 @@ impl StudyTexts {
             study_text: text,
             tractor_name: tractor_path.display().to_string(),
             tractor,
+            configuration_name,
+            configuration,
             scenario_name,
             scenario,
             documents,
@@ -89,6 +126,7 @@ impl StudyTexts {
         let file = StudyFile::from_toml_str(&self.study_text)?;
         let base = BaseFiles {
             tractor: self.tractor.clone(),
+            configuration: self.configuration.clone(),
             scenario: self.scenario.clone(),
             documents: self.documents.clone(),
         };
@@ -124,5 +162,36 @@ mod tests {
             )),
             Err(ReadError::Study(_))
         ));
+    }
+
+    /// A configuration file as the study's `tractor`: the tractor file it
+    /// names is read relative to the configuration, with its own key.
+    #[test]
+    fn a_configuration_reads_the_tractor_file_it_names_relative_to_itself() {
+        let configuration = "schema = \"overturn.configuration.v1\"\nname = \"c\"\ntractor = \"../t.toml\"\n";
+        let study = STUDY.replace("tractor = \"t.toml\"", "tractor = \"confs/c.toml\"");
+        let mut asked = Vec::new();
+        let t = StudyTexts::read("s.toml".into(), study, Path::new("dir"), |p, key| {
+            asked.push((p.to_path_buf(), key.to_string()));
+            Ok::<_, ()>(if key == "tractor" { configuration } else { TRACTOR }.to_string())
+        })
+        .unwrap();
+        let conf_path = Path::new("dir").join("confs/c.toml");
+        assert_eq!(
+            asked,
+            [
+                (conf_path.clone(), "tractor".to_string()),
+                (
+                    Path::new("dir").join("confs/../t.toml"),
+                    CONFIGURATION_TRACTOR_KEY.to_string()
+                )
+            ]
+        );
+        assert_eq!(t.configuration_name, Some(conf_path.display().to_string()));
+        assert_eq!(
+            (t.configuration.as_deref(), t.tractor.as_str()),
+            (Some(configuration), TRACTOR)
+        );
+        assert_eq!(t.study_hash, t.study().unwrap().hash());
     }
 }

@@ -629,8 +629,8 @@ fn correlated_normals_reproduce_their_covariance() {
         f,
         BaseFiles {
             tractor: TRACTOR.into(),
-            scenario: None,
             documents: [("cog.json".to_string(), doc)].into(),
+            ..Default::default()
         },
     )
     .unwrap();
@@ -647,7 +647,7 @@ fn correlated_normals_reproduce_their_covariance() {
     // ρ = 1.2e-6/(2e-3·3e-3) = 0.2; the standard error of r is (1−ρ²)/√n ≈ 0.0068.
     assert!((r - 0.2).abs() < 4.0 * 0.0068, "{r}");
     // The applied tree carries the draw.
-    let (t, _, _) = s.case_trees(&c[7]).unwrap();
+    let t = s.case_trees(&c[7]).unwrap().tractor;
     assert_eq!(t["mass"]["cog_m"][2].as_float().unwrap(), z[7]);
 }
 
@@ -817,9 +817,9 @@ fn add_mass_moves_cog_and_inertia_by_the_parallel_axis_theorem() {
     .unwrap();
     assert_eq!(s.inputs()[0].name, "add_mass_kg");
     // Zero added mass leaves the file as it is.
-    let (t, _, _) = s.case_trees(&s.case(0)).unwrap();
+    let t = s.case_trees(&s.case(0)).unwrap().tractor;
     assert_eq!(&t, s.base_tractor());
-    let (t, _, _) = s.case_trees(&s.case(1)).unwrap();
+    let t = s.case_trees(&s.case(1)).unwrap().tractor;
     let mut all = body.to_vec();
     all.push((350.0, [-0.6, 0.1, 0.7]));
     let (m1, c1, i1, p1) = point_inertia(&all);
@@ -843,7 +843,7 @@ fn add_mass_moves_cog_and_inertia_by_the_parallel_axis_theorem() {
         &tractor,
     )
     .unwrap();
-    let (t, _, _) = s.case_trees(&s.case(0)).unwrap();
+    let t = s.case_trees(&s.case(0)).unwrap().tractor;
     assert_eq!(f(&t["mass"]["total_kg"]), 4100.0);
 }
 
@@ -864,7 +864,7 @@ fn add_mass_masses_in_the_block_are_its_values() {
     }
     let one = with("add_mass = { mass_kg = 400, at_m = [-0.6, 0.0, 0.7] }");
     assert_eq!(one.case_count(), 1);
-    let (t, _, _) = one.case_trees(&one.case(0)).unwrap();
+    let t = one.case_trees(&one.case(0)).unwrap().tractor;
     assert_eq!(f(&t["mass"]["total_kg"]), 3400.0);
     let both = study_with(
         &format!("[[vary]]\nadd_mass = {{ mass_kg = 400, at_m = [0.0, 0.0, 0.5] }}\nvalues = [1.0]\n{OUT}"),
@@ -912,7 +912,7 @@ fn add_mass_on_a_parts_tractor_adds_a_point_part() {
         &tractor,
     )
     .unwrap();
-    let (t, _, _) = s.case_trees(&s.case(0)).unwrap();
+    let t = s.case_trees(&s.case(0)).unwrap().tractor;
     let parts = t["parts"].as_array().unwrap();
     assert_eq!(parts.len(), 2);
     assert_eq!(parts[1]["shape"].as_str(), Some("point"));
@@ -938,7 +938,7 @@ fn the_edited_tractor_still_parses_as_a_tractor_file() {
          [[vary]]\nkey = \"tractor:wheels.rear_tyre.radius_m\"\nvalues = [0.75, 0.8]\n[[output]]\npath = \"y\"\n",
     );
     for i in 0..s.case_count() {
-        let (t, _, _) = s.case_trees(&s.case(i)).unwrap();
+        let t = s.case_trees(&s.case(i)).unwrap().tractor;
         let text = toml::to_string(&t).unwrap();
         overturn_model::Tractor::from_toml_str(&text, "case").unwrap_or_else(|e| panic!("case {i}: {e}"));
     }
@@ -950,7 +950,7 @@ fn options_integers_and_absent_option_keys() {
         "options = { steps = 10 }\n[[vary]]\nkey = \"option:steps\"\nvalues = [20, 2.5]\n\
          [[vary]]\nkey = \"option:side\"\nvalues = [\"right\", \"left\"]\n[[output]]\npath = \"y\"\n",
     );
-    let (_, _, o) = s.case_trees(&s.case(1)).unwrap();
+    let o = s.case_trees(&s.case(1)).unwrap().options;
     assert_eq!(o["steps"], toml::Value::Integer(20));
     assert_eq!(o["side"].as_str(), Some("left"));
     let e = s.case_trees(&s.case(2)).unwrap_err();
@@ -960,7 +960,7 @@ fn options_integers_and_absent_option_keys() {
     // such as `track_points` needs one), others as they are.
     let s = study("[[vary]]\nkey = \"option:track_points\"\nvalues = [3, 5.0, 2.5]\n[[output]]\npath = \"y\"\n");
     let written: Vec<toml::Value> = (0..3)
-        .map(|i| s.case_trees(&s.case(i)).unwrap().2["track_points"].clone())
+        .map(|i| s.case_trees(&s.case(i)).unwrap().options["track_points"].clone())
         .collect();
     assert_eq!(
         written,
@@ -1067,24 +1067,50 @@ fn sobol_needs_two_independent_inputs() {
     assert!(e.to_string().contains("is a grid"), "{e}");
 }
 
-/// A configuration file names its tractor in another file, which a study's
-/// edits would miss: refused as the study's `tractor` with what to do, not with
-/// the tractor parser's "unknown field `tractor`".
+const CONFIGURATION: &str = "schema = \"overturn.configuration.v1\"\nname = \"loader\"\ntractor = \"t.toml\"\n\
+    [[load]]\nname = \"bucket\"\nkind = \"front_implement\"\nmass_kg = 300.0\ncarried_by = \"rear_body\"\ncog_m = [3.0, 0.0, 0.8]\n";
+
+/// A configuration file names its tractor in another file: given as the
+/// tractor file's text it is refused with what to do, not with the tractor
+/// parser's "unknown field `tractor`".
 #[test]
-fn a_configuration_file_is_refused_as_the_study_tractor() {
-    let configuration = "schema = \"overturn.configuration.v1\"\nname = \"loader\"\ntractor = \"t.toml\"\n\
-        [[load]]\nname = \"bucket\"\nkind = \"front_implement\"\nmass_kg = 300.0\ncarried_by = \"rear_body\"\ncog_m = [3.0, 0.0, 0.8]\n";
+fn a_configuration_file_given_as_the_tractor_text_is_refused() {
     let e = study_with(
-        &format!("[[vary]]\nkey = \"tractor:load[0].mass_kg\"\nvalues = [500.0]\n{OUT}"),
-        configuration,
+        &format!("[[vary]]\nkey = \"configuration:load[0].mass_kg\"\nvalues = [500.0]\n{OUT}"),
+        CONFIGURATION,
     )
     .unwrap_err();
     let p = &e.problems()[0];
     assert_eq!(p.key, "tractor", "{e}");
     assert!(
-        p.constraint.contains("is a configuration file") && p.constraint.contains("[[load]]"),
+        p.constraint.contains("is a configuration file") && p.constraint.contains("StudyTexts::read"),
         "{p}"
     );
+}
+
+/// With the configuration's text beside its tractor file's, a case edits
+/// both trees: `configuration:` keys the configuration, `tractor:` keys and
+/// `add_mass` the tractor file; the hash depends on both files.
+#[test]
+fn a_configuration_study_edits_both_files() {
+    let f = StudyFile::from_toml_str(&format!(
+        "{HEAD}[[vary]]\nkey = \"configuration:load[0].mass_kg\"\nvalues = [100.0, 500.0]\n\
+         [[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.95]\n{OUT}"
+    ))
+    .unwrap();
+    let base = |configuration: &str| BaseFiles {
+        tractor: TRACTOR.to_string(),
+        configuration: Some(configuration.to_string()),
+        ..Default::default()
+    };
+    let s = Study::new(f.clone(), base(CONFIGURATION)).unwrap_or_else(|e| panic!("{e}"));
+    let t = s.case_trees(&s.case(1)).unwrap();
+    assert_eq!(t.configuration.unwrap()["load"][0]["mass_kg"].as_float(), Some(500.0));
+    assert_eq!(t.tractor["mass"]["cog_m"][2].as_float(), Some(0.95));
+    let entries = s.case_entries(&s.case(1)).unwrap();
+    assert_eq!(entries.configuration, s.case_trees(&s.case(1)).unwrap().configuration);
+    let other = Study::new(f, base(&CONFIGURATION.replace("300.0", "301.0"))).unwrap();
+    assert_ne!(s.hash(), other.hash(), "the configuration is in the hash");
 }
 
 /// A scenario file is read by handling and impact only: named for another
@@ -1141,6 +1167,7 @@ fn an_output_path_not_in_the_document_lists_the_nearest() {
         case: &s.case(0),
         tractor_entries: toml::Table::new(),
         base_tractor: s.base_tractor(),
+        configuration: None,
         scenario: None,
         options: toml::Table::new(),
     })
@@ -1196,6 +1223,7 @@ fn an_output_path_through_a_null_or_past_an_array_end_is_missing() {
         case: &s.case(0),
         tractor_entries: toml::Table::new(),
         base_tractor: s.base_tractor(),
+        configuration: None,
         scenario: None,
         options: toml::Table::new(),
     })
@@ -1272,19 +1300,24 @@ fn edited_entries_over_the_base_file_are_the_whole_edited_tree() {
     .unwrap();
     for i in 0..s.case_count() {
         let case = s.case(i);
-        let (whole, scenario, options) = s.case_trees(&case).unwrap();
-        let (entries, scenario2, options2) = s.case_entries(&case).unwrap();
-        let keys: Vec<&String> = entries.keys().collect();
+        let whole = s.case_trees(&case).unwrap();
+        let entries = s.case_entries(&case).unwrap();
+        let table = entries.tractor.as_table().unwrap().clone();
+        let keys: Vec<&String> = table.keys().collect();
         assert_eq!(keys, ["mass", "parts", "wheels"], "only what the edits touch");
         let c = CaseInputs {
             case: &case,
-            tractor_entries: entries,
+            tractor_entries: table,
             base_tractor: s.base_tractor(),
-            scenario: scenario2,
-            options: options2,
+            configuration: entries.configuration,
+            scenario: entries.scenario,
+            options: entries.options,
         };
-        assert_eq!(c.tractor(), whole, "case {i}");
-        assert_eq!((c.scenario, c.options), (scenario, options));
+        assert_eq!(c.tractor(), whole.tractor, "case {i}");
+        assert_eq!(
+            (c.configuration, c.scenario, c.options),
+            (whole.configuration, whole.scenario, whole.options)
+        );
     }
     // An edit that a case refuses (a negative total mass): the same refusal.
     let s = study("[[vary]]\nadd_mass = { at_m = [0.0, 0.0, 0.5] }\nvalues = [-1.0e7]\n[[output]]\npath = \"y\"\n");
