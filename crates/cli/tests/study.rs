@@ -779,6 +779,32 @@ fn a_configuration_is_studied_with_its_loads() {
     }
     // The heavier loader on the nose: a different answer, not the bare tractor's.
     assert_ne!(rows[0][3], rows[2][3]);
+
+    // A load's position, which the file leaves out (the load at its `cog_m`),
+    // by a grid of its names: those of `--position`.
+    let s = write(
+        &dir,
+        "positions.toml",
+        &format!(
+            "schema = \"overturn.study.v1\"\nname = \"loader\"\ntractor = {conf:?}\nanalysis = \"static\"\n\
+             options = {{ heading_step_deg = 30.0 }}\n\
+             [[vary]]\nname = \"bucket\"\nkey = \"configuration:load[0].position\"\nvalues = [\"raised\", \"lowered\", \"up\"]\n\
+             [[output]]\nname = \"right_deg\"\npath = \"sides.right.general.overturn_deg\"\n"
+        ),
+    );
+    let out = dir.join("positions");
+    run_ok(&["study", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let (_, rows) = read_csv(&out.join("cases.csv"));
+    for (r, position) in rows.iter().zip(["raised", "lowered"]) {
+        let doc = json(&["static", &conf, "--heading-step", "30", "--position", position]);
+        let expected = doc["sides"]["right"]["general"]["overturn_deg"].as_f64().unwrap();
+        assert_eq!(
+            (r[2].parse::<f64>().unwrap(), r[3].as_str()),
+            (expected, "ok"),
+            "{position}"
+        );
+    }
+    assert_eq!(rows[2][3], "invalid", "a position the load lacks: {:?}", rows[2]);
 }
 
 /// The keys of a configuration study: `configuration:` needs one, its

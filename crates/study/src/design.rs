@@ -195,6 +195,20 @@ pub struct CaseTrees {
     pub options: toml::Table,
 }
 
+/// Whether a key may be absent from its base file, the case adding it: an
+/// option the study's `options` leave out (the command's default applies),
+/// or a load's `position` (absent, the load stands at its `cog_m`).
+fn optional_leaf(t: Target, path: &[Segment]) -> bool {
+    match t {
+        Target::Option => true,
+        Target::Tractor | Target::Configuration => matches!(
+            path,
+            [Segment::Key(l), Segment::Index(_), Segment::Key(p)] if l == "load" && p == "position"
+        ),
+        Target::Scenario => false,
+    }
+}
+
 fn is_configuration(tree: &toml::Value) -> bool {
     tree.get("schema").and_then(toml::Value::as_str) == Some(overturn_model::file::CONFIGURATION_SCHEMA)
 }
@@ -448,7 +462,7 @@ impl Study {
         let probe = root.clone();
         let found = match locate(&mut root, path, key, what) {
             Ok(Slot::Present(v)) => Ok(Some(v.clone())),
-            Ok(Slot::MissingLeaf(..)) if t == Target::Option => Ok(None),
+            Ok(Slot::MissingLeaf(..)) if optional_leaf(t, path) => Ok(None),
             Ok(Slot::MissingLeaf(..)) => Err(missing_leaf_problem(&probe, path, key, what)),
             Err(e) => Err(e),
         };
@@ -1466,7 +1480,7 @@ impl Study {
                     },
                     Target::Option => (&mut options_root, "options"),
                 };
-                if let Err(e) = set(root, path, &x.key, what, &x.name, v, *target == Target::Option) {
+                if let Err(e) = set(root, path, &x.key, what, &x.name, v, optional_leaf(*target, path)) {
                     result = Err(e);
                     break;
                 }
