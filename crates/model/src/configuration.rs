@@ -624,10 +624,16 @@ fn load_block(
     if !c.is_ok() {
         return None;
     }
-    let size = load_size(b);
-    point_in_reach(c, &format!("{key}.cog_m"), &b.cog_m, &size, envelope);
-    for (name, p) in &b.positions {
-        point_in_reach(c, &format!("{key}.positions.{name}"), p, &size, envelope);
+    // The reach guards against a point typed in the wrong unit. A load of
+    // no mass (the first value of a mass sweep) changes nothing wherever it
+    // is, and its size from the nominal density would be zero, so that a
+    // point that its heavier self may reach would be refused.
+    if b.mass_kg > 0.0 || b.size_m.is_some() {
+        let size = load_size(b);
+        point_in_reach(c, &format!("{key}.cog_m"), &b.cog_m, &size, envelope);
+        for (name, p) in &b.positions {
+            point_in_reach(c, &format!("{key}.positions.{name}"), p, &size, envelope);
+        }
     }
     if let Some(p) = &b.position {
         if !b.positions.contains_key(p) {
@@ -736,6 +742,26 @@ positions = { work = [-0.8, 0.0, 0.3], transport = [-0.9, 0.0, 0.8] }
         let t = without.tractor(&Positions::new()).unwrap();
         assert_eq!((t.mass, t.cog, t.inertia), (bare.mass, bare.cog, bare.inertia));
         assert_eq!(t.front_axle, bare.front_axle);
+    }
+
+    /// A load of no mass (a mass sweep's first value) is accepted where its
+    /// heavier self is, though its size from the nominal density is zero,
+    /// and leaves the mass properties the bare tractor's bit for bit.
+    #[test]
+    fn a_load_of_no_mass_is_accepted_where_a_heavier_one_is() {
+        let far = MOWER
+            .replace("-0.8, 0.0, 0.5", "-1.2, 0.0, 0.5")
+            .replace("-0.8, 0.0, 0.3", "-1.2, 0.0, 0.3");
+        let bare = Tractor::from_toml_str(BASE, "t.toml").unwrap();
+        let heavy = conf(&format!("{BASE}{far}")).unwrap();
+        assert_ne!(heavy.tractor(&Positions::new()).unwrap().mass, bare.mass);
+        let empty = conf(&format!("{BASE}{}", far.replace("mass_kg = 200.0", "mass_kg = 0.0")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let t = empty.tractor(&Positions::new()).unwrap();
+        assert_eq!((t.mass, t.cog, t.inertia), (bare.mass, bare.cog, bare.inertia));
+        // A light one there is still refused: its own size does not reach.
+        let light = far.replace("mass_kg = 200.0", "mass_kg = 0.5");
+        assert!(err(&format!("{BASE}{light}")).contains("lies outside the envelope"));
     }
 
     #[test]
