@@ -650,7 +650,11 @@ fn an_option_only_varied_is_in_the_base_run_at_its_first_value() {
 #[test]
 fn example_studies_run() {
     let dir = temp_dir("study-examples");
-    for s in ["rear_ballast_sweep.toml", "tracked_gauge_tilt.toml"] {
+    for s in [
+        "rear_ballast_sweep.toml",
+        "tracked_gauge_tilt.toml",
+        "front_loader_payload.toml",
+    ] {
         let p = overturn_testkit::examples_dir().join("studies").join(s);
         let out = dir.join(s);
         let text = run_ok(&["study", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
