@@ -388,7 +388,14 @@ impl Study {
             .map(|i| &i.name)
             .chain(study.outputs.iter().map(|o| &o.name))
         {
-            if ["case", "status", "message"].contains(&n.as_str()) {
+            if n.trim().is_empty() || n.chars().any(char::is_control) {
+                p.push(
+                    "name",
+                    format!("{n:?}"),
+                    "must be a visible name without line breaks or tabs: it heads a column of the tables and names \
+                     the plot files",
+                );
+            } else if ["case", "status", "message"].contains(&n.as_str()) {
                 p.push(
                     "name",
                     format!("\"{n}\""),

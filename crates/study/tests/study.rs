@@ -1278,6 +1278,15 @@ fn duplicate_names_and_keys() {
     assert!(p.constraint.contains("its own name"), "{p}");
     let p = problem("[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nvalues = [0.9]\n");
     assert_eq!(p.key, "output");
+    // A name heads a column and names plot files: a line break would split
+    // the CSV header's line in a reader that does not follow its quotes.
+    for bad in ["\"a\\nb\"", "\"  \"", "\"a\\tb\""] {
+        let p = problem(&format!(
+            "[[vary]]\nkey = \"tractor:mass.cog_m[2]\"\nname = {bad}\nvalues = [0.9]\n{OUT}"
+        ));
+        assert_eq!(p.key, "name", "{bad}: {p}");
+        assert!(p.constraint.contains("without line breaks or tabs"), "{bad}: {p}");
+    }
 }
 
 /// A case's edited entries over the base file are the whole edited tree
