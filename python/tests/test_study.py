@@ -19,7 +19,9 @@ def cli_study(study, out):
     return json.loads((out / "summary.json").read_text()), (out / "cases.parquet").read_bytes()
 
 
-@pytest.mark.parametrize("name", ["rear_ballast_sweep.toml", "cog_height_uncertainty.toml"])
+@pytest.mark.parametrize(
+    "name", ["rear_ballast_sweep.toml", "cog_height_uncertainty.toml", "front_loader_payload.toml"]
+)
 def test_study_equals_the_command(name, tmp_path):
     summary, parquet = cli_study(STUDIES / name, tmp_path / "cli")
     r = overturn.study(STUDIES / name, progress=False)
