@@ -135,15 +135,29 @@ pub fn text(summary: &Value) -> String {
         s += &exceed;
     }
     if let Some(src) = summary["sensitivity"]["src"].as_object() {
-        s += "\nStandardized regression coefficients:\n";
+        s += "\nStandardized regression coefficients";
+        if src.values().any(|m| m.get("eta_squared").is_some()) {
+            s += " (η²: the share of the output's variance between the levels of an input that is no number)";
+        }
+        s += ":\n";
         for (name, m) in src {
+            let eta = m["eta_squared"].as_object();
+            let etas = || {
+                eta.into_iter()
+                    .flatten()
+                    .map(|(input, e)| format!("  {input} η² {}", num(e, 3)))
+                    .collect::<String>()
+            };
             if let (true, Some(note)) = (m["r_squared"].is_null(), m["note"].as_str()) {
-                s += &format!("  {name}: {note}\n");
+                s += &format!("  {name}: {note}{}\n", etas());
                 continue;
             }
             s += &format!("  {name} (R² {}):", num(&m["r_squared"], 3));
             for (input, b) in m["coefficients"].as_object().into_iter().flatten() {
-                s += &format!("  {input} {}", num(b, 3));
+                match eta.and_then(|e| e.get(input)) {
+                    Some(e) => s += &format!("  {input} η² {}", num(e, 3)),
+                    None => s += &format!("  {input} {}", num(b, 3)),
+                }
             }
             s += "\n";
         }

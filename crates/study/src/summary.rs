@@ -6,6 +6,8 @@
 //! rows ([`Summarizer`]), so that a study of any size is summarised in memory
 //! that does not grow with its number of cases.
 
+use std::collections::BTreeMap;
+
 use nalgebra::{DMatrix, DVector};
 use rand_core::RngCore;
 use serde_json::{json, Map, Value};
@@ -400,6 +402,9 @@ struct Src {
     /// The inputs regressed on, once known.
     varying: Vec<usize>,
     regression: Option<Regression>,
+    /// Per input, the count and sum of the output at each of its values
+    /// that is no number (a position, a soil), in the first pass.
+    levels: Vec<BTreeMap<String, (u64, f64)>>,
 }
 
 impl Src {
@@ -409,10 +414,41 @@ impl Src {
             varies: vec![false; inputs],
             varying: Vec::new(),
             regression: None,
+            levels: vec![BTreeMap::new(); inputs],
         }
     }
 
-    fn to_json(&self, inputs: &[InputInfo], used: u64) -> Value {
+    /// The correlation ratio η² of each input whose values are no numbers
+    /// and take at least two levels: the share of the output's variance that
+    /// the differences between its levels' means explain,
+    /// Σ nₗ (ȳₗ − ȳ)² / Σ (y − ȳ)² (a first-order index of a discrete input;
+    /// the regression cannot take it). Null where the output does not vary.
+    fn categorical_json(&self, inputs: &[InputInfo], numeric: &[bool], stats: &Stats) -> Option<(Value, Value)> {
+        let mut eta = Map::new();
+        let mut means = Map::new();
+        for (j, info) in inputs.iter().enumerate() {
+            if numeric[j] || self.levels[j].len() < 2 {
+                continue;
+            }
+            let between = sum(self.levels[j]
+                .values()
+                .map(|&(n, s)| n as f64 * (s / n as f64 - stats.mean).powi(2)));
+            let share = between / stats.ssd;
+            eta.insert(
+                info.name.clone(),
+                if share.is_finite() { num(share) } else { Value::Null },
+            );
+            let m = self.levels[j]
+                .iter()
+                .map(|(l, &(n, s))| (l.clone(), num(s / n as f64)))
+                .collect();
+            means.insert(info.name.clone(), Value::Object(m));
+        }
+        (!eta.is_empty()).then(|| (Value::Object(eta), Value::Object(means)))
+    }
+
+    fn to_json(&self, inputs: &[InputInfo], numeric: &[bool], stats: &Stats) -> Value {
+        let used = stats.n;
         let fit = self.regression.as_ref().and_then(|r| r.fit.as_ref());
         let mut coef = Map::new();
         for (j, info) in inputs.iter().enumerate() {
@@ -431,6 +467,10 @@ impl Src {
                 "note".into(),
                 json!("no fit: too few cases, a constant output, or inputs that do not vary independently"),
             );
+        }
+        if let Some((eta, means)) = self.categorical_json(inputs, numeric, stats) {
+            m.insert("eta_squared".into(), eta);
+            m.insert("level_means".into(), means);
         }
         Value::Object(m)
     }
@@ -691,7 +731,7 @@ impl<'a> Summarizer<'a> {
                 .output_names()
                 .into_iter()
                 .zip(src.iter().zip(&self.stats))
-                .map(|(name, (s, st))| (name, s.to_json(&inputs, st.n)))
+                .map(|(name, (s, st))| (name, s.to_json(&inputs, &self.numeric, st)))
                 .collect();
             sens.insert("src".into(), Value::Object(per_output));
         }
@@ -769,6 +809,14 @@ impl Pass for Summarizer<'_> {
                         None => s.first[j] = Some(x(j)),
                         Some(f) => s.varies[j] |= x(j) != f,
                     }
+                    let level = match &row.inputs[j] {
+                        InputValue::Number(_) => continue,
+                        InputValue::Text(t) => t.clone(),
+                        InputValue::Bool(b) => b.to_string(),
+                    };
+                    let (n, sum) = s.levels[j].entry(level).or_insert((0, -0.0));
+                    *n += 1;
+                    *sum += y;
                 }
             } else if let Some(r) = s.regression.as_mut().filter(|r| r.wants_pass()) {
                 let varying = &s.varying;

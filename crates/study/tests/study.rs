@@ -676,6 +676,50 @@ fn src_of_a_linear_model() {
     }
 }
 
+/// A grid of strings (a soil, a load's position) gets no regression
+/// coefficient but its correlation ratio η²: y = a(level) + x with x ~ N(0, 1)
+/// and level means 0 and 3 in equal shares has η² = 2.25 / (2.25 + 1) in the
+/// population; from the cases, exactly Σ nₗ (ȳₗ − ȳ)² / Σ (y − ȳ)².
+#[test]
+fn a_grid_of_strings_gets_its_correlation_ratio() {
+    let s = study(
+        "samples = 2000\nseed = 4\n\
+         [[vary]]\nname = \"soil\"\nkey = \"option:soil\"\nvalues = [\"firm\", \"soft\"]\n\
+         [[vary]]\nkey = \"option:x1\"\nnormal = { mean = 0.0, std = 1.0 }\n\
+         [[output]]\npath = \"y\"\n",
+    );
+    let level = |c: &CaseInputs| {
+        if c.options["soil"].as_str() == Some("soft") {
+            3.0
+        } else {
+            0.0
+        }
+    };
+    let (rows, summary) = run_all(&s, |c: CaseInputs| {
+        Ok::<_, CaseFailure>(json!({ "y": level(&c) + f(&c.options["x1"]) }))
+    });
+    let src = &summary["sensitivity"]["src"]["y"];
+    assert!(src["coefficients"]["soil"].is_null(), "{src}");
+    let eta = src["eta_squared"]["soil"].as_f64().unwrap();
+    let y: Vec<f64> = rows.iter().map(|r| r.outputs[0].unwrap()).collect();
+    let m = y.iter().sum::<f64>() / y.len() as f64;
+    let (firm, soft) = y.split_at(2000);
+    let between: f64 = [firm, soft]
+        .iter()
+        .map(|g| g.len() as f64 * (g.iter().sum::<f64>() / g.len() as f64 - m).powi(2))
+        .sum();
+    let total: f64 = y.iter().map(|v| (v - m).powi(2)).sum();
+    // Sums in another order: round-off only.
+    assert!((eta - between / total).abs() < 1e-12, "{eta} vs {}", between / total);
+    // Sampling error of η² at n = 4000: about 0.01.
+    assert!((eta - 2.25 / 3.25).abs() < 0.03, "{eta}");
+    let means = &src["level_means"]["soil"];
+    assert!(
+        (means["soft"].as_f64().unwrap() - means["firm"].as_f64().unwrap() - 3.0).abs() < 0.1,
+        "{means}"
+    );
+}
+
 /// Sobol indices within 4 bootstrap standard errors (half the 95 % interval / 1.96)
 /// of the analytic values, and those errors small enough to mean something.
 fn check_sobol(summary: &Value, names: &[&str], first: &[f64], total: &[f64]) {
