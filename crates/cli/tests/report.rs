@@ -83,6 +83,72 @@ fn each_document_in_the_report_is_the_commands() {
     assert!(!dir.join("report.html").exists(), "--format json writes no page");
 }
 
+/// The warnings of each analysis's text output (a classical falling angle
+/// beyond the rigid-body bound, a ROPS point past its characteristic) are in
+/// `report.json`, on the page in the analysis's section and named in the
+/// summary, not only in the command's text that the printed page leaves out.
+#[test]
+fn the_warnings_of_each_analysis_are_on_the_page_and_in_the_document() {
+    let dir = temp_dir("report-warnings");
+    let t = example("reference_4wd_rops.toml");
+    let out = run(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let mut warned = Vec::new();
+    for e in doc["analyses"].as_array().unwrap() {
+        let id = e["id"].as_str().unwrap();
+        let warnings = e["warnings"].as_array().unwrap();
+        if e["status"] != "done" {
+            assert!(warnings.is_empty(), "{id}");
+            continue;
+        }
+        let mut args: Vec<String> = e["command"]
+            .as_str()
+            .unwrap()
+            .split(' ')
+            .map(|a| if a == "TRACTOR" { t.clone() } else { a.to_string() })
+            .collect();
+        args.retain(|a| !a.is_empty());
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let text = String::from_utf8_lossy(&run(&a).stdout).to_string();
+        let said = text.lines().filter(|l| l.to_lowercase().contains("warning")).count();
+        assert_eq!(warnings.len(), said, "{id}: the text gives {said} warnings:\n{text}");
+        let section = html
+            .split(&format!("<section id=\"{}\"", id.replace('.', "_")))
+            .nth(1)
+            .and_then(|s| s.split("</section>").next())
+            .unwrap_or_else(|| panic!("no section {id}"));
+        let above = section.split("<details>").next().unwrap();
+        for w in warnings {
+            let w = w.as_str().unwrap();
+            assert!(text.contains(w), "{id}: {w}");
+            let shown = w
+                .replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;");
+            assert!(above.contains(&shown), "{id}: not on the page: {w}");
+            assert!(
+                stdout.contains(&format!("warning {id}: {w}")),
+                "{id}: not on the terminal: {w}"
+            );
+        }
+        if !warnings.is_empty() {
+            warned.push(id.to_string());
+        }
+    }
+    for id in ["static", "impact_bank_3m", "impact_slope_1in1.5"] {
+        assert!(warned.iter().any(|w| w == id), "{id} has warnings: {warned:?}");
+    }
+    let summary = html.split("<section id=\"tractor\"").next().unwrap();
+    for id in &warned {
+        assert!(summary.contains(&format!(">{id}</a> (")), "the summary names {id}");
+    }
+}
+
 #[test]
 fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     let dir = temp_dir("report-tracked");

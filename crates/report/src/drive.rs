@@ -334,6 +334,11 @@ pub fn unreliable(d: &DriveDoc) -> Option<String> {
     })
 }
 
+/// Every warning of the document: [`unreliable`] (the text gives it).
+pub fn warnings(d: &DriveDoc) -> Vec<String> {
+    unreliable(d).into_iter().collect()
+}
+
 /// Text for people.
 pub fn text(d: &DriveDoc) -> String {
     let mut s = format!("Driving test of {}\n", d.tractor);

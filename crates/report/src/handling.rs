@@ -272,6 +272,20 @@ pub fn document(t: &Tractor, run: &HandlingRun) -> HandlingDoc {
     }
 }
 
+/// The warnings of the document: loads taken with a load-transfer residual
+/// (the text and the report give them).
+pub fn warnings(d: &HandlingDoc) -> Vec<String> {
+    (d.approximate_load_evaluations > 0)
+        .then(|| {
+            format!(
+                "{} evaluations took loads whose load-transfer residual is up to {:.1e} of the weight (a tyre at its friction limit)",
+                d.approximate_load_evaluations, d.max_load_residual_fraction
+            )
+        })
+        .into_iter()
+        .collect()
+}
+
 /// Text for people.
 pub fn text(d: &HandlingDoc) -> String {
     let mut s = format!("Handling: {} — {}\n", d.tractor, d.scenario);
@@ -317,11 +331,8 @@ pub fn text(d: &HandlingDoc) -> String {
             d.split_steps
         );
     }
-    if d.approximate_load_evaluations > 0 {
-        s += &format!(
-            "  warning                {} evaluations took loads whose load-transfer residual is up to {:.1e} of the weight (a tyre at its friction limit)\n",
-            d.approximate_load_evaluations, d.max_load_residual_fraction
-        );
+    for w in warnings(d) {
+        s += &format!("  warning                {w}\n");
     }
     let crit = |a: Option<f64>| match a {
         Some(a) => format!("{} m/s²", f(a, 3)),

@@ -380,6 +380,39 @@ pub fn unreliable(d: &ImpactDoc) -> Vec<String> {
     out
 }
 
+/// The warnings about the run besides [`unreliable`]: contacts stiffer than
+/// the step, points deflected past their characteristic.
+fn run_warnings(d: &ImpactDoc) -> Vec<String> {
+    let mut out = Vec::new();
+    if d.diagnostics.friction_stiffer_than_step > 0 {
+        out.push("friction at some contacts is stiffer than the explicit step can follow: halve --step-after, or raise the soil's full_slip_velocity_m_s".to_string());
+    }
+    if d.diagnostics.contact_stiffer_than_step > 0 {
+        out.push("some contacts are stiffer than the step resolves (a light or small tractor on stiff ground?): halve --step-before and --step-after and compare".to_string());
+    }
+    let beyond: Vec<&str> = d
+        .points
+        .iter()
+        .filter(|p| p.beyond_characteristic)
+        .map(|p| p.name.as_str())
+        .collect();
+    if !beyond.is_empty() {
+        out.push(format!(
+            "deflected past the last point of its characteristic (the last line extrapolated; for a ROPS, check the driver's clearance zone): {}",
+            beyond.join(", ")
+        ));
+    }
+    out
+}
+
+/// Every warning of the document, as the text gives them: [`unreliable`],
+/// then the run's.
+pub fn warnings(d: &ImpactDoc) -> Vec<String> {
+    let mut out = unreliable(d);
+    out.extend(run_warnings(d));
+    out
+}
+
 /// Text for people.
 pub fn text(d: &ImpactDoc) -> String {
     let mut s = String::new();
@@ -499,30 +532,8 @@ pub fn text(d: &ImpactDoc) -> String {
             d.diagnostics.contact_stiffer_than_step
         );
     }
-    if d.diagnostics.friction_stiffer_than_step > 0 {
-        let _ = writeln!(
-            s,
-            "  warning          friction at some contacts is stiffer than the explicit step can follow: halve --step-after, or raise the soil's full_slip_velocity_m_s"
-        );
-    }
-    if d.diagnostics.contact_stiffer_than_step > 0 {
-        let _ = writeln!(
-            s,
-            "  warning          some contacts are stiffer than the step resolves (a light or small tractor on stiff ground?): halve --step-before and --step-after and compare"
-        );
-    }
-    let beyond: Vec<&str> = d
-        .points
-        .iter()
-        .filter(|p| p.beyond_characteristic)
-        .map(|p| p.name.as_str())
-        .collect();
-    if !beyond.is_empty() {
-        let _ = writeln!(
-            s,
-            "  warning          deflected past the last point of its characteristic (the last line extrapolated; for a ROPS, check the driver's clearance zone): {}",
-            beyond.join(", ")
-        );
+    for w in run_warnings(d) {
+        let _ = writeln!(s, "  warning          {w}");
     }
     for a in &d.defaults {
         let _ = writeln!(s, "  default: {a}");

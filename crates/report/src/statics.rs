@@ -420,6 +420,25 @@ pub fn document(t: &Tractor, a: &StaticAnalysis) -> StaticDoc {
     }
 }
 
+/// The warnings of the document: a classical falling angle beyond the
+/// rigid-body bound, per side (the text and the report give them).
+pub fn warnings(doc: &StaticDoc) -> Vec<String> {
+    [("right", &doc.sides.right), ("left", &doc.sides.left)]
+        .into_iter()
+        .filter_map(|(name, side)| side.classical.as_ref().map(|c| (name, c)))
+        .filter(|(_, c)| c.beyond_rigid_body_bound)
+        .map(|(name, c)| {
+            format!(
+                "the classical falling angle to the {name} ({} deg) lies beyond the rigid-body bound {} deg \
+                 (the CoG over the outer tyre edges): the closed forms let the rear body turn about the pivot without limit; \
+                 use the general method's overturn",
+                f(c.falling_angle_deg, 2),
+                f(c.rigid_body_bound_deg, 2)
+            )
+        })
+        .collect()
+}
+
 /// Text for people.
 pub fn text(doc: &StaticDoc) -> String {
     let mut s = format!("Static stability of {}\n", doc.tractor);
@@ -483,16 +502,8 @@ pub fn text(doc: &StaticDoc) -> String {
             r.general_minus_classical_deg,
             l.general_minus_classical_deg,
         );
-        for (name, c) in [("right", rc), ("left", lc)] {
-            if c.beyond_rigid_body_bound {
-                s += &format!(
-                    "  warning: the classical falling angle to the {name} ({} deg) lies beyond the rigid-body bound {} deg \
-                     (the CoG over the outer tyre edges): the closed forms let the rear body turn about the pivot without limit; \
-                     use the general method's overturn\n",
-                    f(c.falling_angle_deg, 2),
-                    f(c.rigid_body_bound_deg, 2)
-                );
-            }
+        for w in warnings(doc) {
+            s += &format!("  warning: {w}\n");
         }
     }
     if let Some(why) = &doc.classical_not_applicable {

@@ -476,6 +476,23 @@ pub fn unreliable(d: &TiltDoc) -> Option<String> {
     })
 }
 
+/// Every warning of the document, as the text gives them: a side that
+/// stopped unsettled, then [`unreliable`].
+pub fn warnings(d: &TiltDoc) -> Vec<String> {
+    let mut out: Vec<String> = [("right", &d.sides.right), ("left", &d.sides.left)]
+        .into_iter()
+        .filter_map(|(name, side)| side.as_ref().and_then(|x| x.stopped_unsettled_deg).map(|a| (name, a)))
+        .map(|(name, a)| {
+            format!(
+                "slope falling to the {name}: the test stopped at {} deg, where 20 increments in a row did not settle (a motion the contacts do not damp); the angles above it are not found",
+                fo(Some(a), 2)
+            )
+        })
+        .collect();
+    out.extend(unreliable(d));
+    out
+}
+
 /// Text for people.
 pub fn text(d: &TiltDoc) -> String {
     let mut s = format!("Tilt-table test of {}\n", d.tractor);
@@ -526,16 +543,7 @@ pub fn text(d: &TiltDoc) -> String {
         let v = pick(&|x| Some(100.0 * x.energy_error_fraction));
         (v.0, v.1)
     });
-    for (name, side) in [("right", &d.sides.right), ("left", &d.sides.left)] {
-        if let Some(a) = side.as_ref().and_then(|x| x.stopped_unsettled_deg) {
-            s += &format!(
-                "  WARNING: slope falling to the {}: the test stopped at {} deg, where 20 increments in a row did not settle (a motion the contacts do not damp); the angles above it are not found\n",
-                name,
-                fo(Some(a), 2)
-            );
-        }
-    }
-    if let Some(w) = unreliable(d) {
+    for w in warnings(d) {
         s += &format!("  WARNING: {w}\n");
     }
     s += &format!(

@@ -22,6 +22,9 @@ p { margin: .4em 0; }
 code { font-size: .92em; background: #f3f3f3; padding: 0 .25em; border-radius: 3px; overflow-wrap: anywhere; }
 .muted { color: var(--muted); font-size: .92em; }
 .context { border-left: 4px solid #f2b01e; background: #fff8e6; padding: .5em .8em; margin: .6em 0; }
+.warning { border-left: 4px solid var(--bad); background: #fdecee; padding: .4em .8em; margin: .6em 0; }
+.warning ul { margin: .2em 0; padding-left: 1.2em; }
+.warning li { overflow-wrap: anywhere; }
 nav h2 { font-size: 1.05em; border: 0; margin: 1em 0 .2em; }
 nav ol { columns: 2 15em; column-gap: 2em; padding-left: 1.4em; margin: .3em 0; }
 nav a, a { color: var(--accent); }
@@ -66,7 +69,7 @@ footer { color: var(--muted); font-size: .85em; padding-bottom: 24px; margin-top
   section { break-before: page; }
   section.first { break-before: auto; }
   h2, h3 { break-after: avoid; }
-  tr, figure, .context { break-inside: avoid; }
+  tr, figure, .context, .warning { break-inside: avoid; }
   .plots { grid-template-columns: 1fr 1fr; gap: 6px; }
   figure.wide { grid-column: 1 / -1; }
   figure svg { max-height: 125mm; }
@@ -209,6 +212,19 @@ fn with_code(s: &str) -> String {
         .collect()
 }
 
+/// The warnings of an analysis, above its numbers: the page is read and
+/// printed without the command's text output, where they also stand.
+fn warnings(out: &mut String, warnings: &[String]) {
+    if warnings.is_empty() {
+        return;
+    }
+    out.push_str("<div class=\"warning\"><strong>Warning</strong><ul>\n");
+    for w in warnings {
+        let _ = writeln!(out, "<li>{}</li>", escape(w));
+    }
+    out.push_str("</ul></div>\n");
+}
+
 /// The section id of an entry (ids are folder names; `.` is kept out of anchors).
 pub(crate) fn anchor(id: &str) -> String {
     id.replace('.', "_")
@@ -297,6 +313,26 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             not_run.iter().map(|e| escape(&e.id)).collect::<Vec<_>>().join(", ")
         );
     }
+    let warned: Vec<String> = doc
+        .analyses
+        .iter()
+        .filter(|e| !e.warnings.is_empty())
+        .map(|e| {
+            format!(
+                "<a href=\"#{}\">{}</a> ({})",
+                anchor(&e.id),
+                escape(&e.id),
+                e.warnings.len()
+            )
+        })
+        .collect();
+    if !warned.is_empty() {
+        let _ = writeln!(
+            out,
+            "<p class=\"warning\">Warnings, in the sections of: {}.</p>",
+            warned.join(", ")
+        );
+    }
     out.push_str(&nav);
     out.push_str("</section>\n");
 
@@ -333,6 +369,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             escape(&e.command)
         );
         if let Outcome::Done { doc, artifacts } = &e.outcome {
+            warnings(&mut out, &doc.warnings());
             sections::analysis(&mut out, e, doc);
             // The plots two to a row, then the pictures that take a row each.
             let name = |a: &crate::Artifact| a.path.rsplit('/').next().unwrap_or(&a.path).to_string();

@@ -93,6 +93,19 @@ impl AnalysisDoc {
         }
     }
 
+    /// The warnings the command's text gives (an energy audit above 1 %, a
+    /// run that stopped unsettled, a point past its characteristic, …).
+    pub fn warnings(&self) -> Vec<String> {
+        match self {
+            AnalysisDoc::Static(d) => crate::statics::warnings(d),
+            AnalysisDoc::Turn(_) | AnalysisDoc::Backward(_) => Vec::new(),
+            AnalysisDoc::Tilt(d) => crate::tilt::warnings(d),
+            AnalysisDoc::Drive(d) => crate::drive::warnings(d),
+            AnalysisDoc::Handling(d) => crate::handling::warnings(d),
+            AnalysisDoc::Impact(d) => crate::impact::warnings(d),
+        }
+    }
+
     /// The command's text output.
     pub fn text(&self) -> String {
         match self {
@@ -245,6 +258,8 @@ pub struct EntryDoc {
     pub status: &'static str,
     /// Why it was skipped or how it failed.
     pub reason: Option<String>,
+    /// The warnings of the analysis's text output (empty when it did not run).
+    pub warnings: Vec<String>,
     /// The files written under the entry's folder.
     pub files: Vec<String>,
     /// The analysis's document (`schema` first), the command's `--format json`.
@@ -355,6 +370,7 @@ pub fn document(d: &Dossier<'_>) -> ReportDoc {
                     command: e.command.clone(),
                     status,
                     reason,
+                    warnings: e.doc().map_or_else(Vec::new, AnalysisDoc::warnings),
                     files: e.files().into_iter().map(|a| a.path).collect(),
                     document: e.doc().map(AnalysisDoc::to_value),
                 }
@@ -384,6 +400,11 @@ pub fn text(doc: &ReportDoc) -> String {
     let skipped: Vec<&EntryDoc> = doc.analyses.iter().filter(|e| e.status != "done").collect();
     for e in skipped {
         s += &format!("  {} {}: {}\n", e.status, e.id, e.reason.as_deref().unwrap_or(""));
+    }
+    for e in &doc.analyses {
+        for w in &e.warnings {
+            s += &format!("  warning {}: {w}\n", e.id);
+        }
     }
     s
 }
