@@ -149,6 +149,33 @@ fn the_warnings_of_each_analysis_are_on_the_page_and_in_the_document() {
     }
 }
 
+/// A miniature's small masses, loads, inertias and energies keep their
+/// significant digits on the page and in the summary: the 1:20 model's
+/// 0.28 kg read "0 kg", its 1.75·M "0 J" beside a ROPS energy "3.74 ×" it.
+#[test]
+fn a_miniature_keeps_the_digits_of_its_small_numbers() {
+    let dir = temp_dir("report-miniature");
+    let t = example("daeho_rt135_1to20.toml");
+    let out = run(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("1.75·M = 0.491 J"));
+    // The bank's ROPS energy, about 2 J, with its decimals on the terminal.
+    let bank = stdout.lines().find(|l| l.contains("3 m bank")).unwrap();
+    let joules = bank.split(" J").next().unwrap().rsplit(' ').next().unwrap();
+    assert!(joules.contains('.'), "{bank}");
+    for row in [
+        "mass</td><td data-label=\"value\">0.281</td>",
+        "<td data-label=\"value\">1.26 (45.7 % of the weight)</td>",
+    ] {
+        assert!(html.contains(row), "{row}");
+    }
+    for wrong in ["1.75·M = 0 J", ">0, 0, 0<"] {
+        assert!(!html.contains(wrong) && !stdout.contains(wrong), "{wrong}");
+    }
+}
+
 #[test]
 fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     let dir = temp_dir("report-tracked");

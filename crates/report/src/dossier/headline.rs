@@ -8,6 +8,7 @@ use super::{
 };
 use crate::impact::ImpactDoc;
 use crate::statics::StaticDoc;
+use crate::text::sig;
 
 /// A value per side.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -356,9 +357,10 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
             (Some(s), Some(r)) => StandardDoc {
                 quantity: q.into(),
                 value: format!(
-                    "{} left, {} right (R = {r:.2} m)",
+                    "{} left, {} right (R = {} m)",
                     s.left.map_or("—".into(), |v| format!("{v:.1} km/h")),
-                    s.right.map_or("—".into(), |v| format!("{v:.1} km/h"))
+                    s.right.map_or("—".into(), |v| format!("{v:.1} km/h")),
+                    sig(r, 3)
                 ),
                 source: "turn".into(),
                 standard: None,
@@ -398,7 +400,7 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
         None => missing(q, "backward"),
     });
     let oecd = h.oecd_side_load_energy_j;
-    let code4 = format!("OECD Code 4: ROPS side-load energy 1.75·M = {oecd:.0} J");
+    let code4 = format!("OECD Code 4: ROPS side-load energy 1.75·M = {} J", sig(oecd, 3));
     for (q, r, id) in [
         ("ROPS energy, fall off a 3 m bank", &h.bank_3m, super::BANK_ID),
         (
@@ -410,7 +412,7 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
         out.push(match r {
             Some(r) => StandardDoc {
                 quantity: q.into(),
-                value: format!("{:.0} J", r.rops_energy_j),
+                value: format!("{} J", sig(r.rops_energy_j, 3)),
                 source: id.into(),
                 standard: Some(code4.clone()),
                 verdict: if r.over_oecd_side_load_energy <= 1.0 {

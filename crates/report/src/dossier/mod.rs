@@ -563,8 +563,9 @@ fn audits(d: &Dossier<'_>) -> Vec<AuditDoc> {
                 steps: i.steps as u64,
                 energy_error_fraction: i.energy_balance_error_fraction,
                 note: format!(
-                    "initial energy {:.0} J against absorbed {:.0} J and the final state",
-                    i.energy_initial_j, i.energy_absorbed_j
+                    "initial energy {} J against absorbed {} J and the final state",
+                    crate::text::sig(i.energy_initial_j, 3),
+                    crate::text::sig(i.energy_absorbed_j, 3)
                 ),
             }),
             _ => {}

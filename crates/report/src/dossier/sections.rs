@@ -8,6 +8,7 @@ use overturn_model::{RunningGear, STANDARD_GRAVITY};
 use super::html::{anchor, figure, table};
 use super::{AnalysisDoc, Dossier, Entry, ReportDoc};
 use crate::svg::escape;
+use crate::text::sig;
 
 fn n(v: f64, digits: usize) -> String {
     if v.is_finite() {
@@ -36,7 +37,7 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
     let mut rows = Vec::new();
     kv(&mut rows, "name", t.name.clone(), "");
     kv(&mut rows, "running gear", c.kind.into(), "");
-    kv(&mut rows, "mass", n(c.mass_kg, 0), "kg");
+    kv(&mut rows, "mass", sig(c.mass_kg, 3), "kg");
     kv(
         &mut rows,
         "centre of gravity x, y, z",
@@ -48,7 +49,7 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         "front axle load",
         format!(
             "{} ({} % of the weight)",
-            n(c.front_axle_load_n, 0),
+            sig(c.front_axle_load_n, 3),
             n(100.0 * c.front_axle_load_fraction, 1)
         ),
         "N",
@@ -58,7 +59,7 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         "rear axle load",
         format!(
             "{} ({} %)",
-            n(c.rear_axle_load_n, 0),
+            sig(c.rear_axle_load_n, 3),
             n(100.0 * (1.0 - c.front_axle_load_fraction), 1)
         ),
         "N",
@@ -112,9 +113,9 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         "roll, pitch, yaw inertia about the CoG",
         format!(
             "{}, {}, {}",
-            n(c.inertia_kg_m2[0][0], 0),
-            n(c.inertia_kg_m2[1][1], 0),
-            n(c.inertia_kg_m2[2][2], 0)
+            sig(c.inertia_kg_m2[0][0], 3),
+            sig(c.inertia_kg_m2[1][1], 3),
+            sig(c.inertia_kg_m2[2][2], 3)
         ),
         "kg·m²",
     );
@@ -228,7 +229,7 @@ fn turn_section(out: &mut String, t: &crate::turn::TurnDoc) {
             "inner wheel lifts, m/s²",
             &format!(
                 "critical speed at R = {} m, km/h",
-                t.radius_m.map_or("—".into(), |r| n(r, 2))
+                t.radius_m.map_or("—".into(), |r| sig(r, 3))
             ),
         ],
         &rows,
@@ -263,7 +264,7 @@ fn backward_section(out: &mut String, b: &crate::backward::BackwardDoc) {
             "drawbar pull that unloads the front axle (hitch {} m)",
             n(b.drawbar_height_m, 2)
         ),
-        n(b.front_unloading_pull_n, 0),
+        sig(b.front_unloading_pull_n, 3),
         "N",
     );
     table(out, &["", "value", "unit"], &rows);
@@ -304,11 +305,16 @@ fn tilt_section(out: &mut String, t: &crate::tilt::TiltDoc) {
         ],
         &rows,
     );
+    let table_motion = match t.ramp_deg_per_s {
+        Some(rate) if t.mode == "ramp" => {
+            format!("ramp at {}°/s, sampled every {}°", n(rate, 3), n(t.increment_deg, 3))
+        }
+        _ => format!("increments of {}°", n(t.increment_deg, 3)),
+    };
     let _ = writeln!(
         out,
-        "<p class=\"muted\">{} of {}° ; step {} s; contacts: {} preset{}.</p>",
-        escape(t.mode),
-        n(t.increment_deg, 3),
+        "<p class=\"muted\">{}; step {} s; contacts: {} preset{}.</p>",
+        escape(&table_motion),
         format_args!("{:.3e}", t.step_s),
         escape(&t.contact_model.preset),
         if t.contact_model.file_values {
@@ -324,7 +330,7 @@ fn drive_section(out: &mut String, dr: &crate::drive::DriveDoc) {
     let mut rows = Vec::new();
     kv(
         &mut rows,
-        "turning radius (outer track or outer front wheel)",
+        &format!("turning radius (path of the {} centre)", dr.fitted),
         o(dr.turning_radius_m, 3),
         "m",
     );
@@ -349,7 +355,6 @@ fn drive_section(out: &mut String, dr: &crate::drive::DriveDoc) {
         "of the energy scale",
     );
     table(out, &["", "value", "unit"], &rows);
-    let _ = writeln!(out, "<p class=\"muted\">{}</p>", escape(&dr.fitted));
 }
 
 /// The table of one handling run.
@@ -415,10 +420,10 @@ fn impact_section(out: &mut String, i: &crate::impact::ImpactDoc) {
         &mut rows,
         "ROPS energy",
         format!(
-            "{} ({} × 1.75·M = {} J)",
-            n(i.rops_energy_j, 0),
+            "{} ({} × the 1.75·M = {} J of OECD Code 4)",
+            sig(i.rops_energy_j, 3),
             n(i.rops_energy_over_oecd_side_load_energy, 2),
-            n(i.oecd_side_load_energy_j, 0)
+            sig(i.oecd_side_load_energy_j, 3)
         ),
         "J",
     );
@@ -451,9 +456,9 @@ fn impact_section(out: &mut String, i: &crate::impact::ImpactDoc) {
             vec![
                 escape(&p.name),
                 escape(&p.kind),
-                n(p.peak_force_n, 0),
+                sig(p.peak_force_n, 3),
                 n(p.peak_deflection_m, 3),
-                n(p.energy_total_j, 0),
+                sig(p.energy_total_j, 3),
             ]
         })
         .collect();
@@ -559,7 +564,7 @@ pub(crate) fn methods(out: &mut String, d: &Dossier<'_>, doc: &ReportDoc) {
         let _ = writeln!(
             out,
             "<p>The critical speed in a turn is given at R = {} m: {}.</p>",
-            n(r.radius_m, 3),
+            sig(r.radius_m, 3),
             escape(&r.source)
         );
     }
