@@ -724,6 +724,19 @@ pub fn artifacts(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&I
             ));
         }
     }
+    // Without a ROPS contact the curves sit at the origin: the plot says so.
+    let rops: Vec<usize> = (0..m.points.len())
+        .filter(|&k| m.points[k].kind == PointKind::Rops)
+        .collect();
+    if rops.is_empty() {
+        fd = fd.with_note("no ROPS point in the roll-plane model");
+    } else if !run
+        .samples
+        .iter()
+        .any(|s| rops.iter().any(|&k| s.compression[k].iter().any(|c| *c > 0.0)))
+    {
+        fd = fd.with_note("the ROPS did not touch the ground in this run");
+    }
     out.push(Artifact::new("impact/rops_force_deflection.svg", fd.to_svg()));
     out.push(Artifact::new("impact/filmstrip.svg", filmstrip(input, run)));
     out.push(Artifact::new("impact/animation.html", animation(input, run)));
@@ -1073,5 +1086,38 @@ mod tests {
         let html = &a.iter().find(|x| x.path == "impact/animation.html").unwrap().contents;
         assert!(html.contains("const frames = [[") && html.ends_with("</html>\n"));
         assert!(text(&d).contains("ROPS energy"));
+        let fd = &a
+            .iter()
+            .find(|x| x.path == "impact/rops_force_deflection.svg")
+            .unwrap()
+            .contents;
+        assert!(!fd.contains("did not touch"), "the ROPS touched in the fall");
+    }
+
+    /// A run where the ROPS never touches says so in its force–deflection
+    /// plot, which otherwise holds only flat lines at the origin.
+    #[test]
+    fn a_rops_that_never_touches_is_said_in_its_plot() {
+        let t = Tractor::from_toml_str(include_str!("../../../examples/rigid_box.toml"), "b").unwrap();
+        let mut s = ImpactScenario::slope(5f64.to_radians());
+        s.settings.duration = 0.5;
+        let model = RollPlaneModel::from_tractor(&t, s.side);
+        let terrain = s.terrain.build().unwrap();
+        let run = s.run(&model).unwrap();
+        let input = ImpactInput {
+            tractor: &t.name,
+            scenario: &s.name,
+            model: &model,
+            terrain: &terrain,
+            restitution: 0.0,
+        };
+        assert_eq!(document(&input, &run, None).stops_after_first_rops_impact, None);
+        let a = artifacts(&input, &run, None);
+        let fd = &a
+            .iter()
+            .find(|x| x.path == "impact/rops_force_deflection.svg")
+            .unwrap()
+            .contents;
+        assert!(fd.contains("the ROPS did not touch the ground in this run"), "{fd}");
     }
 }

@@ -156,6 +156,8 @@ pub struct LinePlot {
     pub include_zero: bool,
     /// Width and height, px.
     pub size: (f64, f64),
+    /// A line across the plot area that says why it holds no curve.
+    pub note: Option<String>,
 }
 
 impl LinePlot {
@@ -169,7 +171,14 @@ impl LinePlot {
             markers: Vec::new(),
             include_zero: true,
             size: (800.0, 480.0),
+            note: None,
         }
+    }
+
+    /// Say across the plot area why it holds no curve.
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.note = Some(note.into());
+        self
     }
 
     /// Add a series.
@@ -335,6 +344,9 @@ impl LinePlot {
                 }
             }
             s.text(ml + pw + 40.0, ly, &ser.name, "start", 12.0, "normal");
+        }
+        if let Some(note) = &self.note {
+            s.halo_text(ml + pw / 2.0, mt + ph / 2.0 - 10.0, note, "middle", 14.0, "bold");
         }
         s.finish()
     }
