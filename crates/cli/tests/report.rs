@@ -194,6 +194,9 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     }
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.contains("Analyses not run") && html.contains("needs a wheeled tractor"));
+    // No axles: the weight is split between the ends of the track contact.
+    assert!(!html.contains("axle load"));
+    assert!(html.contains("load at the front end of the track contact"));
 }
 
 /// What `--quick` leaves out is said to be left out by it, with the command

@@ -44,9 +44,18 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
         format!("{}, {}, {}", n(c.cog_m[0], 3), n(c.cog_m[1], 3), n(c.cog_m[2], 3)),
         "m",
     );
+    // A tracked tractor has no axles: its weight is split between the ends
+    // of the track contact.
+    let (front, rear) = match &t.gear {
+        RunningGear::Wheeled(_) => ("front axle load", "rear axle load"),
+        RunningGear::Tracked(_) => (
+            "load at the front end of the track contact",
+            "load at the rear end of the track contact",
+        ),
+    };
     kv(
         &mut rows,
-        "front axle load",
+        front,
         format!(
             "{} ({} % of the weight)",
             sig(c.front_axle_load_n, 3),
@@ -56,7 +65,7 @@ pub(crate) fn tractor(out: &mut String, d: &Dossier<'_>) {
     );
     kv(
         &mut rows,
-        "rear axle load",
+        rear,
         format!(
             "{} ({} %)",
             sig(c.rear_axle_load_n, 3),
