@@ -83,6 +83,99 @@ fn each_document_in_the_report_is_the_commands() {
     assert!(!dir.join("report.html").exists(), "--format json writes no page");
 }
 
+/// The warnings of each analysis's text output (a classical falling angle
+/// beyond the rigid-body bound, a ROPS point past its characteristic) are in
+/// `report.json`, on the page in the analysis's section and named in the
+/// summary, not only in the command's text that the printed page leaves out.
+#[test]
+fn the_warnings_of_each_analysis_are_on_the_page_and_in_the_document() {
+    let dir = temp_dir("report-warnings");
+    let t = example("reference_4wd_rops.toml");
+    let out = run(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let mut warned = Vec::new();
+    for e in doc["analyses"].as_array().unwrap() {
+        let id = e["id"].as_str().unwrap();
+        let warnings = e["warnings"].as_array().unwrap();
+        if e["status"] != "done" {
+            assert!(warnings.is_empty(), "{id}");
+            continue;
+        }
+        let mut args: Vec<String> = e["command"]
+            .as_str()
+            .unwrap()
+            .split(' ')
+            .map(|a| if a == "TRACTOR" { t.clone() } else { a.to_string() })
+            .collect();
+        args.retain(|a| !a.is_empty());
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let text = String::from_utf8_lossy(&run(&a).stdout).to_string();
+        let said = text.lines().filter(|l| l.to_lowercase().contains("warning")).count();
+        assert_eq!(warnings.len(), said, "{id}: the text gives {said} warnings:\n{text}");
+        let section = html
+            .split(&format!("<section id=\"{}\"", id.replace('.', "_")))
+            .nth(1)
+            .and_then(|s| s.split("</section>").next())
+            .unwrap_or_else(|| panic!("no section {id}"));
+        let above = section.split("<details>").next().unwrap();
+        for w in warnings {
+            let w = w.as_str().unwrap();
+            assert!(text.contains(w), "{id}: {w}");
+            let shown = w
+                .replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;");
+            assert!(above.contains(&shown), "{id}: not on the page: {w}");
+            assert!(
+                stdout.contains(&format!("warning {id}: {w}")),
+                "{id}: not on the terminal: {w}"
+            );
+        }
+        if !warnings.is_empty() {
+            warned.push(id.to_string());
+        }
+    }
+    for id in ["static", "impact_bank_3m", "impact_slope_1in1.5"] {
+        assert!(warned.iter().any(|w| w == id), "{id} has warnings: {warned:?}");
+    }
+    let summary = html.split("<section id=\"tractor\"").next().unwrap();
+    for id in &warned {
+        assert!(summary.contains(&format!(">{id}</a> (")), "the summary names {id}");
+    }
+}
+
+/// A miniature's small masses, loads, inertias and energies keep their
+/// significant digits on the page and in the summary: the 1:20 model's
+/// 0.28 kg read "0 kg", its 1.75·M "0 J" beside a ROPS energy "3.74 ×" it.
+#[test]
+fn a_miniature_keeps_the_digits_of_its_small_numbers() {
+    let dir = temp_dir("report-miniature");
+    let t = example("daeho_rt135_1to20.toml");
+    let out = run(&["report", &t, "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("1.75·M = 0.491 J"));
+    // The bank's ROPS energy, about 2 J, with its decimals on the terminal.
+    let bank = stdout.lines().find(|l| l.contains("3 m bank")).unwrap();
+    let joules = bank.split(" J").next().unwrap().rsplit(' ').next().unwrap();
+    assert!(joules.contains('.'), "{bank}");
+    for row in [
+        "mass</td><td data-label=\"value\">0.281</td>",
+        "<td data-label=\"value\">1.26 (45.7 % of the weight)</td>",
+    ] {
+        assert!(html.contains(row), "{row}");
+    }
+    for wrong in ["1.75·M = 0 J", ">0, 0, 0<"] {
+        assert!(!html.contains(wrong) && !stdout.contains(wrong), "{wrong}");
+    }
+}
+
 #[test]
 fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     let dir = temp_dir("report-tracked");
@@ -101,6 +194,9 @@ fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     }
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.contains("Analyses not run") && html.contains("needs a wheeled tractor"));
+    // No axles: the weight is split between the ends of the track contact.
+    assert!(!html.contains("axle load"));
+    assert!(html.contains("load at the front end of the track contact"));
 }
 
 /// What `--quick` leaves out is said to be left out by it, with the command

@@ -380,6 +380,39 @@ pub fn unreliable(d: &ImpactDoc) -> Vec<String> {
     out
 }
 
+/// The warnings about the run besides [`unreliable`]: contacts stiffer than
+/// the step, points deflected past their characteristic.
+fn run_warnings(d: &ImpactDoc) -> Vec<String> {
+    let mut out = Vec::new();
+    if d.diagnostics.friction_stiffer_than_step > 0 {
+        out.push("friction at some contacts is stiffer than the explicit step can follow: halve --step-after, or raise the soil's full_slip_velocity_m_s".to_string());
+    }
+    if d.diagnostics.contact_stiffer_than_step > 0 {
+        out.push("some contacts are stiffer than the step resolves (a light or small tractor on stiff ground?): halve --step-before and --step-after and compare".to_string());
+    }
+    let beyond: Vec<&str> = d
+        .points
+        .iter()
+        .filter(|p| p.beyond_characteristic)
+        .map(|p| p.name.as_str())
+        .collect();
+    if !beyond.is_empty() {
+        out.push(format!(
+            "deflected past the last point of its characteristic (the last line extrapolated; for a ROPS, check the driver's clearance zone): {}",
+            beyond.join(", ")
+        ));
+    }
+    out
+}
+
+/// Every warning of the document, as the text gives them: [`unreliable`],
+/// then the run's.
+pub fn warnings(d: &ImpactDoc) -> Vec<String> {
+    let mut out = unreliable(d);
+    out.extend(run_warnings(d));
+    out
+}
+
 /// Text for people.
 pub fn text(d: &ImpactDoc) -> String {
     let mut s = String::new();
@@ -499,30 +532,8 @@ pub fn text(d: &ImpactDoc) -> String {
             d.diagnostics.contact_stiffer_than_step
         );
     }
-    if d.diagnostics.friction_stiffer_than_step > 0 {
-        let _ = writeln!(
-            s,
-            "  warning          friction at some contacts is stiffer than the explicit step can follow: halve --step-after, or raise the soil's full_slip_velocity_m_s"
-        );
-    }
-    if d.diagnostics.contact_stiffer_than_step > 0 {
-        let _ = writeln!(
-            s,
-            "  warning          some contacts are stiffer than the step resolves (a light or small tractor on stiff ground?): halve --step-before and --step-after and compare"
-        );
-    }
-    let beyond: Vec<&str> = d
-        .points
-        .iter()
-        .filter(|p| p.beyond_characteristic)
-        .map(|p| p.name.as_str())
-        .collect();
-    if !beyond.is_empty() {
-        let _ = writeln!(
-            s,
-            "  warning          deflected past the last point of its characteristic (the last line extrapolated; for a ROPS, check the driver's clearance zone): {}",
-            beyond.join(", ")
-        );
+    for w in run_warnings(d) {
+        let _ = writeln!(s, "  warning          {w}");
     }
     for a in &d.defaults {
         let _ = writeln!(s, "  default: {a}");
@@ -712,6 +723,19 @@ pub fn artifacts(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&I
                     .collect(),
             ));
         }
+    }
+    // Without a ROPS contact the curves sit at the origin: the plot says so.
+    let rops: Vec<usize> = (0..m.points.len())
+        .filter(|&k| m.points[k].kind == PointKind::Rops)
+        .collect();
+    if rops.is_empty() {
+        fd = fd.with_note("no ROPS point in the roll-plane model");
+    } else if !run
+        .samples
+        .iter()
+        .any(|s| rops.iter().any(|&k| s.compression[k].iter().any(|c| *c > 0.0)))
+    {
+        fd = fd.with_note("the ROPS did not touch the ground in this run");
     }
     out.push(Artifact::new("impact/rops_force_deflection.svg", fd.to_svg()));
     out.push(Artifact::new("impact/filmstrip.svg", filmstrip(input, run)));
@@ -1062,5 +1086,38 @@ mod tests {
         let html = &a.iter().find(|x| x.path == "impact/animation.html").unwrap().contents;
         assert!(html.contains("const frames = [[") && html.ends_with("</html>\n"));
         assert!(text(&d).contains("ROPS energy"));
+        let fd = &a
+            .iter()
+            .find(|x| x.path == "impact/rops_force_deflection.svg")
+            .unwrap()
+            .contents;
+        assert!(!fd.contains("did not touch"), "the ROPS touched in the fall");
+    }
+
+    /// A run where the ROPS never touches says so in its force–deflection
+    /// plot, which otherwise holds only flat lines at the origin.
+    #[test]
+    fn a_rops_that_never_touches_is_said_in_its_plot() {
+        let t = Tractor::from_toml_str(include_str!("../../../examples/rigid_box.toml"), "b").unwrap();
+        let mut s = ImpactScenario::slope(5f64.to_radians());
+        s.settings.duration = 0.5;
+        let model = RollPlaneModel::from_tractor(&t, s.side);
+        let terrain = s.terrain.build().unwrap();
+        let run = s.run(&model).unwrap();
+        let input = ImpactInput {
+            tractor: &t.name,
+            scenario: &s.name,
+            model: &model,
+            terrain: &terrain,
+            restitution: 0.0,
+        };
+        assert_eq!(document(&input, &run, None).stops_after_first_rops_impact, None);
+        let a = artifacts(&input, &run, None);
+        let fd = &a
+            .iter()
+            .find(|x| x.path == "impact/rops_force_deflection.svg")
+            .unwrap()
+            .contents;
+        assert!(fd.contains("the ROPS did not touch the ground in this run"), "{fd}");
     }
 }
