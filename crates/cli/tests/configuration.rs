@@ -20,7 +20,7 @@ fn a_configuration_runs_where_a_tractor_does() {
     let a: Vec<String> = serde_json::from_value(c["assumptions"].clone()).unwrap();
     assert!(a
         .iter()
-        .any(|s| s.contains("configuration \"Reference 4WD with a 600 kg mower raised\"")));
+        .any(|s| s.contains("configuration \"Reference 4WD with a 600 kg mower\"")));
     assert!(a
         .iter()
         .any(|s| s.contains("load \"mower\"") && s.contains("position transport")));
