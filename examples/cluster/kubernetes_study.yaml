@@ -7,8 +7,10 @@
 # Each pod runs the cases with index mod 8 = JOB_COMPLETION_INDEX into its own
 # directory on a shared volume; a pod that is evicted and restarted resumes
 # (--resume computes only the missing chunks). The image holds the `overturn`
-# binary and the study with its tractor file under /study (for example built
-# FROM debian:stable-slim with the release binary copied in). The volume claim
+# binary and the repository's examples/ folder as /study, so that the files the
+# study names relative to itself (../reference_4wd.toml, cog_reference_4wd.json)
+# are found (for example built FROM debian:stable-slim with the release binary
+# and examples/ copied in). The volume claim
 # `overturn-study` must be ReadWriteMany.
 apiVersion: batch/v1
 kind: Job
@@ -29,7 +31,7 @@ spec:
           command: ["sh", "-c"]
           args:
             - >-
-              overturn study /study/cog_height_uncertainty.toml
+              overturn study /study/studies/cog_height_uncertainty.toml
               --out /results/shard-$JOB_COMPLETION_INDEX
               --shard $JOB_COMPLETION_INDEX/8 --threads 2 --resume --quiet
           resources:
