@@ -61,7 +61,8 @@ pub struct Args {
     /// Heading on the slope, degrees (0: contour, ground falling to the right; 90: facing uphill).
     #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_hyphen_values = true)]
     pub heading: f64,
-    /// Contact values: `file` uses the tractor file's where given and the realistic preset for the rest.
+    /// Contact values: `file` uses the tractor file's stiffness, damping and friction where given
+    /// and the realistic preset for the rest.
     #[arg(long, value_enum, default_value_t = ContactChoice::File)]
     pub contact: ContactChoice,
     /// Friction coefficient of the ground, overriding file and preset.

@@ -44,7 +44,7 @@ pub struct Args {
     )]
     pub fit_braking: Option<PathBuf>,
     /// Initial speed, m/s (straight-acceleration preset: the wheel speed the drive
-    /// holds). Presets' defaults: acceleration 4, braking 5, step-steer 5, j-turn 6, steady-circle 2.
+    /// holds). Presets' defaults: straight-acceleration 4, braking 5, step-steer 5, j-turn 6, steady-circle 2.
     #[arg(long, value_name = "M_S", allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Held steer angle of a preset, degrees, + = left (Ackermann reference angle at the
@@ -54,7 +54,8 @@ pub struct Args {
     /// Braking force of the braking preset, N (default 0.35 × weight), on the rear wheels.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub brake_force: Option<f64>,
-    /// Duration, s (presets: 5 to 20; braking: until at rest).
+    /// Duration, s. Presets' defaults: straight-acceleration 8, step-steer 6, j-turn 5,
+    /// steady-circle 20; braking until at rest (at most 120).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Soil: tarmac, unpaved_road, firm_soil, tilled_soil, soft_soil or high_grip

@@ -9,8 +9,8 @@ use crate::output::{emit_document, OutputArgs};
 /// Which contact values a test uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ContactChoice {
-    /// The tractor file's stiffness and damping where it gives them, the
-    /// test's preset for the rest.
+    /// The tractor file's values where it gives them, the test's preset for
+    /// the rest (tilt: the file's stiffness only; see --contact).
     File,
     /// Very stiff, no sideslip (the rigid-body limit; Yang et al. 2024, table 5).
     NoSideslip,
@@ -61,6 +61,7 @@ pub struct Args {
     pub increment: f64,
     /// Coarse increment, degrees, used while no contact changes state; an
     /// interval in which something happens is redone with --increment.
+    /// From --increment to 10°. Default: none (every step at --increment).
     #[arg(long, value_name = "DEG", conflicts_with = "ramp", allow_negative_numbers = true)]
     pub coarse: Option<f64>,
     /// Turn the table as a slow ramp at this rate instead of by increments, degrees per second.
