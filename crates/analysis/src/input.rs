@@ -8,7 +8,8 @@
 use std::path::{Path, PathBuf};
 
 use overturn_model::configuration::is_configuration;
-use overturn_model::error::parse_toml;
+use overturn_model::error::parse_toml_schema;
+use overturn_model::file::TRACTOR_SCHEMA;
 use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
 
 /// An input file's problems with what a front end says before them:
@@ -52,7 +53,7 @@ fn invalid(name: &str, what: &str) -> impl Fn(ModelError) -> InputError {
 /// loads); `name` names the file in messages.
 pub fn tractor_file(text: &str, name: &str) -> Result<Configuration, InputError> {
     let invalid = invalid(name, "invalid tractor file");
-    let file: TractorFile = parse_toml(text, name).map_err(&invalid)?;
+    let file: TractorFile = parse_toml_schema(text, name, TRACTOR_SCHEMA).map_err(&invalid)?;
     Configuration::from_tractor_file(&file).map_err(invalid)
 }
 

@@ -263,6 +263,23 @@ fn bad_input_is_named() {
         &["handling", &tractor, "--scenario", "j-turn", "--step-ms", "20"],
         &["`--step-ms` = 20", "5 ms"],
     );
+    // Fixed steps whose count is beyond the bound are refused before the
+    // run, naming the step, the duration and the bound, not the tractor.
+    fails(
+        &[
+            "handling",
+            &tractor,
+            "--scenario",
+            "steady-circle",
+            "--duration",
+            "600",
+            "--step-ms",
+            "0.01",
+            "--step-control",
+            "fixed",
+        ],
+        &["`--step-ms` = 0.01", "--duration = 600", "60000000 steps", "10000000"],
+    );
     fails(
         &[
             "handling",

@@ -470,7 +470,12 @@ fn runs_without_a_bound_on_their_work_are_refused_before_they_start() {
     let t = reference.as_str();
     refused(
         &["tilt", t, "--increment", "1e-9", "--side", "right"],
-        &["--increment", "increments per side"],
+        // The settling time in seconds, not the library's option name.
+        &[
+            "--increment",
+            "increments per side",
+            "settles for up to 3 s of simulated time",
+        ],
     );
     refused(&["tilt", t, "--ramp", "1e-9"], &["--ramp", "3600 s"]);
     refused(&["tilt", t, "--ramp", "100"], &["--ramp", "static falling angle"]);
@@ -500,6 +505,44 @@ fn runs_without_a_bound_on_their_work_are_refused_before_they_start() {
         &["--bank-height", "between 0.05 and 50 m"],
     );
     refused(&["impact", &rops, "--bank-height", "-2"], &["--bank-height"]);
+}
+
+/// A file of another format given in a tractor's (or a weighing's, a
+/// scenario's) place is refused by its `schema`, not by the first key the
+/// expected format lacks ("unknown key `duration_s`").
+#[test]
+fn a_file_of_another_format_is_refused_by_its_schema() {
+    let tractor = example("reference_4wd.toml");
+    let j_turn = example("handling_j_turn.toml");
+    let bank = example("impact_bank_3m.toml");
+    for (args, found, expected) in [
+        (
+            vec!["static", j_turn.as_str()],
+            "overturn.handling-scenario.v1",
+            "overturn.tractor.v1",
+        ),
+        (
+            vec!["cog", tractor.as_str()],
+            "overturn.tractor.v1",
+            "overturn.weighing.v1",
+        ),
+        (
+            vec!["handling", tractor.as_str(), "--scenario", bank.as_str()],
+            "overturn.impact-scenario.v1",
+            "overturn.handling-scenario.v1",
+        ),
+        (
+            vec!["impact", tractor.as_str(), "--scenario", j_turn.as_str()],
+            "overturn.handling-scenario.v1",
+            "overturn.impact-scenario.v1",
+        ),
+    ] {
+        let err = refused(
+            &args,
+            &[&format!("`schema` = \"{found}\""), &format!("must be \"{expected}\"")],
+        );
+        assert!(!err.contains("unknown key"), "{args:?}: {err}");
+    }
 }
 
 /// A braking run that ends with the forward speed at zero while the tractor

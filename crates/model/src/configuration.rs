@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::error::{parse_toml, Checker, ModelError};
+use crate::error::{parse_toml_schema, Checker, ModelError};
 use crate::file::{Carrier, ConfigurationFile, HitchLoadBlock, LoadBlock, LoadKind, TractorFile, CONFIGURATION_SCHEMA};
 use crate::geometry::STANDARD_GRAVITY;
 use crate::mass::{MassProperties, Solid};
@@ -153,7 +153,7 @@ impl Configuration {
     /// Parse a configuration file (its tractor is read by the caller:
     /// [`ConfigurationFile::tractor`], relative to the configuration file).
     pub fn parse(text: &str, what: &str) -> Result<ConfigurationFile, ModelError> {
-        parse_toml(text, what)
+        parse_toml_schema(text, what, CONFIGURATION_SCHEMA)
     }
 
     /// The bare tractor of a tractor file and the file's own loads.
@@ -708,7 +708,7 @@ positions = { work = [-0.8, 0.0, 0.3], transport = [-0.9, 0.0, 0.8] }
 "#;
 
     fn conf(text: &str) -> Result<Configuration, ModelError> {
-        Configuration::from_tractor_file(&parse_toml(text, "t.toml")?)
+        Configuration::from_tractor_file(&crate::error::parse_toml(text, "t.toml")?)
     }
 
     fn err(text: &str) -> String {

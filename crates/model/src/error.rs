@@ -218,6 +218,32 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Res
     toml::from_str::<T>(text).map_err(|e| ModelError::Parse(describe_toml_error(text, what, &e)))
 }
 
+/// [`parse_toml`] for the format whose `schema` is `schema`: a file that does
+/// not parse and whose top-level `schema` names another format (a scenario
+/// given as a tractor file) is refused by its `schema`, not by the first key
+/// that the expected format lacks.
+pub fn parse_toml_schema<T: serde::de::DeserializeOwned>(
+    text: &str,
+    what: &str,
+    schema: &str,
+) -> Result<T, ModelError> {
+    parse_toml(text, what).map_err(|e| match other_schema(text, schema) {
+        Some(found) => ModelError::invalid(
+            "schema",
+            format!("{found:?}"),
+            format!("must be \"{schema}\" (the file is of another format)"),
+        ),
+        None => e,
+    })
+}
+
+/// The top-level `schema` of `text` where it is a string other than `schema`.
+fn other_schema(text: &str, schema: &str) -> Option<String> {
+    let table: toml::Table = text.parse().ok()?;
+    let found = table.get("schema")?.as_str()?;
+    (found != schema).then(|| found.to_string())
+}
+
 fn describe_toml_error(text: &str, what: &str, e: &toml::de::Error) -> String {
     let message = e.message().trim().to_string();
     let Some(span) = e.span() else {

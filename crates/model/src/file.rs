@@ -435,7 +435,8 @@ pub struct PartBlock {
     /// Mass, kg (or give a material or density).
     #[serde(default)]
     pub mass_kg: Option<f64>,
-    /// Named material (see [`crate::mass::MATERIALS`]).
+    /// Named material: `steel`, `alloy_steel`, `stainless_steel`, `cast_iron`, `aluminium`,
+    /// `aluminium_alloy`, `rubber`, `pla`, `abs`, `petg`, `wood`, `water` or `lead`.
     #[serde(default)]
     pub material: Option<String>,
     /// Density, kg/m³ (instead of a named material).

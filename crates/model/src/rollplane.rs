@@ -152,17 +152,24 @@ pub struct RollPlaneBlock {
     /// Rim width between the flanges, m. Default: 0.8 × the rear tyre width.
     #[serde(default)]
     pub rim_width_m: Option<f64>,
-    /// Characteristic of the ROPS corners across the tractor. Default: see
-    /// [`ForceDeflectionSpec::rops_lateral_default`].
+    /// Characteristic of the ROPS corners across the tractor. Default, M the
+    /// mass in kg: elastic to 9·M N at 0.04 m, then plastic to 11·M N at 0.30 m,
+    /// damping 1.0·M N·s/m (a ROPS that just absorbs the OECD Code 4 side-load
+    /// energy 1.75·M J).
     #[serde(default)]
     pub rops_lateral: Option<CharacteristicBlock>,
     /// Characteristic of the ROPS corners along the tractor's vertical axis.
+    /// Default: elastic to the OECD crushing force 20·M N at 0.02 m, then
+    /// plastic to 40·M N at 0.20 m, damping 1.0·M N·s/m.
     #[serde(default)]
     pub rops_vertical: Option<CharacteristicBlock>,
     /// Characteristic of the rim/wheel-disc points across the tractor.
+    /// Default, W the weight in N: elastic (40·W per m) to 1.2·W, then plastic
+    /// (2·W per m), damping 0.05·W N·s/m.
     #[serde(default)]
     pub rim_lateral: Option<CharacteristicBlock>,
     /// Characteristic of the rim points along the tractor's vertical axis.
+    /// Default: as `rim_lateral`'s.
     #[serde(default)]
     pub rim_vertical: Option<CharacteristicBlock>,
     /// Explicit contact points; when given they replace the default set.

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::configuration::AppliedLoad;
-use crate::error::{parse_toml, ModelError};
+use crate::error::{parse_toml_schema, ModelError};
 use crate::file::*;
 use crate::geometry::{Body, ContactGroup, End, GroundContact, SupportPolygon};
 use crate::layout::{track_label, TrackRow};
@@ -281,7 +281,7 @@ pub struct Tractor {
 impl Tractor {
     /// Parse and validate a tractor file. `what` names the file in messages.
     pub fn from_toml_str(text: &str, what: &str) -> Result<Tractor, ModelError> {
-        let file: TractorFile = parse_toml(text, what)?;
+        let file: TractorFile = parse_toml_schema(text, what, TRACTOR_SCHEMA)?;
         Tractor::from_file(&file)
     }
 

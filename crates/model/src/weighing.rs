@@ -29,7 +29,7 @@
 use nalgebra::Vector2;
 use serde::Deserialize;
 
-use crate::error::{parse_toml, Checker, ModelError};
+use crate::error::{parse_toml_schema, Checker, ModelError};
 use crate::file::TractorKind;
 use crate::plausible;
 
@@ -146,7 +146,7 @@ pub enum LiftedEnd {
 pub struct LiftedBlock {
     /// The lifted end.
     pub end: LiftedEnd,
-    /// Angle of the vehicle x axis to the horizontal, degrees (positive).
+    /// Angle of the vehicle x axis to the horizontal, degrees (1 to 80; the standard uses 20 to 25).
     pub angle_deg: f64,
     /// Reading of the support that stays on the scale, N.
     pub support_reaction_n: f64,
@@ -249,7 +249,7 @@ pub enum HorizontalDistance {
 impl WeighingRecord {
     /// Parse and validate a weighing file.
     pub fn from_toml_str(text: &str, what: &str) -> Result<WeighingRecord, ModelError> {
-        let f: WeighingFile = parse_toml(text, what)?;
+        let f: WeighingFile = parse_toml_schema(text, what, WEIGHING_SCHEMA)?;
         WeighingRecord::from_file(&f)
     }
 

@@ -27,7 +27,7 @@
 //! force_n = [[0.0, 0.0]]
 //! ```
 
-use overturn_model::error::{parse_toml, Checker, ModelError};
+use overturn_model::error::{parse_toml_schema, Checker, ModelError};
 use overturn_model::STANDARD_GRAVITY;
 use serde::Deserialize;
 
@@ -77,9 +77,10 @@ struct ScenarioFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SoilBlock {
-    /// A named soil: `tarmac`, `unpaved_road`, `firm_soil`, … (docs/methods.md §9). Default `firm_soil`.
+    /// A named soil: `tarmac`, `unpaved_road`, `firm_soil`, `tilled_soil`, `soft_soil` or `high_grip`
+    /// (docs/methods.md §9). Default `firm_soil`.
     preset: Option<String>,
-    /// Cone index, kPa (instead of a preset).
+    /// Cone index, kPa (instead of a preset, or overriding the preset's).
     cone_index_kpa: Option<f64>,
     /// Peak tyre–ground friction coefficient (at most 3). Default the preset's, else 0.8.
     friction: Option<f64>,
@@ -160,7 +161,7 @@ struct LateralBlock {
 impl Scenario {
     /// Parse and validate a scenario file. `what` names the file in messages.
     pub fn from_toml_str(text: &str, what: &str) -> Result<Scenario, ModelError> {
-        let f: ScenarioFile = parse_toml(text, what)?;
+        let f: ScenarioFile = parse_toml_schema(text, what, HANDLING_SCENARIO_SCHEMA)?;
         let mut c = Checker::new();
         c.schema(&f.schema, HANDLING_SCENARIO_SCHEMA);
         let deg = std::f64::consts::PI / 180.0;
@@ -337,7 +338,7 @@ struct SurfaceBlock {
 impl BrakingTests {
     /// Parse and validate a braking-test file (`overturn.braking-tests.v1`).
     pub fn from_toml_str(text: &str, what: &str) -> Result<BrakingTests, ModelError> {
-        let f: BrakingTestsFile = parse_toml(text, what)?;
+        let f: BrakingTestsFile = parse_toml_schema(text, what, BRAKING_TESTS_SCHEMA)?;
         let mut c = Checker::new();
         c.schema(&f.schema, BRAKING_TESTS_SCHEMA);
         if f.surface.is_empty() {

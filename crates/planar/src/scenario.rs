@@ -6,6 +6,7 @@ use overturn_model::{Tractor, STANDARD_GRAVITY};
 use serde::Deserialize;
 
 use super::lateral::LateralForceModel;
+use super::simulate::MAX_STEPS;
 use super::table::PiecewiseLinear;
 use super::terramechanics::{TractionSoil, DEFAULT_FRICTION};
 
@@ -225,6 +226,21 @@ impl Scenario {
         }
         if c.positive("step_s", self.step) && !(1e-5..=MAX_STEP).contains(&self.step) {
             c.push("step_s", self.step, format!("must lie between 1e-5 s and {MAX_STEP} s"));
+        } else if self.step_control == StepControl::Fixed
+            && self.step > 0.0
+            && self.duration > 0.0
+            && (self.duration / self.step).ceil() > MAX_STEPS
+        {
+            // Refused before the run rather than after its first ten million steps.
+            c.push(
+                "step_s",
+                self.step,
+                format!(
+                    "with duration_s = {} and fixed steps takes {} steps, more than the {MAX_STEPS} a run may take: give a longer step or a shorter duration",
+                    self.duration,
+                    (self.duration / self.step).ceil()
+                ),
+            );
         }
         if let StepControl::Adaptive {
             tolerance,

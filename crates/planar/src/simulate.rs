@@ -1119,13 +1119,20 @@ impl Integrator<'_> {
             let event_here = !next.events.is_empty();
             counts.taken += 1;
             if counts.taken as f64 > MAX_STEPS {
-                return Err(PlanarError::Numerical {
-                    time: t,
-                    what: format!(
+                let grid_steps = (t_end / h_nom).ceil();
+                let what = if grid_steps > MAX_STEPS {
+                    // The duration and the step alone ask for more steps than
+                    // the bound: the tractor is not the reason.
+                    format!(
+                        "the run needs more than {MAX_STEPS} steps: {t_end} s at the {h_nom} s step is up to {grid_steps} steps; give a longer step or a shorter duration"
+                    )
+                } else {
+                    format!(
                         "the run needs more than {MAX_STEPS} steps ({} of them shortened for tyre dynamics too stiff for the {} s step): the tractor's mass and tyres do not suit the planar model at this step",
                         counts.shortened, h_nom
-                    ),
-                });
+                    )
+                };
+                return Err(PlanarError::Numerical { time: t, what });
             }
             k_steps += advance;
             if at_breakpoint || event_here {

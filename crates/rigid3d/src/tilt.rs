@@ -320,9 +320,10 @@ fn check_options(o: &TiltOptions) -> Result<(), Rigid3dError> {
                     "tilt.increment",
                     o.increment,
                     format!(
-                        "with tilt.max_angle = {} rad makes {} increments per side, more than the {MAX_INCREMENTS} a test may take (each settles for up to tilt.max_settle_s): give a larger increment or a coarse increment",
+                        "with tilt.max_angle = {} rad makes {} increments per side, more than the {MAX_INCREMENTS} a test may take (each settles for up to {} s of simulated time): give a larger increment or a coarse increment",
                         o.max_angle,
-                        fmt_num(increments.ceil())
+                        fmt_num(increments.ceil()),
+                        fmt_num(o.max_settle_s)
                     ),
                 ));
             }

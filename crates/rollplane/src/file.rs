@@ -38,7 +38,7 @@
 use std::collections::BTreeMap;
 
 use nalgebra::Vector2;
-use overturn_model::error::{parse_toml, Checker};
+use overturn_model::error::{parse_toml_schema, Checker};
 use overturn_model::rollplane::{check_characteristic, CharacteristicBlock};
 use overturn_model::Side;
 use serde::Deserialize;
@@ -137,7 +137,8 @@ struct TerrainBlock {
     /// The slope, degrees (slope; 0 to 60). Default 25.
     #[serde(default)]
     slope_deg: Option<f64>,
-    /// `[[y_m, z_m], …]`: the ground profile across the roll, m, in order (profile).
+    /// `[[x_m, z_m], …]`: the ground profile across the roll in ground axes (X positive in the
+    /// direction the tractor rolls, Z up; docs/conventions.md §9), m, X not decreasing (profile).
     #[serde(default, deserialize_with = "overturn_model::exact::option_rows")]
     points_m: Option<Vec<[f64; 2]>>,
     /// One soil name per profile segment (profile). Default `soil` for all.
@@ -192,13 +193,14 @@ struct StartBlock {
     /// Initial roll rate, degrees per second (-3600 to 3600). Default 5.
     #[serde(default)]
     roll_rate_deg_s: Option<f64>,
-    /// Initial lateral velocity, m/s (-50 to 50). Default 0.
+    /// Initial lateral velocity (along X, positive in the direction the tractor rolls), m/s
+    /// (-50 to 50). Default 0.
     #[serde(default)]
     lateral_velocity_m_s: Option<f64>,
     /// Initial vertical velocity, m/s (-50 to 50). Default 0.
     #[serde(default)]
     vertical_velocity_m_s: Option<f64>,
-    /// `[y_m, z_m]`: the CoG's position (state), m.
+    /// `[x_m, z_m]`: the CoG's position (state) in ground axes (docs/conventions.md §9), m.
     #[serde(default, deserialize_with = "overturn_model::exact::option")]
     cog_m: Option<[f64; 2]>,
     /// The roll angle (state), degrees (-360 to 720).
@@ -241,7 +243,7 @@ struct ImpulseBlock {
 impl ImpactScenario {
     /// Parse a scenario file (`what` names it in messages).
     pub fn from_toml_str(text: &str, what: &str) -> Result<Self, RollPlaneError> {
-        let f: ScenarioFile = parse_toml(text, what)?;
+        let f: ScenarioFile = parse_toml_schema(text, what, IMPACT_SCENARIO_SCHEMA)?;
         let mut c = Checker::new();
         c.schema(&f.schema, IMPACT_SCENARIO_SCHEMA);
         let soils = soils(&mut c, &f.soils);

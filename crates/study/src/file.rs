@@ -251,7 +251,7 @@ impl StudyFile {
     /// Parse a study file. Unknown keys, wrong types and a wrong schema are errors
     /// naming the line and key; the values are checked by [`crate::Study::new`].
     pub fn from_toml_str(text: &str) -> Result<StudyFile, StudyError> {
-        let f: StudyFile = overturn_model::error::parse_toml(text, "study file")?;
+        let f: StudyFile = overturn_model::error::parse_toml_schema(text, "study file", STUDY_SCHEMA)?;
         if f.schema != STUDY_SCHEMA {
             return Err(StudyError::invalid(
                 "schema",

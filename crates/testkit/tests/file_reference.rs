@@ -150,7 +150,8 @@ fn items(text: &str) -> BTreeMap<String, Item> {
                             .unwrap_or(key)
                             .to_string();
                         let ty = ty.trim_end_matches(',').to_string();
-                        let optional = ty.starts_with("Option<") || attrs.contains("default") || ty.starts_with("Vec<");
+                        // A `Vec` without `#[serde(default)]` must be given (`runs`, `force_n`).
+                        let optional = ty.starts_with("Option<") || attrs.contains("default");
                         fields.push(Field {
                             key,
                             ty,
@@ -219,6 +220,8 @@ enum Shape {
 /// The unit a key's suffix names.
 fn unit(key: &str) -> &'static str {
     const SUFFIXES: &[(&str, &str)] = &[
+        // `[deflection, force]` rows.
+        ("_m_force_n", "m, N"),
         ("_n_s_per_m2", "N·s/m²"),
         ("_n_s_per_m", "N·s/m"),
         ("_n_per_m2", "N/m²"),
