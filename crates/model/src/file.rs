@@ -300,7 +300,7 @@ pub struct WheelsBlock {
     /// whole tractor pitches.
     #[serde(default)]
     pub rear_wheels_mass_kg: Option<f64>,
-    /// Steering lock of the inner front wheel, degrees. Default 35.
+    /// Steering lock of the inner front wheel, degrees (0 to 90, exclusive). Default 35.
     #[serde(default)]
     pub max_steer_angle_deg: Option<f64>,
 }
@@ -322,7 +322,7 @@ pub struct TyreBlock {
     /// Lateral stiffness of one tyre at the contact, N/m.
     #[serde(default)]
     pub lateral_stiffness_n_per_m: Option<f64>,
-    /// Tyre–ground friction coefficient.
+    /// Tyre–ground friction coefficient (at most 3).
     #[serde(default)]
     pub friction: Option<f64>,
     /// Cornering stiffness as lateral force per unit load per radian of slip, 1/rad.
@@ -359,7 +359,7 @@ pub struct TracksBlock {
     /// Normal damping per unit track length, N·s/m per m.
     #[serde(default)]
     pub damping_n_s_per_m2: Option<f64>,
-    /// Track–ground friction coefficient.
+    /// Track–ground friction coefficient (at most 3).
     #[serde(default)]
     pub friction: Option<f64>,
 }
@@ -370,7 +370,7 @@ pub struct TracksBlock {
 pub struct FrontAxleBlock {
     /// Height of the pivot axis above the ground, m.
     pub pivot_height_m: f64,
-    /// Oscillation limit (stop) angle each way, degrees.
+    /// Oscillation limit (stop) angle each way, degrees (0 to 45).
     pub oscillation_limit_deg: f64,
     /// Mass of the axle with its wheels (the front body), kg.
     pub mass_kg: f64,
