@@ -139,17 +139,34 @@ fn unique(id: String, taken: &mut Vec<String>) -> String {
 
 const QUICK: &str = "(a simulation of a second or more)";
 
+/// The tractor argument of the commands shown: the file and the `--position`
+/// choices it was read with, so that each command gives its entry's document.
+fn command_tractor(file: &str, positions: &[String]) -> String {
+    let mut s = file.to_string();
+    for p in positions {
+        if p.contains(char::is_whitespace) {
+            s.push_str(&format!(" --position \"{p}\""));
+        } else {
+            s.push_str(&format!(" --position {p}"));
+        }
+    }
+    s
+}
+
 /// Run every analysis that applies to `t` and gather the report.
-/// `tractor_file` is the tractor file's name as given (in the commands shown).
+/// `tractor_file` is the tractor file's name as given and `positions` the
+/// `--position` choices `t` was read with (both in the commands shown).
 pub fn run<'t>(
     t: &'t Tractor,
     tractor_file: &str,
+    positions: &[String],
     o: &Options,
     handling_files: &[ScenarioText<'_>],
     impact_files: &[ScenarioText<'_>],
 ) -> Result<Dossier<'t>, AnalysisError> {
     check_scenarios(t, handling_files, impact_files)?;
-    let tf = tractor_file;
+    let command_file = command_tractor(tractor_file, positions);
+    let tf = command_file.as_str();
     let mut taken: Vec<String> = ["static", "static_compliance", "turn", "backward", "tilt", "drive"]
         .iter()
         .map(|s| s.to_string())
@@ -330,7 +347,7 @@ pub fn run<'t>(
 
     Ok(Dossier {
         tractor: t,
-        tractor_file: tf.into(),
+        tractor_file: tractor_file.into(),
         check: overturn_report::check::document(t),
         entries,
         quick: o.quick,

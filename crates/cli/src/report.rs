@@ -128,8 +128,15 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     // Every scenario file is checked before anything runs.
     report::check_scenarios(&t, &h, &i).map_err(anyhow::Error::from)?;
     let tractor_file = a.tractor.display().to_string();
-    let d = report::run(&t, &tractor_file, &report::Options { quick: a.quick }, &h, &i)
-        .map_err(|e: AnalysisError| anyhow::Error::from(e))?;
+    let d = report::run(
+        &t,
+        &tractor_file,
+        &a.positions.position,
+        &report::Options { quick: a.quick },
+        &h,
+        &i,
+    )
+    .map_err(|e: AnalysisError| anyhow::Error::from(e))?;
     let html = a.format == ReportFormat::Html;
     let files = dossier::artifacts(&d, html);
     write_artifacts(&a.out, &files).context(OutputError)?;

@@ -83,6 +83,35 @@ fn each_document_in_the_report_is_the_commands() {
     assert!(!dir.join("report.html").exists(), "--format json writes no page");
 }
 
+/// A configuration reported at a chosen position shows commands with that
+/// `--position`, and each such command prints its entry's document (the
+/// commands left it out, and gave the loads at their file positions).
+#[test]
+fn the_commands_of_a_report_at_a_position_carry_it() {
+    let dir = temp_dir("report-position");
+    let t = example("reference_4wd_front_loader.toml");
+    let out = dir.to_str().unwrap();
+    let doc = report(&[
+        "report",
+        &t,
+        "--position",
+        "raised",
+        "--quick",
+        "--out",
+        out,
+        "--format",
+        "json",
+    ]);
+    for id in ["static", "backward", "static_compliance"] {
+        let command = analysis(&doc, id)["command"].as_str().unwrap().to_string();
+        assert!(command.contains(" --position raised"), "{id}: {command}");
+    }
+    let command = analysis(&doc, "static")["command"].as_str().unwrap().to_string();
+    let args: Vec<&str> = command.split(' ').collect();
+    assert_eq!(analysis(&doc, "static")["document"], json(&args));
+    assert_eq!(doc["tractor_file"], t.as_str(), "the file's name alone");
+}
+
 #[test]
 fn a_tracked_tractor_gets_a_report_with_handling_skipped() {
     let dir = temp_dir("report-tracked");
