@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use overturn_model::configuration::is_configuration;
-use overturn_model::error::parse_toml;
+use overturn_model::error::parse_toml_schema;
 use overturn_model::file::{CONFIGURATION_SCHEMA, TRACTOR_SCHEMA};
 use overturn_model::{Configuration, ModelError, Problem, Tractor, TractorFile, WeighingRecord};
 
@@ -59,7 +59,7 @@ pub fn tractor_file(text: &str, name: &str) -> Result<Configuration, InputError>
         let hint = if schema == CONFIGURATION_SCHEMA {
             " (this is a configuration file: read it from its file, which names its tractor file)"
         } else {
-            ""
+            " (the file is of another format)"
         };
         return Err(invalid(ModelError::invalid(
             "schema",
@@ -67,7 +67,7 @@ pub fn tractor_file(text: &str, name: &str) -> Result<Configuration, InputError>
             format!("must be \"{TRACTOR_SCHEMA}\"{hint}"),
         )));
     }
-    let file: TractorFile = parse_toml(text, name).map_err(&invalid)?;
+    let file: TractorFile = parse_toml_schema(text, name, TRACTOR_SCHEMA).map_err(&invalid)?;
     Configuration::from_tractor_file(&file).map_err(invalid)
 }
 
