@@ -174,6 +174,8 @@ fn a_miniature_keeps_the_digits_of_its_small_numbers() {
     for wrong in ["1.75·M = 0 J", ">0, 0, 0<"] {
         assert!(!html.contains(wrong) && !stdout.contains(wrong), "{wrong}");
     }
+}
+
 /// A configuration reported at a chosen position shows commands with that
 /// `--position`, and each such command prints its entry's document (the
 /// commands left it out, and gave the loads at their file positions).
