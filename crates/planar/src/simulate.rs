@@ -446,6 +446,22 @@ fn run(
     .run()
 }
 
+/// Why a run took more than [`MAX_STEPS`] steps: the duration and the
+/// nominal step alone where they ask for more (the tractor is not the
+/// reason), else the tyre dynamics that shortened the steps.
+fn too_many_steps(t_end: f64, h_nom: f64, shortened: usize) -> String {
+    let grid_steps = (t_end / h_nom).ceil();
+    if grid_steps > MAX_STEPS {
+        format!(
+            "the run needs more than {MAX_STEPS} steps: {t_end} s at the {h_nom} s step is up to {grid_steps} steps; give a longer step or a shorter duration"
+        )
+    } else {
+        format!(
+            "the run needs more than {MAX_STEPS} steps ({shortened} of them shortened for tyre dynamics too stiff for the {h_nom} s step): the tractor's mass and tyres do not suit the planar model at this step"
+        )
+    }
+}
+
 /// Largest `λ h` a step may have, with `λ` the bound of the fastest decay
 /// rate of the tyre dynamics (see the model): RK4 is stable on the negative
 /// real axis up to 2.785; 2.5 leaves room for the change of `λ` within the step.
@@ -1119,20 +1135,10 @@ impl Integrator<'_> {
             let event_here = !next.events.is_empty();
             counts.taken += 1;
             if counts.taken as f64 > MAX_STEPS {
-                let grid_steps = (t_end / h_nom).ceil();
-                let what = if grid_steps > MAX_STEPS {
-                    // The duration and the step alone ask for more steps than
-                    // the bound: the tractor is not the reason.
-                    format!(
-                        "the run needs more than {MAX_STEPS} steps: {t_end} s at the {h_nom} s step is up to {grid_steps} steps; give a longer step or a shorter duration"
-                    )
-                } else {
-                    format!(
-                        "the run needs more than {MAX_STEPS} steps ({} of them shortened for tyre dynamics too stiff for the {} s step): the tractor's mass and tyres do not suit the planar model at this step",
-                        counts.shortened, h_nom
-                    )
-                };
-                return Err(PlanarError::Numerical { time: t, what });
+                return Err(PlanarError::Numerical {
+                    time: t,
+                    what: too_many_steps(t_end, h_nom, counts.shortened),
+                });
             }
             k_steps += advance;
             if at_breakpoint || event_here {

@@ -225,6 +225,30 @@ fn warnings(out: &mut String, warnings: &[String]) {
     out.push_str("</ul></div>\n");
 }
 
+/// The summary's line naming the sections that hold warnings, with their counts.
+fn warned_sections(out: &mut String, doc: &ReportDoc) {
+    let warned: Vec<String> = doc
+        .analyses
+        .iter()
+        .filter(|e| !e.warnings.is_empty())
+        .map(|e| {
+            format!(
+                "<a href=\"#{}\">{}</a> ({})",
+                anchor(&e.id),
+                escape(&e.id),
+                e.warnings.len()
+            )
+        })
+        .collect();
+    if !warned.is_empty() {
+        let _ = writeln!(
+            out,
+            "<p class=\"warning\">Warnings, in the sections of: {}.</p>",
+            warned.join(", ")
+        );
+    }
+}
+
 /// The section id of an entry (ids are folder names; `.` is kept out of anchors).
 pub(crate) fn anchor(id: &str) -> String {
     id.replace('.', "_")
@@ -313,26 +337,7 @@ pub fn html(d: &Dossier<'_>, doc: &ReportDoc) -> String {
             not_run.iter().map(|e| escape(&e.id)).collect::<Vec<_>>().join(", ")
         );
     }
-    let warned: Vec<String> = doc
-        .analyses
-        .iter()
-        .filter(|e| !e.warnings.is_empty())
-        .map(|e| {
-            format!(
-                "<a href=\"#{}\">{}</a> ({})",
-                anchor(&e.id),
-                escape(&e.id),
-                e.warnings.len()
-            )
-        })
-        .collect();
-    if !warned.is_empty() {
-        let _ = writeln!(
-            out,
-            "<p class=\"warning\">Warnings, in the sections of: {}.</p>",
-            warned.join(", ")
-        );
-    }
+    warned_sections(&mut out, doc);
     out.push_str(&nav);
     out.push_str("</section>\n");
 
