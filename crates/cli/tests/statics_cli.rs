@@ -287,3 +287,30 @@ fn broken_files_give_a_message_and_exit_code_2() {
         assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
     }
 }
+
+/// A tractor that its own tyres tip over on level ground (the rigid box with
+/// its CoG 1 cm inside its left wheels, 1.8 m high): with compliance its
+/// falling angle to the left is 0 and the text says why, in both the
+/// compliant run and the rigid run's compliant line (it gave the rigid
+/// 0.32° under "with tyre compliance").
+#[test]
+fn a_tractor_its_tyres_tip_over_is_told_so() {
+    let dir = temp_dir("static-tips-on-level");
+    let path = dir.join("edge.toml");
+    let text = std::fs::read_to_string(examples().join("rigid_box.toml"))
+        .unwrap()
+        .replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let doc = json(&["static", p, "--compliance"]);
+    assert_eq!(doc["sides"]["left"]["general"]["overturn_deg"], 0.0);
+    for args in [vec!["static", p, "--compliance"], vec!["static", p]] {
+        let out = run(&args);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            text.contains("warning: on its compliant contacts the tractor does not stand on level ground")
+                && text.contains("tips over to the left"),
+            "{args:?}: {text}"
+        );
+    }
+}

@@ -423,7 +423,15 @@ pub fn document(t: &Tractor, a: &StaticAnalysis) -> StaticDoc {
 /// The warnings of the document: a classical falling angle beyond the
 /// rigid-body bound, per side (the text and the report give them).
 pub fn warnings(doc: &StaticDoc) -> Vec<String> {
-    [("right", &doc.sides.right), ("left", &doc.sides.left)]
+    let mut out = classical_warnings(doc);
+    out.extend(compliant_warnings(doc));
+    out
+}
+
+/// The classical falling angles beyond the rigid-body bound.
+fn classical_warnings(doc: &StaticDoc) -> Vec<String> {
+    let sides = [("right", &doc.sides.right), ("left", &doc.sides.left)];
+    sides
         .into_iter()
         .filter_map(|(name, side)| side.classical.as_ref().map(|c| (name, c)))
         .filter(|(_, c)| c.beyond_rigid_body_bound)
@@ -434,6 +442,29 @@ pub fn warnings(doc: &StaticDoc) -> Vec<String> {
                  use the general method's overturn",
                 f(c.falling_angle_deg, 2),
                 f(c.rigid_body_bound_deg, 2)
+            )
+        })
+        .collect()
+}
+
+/// A compliant overturn at 0: the tractor's own weight on its contacts tips it over.
+fn compliant_warnings(doc: &StaticDoc) -> Vec<String> {
+    let compliant: [(&str, Option<f64>); 2] = match (&doc.compliant_falling_angle, doc.method.compliance) {
+        (_, true) => [
+            ("right", doc.sides.right.general.overturn_deg),
+            ("left", doc.sides.left.general.overturn_deg),
+        ],
+        (Some(c), false) => [("right", c.right_deg), ("left", c.left_deg)],
+        (None, false) => [("right", None), ("left", None)],
+    };
+    compliant
+        .iter()
+        .filter(|(_, a)| *a == Some(0.0))
+        .map(|(name, _)| {
+            format!(
+                "on its compliant contacts the tractor does not stand on level ground: its tyres (or tracks) deflect \
+                 under its own weight until it tips over to the {name} (falling angle 0 deg); check the CoG's lateral \
+                 position and the contact stiffness"
             )
         })
         .collect()
@@ -502,7 +533,7 @@ pub fn text(doc: &StaticDoc) -> String {
             r.general_minus_classical_deg,
             l.general_minus_classical_deg,
         );
-        for w in warnings(doc) {
+        for w in classical_warnings(doc) {
             s += &format!("  warning: {w}\n");
         }
     }
@@ -522,6 +553,9 @@ pub fn text(doc: &StaticDoc) -> String {
     };
     if let Some(c) = &doc.compliant_falling_angle {
         s += &c.line("the same with tyre compliance");
+    }
+    for w in compliant_warnings(doc) {
+        s += &format!("  warning: {w}\n");
     }
     s += &format!(
         "  longitudinal: facing uphill {} deg, facing downhill {} deg\n",

@@ -2794,6 +2794,16 @@ impl GeneralModel {
                     if t.picks & (1 << j) != 0 {
                         match vals[j] {
                             None => t.picks &= !(1 << j),
+                            // At the path's start: the deflected tractor is past the
+                            // event on level ground (its own deflection tips it over),
+                            // and so is every iterate nearer the fixed point. The next
+                            // would deflect it by the loads of a state past its
+                            // overturn, none, and cycle back to the undeflected
+                            // tractor, ending on its rigid angle.
+                            Some(next) if next <= 0.0 => {
+                                *o = Some(0.0);
+                                t.picks &= !(1 << j);
+                            }
                             Some(next) if (next - s).abs() < stop.tol * (1.0 + s) => {
                                 *o = Some(next);
                                 t.picks &= !(1 << j);
@@ -2849,11 +2859,19 @@ impl GeneralModel {
         let [first, rear, front, stop, over] = self.compliant_events(&path, false, &extents, |m, ev, out| {
             *out = own(&m.lateral_from(side, ev))
         });
+        // A tractor that its own deflection tips over on level ground
+        // overturns at 0, and what the rigid tractor lifts lifts there (the
+        // lifts' own iterates end where the deflected tractor has no loads).
+        let falls_at_level = over == Some(0.0);
+        let lift = |own: Option<f64>, rigid: Option<f64>| match falls_at_level {
+            true => rigid.map(|_| 0.0),
+            false => angle(own),
+        };
         if let (Some(e), Some(a)) = (r.first_lift.as_mut(), angle(first)) {
             e.angle = a;
         }
-        r.rear_lift = angle(rear);
-        r.front_lift = angle(front);
+        r.rear_lift = lift(rear, r.rear_lift);
+        r.front_lift = lift(front, r.front_lift);
         r.stop_contact = angle(stop);
         r.overturn = angle(over);
         // The groups four at a time (a tractor has four wheels or two tracks).
@@ -2866,7 +2884,7 @@ impl GeneralModel {
             });
             for (i, a) in lifts.into_iter().enumerate() {
                 if k0 + i < ng {
-                    r.group_lifts[k0 + i].1 = angle(a);
+                    r.group_lifts[k0 + i].1 = lift(a, r.group_lifts[k0 + i].1);
                 }
             }
         }
@@ -2875,8 +2893,8 @@ impl GeneralModel {
             let x = m.lateral_from(side, ev);
             *out = [tan(x.all_down_rear_lift), tan(x.all_down_front_lift)];
         });
-        r.all_down_rear_lift = angle(rear);
-        r.all_down_front_lift = angle(front);
+        r.all_down_rear_lift = lift(rear, r.all_down_rear_lift);
+        r.all_down_front_lift = lift(front, r.all_down_front_lift);
         // Each angle is its own fixed point, and a lift's may lie beyond the
         // overturn's (a soft support tips the tractor over before the upslope
         // contacts unload): that state is never reached. As in the rigid

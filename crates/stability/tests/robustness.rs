@@ -84,3 +84,55 @@ stiffness_n_per_m2 = 67478.0
     }
     assert_eq!(ordered, 36, "headings where the lift and the overturn were compared");
 }
+
+/// A tractor that its own tyres tip over on level ground: the rigid box with
+/// its CoG 1 cm inside its left wheels and 1.8 m high (1000 kg, 200 kN/m). Its
+/// left tyres carry 99 % of the weight and sink 24 mm more than the right,
+/// which moves the CoG about 27 mm to the left, past the 10 mm margin. With
+/// compliance it overturns at 0 and everything the rigid tractor lifts lifts
+/// there; it gave the rigid 0.318°, the fixed point's iterates cycling
+/// between the deflected tractor (past its edge, without loads) and the
+/// undeflected one. 5 mm further in it stands: a compliant angle below the
+/// rigid one, as at every margin (0.9° lower here).
+#[test]
+fn a_tractor_its_tyres_tip_over_on_level_ground_overturns_at_zero() {
+    let box_at = |y: f64| {
+        let text =
+            tk::example_text("rigid_box.toml").replace("cog_m = [1.0, 0.0, 0.8]", &format!("cog_m = [1.0, {y}, 1.8]"));
+        let t = tk::tractor(&text);
+        let options = GeneralOptions {
+            compliance: true,
+            ..GeneralOptions::default()
+        };
+        GeneralModel::new(&t, options).unwrap()
+    };
+    let m = box_at(0.79);
+    let (rigid, c) = (m.lateral(Side::Left), m.compliant_lateral(Side::Left));
+    assert!(
+        (rigid.overturn.unwrap() - (0.01f64 / 1.8).atan()).abs() < 1e-12,
+        "{rigid:?}"
+    );
+    assert_eq!(c.overturn, Some(0.0), "{c:?}");
+    assert_eq!(c.first_lift.as_ref().map(|e| e.angle), Some(0.0));
+    for (own, rigid) in [
+        (c.rear_lift, rigid.rear_lift),
+        (c.front_lift, rigid.front_lift),
+        (c.all_down_rear_lift, rigid.all_down_rear_lift),
+        (c.all_down_front_lift, rigid.all_down_front_lift),
+    ] {
+        assert_eq!(own, rigid.map(|_| 0.0), "{c:?}");
+    }
+    assert_eq!(m.compliant_overturn(Side::Left), Some(0.0));
+    // The other side is unaffected: a compliant angle below the rigid one.
+    let right = m.compliant_lateral(Side::Right).overturn.unwrap();
+    assert!(
+        right > 0.0 && right < m.lateral(Side::Right).overturn.unwrap(),
+        "{right}"
+    );
+    let m = box_at(0.75);
+    let (rigid, c) = (
+        m.lateral(Side::Left).overturn.unwrap(),
+        m.compliant_lateral(Side::Left).overturn.unwrap(),
+    );
+    assert!(c > 0.0 && c < rigid, "{c} {rigid}");
+}
