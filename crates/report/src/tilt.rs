@@ -210,6 +210,10 @@ pub struct TiltSideDoc {
     pub stop_contact_deg: Option<f64>,
     /// The tractor overturns, degrees (null: standing at the maximum angle).
     pub overturn_deg: Option<f64>,
+    /// The tractor tipped over to the upslope side instead, degrees (0: on
+    /// the level table, where it does not stand on its contacts);
+    /// `overturn_deg` is then null.
+    pub fell_upslope_deg: Option<f64>,
     /// The tractor's support (its loaded contacts, weighted by their loads)
     /// slid 5 % of the track width down the table, or every loaded contact
     /// settled at its friction limit, degrees.
@@ -326,6 +330,7 @@ fn side_doc(s: &SideResult) -> TiltSideDoc {
         front_lift_deg: deg(s.front_lift),
         stop_contact_deg: deg(s.stop_contact),
         overturn_deg: deg(s.overturn),
+        fell_upslope_deg: deg(s.fell_upslope),
         sliding_deg: deg(s.sliding),
         groups: lift(&s.groups),
         contacts: lift(&s.contacts),
@@ -490,6 +495,28 @@ pub fn warnings(d: &TiltDoc) -> Vec<String> {
         })
         .collect();
     out.extend(unreliable(d));
+    for (name, side) in [("right", &d.sides.right), ("left", &d.sides.left)] {
+        if side.as_ref().and_then(|x| x.overturn_deg) == Some(0.0) {
+            out.push(format!(
+                "slope falling to the {name}: the tractor does not stand on its contacts on the level table: it tipped \
+                 over to this side before the table turned (check the CoG's lateral position and the contact stiffness)"
+            ));
+        }
+        if let Some(a) = side.as_ref().and_then(|x| x.fell_upslope_deg) {
+            out.push(if a == 0.0 {
+                format!(
+                    "slope falling to the {name}: the tractor does not stand on its contacts on the level table: it tipped \
+                     over to the other side before the table turned (check the CoG's lateral position and the contact \
+                     stiffness)"
+                )
+            } else {
+                format!(
+                    "slope falling to the {name}: the tractor tipped over to the upslope side at {} deg, not down the slope",
+                    fo(Some(a), 3)
+                )
+            });
+        }
+    }
     out
 }
 
@@ -538,6 +565,12 @@ pub fn text(d: &TiltDoc) -> String {
     s += &line("upslope front lift", pick(&|x| x.front_lift_deg));
     s += &line("axle stop contact", pick(&|x| x.stop_contact_deg));
     s += &line("overturn", pick(&|x| x.overturn_deg));
+    if [&d.sides.right, &d.sides.left]
+        .iter()
+        .any(|x| x.as_ref().is_some_and(|x| x.fell_upslope_deg.is_some()))
+    {
+        s += &line("fell to the upslope side", pick(&|x| x.fell_upslope_deg));
+    }
     s += &line("sliding", pick(&|x| x.sliding_deg));
     s += &line("energy error, %", {
         let v = pick(&|x| Some(100.0 * x.energy_error_fraction));

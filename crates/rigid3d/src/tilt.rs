@@ -176,6 +176,11 @@ pub struct SideResult {
     pub stop_contact: Option<f64>,
     /// The tractor overturns, rad (`None`: still standing at the maximum angle).
     pub overturn: Option<f64>,
+    /// The tractor tipped over to the upslope side instead, rad: it does not
+    /// stand on its contacts there (0 on the level table: its contacts,
+    /// deflected under its own weight, put its CoG past the other side's
+    /// edge); `overturn` is then `None`.
+    pub fell_upslope: Option<f64>,
     /// The tractor slides: every loaded contact at the Coulomb limit in a
     /// settled state (friction utilisation 1), or its support (the loaded
     /// contacts, weighted by their loads) slid 5 % of the track width down the
@@ -569,6 +574,7 @@ impl TiltTableTest {
             consecutive_unsettled: 0,
             stopped_unsettled: None,
             overturn: None,
+            fell_upslope: None,
             at_overturn: None,
             at_first_lift: None,
             last_settled: None,
@@ -604,9 +610,14 @@ impl TiltTableTest {
             .map(|c| up_coordinate(&sim.terrain, &c.patch))
             .collect();
         ctx.record(&sim, settled_margin(&first));
-        match o.mode {
-            TiltMode::Increments => self.run_increments(&mut sim, &mut ctx, v_tol, a_tol)?,
-            TiltMode::Ramp => self.run_ramp(&mut sim, &mut ctx, v_tol, a_tol)?,
+        if matches!(first, Settle::Overturned) {
+            // It does not stand on the level table: nothing to turn.
+            ctx.tipped(&sim, 0.0);
+        } else {
+            match o.mode {
+                TiltMode::Increments => self.run_increments(&mut sim, &mut ctx, v_tol, a_tol)?,
+                TiltMode::Ramp => self.run_ramp(&mut sim, &mut ctx, v_tol, a_tol)?,
+            }
         }
         // Lift-offs of upslope groups and contacts.
         let upslope_groups: Vec<(usize, &ContactGroup)> = sim
@@ -691,6 +702,7 @@ impl TiltTableTest {
             front_lift,
             stop_contact: stop_angle,
             overturn: ctx.overturn,
+            fell_upslope: ctx.fell_upslope,
             sliding,
             groups,
             contacts,
@@ -813,8 +825,7 @@ impl TiltTableTest {
             Settle::Overturned => {
                 // The tipping state closes the curves: every upslope contact is clear.
                 ctx.record(sim, None);
-                ctx.overturn = Some(target.to_radians());
-                ctx.at_overturn = Some(snapshot(sim));
+                ctx.tipped(sim, target.to_radians());
                 return Ok(true);
             }
         }
@@ -866,8 +877,7 @@ impl TiltTableTest {
             if sim.overturned() {
                 let a = margin_lost.unwrap_or(sim.terrain.angle);
                 ctx.record(sim, None);
-                ctx.overturn = Some(a);
-                ctx.at_overturn = Some(snapshot(sim));
+                ctx.tipped(sim, a);
                 return Ok(());
             }
             let m = sim.support_margin();
@@ -1102,6 +1112,7 @@ struct RunCtx {
     consecutive_unsettled: usize,
     stopped_unsettled: Option<f64>,
     overturn: Option<f64>,
+    fell_upslope: Option<f64>,
     at_overturn: Option<TiltSnapshot>,
     at_first_lift: Option<TiltSnapshot>,
     /// The last settled state while no upslope group has lifted yet.
@@ -1122,6 +1133,18 @@ struct RunCtx {
 }
 
 impl RunCtx {
+    /// The tractor tipped over at table angle `angle`, rad: an overturn where
+    /// its upslope side rose clear, else (its downslope side clear) a fall to
+    /// the upslope side, which a tractor that does not stand there takes.
+    fn tipped(&mut self, sim: &Simulation<TiltTable>, angle: f64) {
+        self.at_overturn = Some(snapshot(sim));
+        if sim.side_clearance(self.upslope.other()) > sim.side_clearance(self.upslope) {
+            self.fell_upslope = Some(angle);
+        } else {
+            self.overturn = Some(angle);
+        }
+    }
+
     fn table_rotation(&self, angle_deg: f64) -> Matrix3<f64> {
         nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner()
     }

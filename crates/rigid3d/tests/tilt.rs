@@ -546,3 +546,40 @@ fn a_test_that_no_longer_settles_stops_and_says_where() {
     assert!(s.unsettled_increments >= overturn_rigid3d::tilt::MAX_CONSECUTIVE_UNSETTLED);
     assert!(deg(s.overturn).is_none());
 }
+
+/// A tractor that does not stand on its contacts on the level table: the
+/// rigid box with its CoG 1 cm inside its left wheels, 1.8 m high, on its
+/// 200 kN/m tyres (the left ones sink 24 mm more and move the CoG 27 mm,
+/// past the margin). Falling to the left it overturns at 0; falling to the
+/// right it tips over to the left, the upslope side, at 0, which is no
+/// overturn down the slope (both read "overturn 0.01°", the right one
+/// falling uphill). The compliant statics agree: 0 to the left.
+#[test]
+fn a_tractor_that_does_not_stand_on_the_level_table_is_told_apart() {
+    let text =
+        overturn_testkit::example_text("rigid_box.toml").replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
+    let t = Tractor::from_toml_str(&text, "edge.toml").unwrap();
+    let cm = ContactModel::from_file_or(ContactPreset::NoSideslip)
+        .with_test_surface_friction()
+        .with_settling_damping();
+    let r = tilt::tilt_table_test(&t, &cm, &options(&[Side::Right, Side::Left])).unwrap();
+    let side = |s: Side| r.sides.iter().find(|x| x.side == s).unwrap();
+    assert_eq!(
+        (side(Side::Left).overturn, side(Side::Left).fell_upslope),
+        (Some(0.0), None)
+    );
+    assert_eq!(
+        (side(Side::Right).overturn, side(Side::Right).fell_upslope),
+        (None, Some(0.0))
+    );
+    let compliant = general::GeneralModel::new(
+        &t,
+        GeneralOptions {
+            compliance: true,
+            ..GeneralOptions::default()
+        },
+    )
+    .unwrap()
+    .compliant_overturn(Side::Left);
+    assert_eq!(compliant, Some(0.0));
+}
