@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{example, json, run, temp_dir, CRAWLER};
+use common::{example, examples, json, run, temp_dir, CRAWLER};
 
 fn report(args: &[&str]) -> serde_json::Value {
     let out = run(args);
@@ -650,4 +650,28 @@ fn the_report_page_renders_on_a_phone_a_desktop_and_a4() {
             "methods",
         ],
     );
+}
+
+/// A tilt side that tipped over to the upslope side has no overturn angle
+/// and is not read as stable: its row says so (the rigid box with its CoG
+/// 1 cm inside its left wheels, 1.8 m high, does not stand on the level
+/// table on its tyres).
+#[test]
+fn a_tilt_side_that_fell_uphill_is_not_reported_stable() {
+    let dir = temp_dir("report-fell-uphill");
+    let path = dir.join("edge.toml");
+    let text = std::fs::read_to_string(examples().join("rigid_box.toml"))
+        .unwrap()
+        .replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let o = run(&["report", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let end = &doc["headline"]["tilt_table_ended_without_overturn_deg"];
+    assert_eq!(end["fell_upslope"]["right"], 0.0, "{end}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("fell uphill at 0.0°"));
+    assert!(!html.contains("stable up to the largest angle searched"));
 }

@@ -35,6 +35,9 @@ pub struct TiltEndDoc {
     pub sliding: SidesDoc,
     /// The test stopped after increments in a row that did not settle, degrees.
     pub stopped_unsettled: SidesDoc,
+    /// The tractor tipped over to the upslope side, degrees (0: it does not
+    /// stand on the level table).
+    pub fell_upslope: SidesDoc,
 }
 
 impl TiltEndDoc {
@@ -52,16 +55,25 @@ impl TiltEndDoc {
                 right: r.and_then(|s| s.stopped_unsettled_deg),
                 left: l.and_then(|s| s.stopped_unsettled_deg),
             },
+            fell_upslope: SidesDoc {
+                right: r.and_then(|s| s.fell_upslope_deg),
+                left: l.and_then(|s| s.fell_upslope_deg),
+            },
         }
     }
 
     /// Per side, why there is no overturn angle, when the test did not end standing.
     fn side(&self, right: bool) -> Option<String> {
         let pick = |s: &SidesDoc| if right { s.right } else { s.left };
-        match (pick(&self.sliding), pick(&self.stopped_unsettled)) {
-            (Some(a), _) => Some(format!("slid at {a:.1}°")),
-            (None, Some(a)) => Some(format!("unsettled at {a:.1}°")),
-            (None, None) => None,
+        match (
+            pick(&self.sliding),
+            pick(&self.stopped_unsettled),
+            pick(&self.fell_upslope),
+        ) {
+            (Some(a), _, _) => Some(format!("slid at {a:.1}°")),
+            (None, Some(a), _) => Some(format!("unsettled at {a:.1}°")),
+            (None, None, Some(a)) => Some(format!("fell uphill at {a:.1}°")),
+            (None, None, None) => None,
         }
     }
 }
@@ -249,7 +261,7 @@ fn tilt_ended_otherwise_row(q: &str, s: &SidesDoc, end: &TiltEndDoc, tilt_std: &
             _ => None,
         })
         .collect();
-    let otherwise = "no overturn angle where the test ended otherwise: the tractor slid on the table, or stopped settling (see the tilt entry)";
+    let otherwise = "no overturn angle where the test ended otherwise: the tractor slid on the table, stopped settling, or tipped over to the upslope side (see the tilt entry)";
     StandardDoc {
         quantity: q.into(),
         value: format!("{} right, {} left", side(true, s.right), side(false, s.left)),
@@ -259,7 +271,7 @@ fn tilt_ended_otherwise_row(q: &str, s: &SidesDoc, end: &TiltEndDoc, tilt_std: &
             otherwise.into()
         } else {
             format!(
-                "{}; the other side has no overturn angle: the tractor slid on the table, or stopped settling (see the tilt entry)",
+                "{}; the other side has no overturn angle: the tractor slid on the table, stopped settling, or tipped over to the upslope side (see the tilt entry)",
                 below.join(", ")
             )
         },
