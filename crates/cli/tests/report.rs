@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{example, examples, json, run, temp_dir, CRAWLER};
+use common::{example, json, run, temp_dir, tipping_box, CRAWLER};
 
 fn report(args: &[&str]) -> serde_json::Value {
     let out = run(args);
@@ -659,11 +659,7 @@ fn the_report_page_renders_on_a_phone_a_desktop_and_a4() {
 #[test]
 fn a_tilt_side_that_fell_uphill_is_not_reported_stable() {
     let dir = temp_dir("report-fell-uphill");
-    let path = dir.join("edge.toml");
-    let text = std::fs::read_to_string(examples().join("rigid_box.toml"))
-        .unwrap()
-        .replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
-    std::fs::write(&path, text).unwrap();
+    let path = tipping_box(&dir);
     let out = dir.join("out");
     let o = run(&["report", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -296,11 +296,7 @@ fn broken_files_give_a_message_and_exit_code_2() {
 #[test]
 fn a_tractor_its_tyres_tip_over_is_told_so() {
     let dir = temp_dir("static-tips-on-level");
-    let path = dir.join("edge.toml");
-    let text = std::fs::read_to_string(examples().join("rigid_box.toml"))
-        .unwrap()
-        .replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
-    std::fs::write(&path, text).unwrap();
+    let path = tipping_box(&dir);
     let p = path.to_str().unwrap();
     let doc = json(&["static", p, "--compliance"]);
     assert_eq!(doc["sides"]["left"]["general"]["overturn_deg"], 0.0);

@@ -53,20 +53,6 @@ pub fn names(analysis: Analysis) -> &'static [&'static str] {
     }
 }
 
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.chars().enumerate() {
-        cur[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
 /// The option a misspelt name most likely meant: the command's flag written
 /// with `-` or without its unit suffix (`heading-step` → `heading_step_deg`),
 /// or a name a few edits away (`heading_stp_deg`); `None` where none is near.
@@ -77,7 +63,10 @@ pub fn nearest<'a>(wanted: &str, known: &[&'a str]) -> Option<&'a str> {
     if let Some(k) = known.iter().find(|k| prefix(&norm(k))) {
         return Some(k);
     }
-    let (d, k) = known.iter().map(|k| (edit_distance(&w, &norm(k)), *k)).min()?;
+    let (d, k) = known
+        .iter()
+        .map(|k| (overturn_study::edit_distance(&w, &norm(k)), *k))
+        .min()?;
     (d <= (w.chars().count() / 3).max(2)).then_some(k)
 }
 

@@ -88,6 +88,15 @@ fn compare_with_statics(name: &str) {
 }
 
 /// A result angle (rad) in degrees, the unit of the references below.
+/// The compliant statics' overturn to `side` (the file's tyres), rad.
+fn compliant_overturn(t: &Tractor, side: Side) -> Option<f64> {
+    let options = GeneralOptions {
+        compliance: true,
+        ..GeneralOptions::default()
+    };
+    general::GeneralModel::new(t, options).unwrap().compliant_overturn(side)
+}
+
 fn deg(v: Option<f64>) -> Option<f64> {
     v.map(f64::to_degrees)
 }
@@ -197,17 +206,7 @@ fn a_front_heavy_tractor_on_soft_tyres_overturns_rather_than_slides() {
     let s = &r.sides[0];
     assert!(s.sliding.is_none(), "slid at {:?}°", deg(s.sliding));
     let over = deg(s.overturn).expect("the tractor overturns");
-    let compliant = general::GeneralModel::new(
-        &t,
-        GeneralOptions {
-            compliance: true,
-            ..GeneralOptions::default()
-        },
-    )
-    .unwrap()
-    .compliant_overturn(Side::Right)
-    .unwrap()
-    .to_degrees();
+    let compliant = compliant_overturn(&t, Side::Right).unwrap().to_degrees();
     // 0.15°: the increment plus the settling of the deflected tyres (as for
     // the reference 4WD, docs/validation.md §12); 32.06° against 32.04°.
     assert!(
@@ -556,8 +555,7 @@ fn a_test_that_no_longer_settles_stops_and_says_where() {
 /// falling uphill). The compliant statics agree: 0 to the left.
 #[test]
 fn a_tractor_that_does_not_stand_on_the_level_table_is_told_apart() {
-    let text =
-        overturn_testkit::example_text("rigid_box.toml").replace("cog_m = [1.0, 0.0, 0.8]", "cog_m = [1.0, 0.79, 1.8]");
+    let text = overturn_testkit::rigid_box_with_cog(overturn_testkit::TIPPING_BOX_COG);
     let t = Tractor::from_toml_str(&text, "edge.toml").unwrap();
     let cm = ContactModel::from_file_or(ContactPreset::NoSideslip)
         .with_test_surface_friction()
@@ -572,14 +570,5 @@ fn a_tractor_that_does_not_stand_on_the_level_table_is_told_apart() {
         (side(Side::Right).overturn, side(Side::Right).fell_upslope),
         (None, Some(0.0))
     );
-    let compliant = general::GeneralModel::new(
-        &t,
-        GeneralOptions {
-            compliance: true,
-            ..GeneralOptions::default()
-        },
-    )
-    .unwrap()
-    .compliant_overturn(Side::Left);
-    assert_eq!(compliant, Some(0.0));
+    assert_eq!(compliant_overturn(&t, Side::Left), Some(0.0));
 }

@@ -2863,9 +2863,12 @@ impl GeneralModel {
         // overturns at 0, and what the rigid tractor lifts lifts there (the
         // lifts' own iterates end where the deflected tractor has no loads).
         let falls_at_level = over == Some(0.0);
-        let lift = |own: Option<f64>, rigid: Option<f64>| match falls_at_level {
-            true => rigid.map(|_| 0.0),
-            false => angle(own),
+        let lift = |own: Option<f64>, rigid: Option<f64>| {
+            if falls_at_level {
+                rigid.map(|_| 0.0)
+            } else {
+                angle(own)
+            }
         };
         if let (Some(e), Some(a)) = (r.first_lift.as_mut(), angle(first)) {
             e.angle = a;

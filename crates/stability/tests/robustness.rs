@@ -97,16 +97,14 @@ stiffness_n_per_m2 = 67478.0
 #[test]
 fn a_tractor_its_tyres_tip_over_on_level_ground_overturns_at_zero() {
     let box_at = |y: f64| {
-        let text =
-            tk::example_text("rigid_box.toml").replace("cog_m = [1.0, 0.0, 0.8]", &format!("cog_m = [1.0, {y}, 1.8]"));
-        let t = tk::tractor(&text);
+        let t = tk::tractor(&tk::rigid_box_with_cog([1.0, y, 1.8]));
         let options = GeneralOptions {
             compliance: true,
             ..GeneralOptions::default()
         };
         GeneralModel::new(&t, options).unwrap()
     };
-    let m = box_at(0.79);
+    let m = box_at(tk::TIPPING_BOX_COG[1]);
     let (rigid, c) = (m.lateral(Side::Left), m.compliant_lateral(Side::Left));
     assert!(
         (rigid.overturn.unwrap() - (0.01f64 / 1.8).atan()).abs() < 1e-12,

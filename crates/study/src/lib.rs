@@ -85,7 +85,7 @@ pub use file::{
 };
 pub use merge::{check_coverage, describe_shards, merge_chunks, merge_owned_chunks, rows_in_case_order, ChunkId};
 pub use passes::{finish_passes, Pass, Replay};
-pub use paths::{json_at, json_reach, parse_path, Reached, Segment};
+pub use paths::{edit_distance, json_at, json_reach, parse_path, Reached, Segment};
 pub use run::{
     check_threads, run, run_case, CaseDocument, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,
     Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES, MAX_THREADS,

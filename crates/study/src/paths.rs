@@ -66,8 +66,8 @@ pub(crate) fn path_text(segments: &[Segment]) -> String {
     s
 }
 
-/// Levenshtein distance (characters).
-fn edit_distance(a: &str, b: &str) -> usize {
+/// Levenshtein distance (characters): the nearest keys of a message.
+pub fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
     let mut cur = vec![0; b.len() + 1];

@@ -40,6 +40,21 @@ pub fn example_text(name: &str) -> String {
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// The example rigid box (1000 kg on 200 kN/m tyres, track 1.6 m) with its
+/// CoG at `cog_m`; at `TIPPING_BOX_COG` its own tyres tip it over on level
+/// ground (test use only).
+pub fn rigid_box_with_cog(cog_m: [f64; 3]) -> String {
+    let text = example_text("rigid_box.toml");
+    let at = "cog_m = [1.0, 0.0, 0.8]";
+    assert!(text.contains(at), "rigid_box.toml: no `{at}`");
+    text.replace(at, &format!("cog_m = {cog_m:?}"))
+}
+
+/// A CoG 1 cm inside the rigid box's left wheels and 1.8 m high: the left
+/// tyres carry 99 % of the weight and sink 24 mm more than the right, which
+/// moves the CoG about 27 mm to the left, past its 10 mm margin.
+pub const TIPPING_BOX_COG: [f64; 3] = [1.0, 0.79, 1.8];
+
 /// Parse and validate one example tractor, `example_tractor("reference_4wd.toml")`
 /// (panics with the validation message: test use only).
 pub fn example_tractor(name: &str) -> overturn_model::Tractor {

@@ -48,6 +48,18 @@ pub fn json(args: &[&str]) -> serde_json::Value {
 
 pub use overturn_testkit::TempDir;
 
+/// The rigid box that its own tyres tip over on level ground
+/// (`overturn_testkit::TIPPING_BOX_COG`), written into `dir`.
+pub fn tipping_box(dir: &std::path::Path) -> PathBuf {
+    let path = dir.join("tipping_box.toml");
+    std::fs::write(
+        &path,
+        overturn_testkit::rigid_box_with_cog(overturn_testkit::TIPPING_BOX_COG),
+    )
+    .unwrap();
+    path
+}
+
 /// A fresh temporary folder for one test, removed when the returned guard is
 /// dropped (see [`TempDir`]).
 pub fn temp_dir(name: &str) -> TempDir {
