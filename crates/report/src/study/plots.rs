@@ -649,13 +649,33 @@ fn sensitivity(summary: &Value, stem: &str, name: &str) -> Option<crate::Artifac
         .as_object()
         .filter(|m| m.values().any(|v| v.is_number()));
     let sob = summary["sensitivity"]["sobol"][name]["indices"].as_object();
-    if src.is_none() && sob.is_none() {
+    // An input that is no number has no coefficient but a correlation ratio: its bar is
+    // η = √η², which a linear input's |β| equals (both the root of its variance share).
+    let eta: Option<Vec<(String, f64)>> = summary["sensitivity"]["src"][name]["eta_squared"]
+        .as_object()
+        .map(|m| {
+            m.iter()
+                .filter_map(|(k, v)| Some((k.clone(), v.as_f64()?.max(0.0).sqrt())))
+                .collect::<Vec<_>>()
+        })
+        .filter(|e| !e.is_empty());
+    let eta_of = |n: &str| eta.iter().flatten().find(|(k, _)| k == n).map(|&(_, v)| v);
+    if src.is_none() && sob.is_none() && eta.is_none() {
         return None;
     }
     {
-        let mut names: Vec<String> = src.or(sob).into_iter().flatten().map(|(k, _)| k.clone()).collect();
+        let mut names: Vec<String> = match src.or(sob) {
+            Some(m) => m.keys().cloned().collect(),
+            None => summary["sensitivity"]["src"][name]["coefficients"]
+                .as_object()
+                .into_iter()
+                .flatten()
+                .map(|(k, _)| k.clone())
+                .collect(),
+        };
         let size = |n: &String| {
             src.and_then(|m| m[n].as_f64())
+                .or_else(|| eta_of(n))
                 .or_else(|| sob.and_then(|m| m[n]["total"].as_f64()))
                 .unwrap_or(0.0)
                 .abs()
@@ -665,8 +685,19 @@ fn sensitivity(summary: &Value, stem: &str, name: &str) -> Option<crate::Artifac
         if let Some(m) = src {
             let r2 = summary["sensitivity"]["src"][name]["r_squared"].as_f64();
             series.push(Bars {
-                name: format!("SRC β (R² {})", r2.map(|r| crate::text::f(r, 3)).unwrap_or("—".into())),
+                name: format!(
+                    "SRC β (R² {}{})",
+                    r2.map(|r| crate::text::f(r, 3)).unwrap_or("—".into()),
+                    if eta.is_some() { " of the numbers" } else { "" }
+                ),
                 values: names.iter().map(|n| m[n].as_f64().unwrap_or(f64::NAN)).collect(),
+                intervals: None,
+            });
+        }
+        if eta.is_some() {
+            series.push(Bars {
+                name: "η = √η² (input of no number)".into(),
+                values: names.iter().map(|n| eta_of(n).unwrap_or(f64::NAN)).collect(),
                 intervals: None,
             });
         }
@@ -690,7 +721,11 @@ fn sensitivity(summary: &Value, stem: &str, name: &str) -> Option<crate::Artifac
             format!("{stem}-sensitivity.svg"),
             BarChart {
                 title: format!("Sensitivity of {}", name),
-                x_label: "standardized coefficient or index (–)".into(),
+                x_label: if eta.is_some() {
+                    "standardized coefficient, correlation ratio or index (–)".into()
+                } else {
+                    "standardized coefficient or index (–)".into()
+                },
                 categories: names,
                 series,
             }
@@ -741,6 +776,32 @@ mod tests {
             got,
             ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st", "111th"]
         );
+    }
+
+    /// An input that is no number is in the tornado by its correlation ratio: the
+    /// front-loader example's bucket position (η² 0.966) above the loader's mass
+    /// (β −0.079), and a study of such inputs alone gets a tornado at all.
+    #[test]
+    fn inputs_of_no_number_are_in_the_tornado() {
+        let summary = serde_json::json!({"sensitivity": {"src": {"y": {
+            "r_squared": 0.006,
+            "coefficients": {"loader_kg": -0.079, "bucket": null},
+            "eta_squared": {"bucket": 0.966},
+        }}}});
+        let svg = sensitivity(&summary, "y", "y").unwrap().contents;
+        assert!(svg.contains("η = √η² (input of no number)"), "{svg}");
+        assert!(svg.contains("R² 0.006 of the numbers"), "{svg}");
+        let (bucket, mass) = (svg.find(">bucket<").unwrap(), svg.find(">loader_kg<").unwrap());
+        assert!(bucket < mass, "sorted by size: η 0.983 above |β| 0.079");
+        let alone = serde_json::json!({"sensitivity": {"src": {"y": {
+            "r_squared": null,
+            "coefficients": {"soil": null},
+            "eta_squared": {"soil": 0.5},
+            "note": "no fit",
+        }}}});
+        let svg = sensitivity(&alone, "y", "y").unwrap().contents;
+        assert!(svg.contains(">soil<") && !svg.contains("SRC β"), "{svg}");
+        assert!(!svg.contains("no value"), "{svg}");
     }
 
     /// Two outputs whose names give the same file name keep a file each.
