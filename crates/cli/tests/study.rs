@@ -792,11 +792,28 @@ fn a_configuration_is_studied_with_its_loads() {
         &format!(
             "schema = \"overturn.study.v1\"\nname = \"loader\"\ntractor = {conf:?}\nanalysis = \"static\"\n\
              options = {{ heading_step_deg = 30.0 }}\n\
-             [[vary]]\nname = \"bucket\"\nkey = \"configuration:load[0].position\"\nvalues = [\"raised\", \"lowered\", \"up\"]\n\
+             [[vary]]\nname = \"bucket\"\nkey = \"configuration:load[0].position\"\nvalues = [\"raised\", \"lowered\"]\n\
              [[output]]\nname = \"right_deg\"\npath = \"sides.right.general.overturn_deg\"\n"
         ),
     );
     let out = dir.join("positions");
+    // A name the load lacks is refused before any case, with the names it has.
+    let up = write(
+        &dir,
+        "up.toml",
+        &std::fs::read_to_string(&s)
+            .unwrap()
+            .replace("\"lowered\"]", "\"lowered\", \"up\"]"),
+    );
+    refused(
+        &["study", up.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &[
+            "vary[0].values[2]",
+            "\"up\"",
+            "must be one of the positions of `configuration:load[0]`: lowered, raised",
+        ],
+    );
+    assert!(!out.exists(), "nothing written before the cases");
     run_ok(&["study", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     let (_, rows) = read_csv(&out.join("cases.csv"));
     for (r, position) in rows.iter().zip(["raised", "lowered"]) {
@@ -808,7 +825,7 @@ fn a_configuration_is_studied_with_its_loads() {
             "{position}"
         );
     }
-    assert_eq!(rows[2][3], "invalid", "a position the load lacks: {:?}", rows[2]);
+    assert_eq!(rows.len(), 2);
 }
 
 /// The keys of a configuration study: `configuration:` needs one, its

@@ -686,6 +686,56 @@ impl Study {
         Ok(out)
     }
 
+    /// A grid of a load's `position` names only positions the load has: a name it
+    /// lacks would make every case that uses it invalid, found one case at a time.
+    fn check_position_names(&self, at: &str, key: &str, edit: &Edit, vals: &[InputValue]) -> Result<(), Problem> {
+        let Edit::Set { target, path } = edit else {
+            return Ok(());
+        };
+        let tree = match target {
+            Target::Tractor => &self.tractor,
+            Target::Configuration => match &self.configuration {
+                Some(c) => c,
+                None => return Ok(()),
+            },
+            _ => return Ok(()),
+        };
+        let [Segment::Key(l), Segment::Index(n), Segment::Key(p)] = path.as_slice() else {
+            return Ok(());
+        };
+        if l != "load" || p != "position" {
+            return Ok(());
+        }
+        let names: Vec<&str> = tree
+            .get("load")
+            .and_then(|loads| loads.get(*n))
+            .and_then(|load| load.get("positions"))
+            .and_then(toml::Value::as_table)
+            .map(|t| t.keys().map(String::as_str).collect())
+            .unwrap_or_default();
+        for (j, v) in vals.iter().enumerate() {
+            let named = matches!(v, InputValue::Text(t) if names.contains(&t.as_str()));
+            if !named {
+                let shown = match v {
+                    InputValue::Text(t) => format!("{t:?}"),
+                    InputValue::Number(x) => x.to_string(),
+                    InputValue::Bool(b) => b.to_string(),
+                };
+                let base = key.rsplit_once('.').map_or(key, |(b, _)| b);
+                return Err(Problem::new(
+                    format!("{at}.values[{j}]"),
+                    shown,
+                    if names.is_empty() {
+                        format!("names a position, but `{base}` defines no positions (give its `positions`)")
+                    } else {
+                        format!("must be one of the positions of `{base}`: {}", names.join(", "))
+                    },
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn add_vary(&mut self, i: usize, v: &VaryBlock, seen: &mut HashSet<(Target, Vec<Segment>)>) -> Result<(), Problem> {
         let at = format!("vary[{i}]");
         let with_masses = Self::masses_as_values(&at, v)?;
@@ -747,6 +797,7 @@ impl Study {
                 ));
             }
             let out = Self::value_grid(&at, &key, vals, scale, factor_of, &base, &edit)?;
+            self.check_position_names(&at, &key, &edit, &out)?;
             self.axes.push(out);
             (
                 Source::Grid {
