@@ -189,6 +189,9 @@ def study(
         a :class:`StudyResult` with the command's rows (``.cases``) and its
         ``summary.json`` (``.summary``). Ctrl-C stops the run.
     """
+    if not (callable(progress) or isinstance(progress, bool)):
+        constraint = "must be True, False or a callable progress(done, total)"
+        raise InputError(f"`progress` = {progress!r}: {constraint}", "progress", repr(progress), constraint)
     bundle = _native.study_bundle(study, base_dir)
     count, digest, name = _native.study_info(bundle)
     bar = None if callable(progress) or not progress else _progress_bar(count)

@@ -304,3 +304,11 @@ def test_a_configuration_given_as_a_tractor_text_is_told_as_such():
     with pytest.raises(overturn.InputError) as e:
         overturn.Tractor.from_file(EXAMPLES / "studies" / "rear_ballast_sweep.toml")
     assert e.value.key == "schema" and "overturn.tractor.v1" in e.value.constraint
+
+
+@pytest.mark.parametrize("progress", ["yes", 1, None])
+def test_progress_of_the_wrong_kind_is_refused(progress):
+    study = EXAMPLES / "studies" / "rear_ballast_sweep.toml"
+    with pytest.raises(overturn.InputError) as e:
+        overturn.study(study, progress=progress)
+    assert e.value.key == "progress" and e.value.value == repr(progress)
