@@ -69,6 +69,19 @@ fn each_document_in_the_report_is_the_commands() {
     assert!(h["falling_angle_rigid_deg"]["right"].as_f64().unwrap() > 30.0);
     assert!((h["oecd_side_load_energy_j"].as_f64().unwrap() - 1.75 * 4720.0).abs() < 1e-9);
     assert!(h["bank_3m"]["rops_energy_j"].as_f64().unwrap() > 0.0);
+    // A turn's values by turn direction, which the turn document keys by
+    // direction: a left turn overturns to the right.
+    let directions = &turn["document"]["directions"];
+    for (key, direction) in [("left_turn", "left"), ("right_turn", "right")] {
+        assert_eq!(
+            h["critical_lateral_accel_m_s2"][key],
+            directions[direction]["critical_lateral_accel_m_s2"]
+        );
+        assert_eq!(
+            h["critical_speed_at_min_turning_radius_km_h"][key],
+            directions[direction]["critical_speed_km_h"]
+        );
+    }
     let standards = doc["standards"].as_array().unwrap();
     assert!(standards
         .iter()

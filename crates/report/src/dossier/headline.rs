@@ -10,13 +10,23 @@ use crate::impact::ImpactDoc;
 use crate::statics::StaticDoc;
 use crate::text::sig;
 
-/// A value per side.
+/// A value per side the tractor falls to.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct SidesDoc {
-    /// Falling (turning) to the right.
+    /// Falling to the right.
     pub right: Option<f64>,
-    /// Falling (turning) to the left.
+    /// Falling to the left.
     pub left: Option<f64>,
+}
+
+/// A value per direction of a turn. Named apart from [`SidesDoc`]: a left turn
+/// overturns the tractor to the right, so `right` alone would read both ways.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TurnsDoc {
+    /// Turning left (overturning to the right).
+    pub left_turn: Option<f64>,
+    /// Turning right (overturning to the left).
+    pub right_turn: Option<f64>,
 }
 
 impl SidesDoc {
@@ -115,13 +125,13 @@ pub struct HeadlineDoc {
     /// The critical slope at that heading, degrees.
     pub least_stable_heading_critical_slope_deg: Option<f64>,
     /// Critical lateral acceleration of a level turn, m/s² (left and right turns).
-    pub critical_lateral_accel_m_s2: Option<SidesDoc>,
+    pub critical_lateral_accel_m_s2: Option<TurnsDoc>,
     /// The radius of the CoG's circle the critical speed is given at, m.
     pub min_turning_radius_m: Option<f64>,
     /// Where that radius comes from (with no radius: why, where the drive test ran).
     pub min_turning_radius_source: Option<String>,
     /// Critical speed at that radius, km/h (left and right turns).
-    pub critical_speed_at_min_turning_radius_km_h: Option<SidesDoc>,
+    pub critical_speed_at_min_turning_radius_km_h: Option<TurnsDoc>,
     /// Critical pitch rate for backward rollover on level ground, degrees per second.
     pub critical_pitch_rate_deg_s: Option<f64>,
     /// The OECD Code 4 side-load energy 1.75·M, J.
@@ -203,9 +213,9 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
         },
         least_stable_heading_deg: least.map(|l| l.0),
         least_stable_heading_critical_slope_deg: least.map(|l| l.1),
-        critical_lateral_accel_m_s2: turn.map(|t| SidesDoc {
-            right: t.directions.right.critical_lateral_accel_m_s2,
-            left: t.directions.left.critical_lateral_accel_m_s2,
+        critical_lateral_accel_m_s2: turn.map(|t| TurnsDoc {
+            left_turn: t.directions.left.critical_lateral_accel_m_s2,
+            right_turn: t.directions.right.critical_lateral_accel_m_s2,
         }),
         min_turning_radius_m: d.turn_radius.as_ref().map(|r| r.radius_m),
         min_turning_radius_source: match &d.turn_radius {
@@ -217,9 +227,9 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
             ),
             None => None,
         },
-        critical_speed_at_min_turning_radius_km_h: turn.filter(|t| t.radius_m.is_some()).map(|t| SidesDoc {
-            right: t.directions.right.critical_speed_km_h,
-            left: t.directions.left.critical_speed_km_h,
+        critical_speed_at_min_turning_radius_km_h: turn.filter(|t| t.radius_m.is_some()).map(|t| TurnsDoc {
+            left_turn: t.directions.left.critical_speed_km_h,
+            right_turn: t.directions.right.critical_speed_km_h,
         }),
         critical_pitch_rate_deg_s: match doc("backward") {
             Some(AnalysisDoc::Backward(b)) => Some(b.critical_pitch_rate_deg_s),
@@ -347,11 +357,11 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
             quantity: q.into(),
             value: format!(
                 "{} left turn, {} right turn",
-                s.left.map_or("—".into(), |a| format!(
+                s.left_turn.map_or("—".into(), |a| format!(
                     "{:.2} g",
                     a / overturn_model::STANDARD_GRAVITY
                 )),
-                s.right.map_or("—".into(), |a| format!(
+                s.right_turn.map_or("—".into(), |a| format!(
                     "{:.2} g",
                     a / overturn_model::STANDARD_GRAVITY
                 ))
@@ -370,8 +380,8 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
                 quantity: q.into(),
                 value: format!(
                     "{} left, {} right (R = {} m)",
-                    s.left.map_or("—".into(), |v| format!("{v:.1} km/h")),
-                    s.right.map_or("—".into(), |v| format!("{v:.1} km/h")),
+                    s.left_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
+                    s.right_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     sig(r, 3)
                 ),
                 source: "turn".into(),
