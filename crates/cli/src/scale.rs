@@ -16,7 +16,7 @@ pub struct Args {
     pub tractor: PathBuf,
     #[command(flatten)]
     pub positions: crate::input::PositionArgs,
-    /// Scale denominator n: the model is 1:n.
+    /// Scale denominator n, 1 to 1000: the model is 1:n (11 for a 1:11 model).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub scale: f64,
     /// Printing material of the model (e.g. pla, abs, petg, steel); needs `[[parts]]` for the ballast.

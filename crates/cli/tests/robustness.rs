@@ -296,6 +296,10 @@ fn a_bad_flag_is_named_in_every_command_family() {
         ),
         (vec!["scale", w, "--scale", "1e9"], &["`--scale` = 1000000000"]),
         (
+            vec!["scale", w, "--scale", "0.0909"],
+            &["`--scale` = 0.0909", "a 1:11 model is n = 11"],
+        ),
+        (
             vec!["backward", w, "--slope", "10", "--pitch", "5", "--drawbar-height", "-1"],
             &["`--drawbar-height` = -1"],
         ),

@@ -172,11 +172,21 @@ pub fn analyse(
     measured: Option<&MiniatureMeasurements>,
 ) -> Result<ScaleAnalysis, StabilityError> {
     let n = options.n;
-    if !(1e-3..=1e3).contains(&n) {
+    // A denominator below 1 is an enlargement, and almost always the ratio
+    // typed the wrong way up (0.0909 for a 1:11 model).
+    if !(1.0..=1e3).contains(&n) {
         return Err(StabilityError::InvalidOption {
             option: "scale.n".into(),
             value: format!("{n}"),
-            constraint: "must be a scale denominator between 0.001 and 1000 (the model is 1:n)".into(),
+            constraint: if n > 0.0 && n < 1.0 {
+                format!(
+                    "must be a scale denominator between 1 and 1000: the model is 1:n, so a 1:{:.0} model is n = {:.0}, not {n}",
+                    1.0 / n,
+                    1.0 / n
+                )
+            } else {
+                "must be a scale denominator between 1 and 1000 (the model is 1:n)".into()
+            },
         });
     }
     if let Some(m) = options.model_mass {
