@@ -576,6 +576,10 @@ fn render_and_check(name: &str, extra: &[&str], expect_sections: &[&str]) {
             Some("0"),
             "{label}: a plot is wider than its box"
         );
+        // Labels of 12 units at 7 px or more: a phone's plots are not squeezed
+        // to its width but scroll sideways in their frames.
+        let scale: f64 = data_attr(&dom, "plots-smallest-scale").unwrap().parse().unwrap();
+        assert!(scale >= 0.6, "{label}: a plot drawn at {scale} of its size");
         assert_eq!(
             data_attr(&dom, "page-overflow").as_deref(),
             Some("no"),

@@ -39,6 +39,7 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 figure { margin: 0; border: 1px solid var(--line); padding: 4px; min-width: 0; break-inside: avoid; }
 figure.wide { grid-column: 1 / -1; }
 figure svg { display: block; width: 100%; height: auto; }
+.plot-frame { overflow-x: auto; }
 figcaption { font-size: .85em; color: var(--muted); padding: 2px 4px; overflow-wrap: anywhere; }
 ul.files { columns: 2 18em; font-size: .9em; padding-left: 1.2em; }
 ul.files li, ul.assumptions li { overflow-wrap: anywhere; }
@@ -60,6 +61,10 @@ footer { color: var(--muted); font-size: .85em; padding-bottom: 24px; margin-top
   header, main, footer { padding: 0 10px; }
   th, td { padding: .25em .4em; }
   h1 { font-size: 1.3em; }
+  /* A plot squeezed to a phone's width would draw its 12-unit labels at 5 px:
+     drawn at 65 % of its size or more (labels of 7.8 px), a wide one scrolls
+     sideways in its frame, as a wide table does. */
+  figure svg { min-width: calc(0.65 * var(--w)); }
 }
 @media print {
   @page { size: A4; margin: 12mm 11mm; }
@@ -73,28 +78,33 @@ footer { color: var(--muted); font-size: .85em; padding-bottom: 24px; margin-top
   .plots { grid-template-columns: 1fr 1fr; gap: 6px; }
   figure.wide { grid-column: 1 / -1; }
   figure svg { max-height: 125mm; }
-  .table-wrap { overflow: visible; }
+  .table-wrap, .plot-frame { overflow: visible; }
   details, nav { display: none; }
   a { color: inherit; text-decoration: none; }
 }
 "#;
 
 /// Checks the page makes of itself once laid out (read by the rendering
-/// tests, harmless elsewhere): the number of plots and how many are wider
-/// than their box.
+/// tests, harmless elsewhere): the number of plots, how many are wider than a
+/// box that does not scroll, and the smallest scale a plot is drawn at (its
+/// width on the page over its own).
 const SCRIPT: &str = r#"
 window.addEventListener("load", function () {
   var plots = document.querySelectorAll("figure svg");
-  var over = 0, empty = 0;
+  var over = 0, empty = 0, scale = Infinity;
   plots.forEach(function (s) {
-    var r = s.getBoundingClientRect(), box = s.parentElement.getBoundingClientRect();
-    if (r.width > box.width + 0.5) over++;
+    var frame = s.parentElement;
+    var r = s.getBoundingClientRect(), box = frame.getBoundingClientRect();
+    if (r.width > box.width + 0.5 && getComputedStyle(frame).overflowX === "visible") over++;
     if (r.width < 1 || r.height < 1) empty++;
+    var vb = s.viewBox && s.viewBox.baseVal;
+    if (vb && vb.width > 0) scale = Math.min(scale, r.width / vb.width);
   });
   var d = document.documentElement.dataset;
   d.plots = plots.length;
   d.plotsOverflowing = over;
   d.plotsEmpty = empty;
+  d.plotsSmallestScale = isFinite(scale) ? scale.toFixed(3) : "none";
   d.pageOverflow = document.documentElement.scrollWidth > window.innerWidth + 1 ? "yes" : "no";
 });
 "#;
@@ -118,7 +128,7 @@ pub(crate) fn inline_svg(svg: &str, label: &str) -> String {
     };
     let (w, h) = (attr("width").unwrap_or(800.0), attr("height").unwrap_or(480.0));
     format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" preserveAspectRatio=\"xMidYMid meet\" role=\"img\" aria-label=\"{}\" style=\"aspect-ratio: {w} / {h}; max-width: {w}px\"{}",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" preserveAspectRatio=\"xMidYMid meet\" role=\"img\" aria-label=\"{}\" style=\"aspect-ratio: {w} / {h}; max-width: {w}px; --w: {w}px\"{}",
         escape(label),
         body[end..].trim_end()
     )
@@ -128,7 +138,7 @@ pub(crate) fn inline_svg(svg: &str, label: &str) -> String {
 pub(crate) fn figure(out: &mut String, svg: &str, caption: &str, wide: bool) {
     let _ = writeln!(
         out,
-        "<figure{}>{}<figcaption>{}</figcaption></figure>",
+        "<figure{}><div class=\"plot-frame\">{}</div><figcaption>{}</figcaption></figure>",
         if wide { " class=\"wide\"" } else { "" },
         inline_svg(svg, caption),
         escape(caption)
