@@ -262,7 +262,8 @@ pub(crate) fn views(t: &Tractor) -> (String, String) {
             "#f2b01e",
             "#333",
         );
-        svg.text(p.0 + 9.0, p.1 + 14.0, "front axle pivot", "start", 11.0, "normal");
+        // On the wheel it stands in front of: a halo keeps it legible.
+        svg.halo_text(p.0 + 9.0, p.1 + 14.0, "front axle pivot", "start", 11.0, "normal");
     }
     if let Some(rp) = &t.rollplane {
         if let (Some(h), Some(wd)) = (rp.rops_height, rp.rops_width) {

@@ -379,7 +379,7 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
             (Some(s), Some(r)) => StandardDoc {
                 quantity: q.into(),
                 value: format!(
-                    "{} left, {} right (R = {} m)",
+                    "{} left turn, {} right turn (R = {} m)",
                     s.left_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     s.right_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     sig(r, 3)
