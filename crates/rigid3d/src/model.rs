@@ -308,10 +308,16 @@ impl Model {
     /// Rotation of the front body about the pivot axis (vehicle axes).
     #[inline]
     pub(crate) fn front_rotation(phi: f64) -> Matrix3<f64> {
+        Self::front_rotation_at(phi, Self::axle_sin_cos(phi))
+    }
+
+    /// [`Model::front_rotation`] with the angle's `(sin, cos)` given
+    /// ([`Model::axle_sin_cos`]).
+    #[inline]
+    pub(crate) fn front_rotation_at(phi: f64, (s, c): (f64, f64)) -> Matrix3<f64> {
         if phi == 0.0 {
             return Matrix3::identity();
         }
-        let (s, c) = phi.sin_cos();
         Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
     }
 
@@ -321,7 +327,7 @@ impl Model {
     #[inline]
     pub(crate) fn front_state(&self, phi: f64) -> Option<FrontState> {
         self.front.as_ref().map(|f| {
-            let (s, c) = if phi == 0.0 { (0.0, 1.0) } else { phi.sin_cos() };
+            let (s, c) = Self::axle_sin_cos(phi);
             let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
             let rho_p = rx * (f.cog - f.pivot);
             // rx·I·rxᵀ for a turn about x: the x row and column turn as vectors,
@@ -461,12 +467,31 @@ impl Model {
         q
     }
 
-    /// Potential energy of gravity, J (zero at z = 0).
-    pub(crate) fn potential_energy(&self, r: &Vector3<f64>, rot: &Matrix3<f64>, phi: f64) -> f64 {
-        self.potential_energy_with(r, rot, self.front_state(phi).as_ref())
+    /// `(sin φ, cos φ)` of the axle angle, `(0, 1)` at zero, as
+    /// [`Model::front_state`] takes them.
+    #[inline]
+    pub(crate) fn axle_sin_cos(phi: f64) -> (f64, f64) {
+        if phi == 0.0 {
+            (0.0, 1.0)
+        } else {
+            phi.sin_cos()
+        }
     }
 
-    /// [`Model::potential_energy`] with the front kinematics given.
+    /// Potential energy of gravity, J (zero at z = 0), from the axle angle's `(sin, cos)`: the
+    /// front CoG as [`Model::front_state`] computes it, without the rest of
+    /// the front kinematics (the quasi-static bookings need the energy alone).
+    pub(crate) fn potential_energy_at(&self, r: &Vector3<f64>, rot: &Matrix3<f64>, (s, c): (f64, f64)) -> f64 {
+        let mut e = self.rear_mass * self.gravity * r.z;
+        if let Some(f) = &self.front {
+            let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+            let rho = (f.pivot - self.rear_cog) + rx * (f.cog - f.pivot);
+            e += f.mass * self.gravity * (r.z + rot.row(2).dot(&rho.transpose()));
+        }
+        e
+    }
+
+    /// [`Model::potential_energy_at`] with the front kinematics given.
     pub(crate) fn potential_energy_with(
         &self,
         r: &Vector3<f64>,
@@ -610,6 +635,6 @@ mod tests {
         let r = Vector3::new(0.1, 0.2, 0.9);
         let (_, fc) = model.cog_positions(&r, &rot, 0.12);
         let pe = model.rear_mass * model.gravity * r.z + fs.mass * model.gravity * fc.unwrap().z;
-        assert!((pe - model.potential_energy(&r, &rot, 0.12)).abs() < 1e-9);
+        assert!((pe - model.potential_energy_at(&r, &rot, Model::axle_sin_cos(0.12))).abs() < 1e-9);
     }
 }

@@ -88,6 +88,8 @@ pub struct TiltTable {
     /// Current angular rate, rad/s.
     pub rate: f64,
     normal: Vector3<f64>,
+    /// `angle.sin_cos()`, kept by [`TiltTable::set`].
+    sin_cos: (f64, f64),
 }
 
 impl TiltTable {
@@ -100,6 +102,7 @@ impl TiltTable {
             angle: 0.0,
             rate: 0.0,
             normal: Vector3::z(),
+            sin_cos: (0.0, 1.0),
         };
         t.set(0.0, 0.0);
         t
@@ -110,7 +113,14 @@ impl TiltTable {
         self.angle = angle;
         self.rate = rate;
         let (s, c) = angle.sin_cos();
+        self.sin_cos = (s, c);
         self.normal = Vector3::new(0.0, -self.sense * s, c);
+    }
+
+    /// `(sin, cos)` of the table angle (computed once per [`TiltTable::set`]:
+    /// the settling checks read them every step).
+    pub fn sin_cos(&self) -> (f64, f64) {
+        self.sin_cos
     }
 
     /// Unit normal of the table surface.

@@ -905,14 +905,14 @@ fn loaded_pattern(sim: &Simulation<TiltTable>) -> Vec<bool> {
 
 /// Up-table coordinate of a world point, m.
 fn up_coordinate(table: &TiltTable, p: &Vector3<f64>) -> f64 {
-    let (sn, c) = table.angle.sin_cos();
+    let (sn, c) = table.sin_cos();
     (p.y - table.hinge_y) * table.sense * c + p.z * sn
 }
 
 /// Largest downslope displacement of a loaded contact since the start, m.
 fn downslope_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 {
     let table = &sim.terrain;
-    let (sn, c) = table.angle.sin_cos();
+    let (sn, c) = table.sin_cos();
     sim.contacts()
         .iter()
         .zip(start_up)
@@ -929,7 +929,7 @@ fn downslope_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 
 /// contacts that carry it.
 fn support_displacement(sim: &Simulation<TiltTable>, start_up: &[f64]) -> f64 {
     let table = &sim.terrain;
-    let (sn, c) = table.angle.sin_cos();
+    let (sn, c) = table.sin_cos();
     let (moved, load) = sim
         .contacts()
         .iter()
@@ -1031,7 +1031,7 @@ fn settle(
         }
         // A long step's accelerations are those of its stiffened matrix: the
         // settling test reads a regular step's.
-        if !long_step && sim.max_contact_speed() < v_tol && sim.max_contact_acceleration() < a_tol {
+        if !long_step && sim.contacts_at_rest(v_tol, a_tol) {
             let margin = sim.support_margin();
             if margin >= 0.0 {
                 return Settle::Settled(margin);
@@ -1044,7 +1044,7 @@ fn settle(
             sim.correct_to_equilibrium(CORRECTOR_ITERATIONS, target, CORRECTOR_MAX_MOVE * sim.model.width);
             continue;
         }
-        if !start_up.is_empty() && support_displacement(sim, start_up) > slide_off && upslope_loaded(sim, upslope) {
+        if !start_up.is_empty() && upslope_loaded(sim, upslope) && support_displacement(sim, start_up) > slide_off {
             return Settle::SlidOff;
         }
         if sim.time - t0 > limit {

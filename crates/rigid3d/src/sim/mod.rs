@@ -493,6 +493,32 @@ impl<T: Terrain> Simulation<T> {
         amax
     }
 
+    /// Whether every contact point moves slower than `v_tol` (m/s) relative
+    /// to the surface and every loaded one accelerates less than `a_tol`
+    /// (m/s²): [`Simulation::max_contact_speed`] `< v_tol` and
+    /// [`Simulation::max_contact_acceleration`] `< a_tol`, the same answer,
+    /// stopping at the first point that fails (a settling test asks it
+    /// every step, and a falling tractor fails at once).
+    pub fn contacts_at_rest(&self, v_tol: f64, a_tol: f64) -> bool {
+        // The maxima start at 0 and pass over NaN: so do these tests.
+        if !(0.0 < v_tol && 0.0 < a_tol) {
+            return false;
+        }
+        let rot = self.q.to_rotation_matrix().into_inner();
+        for k in &self.kin {
+            let v = point_velocity(&self.u_now, &rot, &k.rho, k.sigma.as_ref()) - k.surface_velocity;
+            if v.norm() >= v_tol {
+                return false;
+            }
+        }
+        for k in self.kin.iter().filter(|k| k.active) {
+            if point_velocity(&self.acc, &rot, &k.rho, k.sigma.as_ref()).norm() >= a_tol {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Restart the energy audit from the current state.
     pub fn restart_audit(&mut self) {
         self.audit_started = false;

@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
-use super::linalg::{rows7, solve7};
+use super::linalg::{solve7, M7};
 use super::step::rotation_increment;
 use super::{Configuration, Simulation};
 use crate::model::{add_point_force, direction_jacobian, point_velocity, ContactShape, Mat7, Model, Vec7, WheelDrive};
@@ -20,7 +20,9 @@ impl<T: Terrain> Simulation<T> {
     /// booked as work put in by the ground.
     pub fn carry_rigidly(&mut self, pivot: &Vector3<f64>, g: &Matrix3<f64>) {
         let rot = self.q.to_rotation_matrix().into_inner();
-        let pe0 = self.model.potential_energy(&self.r, &rot, self.phi);
+        // The axle angle does not change: one sine and cosine for both energies.
+        let sc = Model::axle_sin_cos(self.phi);
+        let pe0 = self.model.potential_energy_at(&self.r, &rot, sc);
         self.r = pivot + g * (self.r - pivot);
         let gq = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(*g));
         self.q = gq * self.q;
@@ -37,7 +39,7 @@ impl<T: Terrain> Simulation<T> {
             c.patch = pivot + g * (c.patch - pivot);
         }
         let rot = self.q.to_rotation_matrix().into_inner();
-        let pe1 = self.model.potential_energy(&self.r, &rot, self.phi);
+        let pe1 = self.model.potential_energy_at(&self.r, &rot, sc);
         if self.audit_started {
             self.audit.input_work_j += pe1 - pe0;
             self.audit.input_work_abs_j += (pe1 - pe0).abs();
@@ -92,8 +94,9 @@ impl<T: Terrain> Simulation<T> {
     /// at the current configuration, J.
     pub fn stored_energy(&self) -> f64 {
         let rot = self.q.to_rotation_matrix().into_inner();
-        let rx = Model::front_rotation(self.phi);
-        let mut e = self.model.potential_energy(&self.r, &rot, self.phi);
+        let sc = Model::axle_sin_cos(self.phi);
+        let rx = Model::front_rotation_at(self.phi, sc);
+        let mut e = self.model.potential_energy_at(&self.r, &rot, sc);
         for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
             let (point, _, _, _) = self.contact_geometry(p, &rot, &rx);
             let gap = self.terrain.surface(&point).gap;
@@ -123,10 +126,18 @@ impl<T: Terrain> Simulation<T> {
     /// stiffness for stiff contacts and a few per cent for soft tyres, so a
     /// Newton iteration with this `K` still converges, linearly.
     pub fn static_residual(&self) -> (Vec7, Mat7) {
+        let (q, k) = self.static_residual_rows();
+        (q, Mat7::from_fn(|i, j| k[i][j]))
+    }
+
+    /// [`Simulation::static_residual`] with the stiffness as rows (what the
+    /// corrector's solve takes; the outer products written out, the same
+    /// operations as nalgebra's).
+    fn static_residual_rows(&self) -> (Vec7, M7) {
         let rot = self.q.to_rotation_matrix().into_inner();
         let rx = Model::front_rotation(self.phi);
         let mut q = self.model.gravity_force(&rot, self.phi);
-        let mut k = Mat7::zeros();
+        let mut k: M7 = [[0.0; 7]; 7];
         for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
             let (point, rho, sigma, forward_hint) = self.contact_geometry(p, &rot, &rx);
             let surf = self.terrain.surface(&point);
@@ -165,7 +176,7 @@ impl<T: Terrain> Simulation<T> {
             let mut stiffen = |a: &Vector3<f64>, c: f64| {
                 let gp = direction_jacobian(a, &rot, &rho_p, sigma_p.as_ref());
                 let gr = direction_jacobian(a, &rot, &rho, sigma.as_ref());
-                k += gp * gr.transpose() * c;
+                outer_add(&mut k, &gp, &gr, c);
             };
             stiffen(&n, kn);
             if !capped {
@@ -182,7 +193,7 @@ impl<T: Terrain> Simulation<T> {
                 }
                 let gp = direction_jacobian(&dh, &rot, &rho_p, sigma_p.as_ref());
                 let gr = direction_jacobian(&n, &rot, &rho, sigma.as_ref());
-                k -= gp * gr.transpose() * (pr.friction.value * kn);
+                outer_add(&mut k, &gp, &gr, -(pr.friction.value * kn));
             }
         }
         match &self.model.front {
@@ -190,11 +201,11 @@ impl<T: Terrain> Simulation<T> {
                 let e = self.phi.abs() - f.limit;
                 if e > 0.0 {
                     q[6] -= self.phi.signum() * f.stop.stiffness * e;
-                    k[(6, 6)] += f.stop.stiffness;
+                    k[6][6] += f.stop.stiffness;
                 }
             }
             // The locked coordinate of a rigid axle.
-            None => k[(6, 6)] = 1.0,
+            None => k[6][6] = 1.0,
         }
         (q, k)
     }
@@ -253,7 +264,7 @@ impl<T: Terrain> Simulation<T> {
     /// change of stored energy is booked as work of the ground, as in
     /// [`Simulation::set_configuration`]. Returns the residual reached.
     pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
-        let (q, k) = self.static_residual();
+        let (q, k) = self.static_residual_rows();
         let r0 = self.residual_size(&q);
         if r0 < target || max_iterations == 0 {
             return r0;
@@ -271,7 +282,7 @@ impl<T: Terrain> Simulation<T> {
         &mut self,
         start: &Configuration,
         before: &mut Configuration,
-        (mut q, mut k, r0): (Vec7, Mat7, f64),
+        (mut q, mut k, r0): (Vec7, M7, f64),
         max_iterations: usize,
         target: f64,
         max_move: f64,
@@ -279,7 +290,7 @@ impl<T: Terrain> Simulation<T> {
         let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
         for _ in 0..max_iterations {
-            let Some(dq) = solve7(&rows7(&k), &q.into()).map(Vec7::from) else {
+            let Some(dq) = solve7(&k, &q.into()).map(Vec7::from) else {
                 break;
             };
             let reach = Vector3::new(dq[0], dq[1], dq[2]).norm()
@@ -290,7 +301,7 @@ impl<T: Terrain> Simulation<T> {
             }
             self.configuration_into(before);
             self.displace(&dq);
-            let (q1, k1) = self.static_residual();
+            let (q1, k1) = self.static_residual_rows();
             let r1 = self.residual_size(&q1);
             if !(r1.is_finite() && r1 < r) {
                 self.restore(before);
@@ -316,6 +327,17 @@ impl<T: Terrain> Simulation<T> {
         self.phi = c.axle_angle;
         for (st, d) in self.contacts.iter_mut().zip(&c.deflections) {
             st.deflection = *d;
+        }
+    }
+}
+
+/// `k += (g_p·g_rᵀ)·c` entry by entry: `(g_p[i]·g_r[j])·c`, nalgebra's
+/// order for `g_p * g_r.transpose() * c` (a subtraction is `c` negated, exact).
+#[inline(always)]
+fn outer_add(k: &mut M7, gp: &Vec7, gr: &Vec7, c: f64) {
+    for i in 0..7 {
+        for j in 0..7 {
+            k[i][j] += gp[i] * gr[j] * c;
         }
     }
 }
