@@ -71,15 +71,21 @@ impl StepBounds {
 }
 
 /// The grid intervals of the step after one of `n` whose error estimate was
-/// `err` (of its tolerance): the usual `0.9 err^(−1/4)` (the estimate is of
-/// order `h⁴`), at most twice as long, within `1 … n_max`.
+/// `err` (of its tolerance): the most, at most twice as many and within
+/// `1 … n_max`, whose estimate, scaled as `h⁴` (its order), stays within the
+/// tolerance: `m⁴ err ≤ n⁴`. No safety factor below the tolerance: the whole
+/// grid intervals are the margin; with `0.9 err^(−1/4)` grid steps at `err`
+/// above `(0.9/2)⁴ = 0.041` stayed on the grid although two intervals'
+/// estimate, `16 err`, was within the tolerance up to 1/16 (docs/validation.md
+/// §9, Speed).
 pub(super) fn grown(n: u64, err: f64, n_max: u64) -> u64 {
-    let factor = if err > 0.0 {
-        (0.9 * err.powf(-0.25)).min(2.0)
-    } else {
-        2.0
-    };
-    ((n as f64 * factor).floor() as u64).clamp(1, n_max)
+    let n4 = (n * n * n * n) as f64;
+    let fits = |m: u64| err * (m * m * m * m) as f64 <= n4;
+    match (n..=(2 * n).min(n_max)).take_while(|&m| fits(m)).last() {
+        Some(m) => m,
+        // A grid step above the tolerance (it is taken anyway).
+        None => ((n as f64 * 0.9 * err.powf(-0.25)).floor() as u64).clamp(1, n_max),
+    }
 }
 
 impl Integrator<'_> {
