@@ -985,10 +985,11 @@ impl Vehicle {
 
     /// [`Vehicle::evaluate`] into `out` (an evaluation is large; the
     /// integrator keeps one for its stages instead of moving a new one).
-    /// With `stage` (an RK4 stage of the adaptive step control, whose
-    /// slope, lateral acceleration and loads alone are used) the Newton
-    /// step's end may be taken to first order (`LoadProblem::exact_newton`):
-    /// its tyre forces are then those of the step's start.
+    /// With `stage` (an RK4 stage of the adaptive step control, or a step's
+    /// end that is no sample of the time series: their slope, accelerations
+    /// and loads alone are used) the Newton step's end may be taken to first
+    /// order (`LoadProblem::exact_newton`): its tyre forces and four-contact
+    /// loads are then those of the step's start.
     pub fn evaluate_into(
         &self,
         time: f64,

@@ -442,6 +442,8 @@ fn run(
         start_loads: veh.static_loads,
         load_rate: None,
         first_order_stages: matches!(scenario.step_control, StepControl::Adaptive { .. }) && veh.first_order_stages(),
+        sample_from: 0.0,
+        locating: false,
     }
     .run()
 }
@@ -644,6 +646,12 @@ struct Integrator<'a> {
     /// Whether the stages' load solves may end to first order (adaptive
     /// steps only: fixed steps keep the mapped solve; docs/methods.md §9).
     first_order_stages: bool,
+    /// Step ends from this time on are samples of the time series (the next
+    /// output time, or the run's end): their load solves are mapped, so that
+    /// the tyre forces reported are the mapped ones.
+    sample_from: f64,
+    /// Whether an event is being located inside a step (its end is a sample).
+    locating: bool,
 }
 
 /// The load solutions' record over a run.
@@ -881,7 +889,15 @@ impl Integrator<'_> {
             Ok((_, false)) => return Trial::Unresolved,
             Err(e) => return Trial::Failed(e),
         };
-        match self.eval(t1, &y1, p) {
+        // A step's end that is no sample may end its load solve to first
+        // order as the stages do (docs/methods.md §9).
+        let first_order = self.first_order_stages && !self.locating && t1 < self.sample_from;
+        let mut e1 = Evaluation::empty();
+        let end = self
+            .stats
+            .eval_into(self.veh, &mut self.guess, t1, &y1, p, first_order, &mut e1)
+            .map(|inp1| (e1, inp1));
+        match end {
             Ok((e1, inp1)) if e1.resolved => {
                 let flags = self.flags(&y1, &e1);
                 Trial::Reached(
@@ -961,6 +977,12 @@ impl Integrator<'_> {
         }
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         let mut at_hi = full;
+        // The located end is a sample: its trials are mapped.
+        let first_order_end = self.first_order_stages && !self.locating && t + h < self.sample_from;
+        let locating = std::mem::replace(&mut self.locating, true);
+        if first_order_end && matches!(at_hi, Trial::Reached(..)) {
+            at_hi = self.try_step(t, y, h, 1.0, p, &k1);
+        }
         while (hi - lo) * h > EVENT_RESOLUTION {
             let mid = 0.5 * (lo + hi);
             let trial = self.try_step(t, y, h, mid, p, &k1);
@@ -971,6 +993,28 @@ impl Integrator<'_> {
                 at_hi = trial;
             }
         }
+        let located = self.locate_end(t, y, e, inp, f0, h, p, &k1, lo, at_hi);
+        self.locating = locating;
+        located
+    }
+
+    /// The end of a step from `(t, y)` whose event lies within
+    /// `EVENT_RESOLUTION` after the fraction `lo`, `at_hi` the trial just
+    /// past it ([`Integrator::step`]).
+    #[allow(clippy::too_many_arguments)]
+    fn locate_end(
+        &mut self,
+        t: f64,
+        y: &State,
+        e: &Evaluation,
+        inp: &InputValues,
+        f0: &Flags,
+        h: f64,
+        p: &StepInputs,
+        k1: &State,
+        lo: f64,
+        at_hi: Trial,
+    ) -> Result<StepEnd, PlanarError> {
         match at_hi {
             Trial::Reached(mut end, f) => {
                 end.events = f0.changes(&f);
@@ -980,7 +1024,7 @@ impl Integrator<'_> {
             Trial::Unresolved => {
                 // The loads give way within 1e-10 s after `lo`: the tip-over
                 // starts there, in the last state the model can represent.
-                let mut end = match (lo > 0.0).then(|| self.try_step(t, y, h, lo, p, &k1)) {
+                let mut end = match (lo > 0.0).then(|| self.try_step(t, y, h, lo, p, k1)) {
                     Some(Trial::Reached(end, _)) => end,
                     _ => StepEnd {
                         t,
@@ -1060,6 +1104,7 @@ impl Integrator<'_> {
                 end: t_end,
                 next_output,
             };
+            self.sample_from = (next_output - 1e-9 * h_nom).min(t_end);
             let rate = veh.decay_rate_bound(&y, &inp, &e);
             let long = match (control, nominal_left) {
                 (Some((tolerance, n_max)), 0) => self
