@@ -593,6 +593,9 @@ pub(crate) struct Vehicle {
     /// four steer angles and their `(sin, cos)` (see [`Vehicle::input_values`]).
     #[allow(clippy::type_complexity)]
     steer_cache: std::cell::Cell<Option<([f64; 3], [f64; 4], [(f64, f64); 4])>>,
+    /// The last heading whose sine and cosine were computed, with them
+    /// (see [`Vehicle::heading_sin_cos`]).
+    heading_cache: std::cell::Cell<(f64, f64, f64)>,
     pub static_loads: [f64; 4],
     pub assumptions: Vec<String>,
 }
@@ -755,6 +758,7 @@ impl Vehicle {
             differential: s.drive.differential,
             differential_guess: [std::cell::Cell::new(1.0), std::cell::Cell::new(1.0)],
             steer_cache: std::cell::Cell::new(None),
+            heading_cache: std::cell::Cell::new((0.0, 0.0, 1.0)),
             static_loads,
             assumptions,
         })
@@ -1046,7 +1050,15 @@ impl Vehicle {
             out.tyres = tyres;
             (loads, acc, resolved, fallback_residual.unwrap_or(0.0))
         };
-        out.deriv = state_derivative(y, a_x, a_y, r_dot);
+        // An adaptive stage (or a step's end that is no sample) takes the
+        // heading's sine and cosine and the speed the cheap way: they move the
+        // path (X, Y, s) only, by round-off.
+        let (heading, speed) = if stage {
+            (self.heading_sin_cos(y[5]), (y[0] * y[0] + y[1] * y[1]).sqrt())
+        } else {
+            (y[5].sin_cos(), y[0].hypot(y[1]))
+        };
+        out.deriv = state_derivative(y, a_x, a_y, r_dot, heading, speed);
         out.a_x = a_x;
         out.a_y = a_y;
         out.loads = loads;
@@ -1139,6 +1151,25 @@ impl Vehicle {
         let [u, v, r, ..] = *y;
         let (sd, cd) = inp.sin_cos[i];
         (u - r * self.rho[i].1) * cd + (v + r * self.rho[i].0) * sd
+    }
+
+    /// `(sin ψ, cos ψ)` of the heading `psi`, within a few units of the
+    /// last place: rotated from the last heading computed in full where it is
+    /// within 0.02 rad (an RK4 stage moves it by `h r/2`), by the sine's and
+    /// cosine's series to `δ⁷` and `δ⁸` (the next terms below 1e-21), else
+    /// computed and kept. About a fifth of the cost of `sin_cos`.
+    fn heading_sin_cos(&self, psi: f64) -> (f64, f64) {
+        let (psi0, s0, c0) = self.heading_cache.get();
+        let d = psi - psi0;
+        if d.abs() > 0.02 {
+            let (s, c) = psi.sin_cos();
+            self.heading_cache.set((psi, s, c));
+            return (s, c);
+        }
+        let d2 = d * d;
+        let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
     }
 
     fn kinematics(&self, y: &State, inp: &InputValues) -> Kinematics {
@@ -1533,19 +1564,10 @@ impl Vehicle {
 }
 
 /// The state derivative from the accelerations in vehicle axes.
-fn state_derivative(y: &State, a_x: f64, a_y: f64, r_dot: f64) -> State {
-    let [u, v, r, _, _, psi, _] = *y;
-    let (s, c) = psi.sin_cos();
+fn state_derivative(y: &State, a_x: f64, a_y: f64, r_dot: f64, (s, c): (f64, f64), speed: f64) -> State {
+    let [u, v, r, ..] = *y;
     // `a_x` is already held at zero or above at rest (see `load_map`).
-    [
-        a_x + v * r,
-        a_y - u * r,
-        r_dot,
-        u * c - v * s,
-        u * s + v * c,
-        r,
-        u.hypot(v),
-    ]
+    [a_x + v * r, a_y - u * r, r_dot, u * c - v * s, u * s + v * c, r, speed]
 }
 
 /// One trial of the load map: the loads it gives, the tyre forces and the

@@ -616,11 +616,17 @@ impl Summary {
             self.min_overturn_margin = m;
             self.time_of_min_margin = t;
         }
-        self.max_speed = self.max_speed.max(y[0].hypot(y[1]));
+        // The speed and the sideslip only where they may be a new extreme
+        // (`hypot(u, v) ≤ |u| + |v|`, `|atan(v/u)| ≤ |v|/u`, each with room
+        // for their rounding): the values kept are the same to the bit.
+        let (u, v) = (y[0], y[1]);
+        if (u.abs() + v.abs()) * (1.0 + 1e-12) >= self.max_speed {
+            self.max_speed = self.max_speed.max(u.hypot(v));
+        }
         self.max_yaw_rate = self.max_yaw_rate.max(y[2].abs());
         // Near standstill atan(v/u) says nothing about the handling.
-        if y[0] > 0.5 {
-            self.max_sideslip = self.max_sideslip.max(y[1].atan2(y[0]).abs());
+        if u > 0.5 && v.abs() / u * (1.0 + 1e-12) >= self.max_sideslip {
+            self.max_sideslip = self.max_sideslip.max(v.atan2(u).abs());
         }
     }
 }

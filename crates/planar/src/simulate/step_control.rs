@@ -5,6 +5,7 @@
 //! inside it).
 
 use super::{Integrator, StepEnd, Summary, STABLE_DECAY_STEP};
+use crate::arctan::atan2_right;
 use crate::model::{Evaluation, InputValues, State};
 
 /// Where the next step may end: the grid of `step_s` counted from its last
@@ -83,7 +84,8 @@ pub(super) fn grown(n: u64, err: f64, n_max: u64) -> u64 {
     let fits = |m: u64| err * (m * m * m * m) as f64 <= n4;
     match (n..=(2 * n).min(n_max)).take_while(|&m| fits(m)).last() {
         Some(m) => m,
-        // A grid step above the tolerance (it is taken anyway).
+        // A grid step above the tolerance (it is taken anyway): one again.
+        None if n == 1 => 1,
         None => ((n as f64 * 0.9 * err.powf(-0.25)).floor() as u64).clamp(1, n_max),
     }
 }
@@ -155,9 +157,11 @@ impl Integrator<'_> {
                 -self.limit.margin(a_y),
                 y[0].hypot(y[1]),
                 y[2].abs(),
-                // As Summary::track: the sideslip only above 0.5 m/s.
+                // As Summary::track: the sideslip only above 0.5 m/s (the
+                // arctangent of the slip angles, within one unit of the
+                // last place of the platform's: this only decides a step).
                 if y[0] > 0.5 {
-                    y[1].atan2(y[0]).abs()
+                    atan2_right(y[1], y[0]).abs()
                 } else {
                     f64::NEG_INFINITY
                 },
