@@ -396,7 +396,7 @@ pub struct TyreForces {
 }
 
 /// Input values at one instant.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct InputValues {
     pub steer: [f64; 4],
     /// `(sin δ, cos δ)` of each wheel's steer angle.

@@ -898,24 +898,22 @@ impl Integrator<'_> {
         // A step's end that is no sample may end its load solve to first
         // order as the stages do (docs/methods.md §9).
         let first_order = self.first_order_stages && !self.locating && t1 < self.sample_from;
-        let mut e1 = Evaluation::empty();
-        let end = self
+        // The end's evaluation is written in place (an evaluation is large).
+        let mut end = StepEnd {
+            t: t1,
+            y: y1,
+            e: Evaluation::empty(),
+            inp: InputValues::default(),
+            events: Vec::new(),
+        };
+        match self
             .stats
-            .eval_into(self.veh, &mut self.guess, t1, &y1, p, first_order, &mut e1)
-            .map(|inp1| (e1, inp1));
-        match end {
-            Ok((e1, inp1)) if e1.resolved => {
-                let flags = self.flags(&y1, &e1);
-                Trial::Reached(
-                    StepEnd {
-                        t: t1,
-                        y: y1,
-                        e: e1,
-                        inp: inp1,
-                        events: Vec::new(),
-                    },
-                    flags,
-                )
+            .eval_into(self.veh, &mut self.guess, t1, &y1, p, first_order, &mut end.e)
+        {
+            Ok(inp1) if end.e.resolved => {
+                end.inp = inp1;
+                let flags = self.flags(&end.y, &end.e);
+                Trial::Reached(end, flags)
             }
             Ok(_) => Trial::Unresolved,
             Err(e) => Trial::Failed(e),
