@@ -10,8 +10,8 @@ use overturn_numerics::{largest_symmetric_eigenvalue3, solve, Pivoting, RowFacto
 use super::scenario::{Axles, Differential, DriveInput, Scenario, Steering};
 use super::table::LinearPiece;
 use super::terramechanics::{
-    dslip_dtraction, gross_traction_coefficient, rolling_resistance_ratio, slip_for_traction, wheel_numeric,
-    DEFAULT_FRICTION, MAX_GROSS_TRACTION,
+    dslip_dtraction, gross_traction_coefficient, rolling_resistance_ratio, slip_for_traction, DEFAULT_FRICTION,
+    MAX_GROSS_TRACTION,
 };
 use super::PlanarError;
 use crate::arctan::atan2_right;
@@ -568,8 +568,6 @@ pub(crate) struct Vehicle {
     rho: [(f64, f64); 4],
     /// Labels, ground positions and sides of the wheels.
     pub layout: WheelLayout,
-    width: [f64; 4],
-    diameter: [f64; 4],
     /// `CI·b·d` of each tyre: the wheel numeric is this over the load.
     numeric_scale: [f64; 4],
     /// The front body's CoG ahead of the tractor's, m (0 for rigid axles).
@@ -577,7 +575,6 @@ pub(crate) struct Vehicle {
     rolling_radius: [f64; 4],
     cornering: [f64; 4],
     pub friction: [f64; 4],
-    cone_index: f64,
     driven: [bool; 4],
     braked: [bool; 4],
     n_braked: f64,
@@ -736,8 +733,6 @@ impl Vehicle {
             front_track: tf,
             rho,
             layout,
-            width: tyres.map(|ty| ty.width),
-            diameter: tyres.map(|ty| 2.0 * ty.radius),
             // As `wheel_numeric` multiplies them, so that C_n is the same to the bit.
             numeric_scale: tyres.map(|ty| s.soil.cone_index * ty.width * (2.0 * ty.radius)),
             front_dx: match t.front_axle {
@@ -747,7 +742,6 @@ impl Vehicle {
             rolling_radius: tyres.map(|ty| ty.rolling_radius),
             cornering,
             friction,
-            cone_index: s.soil.cone_index,
             driven,
             braked,
             n_braked: count(braked),
@@ -1075,7 +1069,7 @@ impl Vehicle {
     /// `C N/u_w · (1/M + x²/I_zz)` per wheel, and a wheel driven at an
     /// imposed circumferential speed `rω` damps the forward velocity at
     /// `∂T/∂u_w · (1/M + y²/I_zz)`, `∂T/∂u_w = 0.225 C_n N e^(−0.3 C_n |s|)/(rω)`
-    /// (Wismer–Luth); the sum over the wheels bounds the largest eigenvalue
+    /// `= 0.3 C_n (0.75 N − |T|)/(rω)` (Wismer–Luth); the sum over the wheels bounds the largest eigenvalue
     /// (the trace of the damping). Wheel speeds below
     /// [`LOW_SPEED_REGULARISATION`] count as that speed, as in the slip angle.
     pub fn decay_rate_bound(&self, y: &State, inp: &InputValues, e: &Evaluation) -> f64 {
@@ -1136,9 +1130,11 @@ impl Vehicle {
         let u_w = self.wheel_speed(y, inp, i).max(LOW_SPEED_REGULARISATION);
         let side = self.cornering[i] * n / u_w;
         let drive = (self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0).then(|| {
-            let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
-            let s = e.tyres[i].slip.abs();
-            0.225 * cn * n * (-0.3 * cn * s).exp() / inp.drive.max(LOW_SPEED_REGULARISATION)
+            // `0.225 C_n N e^(−0.3 C_n |s|)` from the gross traction at that
+            // slip, `|T| = 0.75 N (1 − e^(−0.3 C_n |s|))`: no exponential.
+            let cn = self.numeric_scale[i] / n;
+            let room = (MAX_GROSS_TRACTION * n - e.tyres[i].traction.abs()).max(0.0);
+            0.3 * cn * room / inp.drive.max(LOW_SPEED_REGULARISATION)
         });
         Some((side, drive))
     }

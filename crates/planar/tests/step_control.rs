@@ -97,6 +97,10 @@ fn adaptive_steps_are_as_close_to_a_fine_reference_as_one_millisecond_fixed_step
         let kinds = |r: &HandlingRun| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
         assert_eq!(kinds(&new), kinds(&reference), "{name}: events");
         assert_eq!(new.end, reference.end, "{name}");
+        println!(
+            "{name}: {} evaluations against {} at 1 ms",
+            new.evaluations, old.evaluations
+        );
         assert!(
             new.evaluations * 3 < old.evaluations * 2,
             "{name}: {} evaluations against {} at 1 ms",
