@@ -10,8 +10,8 @@ use overturn_numerics::{largest_symmetric_eigenvalue3, solve, Pivoting, RowFacto
 use super::scenario::{Axles, Differential, DriveInput, Scenario, Steering};
 use super::table::LinearPiece;
 use super::terramechanics::{
-    dslip_dtraction, gross_traction_coefficient, rolling_resistance_ratio, slip_for_traction, wheel_numeric,
-    DEFAULT_FRICTION, MAX_GROSS_TRACTION,
+    dslip_dtraction, gross_traction_coefficient, rolling_resistance_ratio, slip_for_traction, DEFAULT_FRICTION,
+    MAX_GROSS_TRACTION,
 };
 use super::PlanarError;
 use crate::arctan::atan2_right;
@@ -396,7 +396,7 @@ pub struct TyreForces {
 }
 
 /// Input values at one instant.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct InputValues {
     pub steer: [f64; 4],
     /// `(sin δ, cos δ)` of each wheel's steer angle.
@@ -568,8 +568,6 @@ pub(crate) struct Vehicle {
     rho: [(f64, f64); 4],
     /// Labels, ground positions and sides of the wheels.
     pub layout: WheelLayout,
-    width: [f64; 4],
-    diameter: [f64; 4],
     /// `CI·b·d` of each tyre: the wheel numeric is this over the load.
     numeric_scale: [f64; 4],
     /// The front body's CoG ahead of the tractor's, m (0 for rigid axles).
@@ -577,7 +575,6 @@ pub(crate) struct Vehicle {
     rolling_radius: [f64; 4],
     cornering: [f64; 4],
     pub friction: [f64; 4],
-    cone_index: f64,
     driven: [bool; 4],
     braked: [bool; 4],
     n_braked: f64,
@@ -593,6 +590,9 @@ pub(crate) struct Vehicle {
     /// four steer angles and their `(sin, cos)` (see [`Vehicle::input_values`]).
     #[allow(clippy::type_complexity)]
     steer_cache: std::cell::Cell<Option<([f64; 3], [f64; 4], [(f64, f64); 4])>>,
+    /// The last heading whose sine and cosine were computed, with them
+    /// (see [`Vehicle::heading_sin_cos`]).
+    heading_cache: std::cell::Cell<(f64, f64, f64)>,
     pub static_loads: [f64; 4],
     pub assumptions: Vec<String>,
 }
@@ -733,8 +733,6 @@ impl Vehicle {
             front_track: tf,
             rho,
             layout,
-            width: tyres.map(|ty| ty.width),
-            diameter: tyres.map(|ty| 2.0 * ty.radius),
             // As `wheel_numeric` multiplies them, so that C_n is the same to the bit.
             numeric_scale: tyres.map(|ty| s.soil.cone_index * ty.width * (2.0 * ty.radius)),
             front_dx: match t.front_axle {
@@ -744,7 +742,6 @@ impl Vehicle {
             rolling_radius: tyres.map(|ty| ty.rolling_radius),
             cornering,
             friction,
-            cone_index: s.soil.cone_index,
             driven,
             braked,
             n_braked: count(braked),
@@ -755,6 +752,7 @@ impl Vehicle {
             differential: s.drive.differential,
             differential_guess: [std::cell::Cell::new(1.0), std::cell::Cell::new(1.0)],
             steer_cache: std::cell::Cell::new(None),
+            heading_cache: std::cell::Cell::new((0.0, 0.0, 1.0)),
             static_loads,
             assumptions,
         })
@@ -985,10 +983,11 @@ impl Vehicle {
 
     /// [`Vehicle::evaluate`] into `out` (an evaluation is large; the
     /// integrator keeps one for its stages instead of moving a new one).
-    /// With `stage` (an RK4 stage of the adaptive step control, whose
-    /// slope, lateral acceleration and loads alone are used) the Newton
-    /// step's end may be taken to first order (`LoadProblem::exact_newton`):
-    /// its tyre forces are then those of the step's start.
+    /// With `stage` (an RK4 stage of the adaptive step control, or a step's
+    /// end that is no sample of the time series: their slope, accelerations
+    /// and loads alone are used) the Newton step's end may be taken to first
+    /// order (`LoadProblem::exact_newton`): its tyre forces and four-contact
+    /// loads are then those of the step's start.
     pub fn evaluate_into(
         &self,
         time: f64,
@@ -1045,7 +1044,15 @@ impl Vehicle {
             out.tyres = tyres;
             (loads, acc, resolved, fallback_residual.unwrap_or(0.0))
         };
-        out.deriv = state_derivative(y, a_x, a_y, r_dot);
+        // An adaptive stage (or a step's end that is no sample) takes the
+        // heading's sine and cosine and the speed the cheap way: they move the
+        // path (X, Y, s) only, by round-off.
+        let (heading, speed) = if stage {
+            (self.heading_sin_cos(y[5]), (y[0] * y[0] + y[1] * y[1]).sqrt())
+        } else {
+            (y[5].sin_cos(), y[0].hypot(y[1]))
+        };
+        out.deriv = state_derivative(y, a_x, a_y, r_dot, heading, speed);
         out.a_x = a_x;
         out.a_y = a_y;
         out.loads = loads;
@@ -1062,7 +1069,7 @@ impl Vehicle {
     /// `C N/u_w · (1/M + x²/I_zz)` per wheel, and a wheel driven at an
     /// imposed circumferential speed `rω` damps the forward velocity at
     /// `∂T/∂u_w · (1/M + y²/I_zz)`, `∂T/∂u_w = 0.225 C_n N e^(−0.3 C_n |s|)/(rω)`
-    /// (Wismer–Luth); the sum over the wheels bounds the largest eigenvalue
+    /// `= 0.3 C_n (0.75 N − |T|)/(rω)` (Wismer–Luth); the sum over the wheels bounds the largest eigenvalue
     /// (the trace of the damping). Wheel speeds below
     /// [`LOW_SPEED_REGULARISATION`] count as that speed, as in the slip angle.
     pub fn decay_rate_bound(&self, y: &State, inp: &InputValues, e: &Evaluation) -> f64 {
@@ -1123,9 +1130,11 @@ impl Vehicle {
         let u_w = self.wheel_speed(y, inp, i).max(LOW_SPEED_REGULARISATION);
         let side = self.cornering[i] * n / u_w;
         let drive = (self.drive_kind == DriveKind::WheelSpeed && self.driven[i] && inp.drive > 0.0).then(|| {
-            let cn = wheel_numeric(self.cone_index, self.width[i], self.diameter[i], n);
-            let s = e.tyres[i].slip.abs();
-            0.225 * cn * n * (-0.3 * cn * s).exp() / inp.drive.max(LOW_SPEED_REGULARISATION)
+            // `0.225 C_n N e^(−0.3 C_n |s|)` from the gross traction at that
+            // slip, `|T| = 0.75 N (1 − e^(−0.3 C_n |s|))`: no exponential.
+            let cn = self.numeric_scale[i] / n;
+            let room = (MAX_GROSS_TRACTION * n - e.tyres[i].traction.abs()).max(0.0);
+            0.3 * cn * room / inp.drive.max(LOW_SPEED_REGULARISATION)
         });
         Some((side, drive))
     }
@@ -1138,6 +1147,25 @@ impl Vehicle {
         let [u, v, r, ..] = *y;
         let (sd, cd) = inp.sin_cos[i];
         (u - r * self.rho[i].1) * cd + (v + r * self.rho[i].0) * sd
+    }
+
+    /// `(sin ψ, cos ψ)` of the heading `psi`, within a few units of the
+    /// last place: rotated from the last heading computed in full where it is
+    /// within 0.02 rad (an RK4 stage moves it by `h r/2`), by the sine's and
+    /// cosine's series to `δ⁷` and `δ⁸` (the next terms below 1e-21), else
+    /// computed and kept. About a fifth of the cost of `sin_cos`.
+    fn heading_sin_cos(&self, psi: f64) -> (f64, f64) {
+        let (psi0, s0, c0) = self.heading_cache.get();
+        let d = psi - psi0;
+        if d.abs() > 0.02 {
+            let (s, c) = psi.sin_cos();
+            self.heading_cache.set((psi, s, c));
+            return (s, c);
+        }
+        let d2 = d * d;
+        let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
     }
 
     fn kinematics(&self, y: &State, inp: &InputValues) -> Kinematics {
@@ -1532,19 +1560,10 @@ impl Vehicle {
 }
 
 /// The state derivative from the accelerations in vehicle axes.
-fn state_derivative(y: &State, a_x: f64, a_y: f64, r_dot: f64) -> State {
-    let [u, v, r, _, _, psi, _] = *y;
-    let (s, c) = psi.sin_cos();
+fn state_derivative(y: &State, a_x: f64, a_y: f64, r_dot: f64, (s, c): (f64, f64), speed: f64) -> State {
+    let [u, v, r, ..] = *y;
     // `a_x` is already held at zero or above at rest (see `load_map`).
-    [
-        a_x + v * r,
-        a_y - u * r,
-        r_dot,
-        u * c - v * s,
-        u * s + v * c,
-        r,
-        u.hypot(v),
-    ]
+    [a_x + v * r, a_y - u * r, r_dot, u * c - v * s, u * s + v * c, r, speed]
 }
 
 /// One trial of the load map: the loads it gives, the tyre forces and the
