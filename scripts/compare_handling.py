@@ -3,7 +3,7 @@
 
     scripts/compare_handling.py dump OVERTURN_BINARY DIR   # write DIR/<tractor>.<scenario>.{json,csv}
     scripts/compare_handling.py diff DIR_BEFORE DIR_AFTER  # largest differences
-    scripts/compare_handling.py reference OVERTURN_BINARY DIR      # the runs at 0.25 ms steps
+    scripts/compare_handling.py reference OVERTURN_BINARY DIR      # the runs at fixed 0.25 ms steps
     scripts/compare_handling.py accuracy DIR_REF DIR_OLD DIR_NEW   # NEW at least as close to REF as OLD
 
 `dump` runs every example tractor and configuration (examples/*.toml with a
@@ -34,7 +34,7 @@ slips that differ there are counted. It prints the largest
 difference of each run and fails above 1e-9 (docs/validation.md §9, Speed).
 
 `reference` dumps every run without a `--step-ms` of its own at
-`--step-ms 0.25`; `accuracy` compares every number of the documents (the step
+`--step-ms 0.25 --step-control fixed`; `accuracy` compares every number of the documents (the step
 counts left out) and the time series of two dumps with such a reference, and
 fails where the new one is further from it than the old by more than 1e-9 of
 the number's size or unit (`distance`) and a millionth of the old's own
@@ -80,7 +80,9 @@ def dump(binary, out, step_ms=None):
         if step_ms is not None:
             if "--step-ms" in args:
                 continue
-            args = [*args, "--step-ms", str(step_ms)]
+            # Fixed steps: the adaptive control on this grid would take up to
+            # 5 ms where the run is smooth, a reference weaker than its name.
+            args = [*args, "--step-ms", str(step_ms), "--step-control", "fixed"]
         series = out / name
         r = subprocess.run(
             [binary, "handling", *args, "--format", "json", "--out", str(series)],
