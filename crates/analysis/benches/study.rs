@@ -103,7 +103,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 pool.install(|| {
                     let mut sink = BytesSink(0);
-                    overturn_study::run(&s, ShardSpec::ALL, |c| runner.document(c), &mut sink, &NoProgress).unwrap();
+                    overturn_study::run_analysis(&s, ShardSpec::ALL, &runner, &mut sink, &NoProgress).unwrap();
                     sink.0
                 })
             })

@@ -6,7 +6,9 @@
 use std::sync::Mutex;
 
 use overturn_model::{Problem, TractorFile};
-use overturn_study::{Case, CaseDocument, CaseFailure, CaseInputs, InputValue, Study, StudyError};
+use overturn_study::{
+    Case, CaseAnalysis, CaseDocument, CaseFailure, CaseInputs, FileEdits, InputValue, Study, StudyError,
+};
 
 use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
 
@@ -21,6 +23,9 @@ pub struct CaseRunner {
     /// The base tractor file, read once: a case reads again only the entries
     /// it edits (`TractorFile::with_entry`). `None` if it does not parse.
     base_file: Option<TractorFile>,
+    /// How the cases edit the parsed base file instead of its tree, where
+    /// they can (`Study::file_edits`: numbers of the file, added masses).
+    file_edits: Option<FileEdits>,
     /// Copies of the base file with some entries edited, about one per thread
     /// running cases: a case that edits the same entries (in a study, every
     /// case does) replaces those in a copy instead of copying the whole file.
@@ -35,6 +40,7 @@ impl Clone for CaseRunner {
             scenario_name: self.scenario_name.clone(),
             outputs: self.outputs.clone(),
             base_file: self.base_file.clone(),
+            file_edits: self.file_edits.clone(),
             copies: Mutex::new(Vec::new()),
         }
     }
@@ -88,11 +94,13 @@ impl CaseRunner {
                 Err(e)
             }
         })?;
+        let base_file: Option<TractorFile> = study.base_tractor().clone().try_into().ok();
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
             outputs: ReadPaths::new(&study.output_paths()),
-            base_file: study.base_tractor().clone().try_into().ok(),
+            file_edits: base_file.as_ref().and_then(|b| study.file_edits(b)),
+            base_file,
             copies: Mutex::new(Vec::new()),
         })
     }
@@ -137,17 +145,56 @@ impl CaseRunner {
                 reads,
             ),
         }
-        .map_err(|e| {
-            if e.is_invalid_input() {
-                CaseFailure::invalid(e.to_string())
-            } else {
-                CaseFailure::failed(format!("{e:#}"))
-            }
-        });
+        .map_err(failure);
         if let Some(copy) = file {
-            self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
+            self.keep(copy);
         }
         document
+    }
+
+    /// A case's document with its edits made to a copy of the parsed base
+    /// file (`Study::edit_file`), where they can be: the file that its trees
+    /// give, so the same document or message.
+    fn file_document(&self, study: &Study, case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        let (base, edits) = (self.base_file.as_ref()?, self.file_edits.as_ref()?);
+        let kept = self.copies.lock().unwrap_or_else(|p| p.into_inner()).pop();
+        let mut copy = match kept {
+            Some(mut c) => {
+                // The entries an earlier case edited, and those this one edits, as the base has them.
+                for key in c.edited.iter().chain(edits.entries()) {
+                    c.file.restore_entry(key, base);
+                }
+                if c.edited != edits.entries() {
+                    c.edited = edits.entries().to_vec();
+                }
+                c
+            }
+            None => EditedCopy {
+                edited: edits.entries().to_vec(),
+                file: base.clone(),
+            },
+        };
+        let Some(trees) = study.edit_file(edits, case, &mut copy.file) else {
+            self.keep(copy);
+            return None;
+        };
+        let document = document_from_file(
+            self.analysis,
+            &copy.file,
+            trees.configuration.as_ref(),
+            trees.scenario.as_ref(),
+            &self.scenario_name,
+            &trees.options,
+            Reads::Paths(&self.outputs),
+        )
+        .map_err(failure);
+        self.keep(copy);
+        Some(document)
+    }
+
+    /// Keep a copy of the base file for a later case.
+    fn keep(&self, copy: EditedCopy) {
+        self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
     }
 
     /// A copy of `base` to edit `entries` in, and the keys it will have
@@ -210,6 +257,25 @@ impl CaseRunner {
             }
         }
         as_written
+    }
+}
+
+impl CaseAnalysis for CaseRunner {
+    fn document(&self, inputs: CaseInputs) -> Result<CaseDocument, CaseFailure> {
+        CaseRunner::document(self, inputs)
+    }
+
+    fn case_document(&self, study: &Study, case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        self.file_document(study, case)
+    }
+}
+
+/// An analysis's refusal of a case's input is an invalid case, any other error a failed one.
+fn failure(e: AnalysisError) -> CaseFailure {
+    if e.is_invalid_input() {
+        CaseFailure::invalid(e.to_string())
+    } else {
+        CaseFailure::failed(format!("{e:#}"))
     }
 }
 

@@ -540,7 +540,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     }
     let pool = pool.build().context("starting the worker threads")?;
     let report = pool
-        .install(|| overturn_study::run(&study, shard, |c| runner.document(c), &mut store, progress_ref))
+        .install(|| overturn_study::run_analysis(&study, shard, &runner, &mut store, progress_ref))
         .map_err(|e| match e {
             StudyError::Sink(s) => anyhow!(s).context(OutputError),
             e => anyhow!("{e}"),

@@ -20,6 +20,7 @@ pub mod configuration;
 pub mod error;
 pub mod exact;
 pub mod file;
+pub mod file_edit;
 pub mod geometry;
 mod layout;
 pub mod mass;

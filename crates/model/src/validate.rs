@@ -775,8 +775,9 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
     let envelope = &tractor.envelope;
     if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
         let rb = tractor.rear_body();
-        let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
         if !envelope.contains(&rb.cog, envelope_tolerance(envelope)) {
+            // Formatted only here: this check runs for every tractor (every case of a study).
+            let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
             match cause {
                 Cause::TractorFile => c.push(
                     "front_axle",
@@ -852,11 +853,18 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
     let share = plausible::STATIC_DEFLECTION_SHARE;
     let front = t.front_axle_load_fraction().clamp(0.0, 1.0);
     // `per_length`: the contact length a stiffness per unit length acts along (1 for a tyre).
-    let mut check = |key: String, k: f64, unit: &str, per_length: f64, load: f64, room: (f64, &str), what: &str| {
+    // The key and the words are formatted only for a problem: this runs for every tractor.
+    let mut check = |key: std::fmt::Arguments,
+                     k: f64,
+                     unit: &str,
+                     per_length: f64,
+                     load: f64,
+                     room: (f64, &str),
+                     what: std::fmt::Arguments| {
         let least = load / (share.hi * room.0 * per_length);
         if k < least {
             c.push(
-                key,
+                key.to_string(),
                 k,
                 format!(
                     "must be at least {least:.0} {unit}: {what} on level ground, {load:.1} N, deflects it by {:.4} m, beyond {} of {:.4} m ({})",
@@ -879,14 +887,26 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
                 "its section height (0.85 × width_m, at most half radius_m)",
             );
             if let Some(k) = tyre.vertical_stiffness {
-                let key = format!("wheels.{end}_tyre.vertical_stiffness_n_per_m");
-                let what = format!("the static load of the heavier {end} wheel");
-                check(key, k, "N/m", 1.0, load, room, &what);
+                check(
+                    format_args!("wheels.{end}_tyre.vertical_stiffness_n_per_m"),
+                    k,
+                    "N/m",
+                    1.0,
+                    load,
+                    room,
+                    format_args!("the static load of the heavier {end} wheel"),
+                );
             }
             if let Some(k) = tyre.lateral_stiffness {
-                let key = format!("wheels.{end}_tyre.lateral_stiffness_n_per_m");
-                let what = format!("a side force equal to the static load of the heavier {end} wheel");
-                check(key, k, "N/m", 1.0, load, room, &what);
+                check(
+                    format_args!("wheels.{end}_tyre.lateral_stiffness_n_per_m"),
+                    k,
+                    "N/m",
+                    1.0,
+                    load,
+                    room,
+                    format_args!("a side force equal to the static load of the heavier {end} wheel"),
+                );
             }
         }
     }
@@ -897,15 +917,14 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
                 tr.sprocket_height.min(tr.idler_height),
                 "its lower axle height (sprocket_height_m, idler_height_m)",
             );
-            let what = "the static load of the heavier track along contact_length_m";
             check(
-                "tracks.stiffness_n_per_m2".into(),
+                format_args!("tracks.stiffness_n_per_m2"),
                 k,
                 "N/m²",
                 tr.contact_length,
                 load,
                 room,
-                what,
+                format_args!("the static load of the heavier track along contact_length_m"),
             );
         }
     }

@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use overturn_analysis::cases::CaseRunner;
 use overturn_study::{
-    merge_owned_chunks, summarize, CaseFailure, CaseInputs, Chunk, MemorySink, Progress, ReadError, Row, RunReport,
-    ShardSpec, Status, Study, StudyError, StudyTexts,
+    merge_owned_chunks, summarize, Case, CaseAnalysis, CaseDocument, CaseFailure, CaseInputs, Chunk, MemorySink,
+    Progress, ReadError, Row, RunReport, ShardSpec, Status, Study, StudyError, StudyTexts,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -173,6 +173,34 @@ impl Progress for Counter {
     }
 }
 
+/// The case runner, each case `failed` once Ctrl-C has cancelled the run.
+struct Cancellable<'a> {
+    runner: &'a CaseRunner,
+    cancelled: &'a AtomicBool,
+}
+
+impl Cancellable<'_> {
+    fn cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+}
+
+impl CaseAnalysis for Cancellable<'_> {
+    fn document(&self, c: CaseInputs) -> Result<CaseDocument, CaseFailure> {
+        if self.cancelled() {
+            return Err(CaseFailure::failed("cancelled"));
+        }
+        self.runner.document(c)
+    }
+
+    fn case_document(&self, study: &Study, case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        if self.cancelled() {
+            return Some(Err(CaseFailure::failed("cancelled")));
+        }
+        self.runner.case_document(study, case)
+    }
+}
+
 /// Run one shard into memory without the GIL, on `threads` worker threads;
 /// every 0.1 s the Python thread calls `progress(done, total)` and looks for
 /// Ctrl-C (which stops the run: the remaining cases are skipped and
@@ -200,13 +228,11 @@ fn run_chunks(
             let work = s.spawn(|| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     let mut sink = MemorySink::default();
-                    let analysis = |c: CaseInputs| {
-                        if counter.cancelled.load(Ordering::Relaxed) {
-                            return Err(CaseFailure::failed("cancelled"));
-                        }
-                        runner.document(c)
+                    let analysis = Cancellable {
+                        runner: &runner,
+                        cancelled: &counter.cancelled,
                     };
-                    pool.install(|| overturn_study::run(&study, shard, analysis, &mut sink, &counter))
+                    pool.install(|| overturn_study::run_analysis(&study, shard, &analysis, &mut sink, &counter))
                         .map(|report| (sink.chunks, report))
                 }))
             });

@@ -14,6 +14,9 @@ use crate::error::{Problem, Problems, StudyError};
 use crate::file::{Combine, CorrelatedBlock, Sampling, Sensitivity, StudyFile, VaryBlock, DEFAULT_COVARIANCE_PATH};
 use crate::paths::{self, locate, missing_leaf_problem, parse_path, Reached, Segment, Slot};
 
+mod file_edits;
+pub use file_edits::FileEdits;
+
 /// Most cases one study may have (2⁴⁸).
 pub const MAX_CASES: u64 = 1 << 48;
 
@@ -1461,6 +1464,19 @@ impl Study {
         &self,
         case: &Case,
         tractor: &mut toml::Value,
+        configuration: Option<&mut toml::Value>,
+        scenario: Option<&mut toml::Value>,
+        options: &mut toml::Table,
+    ) -> Result<(), Problem> {
+        self.apply_edits(case, Some(tractor), configuration, scenario, options)
+    }
+
+    /// [`Study::apply`]; without a `tractor` tree, the edits of the other
+    /// trees alone (the tractor's are made to the parsed file: `file_edits`).
+    fn apply_edits(
+        &self,
+        case: &Case,
+        mut tractor: Option<&mut toml::Value>,
         mut configuration: Option<&mut toml::Value>,
         mut scenario: Option<&mut toml::Value>,
         options: &mut toml::Table,
@@ -1470,7 +1486,10 @@ impl Study {
         for (x, v) in self.inputs.iter().zip(&case.values) {
             if let Edit::Set { target, path } = &x.edit {
                 let (root, what) = match target {
-                    Target::Tractor => (&mut *tractor, "tractor file"),
+                    Target::Tractor => match tractor.as_deref_mut() {
+                        Some(t) => (t, "tractor file"),
+                        None => continue,
+                    },
                     Target::Configuration => match configuration.as_deref_mut() {
                         Some(c) => (c, "configuration file"),
                         None => {
@@ -1493,7 +1512,7 @@ impl Study {
                 }
             }
         }
-        if result.is_ok() {
+        if let (true, Some(tractor)) = (result.is_ok(), tractor) {
             for (x, v) in self.inputs.iter().zip(&case.values) {
                 if let Edit::AddMass { at, rear_wheels } = &x.edit {
                     let m = v.as_f64().expect("checked: add_mass values are numbers");
@@ -1699,23 +1718,36 @@ fn vec3(x: [f64; 3]) -> toml::Value {
     toml::Value::Array(x.iter().map(|&v| toml::Value::Float(v)).collect())
 }
 
-/// Add a point mass `m` at `p`: `mass.total_kg`, `mass.cog_m` and, where the file
-/// gives them, `mass.inertia_kg_m2` with its products by the parallel-axis
-/// theorem about the new CoG. A tractor built from `[[parts]]` also gains a point
-/// part, so that its solved ballast and its parts' inertia stay what they were.
-/// The mass belongs to the rear body (a pivoting front axle keeps its own mass and
-/// CoG). `rear_wheels`: the mass is also wheel ballast.
-fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name: &str) -> Result<(), Problem> {
+/// What adding a point mass does to `[mass]`: the new total and CoG, and
+/// the inertia and products where the file gives inertia (the products
+/// written where the file gives them or they become non-zero).
+pub(crate) struct AddedMass {
+    pub total: f64,
+    pub cog: [f64; 3],
+    pub inertia: Option<([f64; 3], Option<[f64; 3]>)>,
+}
+
+/// [`AddedMass`] of a point mass `m` at `p` on a tractor of mass `m0` and CoG
+/// `c0` with the moments `i0` and products `prod0` its file gives; `None` for
+/// `m = 0`, which leaves the file as it is. `parts_tractor`: the file has
+/// `[[parts]]`. The one arithmetic of both edits: of the tree ([`add_mass`])
+/// and of the parsed file (`file_edits`).
+pub(crate) fn added_mass(
+    m: f64,
+    p: [f64; 3],
+    name: &str,
+    parts_tractor: bool,
+    (m0, c0): (f64, [f64; 3]),
+    (i0, prod0): (Option<[f64; 3]>, Option<[f64; 3]>),
+) -> Result<Option<AddedMass>, Problem> {
     if m == 0.0 {
-        return Ok(());
+        return Ok(None);
     }
     if !m.is_finite() {
         return Err(Problem::new(name, m, "the added mass must be a finite number, kg"));
     }
-    let root = tree.as_table_mut().expect("a TOML file is a table");
     // Refused here, not by the tractor's validation, whose message would name
     // a part (`parts[9]`) that the user's file does not have.
-    let parts_tractor = matches!(root.get("parts"), Some(toml::Value::Array(a)) if !a.is_empty());
     if parts_tractor && m < 0.0 {
         return Err(Problem::new(
             name,
@@ -1726,14 +1758,6 @@ fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name
             ),
         ));
     }
-    let mass = root
-        .get_mut("mass")
-        .and_then(|x| x.as_table_mut())
-        .expect("checked: the tractor has [mass]");
-    let (m0, c0) = (
-        get_f64(mass, "total_kg").expect("checked"),
-        get_vec3(mass, "cog_m").expect("checked"),
-    );
     let m1 = m0 + m;
     if m1.is_nan() || m1 <= 0.0 {
         return Err(Problem::new(
@@ -1743,8 +1767,9 @@ fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name
         ));
     }
     let c1: [f64; 3] = std::array::from_fn(|a| (m0 * c0[a] + m * p[a]) / m1);
-    if let Some(i0) = get_vec3(mass, "inertia_kg_m2") {
-        let prod0 = get_vec3(mass, "inertia_products_kg_m2").unwrap_or([0.0; 3]);
+    let inertia = i0.map(|i0| {
+        let had_products = prod0.is_some();
+        let prod0 = prod0.unwrap_or([0.0; 3]);
         let d0: [f64; 3] = std::array::from_fn(|a| c0[a] - c1[a]);
         let d1: [f64; 3] = std::array::from_fn(|a| p[a] - c1[a]);
         let moment = |a: usize, b: usize| m0 * (d0[a] * d0[a] + d0[b] * d0[b]) + m * (d1[a] * d1[a] + d1[b] * d1[b]);
@@ -1756,17 +1781,63 @@ fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name
             prod0[1] + product(0, 2),
             prod0[2] + product(1, 2),
         ];
+        (i1, (had_products || prod1.iter().any(|&x| x != 0.0)).then_some(prod1))
+    });
+    Ok(Some(AddedMass {
+        total: m1,
+        cog: c1,
+        inertia,
+    }))
+}
+
+/// The name of the point part an added mass makes on a tractor built from parts.
+pub(crate) fn added_part_name(name: &str) -> String {
+    format!("added mass ({name})")
+}
+
+/// Add a point mass `m` at `p`: `mass.total_kg`, `mass.cog_m` and, where the file
+/// gives them, `mass.inertia_kg_m2` with its products by the parallel-axis
+/// theorem about the new CoG. A tractor built from `[[parts]]` also gains a point
+/// part, so that its solved ballast and its parts' inertia stay what they were.
+/// The mass belongs to the rear body (a pivoting front axle keeps its own mass and
+/// CoG). `rear_wheels`: the mass is also wheel ballast.
+fn add_mass(tree: &mut toml::Value, m: f64, p: [f64; 3], rear_wheels: bool, name: &str) -> Result<(), Problem> {
+    let root = tree.as_table_mut().expect("a TOML file is a table");
+    let parts_tractor = matches!(root.get("parts"), Some(toml::Value::Array(a)) if !a.is_empty());
+    let mass = root
+        .get_mut("mass")
+        .and_then(|x| x.as_table_mut())
+        .expect("checked: the tractor has [mass]");
+    let Some(added) = added_mass(
+        m,
+        p,
+        name,
+        parts_tractor,
+        (
+            get_f64(mass, "total_kg").expect("checked"),
+            get_vec3(mass, "cog_m").expect("checked"),
+        ),
+        (
+            get_vec3(mass, "inertia_kg_m2"),
+            mass.contains_key("inertia_products_kg_m2")
+                .then(|| get_vec3(mass, "inertia_products_kg_m2").unwrap_or([0.0; 3])),
+        ),
+    )?
+    else {
+        return Ok(());
+    };
+    if let Some((i1, prod1)) = added.inertia {
         mass.insert("inertia_kg_m2".into(), vec3(i1));
-        if mass.contains_key("inertia_products_kg_m2") || prod1.iter().any(|&x| x != 0.0) {
+        if let Some(prod1) = prod1 {
             mass.insert("inertia_products_kg_m2".into(), vec3(prod1));
         }
     }
-    mass.insert("total_kg".into(), toml::Value::Float(m1));
-    mass.insert("cog_m".into(), vec3(c1));
+    mass.insert("total_kg".into(), toml::Value::Float(added.total));
+    mass.insert("cog_m".into(), vec3(added.cog));
     if let Some(toml::Value::Array(parts)) = root.get_mut("parts") {
         if !parts.is_empty() {
             let mut part = toml::Table::new();
-            part.insert("name".into(), toml::Value::String(format!("added mass ({name})")));
+            part.insert("name".into(), toml::Value::String(added_part_name(name)));
             part.insert("shape".into(), toml::Value::String("point".into()));
             part.insert("centre_m".into(), vec3(p));
             part.insert("mass_kg".into(), toml::Value::Float(m));

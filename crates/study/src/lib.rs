@@ -76,7 +76,7 @@ pub mod table;
 mod texts;
 
 pub use codec::{chunks_from_bytes, chunks_to_bytes};
-pub use design::{BaseFiles, Case, CaseTrees, InputInfo, InputValue, Study, MAX_CASES};
+pub use design::{BaseFiles, Case, CaseTrees, FileEdits, InputInfo, InputValue, Study, MAX_CASES};
 pub use dist::{normal_cdf, normal_quantile, Marginal};
 pub use error::{Problem, StudyError};
 pub use file::{
@@ -87,8 +87,8 @@ pub use merge::{check_coverage, describe_shards, merge_chunks, merge_owned_chunk
 pub use passes::{finish_passes, Pass, Replay};
 pub use paths::{edit_distance, json_at, json_reach, parse_path, Reached, Segment};
 pub use run::{
-    check_threads, run, run_case, CaseDocument, CaseFailure, CaseInputs, Chunk, ChunkSink, MemorySink, NoProgress,
-    Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES, MAX_THREADS,
+    check_threads, run, run_analysis, run_case, CaseAnalysis, CaseDocument, CaseFailure, CaseInputs, Chunk, ChunkSink,
+    MemorySink, NoProgress, Progress, Row, RunReport, ShardSpec, Status, CHUNK_CASES, MAX_THREADS,
 };
 pub use summary::{
     quantile_sorted, sobol_indices, standardized_regression, summarize, wilson_interval, Summarizer,

@@ -309,12 +309,47 @@ pub struct RunReport {
     pub chunks_stored: u64,
 }
 
+/// What computes a study's cases: a closure from a case's edited trees to
+/// its document (`Fn(CaseInputs) -> Result<D, CaseFailure>`, [`run`]), or an
+/// analysis that may make a case from its values itself
+/// ([`CaseAnalysis::case_document`], [`run_analysis`]).
+pub trait CaseAnalysis: Sync {
+    /// The document of a case from its edited trees.
+    fn document(&self, inputs: CaseInputs) -> Result<CaseDocument, CaseFailure>;
+
+    /// The document of `case` without its edited trees, where the analysis
+    /// can make them cheaper (the parsed base file edited: `Study::edit_file`)
+    /// and give what [`CaseAnalysis::document`] of the trees gives; `None`:
+    /// the trees are made and [`CaseAnalysis::document`] runs.
+    fn case_document(&self, _study: &Study, _case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        None
+    }
+}
+
+/// A closure over the edited trees, as [`run`] takes it.
+struct Trees<F>(F);
+
+impl<F, D> CaseAnalysis for Trees<F>
+where
+    F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
+    D: Into<CaseDocument>,
+{
+    fn document(&self, inputs: CaseInputs) -> Result<CaseDocument, CaseFailure> {
+        (self.0)(inputs).map(Into::into)
+    }
+}
+
 /// Run one case: apply, analyse, extract. Never fails: a problem is the row's status.
 pub fn run_case<F, D>(study: &Study, index: u64, analysis: &F) -> Row
 where
     F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
     D: Into<CaseDocument>,
 {
+    case_row(study, index, &Trees(analysis))
+}
+
+/// [`run_case`] of a [`CaseAnalysis`].
+fn case_row(study: &Study, index: u64, analysis: &dyn CaseAnalysis) -> Row {
     let case = study.case(index);
     let n_out = study.outputs.len();
     let row = |status, message: String, outputs: Vec<Option<f64>>| Row {
@@ -324,32 +359,32 @@ where
         status,
         message,
     };
-    let trees = match study.case_entries(&case) {
-        Ok(t) => t,
-        Err(p) => return row(Status::Invalid, p.to_string(), vec![None; n_out]),
-    };
-    let inputs = CaseInputs {
-        case: &case,
-        tractor_entries: match trees.tractor {
-            toml::Value::Table(t) => t,
-            _ => unreachable!("the edits keep the root a table"),
-        },
-        base_tractor: study.base_tractor(),
-        configuration: trees.configuration,
-        scenario: trees.scenario,
-        options: trees.options,
-    };
-    let result = catch_unwind(AssertUnwindSafe(|| analysis(inputs)));
-    match result {
-        Ok(Ok(doc)) => {
-            let doc: CaseDocument = doc.into();
-            match study.extract(&doc.value) {
-                // A warning (results unreliable) is the ok row's message.
-                Ok(out) => row(Status::Ok, doc.warnings.join("; "), out),
-                Err(p) => row(Status::Failed, p.to_string(), vec![None; n_out]),
-            }
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<_, Problem> {
+        if let Some(d) = analysis.case_document(study, &case) {
+            return Ok(d);
         }
-        Ok(Err(f)) => row(f.status, f.message, vec![None; n_out]),
+        let trees = study.case_entries(&case)?;
+        let inputs = CaseInputs {
+            case: &case,
+            tractor_entries: match trees.tractor {
+                toml::Value::Table(t) => t,
+                _ => unreachable!("the edits keep the root a table"),
+            },
+            base_tractor: study.base_tractor(),
+            configuration: trees.configuration,
+            scenario: trees.scenario,
+            options: trees.options,
+        };
+        Ok(analysis.document(inputs))
+    }));
+    match result {
+        Ok(Err(p)) => row(Status::Invalid, p.to_string(), vec![None; n_out]),
+        Ok(Ok(Ok(doc))) => match study.extract(&doc.value) {
+            // A warning (results unreliable) is the ok row's message.
+            Ok(out) => row(Status::Ok, doc.warnings.join("; "), out),
+            Err(p) => row(Status::Failed, p.to_string(), vec![None; n_out]),
+        },
+        Ok(Ok(Err(f))) => row(f.status, f.message, vec![None; n_out]),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
@@ -380,6 +415,17 @@ where
     F: Fn(CaseInputs) -> Result<D, CaseFailure> + Sync,
     D: Into<CaseDocument>,
 {
+    run_analysis(study, shard, &Trees(analysis), sink, progress)
+}
+
+/// [`run`] with a [`CaseAnalysis`].
+pub fn run_analysis(
+    study: &Study,
+    shard: ShardSpec,
+    analysis: &dyn CaseAnalysis,
+    sink: &mut dyn ChunkSink,
+    progress: &dyn Progress,
+) -> Result<RunReport, StudyError> {
     let total = study.case_count();
     let done = sink.stored(study.hash(), shard)?;
     let chunks = shard.chunk_count(total);
@@ -430,7 +476,7 @@ where
                     if writer_stopped.load(Ordering::Relaxed) {
                         return None;
                     }
-                    let r = run_case(study, i, &analysis);
+                    let r = case_row(study, i, analysis);
                     progress.case_done(r.status);
                     Some(r)
                 })
