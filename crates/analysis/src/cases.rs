@@ -5,12 +5,15 @@
 
 use std::sync::Mutex;
 
-use overturn_model::{Problem, TractorFile};
+use overturn_model::{MasslessTables, Problem, TractorFile};
 use overturn_study::{
     Case, CaseAnalysis, CaseDocument, CaseFailure, CaseInputs, FileEdits, InputValue, Study, StudyError,
 };
 
-use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
+use crate::{
+    check_options, document_from_file, document_from_file_with, document_from_trees, Analysis, AnalysisError,
+    ReadPaths, Reads, Trees,
+};
 
 /// The analysis of every case of a study: the edited trees through the
 /// normal parse and validation, then the same code the subcommand runs.
@@ -26,10 +29,16 @@ pub struct CaseRunner {
     /// How the cases edit the parsed base file instead of its tree, where
     /// they can (`Study::file_edits`: numbers of the file, added masses).
     file_edits: Option<FileEdits>,
+    /// The base file's tables other than `[mass]` and `[[parts]]`, checked
+    /// once, where the cases edit only those two (`Tractor::from_file_with`).
+    massless: Option<MasslessTables>,
     /// Copies of the base file with some entries edited, about one per thread
     /// running cases: a case that edits the same entries (in a study, every
     /// case does) replaces those in a copy instead of copying the whole file.
-    copies: Mutex<Vec<EditedCopy>>,
+    // Boxed: a case takes one out and puts it back, and a tractor file is
+    // large to move (0.5k instructions a case moved, against 0.05k boxed).
+    #[allow(clippy::vec_box)]
+    copies: Mutex<Vec<Box<EditedCopy>>>,
 }
 
 impl Clone for CaseRunner {
@@ -41,6 +50,7 @@ impl Clone for CaseRunner {
             outputs: self.outputs.clone(),
             base_file: self.base_file.clone(),
             file_edits: self.file_edits.clone(),
+            massless: self.massless.clone(),
             copies: Mutex::new(Vec::new()),
         }
     }
@@ -95,11 +105,17 @@ impl CaseRunner {
             }
         })?;
         let base_file: Option<TractorFile> = study.base_tractor().clone().try_into().ok();
+        let file_edits = base_file.as_ref().and_then(|b| study.file_edits(b));
+        let massless = match (&base_file, &file_edits) {
+            (Some(b), Some(e)) if e.entries().iter().all(|k| k == "mass" || k == "parts") => MasslessTables::of(b),
+            _ => None,
+        };
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
             outputs: ReadPaths::new(&study.output_paths()),
-            file_edits: base_file.as_ref().and_then(|b| study.file_edits(b)),
+            file_edits,
+            massless,
             base_file,
             copies: Mutex::new(Vec::new()),
         })
@@ -122,7 +138,7 @@ impl CaseRunner {
                 .tractor_entries
                 .iter()
                 .try_fold(copy, |f, (k, v)| f.with_entry(k, v.clone())?.ok())?;
-            Some(EditedCopy { edited, file })
+            Some(Box::new(EditedCopy { edited, file }))
         });
         let (configuration, scenario, options) = (c.configuration.as_ref(), c.scenario.as_ref(), &c.options);
         let document = match &file {
@@ -159,31 +175,38 @@ impl CaseRunner {
         let (base, edits) = (self.base_file.as_ref()?, self.file_edits.as_ref()?);
         let kept = self.copies.lock().unwrap_or_else(|p| p.into_inner()).pop();
         let mut copy = match kept {
-            Some(mut c) => {
-                // The entries an earlier case edited, and those this one edits, as the base has them.
-                for key in c.edited.iter().chain(edits.entries()) {
+            // The entries this case edits, and those an earlier case edited, as the base has them.
+            Some(mut c) if c.edited == edits.entries() => {
+                for key in edits.entries() {
                     c.file.restore_entry(key, base);
-                }
-                if c.edited != edits.entries() {
-                    c.edited = edits.entries().to_vec();
                 }
                 c
             }
-            None => EditedCopy {
+            Some(mut c) => {
+                for key in c.edited.iter().chain(edits.entries()) {
+                    c.file.restore_entry(key, base);
+                }
+                c.edited = edits.entries().to_vec();
+                c
+            }
+            None => Box::new(EditedCopy {
                 edited: edits.entries().to_vec(),
                 file: base.clone(),
-            },
+            }),
         };
         let Some(trees) = study.edit_file(edits, case, &mut copy.file) else {
             self.keep(copy);
             return None;
         };
-        let document = document_from_file(
+        let document = document_from_file_with(
             self.analysis,
             &copy.file,
-            trees.configuration.as_ref(),
-            trees.scenario.as_ref(),
-            &self.scenario_name,
+            self.massless.as_ref(),
+            Trees {
+                configuration: trees.configuration.as_ref(),
+                scenario: trees.scenario.as_ref(),
+                scenario_name: &self.scenario_name,
+            },
             &trees.options,
             Reads::Paths(&self.outputs),
         )
@@ -193,7 +216,7 @@ impl CaseRunner {
     }
 
     /// Keep a copy of the base file for a later case.
-    fn keep(&self, copy: EditedCopy) {
+    fn keep(&self, copy: Box<EditedCopy>) {
         self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
     }
 
@@ -209,6 +232,7 @@ impl CaseRunner {
                     .map(String::as_str)
                     .eq(entries.keys().map(String::as_str)) =>
             {
+                let c = *c;
                 (c.file, c.edited)
             }
             _ => (base.clone(), entries.keys().cloned().collect()),

@@ -406,8 +406,43 @@ pub fn document_from_file(
     options: &toml::Table,
     reads: Reads<'_>,
 ) -> Result<CaseDocument, AnalysisError> {
+    let trees = Trees {
+        configuration,
+        scenario,
+        scenario_name,
+    };
+    document_from_file_with(analysis, file, None, trees, options, reads)
+}
+
+/// The trees beside a case's tractor file ([`document_from_file`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Trees<'a> {
+    pub configuration: Option<&'a toml::Value>,
+    pub scenario: Option<&'a toml::Value>,
+    pub scenario_name: &'a str,
+}
+
+/// [`document_from_file`]; with `massless`, the tables of `file` other than
+/// `[mass]` and `[[parts]]` checked beforehand (`Tractor::from_file_with`:
+/// the same tractor or problems).
+pub(crate) fn document_from_file_with(
+    analysis: Analysis,
+    file: &overturn_model::TractorFile,
+    massless: Option<&overturn_model::MasslessTables>,
+    Trees {
+        configuration,
+        scenario,
+        scenario_name,
+    }: Trees<'_>,
+    options: &toml::Table,
+    reads: Reads<'_>,
+) -> Result<CaseDocument, AnalysisError> {
     let t = match configuration {
-        None => Tractor::from_file(file).map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?,
+        None => match massless {
+            Some(m) => Tractor::from_file_with(file, m),
+            None => Tractor::from_file(file),
+        }
+        .map_err(|e| AnalysisError::Invalid(format!("tractor file: {e}")))?,
         Some(tree) => {
             let invalid = |e: String| AnalysisError::Invalid(format!("configuration file: {e}"));
             let c: overturn_model::ConfigurationFile = tree

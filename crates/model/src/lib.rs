@@ -40,4 +40,5 @@ pub use layout::{track_label, Corner, TrackEdge, TrackRow};
 pub use mass::MassProperties;
 pub use tip_over::{OverturnLimit, TiltVector, TipOverCriterion};
 pub use tractor::{InertiaSource, Limits, PivotingAxle, RunningGear, Tracks, Tractor, Tyre, TyreCapacity, Wheels};
+pub use validate::MasslessTables;
 pub use weighing::WeighingRecord;

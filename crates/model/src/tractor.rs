@@ -294,6 +294,19 @@ impl Tractor {
         crate::configuration::Configuration::from_tractor_file(f)?.tractor(&Default::default())
     }
 
+    /// [`Tractor::from_file`] of a file whose tables other than `[mass]` and
+    /// `[[parts]]` are those `massless` was made of
+    /// ([`MasslessTables::of`](crate::MasslessTables::of)): the same tractor,
+    /// or the same problems, from the checks of only what those two tables
+    /// meet (a study's cases that edit only them).
+    pub fn from_file_with(f: &TractorFile, massless: &crate::MasslessTables) -> Result<Tractor, ModelError> {
+        if f.loads.is_empty() && f.hitch_loads.is_empty() {
+            validate::tractor_with(f, Some(massless))
+        } else {
+            Tractor::from_file(f)
+        }
+    }
+
     /// The tractor of a file's tables without its loads.
     pub fn bare_from_file(f: &TractorFile) -> Result<Tractor, ModelError> {
         validate::tractor(f)

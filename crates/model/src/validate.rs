@@ -25,30 +25,95 @@ pub(crate) fn envelope_tolerance(envelope: &Envelope) -> f64 {
 
 /// The bare tractor of a file (its `[[load]]` entries are not applied here).
 pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
+    tractor_with(f, None)
+}
+
+/// What the tables of a tractor file other than `[mass]` and `[[parts]]`
+/// give, checked: the running gear, the envelope, their assumptions, the
+/// measured values and the roll-plane contacts. A study whose cases edit
+/// only `[mass]` and `[[parts]]` checks them once, on its base file
+/// ([`tractor_with`]).
+#[derive(Debug, Clone)]
+pub struct MasslessTables {
+    gear: RunningGear,
+    envelope: Envelope,
+    /// The assumptions of the gear and the envelope, which come first.
+    assumptions: Vec<String>,
+    measured: Measured,
+    rollplane: Option<crate::rollplane::RollPlaneSpec>,
+}
+
+impl MasslessTables {
+    /// The tables of `f` other than `[mass]` and `[[parts]]`, where every
+    /// check of them passes.
+    pub fn of(f: &TractorFile) -> Option<MasslessTables> {
+        let mut c = Checker::new();
+        let mut assumptions = Vec::new();
+        header(&mut c, f);
+        let gear = running_gear(&mut c, f, &mut assumptions)?;
+        let envelope = resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions).ok()?;
+        gear_inside_envelope(&mut c, &gear, &envelope);
+        gear_proportions(&mut c, &gear, &envelope);
+        let measured = measured_block(&mut c, f.measured.as_ref());
+        let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+        c.is_ok().then_some(MasslessTables {
+            gear,
+            envelope,
+            assumptions,
+            measured,
+            rollplane,
+        })
+    }
+}
+
+/// [`tractor`]; with `massless` (the tables of `f` other than `[mass]` and
+/// `[[parts]]`, which must be those it was made of), the checks of only
+/// `[mass]`, `[[parts]]` and what they meet. Those of the other tables pass
+/// (they did on the file `massless` was made of), so the problems, and the
+/// checkpoints that stop at them, are the same as checking `f` whole.
+pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -> Result<Tractor, ModelError> {
     let mut c = Checker::new();
     let mut assumptions = Vec::new();
-    header(&mut c, f);
+    if massless.is_none() {
+        header(&mut c, f);
+    }
     mass_block(&mut c, &f.mass);
     envelope_block(&mut c, &f.envelope, f.mass.total_kg);
-    let gear = running_gear(&mut c, f, &mut assumptions);
+    let gear = match massless {
+        Some(m) => {
+            assumptions.clone_from(&m.assumptions);
+            Some(m.gear)
+        }
+        None => running_gear(&mut c, f, &mut assumptions),
+    };
     // Stop here if the basics are broken: later checks need them.
     c.checkpoint()?;
     let gear = gear.expect("checked above");
-    let envelope = resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions)?;
+    let envelope = match massless {
+        Some(m) => m.envelope,
+        None => resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions)?,
+    };
     let cog = resolve_cog(&mut c, &f.mass, &gear, &mut assumptions);
     c.checkpoint()?;
     let cog = cog.expect("checked above");
     cog_inside_envelope(&mut c, &cog, &envelope);
-    gear_inside_envelope(&mut c, &gear, &envelope);
-    gear_proportions(&mut c, &gear, &envelope);
+    if massless.is_none() {
+        gear_inside_envelope(&mut c, &gear, &envelope);
+        gear_proportions(&mut c, &gear, &envelope);
+    }
     gyration(&mut c, &f.mass, &envelope);
     let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
     steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
     let limits = limits(&mut c, &f.mass, f.wheels.as_ref());
     c.checkpoint()?;
 
-    let measured = measured_block(&mut c, f.measured.as_ref());
-    let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+    let (measured, rollplane) = match massless {
+        Some(m) => (m.measured.clone(), m.rollplane.clone()),
+        None => (
+            measured_block(&mut c, f.measured.as_ref()),
+            crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope),
+        ),
+    };
     let (parts, ballast, parts_props) = parts_list(&mut c, &f.parts, f.mass.total_kg, &cog, &envelope);
     let (inertia, inertia_source) = inertia(&f.mass, parts_props, &envelope, &mut assumptions);
     c.checkpoint()?;

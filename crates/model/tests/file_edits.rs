@@ -134,3 +134,52 @@ fn an_entry_restored_is_the_bases() {
     assert_eq!(format!("{f:?}"), format!("{base:?}"));
     assert!(!f.restore_entry("no_such_entry", &base));
 }
+
+/// A file whose `[mass]` and `[[parts]]` are edited, checked with the other
+/// tables' checks made once (`Tractor::from_file_with`, a study's cases that
+/// edit only those), gives the tractor or the problems of checking it whole.
+#[test]
+fn the_mass_and_parts_checked_alone_are_the_file_checked_whole() {
+    use overturn_model::{MasslessTables, Tractor};
+    let with_loads = format!("{}{LOADS}", TRACTORS[0]);
+    let (mut compared, mut refused) = (0, 0);
+    for text in TRACTORS.iter().copied().chain([with_loads.as_str()]) {
+        let tree: toml::Value = toml::from_str(text).unwrap();
+        let base = parse(&tree);
+        let massless = MasslessTables::of(&base).expect("the examples are valid");
+        let mut leaves = Vec::new();
+        numbers(&tree, &mut Vec::new(), &mut leaves);
+        let edited = leaves
+            .into_iter()
+            .filter(|(p, _)| matches!(&p[0], Owned::Key(k) if k == "mass" || k == "parts"));
+        for (path, value) in edited {
+            let x = value.as_float().unwrap_or_else(|| value.as_integer().unwrap() as f64);
+            for v in [x, x * 1.2, x * 0.5, x + 0.4, -x, 0.0, 1e9, f64::NAN] {
+                let mut f = base.clone();
+                *f.number_mut(steps(&path)).unwrap() = v;
+                let whole = Tractor::from_file(&f).map_err(|e| e.to_string());
+                let alone = Tractor::from_file_with(&f, &massless).map_err(|e| e.to_string());
+                assert_eq!(format!("{whole:?}"), format!("{alone:?}"), "{path:?} = {v}");
+                compared += 1;
+                refused += usize::from(whole.is_err());
+            }
+        }
+        // A point part added (a study's `add_mass` on a tractor of parts).
+        if !base.parts.is_empty() {
+            let mut f = base.clone();
+            f.parts.push(overturn_model::file::PartBlock::point(
+                "p".into(),
+                [-0.2, 0.1, 0.5],
+                30.0,
+            ));
+            f.mass.total_kg += 30.0;
+            let whole = Tractor::from_file(&f).map_err(|e| e.to_string());
+            let alone = Tractor::from_file_with(&f, &massless).map_err(|e| e.to_string());
+            assert_eq!(format!("{whole:?}"), format!("{alone:?}"));
+        }
+    }
+    assert!(
+        compared > 300 && refused > 50 && refused < compared,
+        "{compared} {refused}"
+    );
+}

@@ -1555,7 +1555,7 @@ impl Study {
                 path,
             } => matches!(path.first(), Some(Segment::Key(k)) if k == key),
             Edit::Set { .. } => false,
-            Edit::AddMass { .. } => matches!(key, "mass" | "parts" | "wheels"),
+            Edit::AddMass { rear_wheels, .. } => matches!(key, "mass" | "parts") || (*rear_wheels && key == "wheels"),
         })
     }
 

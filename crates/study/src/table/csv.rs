@@ -30,28 +30,42 @@ pub fn csv_header(study: &Study) -> String {
 }
 
 /// One row as a CSV line appended to `out`: numbers in the shortest form that
-/// reads back to the same value, a missing output empty.
+/// reads back to the same value, a missing output empty. Written straight
+/// into `out` (`write!`): this runs for every case.
 pub fn csv_row(r: &Row, out: &mut String) {
-    out.push_str(&r.case.to_string());
+    use std::fmt::Write as _;
+    // Writing to a String cannot fail.
+    let _ = write!(out, "{}", r.case);
     for v in &r.inputs {
         out.push(',');
         match v {
-            InputValue::Number(x) => out.push_str(&x.to_string()),
-            InputValue::Text(s) => out.push_str(&csv_field(s)),
-            InputValue::Bool(b) => out.push_str(&b.to_string()),
+            InputValue::Number(x) => {
+                let _ = write!(out, "{x}");
+            }
+            InputValue::Text(s) => push_field(out, s),
+            InputValue::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
         }
     }
     for v in &r.outputs {
         out.push(',');
         if let Some(x) = v {
-            out.push_str(&x.to_string());
+            let _ = write!(out, "{x}");
         }
     }
     out.push(',');
     out.push_str(r.status.name());
     out.push(',');
-    out.push_str(&csv_field(&r.message));
+    push_field(out, &r.message);
     out.push('\n');
+}
+
+/// [`csv_field`] appended to `out`, copied only where it needs quotes.
+fn push_field(out: &mut String, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        out.push_str(&csv_field(s));
+    } else {
+        out.push_str(s);
+    }
 }
 
 #[cfg(test)]
