@@ -5,11 +5,12 @@
 //! - `bare`: the static analysis and the values at the study's output paths
 //!   (`document_reading`) on tractors built beforehand: what the analysis
 //!   itself costs;
-//! - `study`: `overturn_study::run` with the command's case runner
-//!   (`CaseRunner`): the TOML edit, the edited entries read again, the
-//!   validation and the tractor's construction, the analysis, the output
-//!   extraction and the chunk (encoded as the command stores it, on the
-//!   thread that `overturn_study::run` stores chunks from);
+//! - `study`: `overturn_study::run_analysis` with the command's case runner
+//!   (`CaseRunner`): the case's draw, its edit (of the parsed base file, or
+//!   of the TOML trees read again), the validation and the tractor's
+//!   construction, the analysis, the output extraction and the chunk
+//!   (encoded as the command stores it, on the thread that
+//!   `overturn_study::run_analysis` stores chunks from);
 //!
 //! each with 1 and 2 rayon threads.
 
