@@ -352,13 +352,6 @@ where
 fn case_row(study: &Study, index: u64, analysis: &dyn CaseAnalysis) -> Row {
     let case = study.case(index);
     let n_out = study.outputs.len();
-    let row = |status, message: String, outputs: Vec<Option<f64>>| Row {
-        case: index,
-        inputs: case.values.clone(),
-        outputs,
-        status,
-        message,
-    };
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<_, Problem> {
         if let Some(d) = analysis.case_document(study, &case) {
             return Ok(d);
@@ -377,26 +370,34 @@ fn case_row(study: &Study, index: u64, analysis: &dyn CaseAnalysis) -> Row {
         };
         Ok(analysis.document(inputs))
     }));
-    match result {
-        Ok(Err(p)) => row(Status::Invalid, p.to_string(), vec![None; n_out]),
+    let (status, message, outputs) = match result {
+        Ok(Err(p)) => (Status::Invalid, p.to_string(), vec![None; n_out]),
         Ok(Ok(Ok(doc))) => match study.extract(&doc.value) {
             // A warning (results unreliable) is the ok row's message.
-            Ok(out) => row(Status::Ok, doc.warnings.join("; "), out),
-            Err(p) => row(Status::Failed, p.to_string(), vec![None; n_out]),
+            Ok(out) => (Status::Ok, doc.warnings.join("; "), out),
+            Err(p) => (Status::Failed, p.to_string(), vec![None; n_out]),
         },
-        Ok(Ok(Err(f))) => row(f.status, f.message, vec![None; n_out]),
+        Ok(Ok(Err(f))) => (f.status, f.message, vec![None; n_out]),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "(no message)".into());
-            row(
+            (
                 Status::Failed,
                 format!("the analysis panicked: {what}"),
                 vec![None; n_out],
             )
         }
+    };
+    Row {
+        case: index,
+        // The case's own values: no copy.
+        inputs: case.values,
+        outputs,
+        status,
+        message,
     }
 }
 
