@@ -5,11 +5,12 @@
 //! - `bare`: the static analysis and the values at the study's output paths
 //!   (`document_reading`) on tractors built beforehand: what the analysis
 //!   itself costs;
-//! - `study`: `overturn_study::run` with the command's case runner
-//!   (`CaseRunner`): the TOML edit, the edited entries read again, the
-//!   validation and the tractor's construction, the analysis, the output
-//!   extraction and the chunk (encoded as the command stores it, on the
-//!   thread that `overturn_study::run` stores chunks from);
+//! - `study`: `overturn_study::run_analysis` with the command's case runner
+//!   (`CaseRunner`): the case's draw, its edit (of the parsed base file, or
+//!   of the TOML trees read again), the validation and the tractor's
+//!   construction, the analysis, the output extraction and the chunk
+//!   (encoded as the command stores it, on the thread that
+//!   `overturn_study::run_analysis` stores chunks from);
 //!
 //! each with 1 and 2 rayon threads.
 
@@ -103,7 +104,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 pool.install(|| {
                     let mut sink = BytesSink(0);
-                    overturn_study::run(&s, ShardSpec::ALL, |c| runner.document(c), &mut sink, &NoProgress).unwrap();
+                    overturn_study::run_analysis(&s, ShardSpec::ALL, &runner, &mut sink, &NoProgress).unwrap();
                     sink.0
                 })
             })

@@ -5,10 +5,15 @@
 
 use std::sync::Mutex;
 
-use overturn_model::{Problem, TractorFile};
-use overturn_study::{Case, CaseDocument, CaseFailure, CaseInputs, InputValue, Study, StudyError};
+use overturn_model::{MasslessTables, Problem, TractorFile};
+use overturn_study::{
+    Case, CaseAnalysis, CaseDocument, CaseFailure, CaseInputs, FileEdits, InputValue, Study, StudyError,
+};
 
-use crate::{check_options, document_from_file, document_from_trees, Analysis, AnalysisError, ReadPaths, Reads};
+use crate::{
+    check_options, document_from_file, document_from_file_with, document_from_trees, Analysis, AnalysisError,
+    ReadPaths, Reads, Trees,
+};
 
 /// The analysis of every case of a study: the edited trees through the
 /// normal parse and validation, then the same code the subcommand runs.
@@ -21,10 +26,19 @@ pub struct CaseRunner {
     /// The base tractor file, read once: a case reads again only the entries
     /// it edits (`TractorFile::with_entry`). `None` if it does not parse.
     base_file: Option<TractorFile>,
+    /// How the cases edit the parsed base file instead of its tree, where
+    /// they can (`Study::file_edits`: numbers of the file, added masses).
+    file_edits: Option<FileEdits>,
+    /// The base file's tables other than `[mass]` and `[[parts]]`, checked
+    /// once, where the cases edit only those two (`Tractor::from_file_with`).
+    massless: Option<MasslessTables>,
     /// Copies of the base file with some entries edited, about one per thread
     /// running cases: a case that edits the same entries (in a study, every
     /// case does) replaces those in a copy instead of copying the whole file.
-    copies: Mutex<Vec<EditedCopy>>,
+    // Boxed: a case takes one out and puts it back, and a tractor file is
+    // large to move (0.5k instructions a case moved, against 0.05k boxed).
+    #[allow(clippy::vec_box)]
+    copies: Mutex<Vec<Box<EditedCopy>>>,
 }
 
 impl Clone for CaseRunner {
@@ -35,6 +49,8 @@ impl Clone for CaseRunner {
             scenario_name: self.scenario_name.clone(),
             outputs: self.outputs.clone(),
             base_file: self.base_file.clone(),
+            file_edits: self.file_edits.clone(),
+            massless: self.massless.clone(),
             copies: Mutex::new(Vec::new()),
         }
     }
@@ -88,11 +104,19 @@ impl CaseRunner {
                 Err(e)
             }
         })?;
+        let base_file: Option<TractorFile> = study.base_tractor().clone().try_into().ok();
+        let file_edits = base_file.as_ref().and_then(|b| study.file_edits(b));
+        let massless = match (&base_file, &file_edits) {
+            (Some(b), Some(e)) if e.entries().iter().all(|k| k == "mass" || k == "parts") => MasslessTables::of(b),
+            _ => None,
+        };
         Ok(CaseRunner {
             analysis,
             scenario_name: scenario_name.to_string(),
             outputs: ReadPaths::new(&study.output_paths()),
-            base_file: study.base_tractor().clone().try_into().ok(),
+            file_edits,
+            massless,
+            base_file,
             copies: Mutex::new(Vec::new()),
         })
     }
@@ -114,7 +138,7 @@ impl CaseRunner {
                 .tractor_entries
                 .iter()
                 .try_fold(copy, |f, (k, v)| f.with_entry(k, v.clone())?.ok())?;
-            Some(EditedCopy { edited, file })
+            Some(Box::new(EditedCopy { edited, file }))
         });
         let (configuration, scenario, options) = (c.configuration.as_ref(), c.scenario.as_ref(), &c.options);
         let document = match &file {
@@ -137,17 +161,63 @@ impl CaseRunner {
                 reads,
             ),
         }
-        .map_err(|e| {
-            if e.is_invalid_input() {
-                CaseFailure::invalid(e.to_string())
-            } else {
-                CaseFailure::failed(format!("{e:#}"))
-            }
-        });
+        .map_err(failure);
         if let Some(copy) = file {
-            self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
+            self.keep(copy);
         }
         document
+    }
+
+    /// A case's document with its edits made to a copy of the parsed base
+    /// file (`Study::edit_file`), where they can be: the file that its trees
+    /// give, so the same document or message.
+    fn file_document(&self, study: &Study, case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        let (base, edits) = (self.base_file.as_ref()?, self.file_edits.as_ref()?);
+        let kept = self.copies.lock().unwrap_or_else(|p| p.into_inner()).pop();
+        let mut copy = match kept {
+            // The entries this case edits, and those an earlier case edited, as the base has them.
+            Some(mut c) if c.edited == edits.entries() => {
+                for key in edits.entries() {
+                    c.file.restore_entry(key, base);
+                }
+                c
+            }
+            Some(mut c) => {
+                for key in c.edited.iter().chain(edits.entries()) {
+                    c.file.restore_entry(key, base);
+                }
+                c.edited = edits.entries().to_vec();
+                c
+            }
+            None => Box::new(EditedCopy {
+                edited: edits.entries().to_vec(),
+                file: base.clone(),
+            }),
+        };
+        let Some(trees) = study.edit_file(edits, case, &mut copy.file) else {
+            self.keep(copy);
+            return None;
+        };
+        let document = document_from_file_with(
+            self.analysis,
+            &copy.file,
+            self.massless.as_ref(),
+            Trees {
+                configuration: trees.configuration.as_ref(),
+                scenario: trees.scenario.as_ref(),
+                scenario_name: &self.scenario_name,
+            },
+            &trees.options,
+            Reads::Paths(&self.outputs),
+        )
+        .map_err(failure);
+        self.keep(copy);
+        Some(document)
+    }
+
+    /// Keep a copy of the base file for a later case.
+    fn keep(&self, copy: Box<EditedCopy>) {
+        self.copies.lock().unwrap_or_else(|p| p.into_inner()).push(copy);
     }
 
     /// A copy of `base` to edit `entries` in, and the keys it will have
@@ -162,6 +232,7 @@ impl CaseRunner {
                     .map(String::as_str)
                     .eq(entries.keys().map(String::as_str)) =>
             {
+                let c = *c;
                 (c.file, c.edited)
             }
             _ => (base.clone(), entries.keys().cloned().collect()),
@@ -210,6 +281,25 @@ impl CaseRunner {
             }
         }
         as_written
+    }
+}
+
+impl CaseAnalysis for CaseRunner {
+    fn document(&self, inputs: CaseInputs) -> Result<CaseDocument, CaseFailure> {
+        CaseRunner::document(self, inputs)
+    }
+
+    fn case_document(&self, study: &Study, case: &Case) -> Option<Result<CaseDocument, CaseFailure>> {
+        self.file_document(study, case)
+    }
+}
+
+/// An analysis's refusal of a case's input is an invalid case, any other error a failed one.
+fn failure(e: AnalysisError) -> CaseFailure {
+    if e.is_invalid_input() {
+        CaseFailure::invalid(e.to_string())
+    } else {
+        CaseFailure::failed(format!("{e:#}"))
     }
 }
 

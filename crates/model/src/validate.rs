@@ -25,30 +25,95 @@ pub(crate) fn envelope_tolerance(envelope: &Envelope) -> f64 {
 
 /// The bare tractor of a file (its `[[load]]` entries are not applied here).
 pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
+    tractor_with(f, None)
+}
+
+/// What the tables of a tractor file other than `[mass]` and `[[parts]]`
+/// give, checked: the running gear, the envelope, their assumptions, the
+/// measured values and the roll-plane contacts. A study whose cases edit
+/// only `[mass]` and `[[parts]]` checks them once, on its base file
+/// ([`tractor_with`]).
+#[derive(Debug, Clone)]
+pub struct MasslessTables {
+    gear: RunningGear,
+    envelope: Envelope,
+    /// The assumptions of the gear and the envelope, which come first.
+    assumptions: Vec<String>,
+    measured: Measured,
+    rollplane: Option<crate::rollplane::RollPlaneSpec>,
+}
+
+impl MasslessTables {
+    /// The tables of `f` other than `[mass]` and `[[parts]]`, where every
+    /// check of them passes.
+    pub fn of(f: &TractorFile) -> Option<MasslessTables> {
+        let mut c = Checker::new();
+        let mut assumptions = Vec::new();
+        header(&mut c, f);
+        let gear = running_gear(&mut c, f, &mut assumptions)?;
+        let envelope = resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions).ok()?;
+        gear_inside_envelope(&mut c, &gear, &envelope);
+        gear_proportions(&mut c, &gear, &envelope);
+        let measured = measured_block(&mut c, f.measured.as_ref());
+        let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+        c.is_ok().then_some(MasslessTables {
+            gear,
+            envelope,
+            assumptions,
+            measured,
+            rollplane,
+        })
+    }
+}
+
+/// [`tractor`]; with `massless` (the tables of `f` other than `[mass]` and
+/// `[[parts]]`, which must be those it was made of), the checks of only
+/// `[mass]`, `[[parts]]` and what they meet. Those of the other tables pass
+/// (they did on the file `massless` was made of), so the problems, and the
+/// checkpoints that stop at them, are the same as checking `f` whole.
+pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -> Result<Tractor, ModelError> {
     let mut c = Checker::new();
     let mut assumptions = Vec::new();
-    header(&mut c, f);
+    if massless.is_none() {
+        header(&mut c, f);
+    }
     mass_block(&mut c, &f.mass);
     envelope_block(&mut c, &f.envelope, f.mass.total_kg);
-    let gear = running_gear(&mut c, f, &mut assumptions);
+    let gear = match massless {
+        Some(m) => {
+            assumptions.clone_from(&m.assumptions);
+            Some(m.gear)
+        }
+        None => running_gear(&mut c, f, &mut assumptions),
+    };
     // Stop here if the basics are broken: later checks need them.
     c.checkpoint()?;
     let gear = gear.expect("checked above");
-    let envelope = resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions)?;
+    let envelope = match massless {
+        Some(m) => m.envelope,
+        None => resolve_envelope(&mut c, &f.envelope, &gear, &mut assumptions)?,
+    };
     let cog = resolve_cog(&mut c, &f.mass, &gear, &mut assumptions);
     c.checkpoint()?;
     let cog = cog.expect("checked above");
     cog_inside_envelope(&mut c, &cog, &envelope);
-    gear_inside_envelope(&mut c, &gear, &envelope);
-    gear_proportions(&mut c, &gear, &envelope);
+    if massless.is_none() {
+        gear_inside_envelope(&mut c, &gear, &envelope);
+        gear_proportions(&mut c, &gear, &envelope);
+    }
     gyration(&mut c, &f.mass, &envelope);
     let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
     steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
     let limits = limits(&mut c, &f.mass, f.wheels.as_ref());
     c.checkpoint()?;
 
-    let measured = measured_block(&mut c, f.measured.as_ref());
-    let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+    let (measured, rollplane) = match massless {
+        Some(m) => (m.measured.clone(), m.rollplane.clone()),
+        None => (
+            measured_block(&mut c, f.measured.as_ref()),
+            crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope),
+        ),
+    };
     let (parts, ballast, parts_props) = parts_list(&mut c, &f.parts, f.mass.total_kg, &cog, &envelope);
     let (inertia, inertia_source) = inertia(&f.mass, parts_props, &envelope, &mut assumptions);
     c.checkpoint()?;
@@ -775,8 +840,9 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
     let envelope = &tractor.envelope;
     if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
         let rb = tractor.rear_body();
-        let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
         if !envelope.contains(&rb.cog, envelope_tolerance(envelope)) {
+            // Formatted only here: this check runs for every tractor (every case of a study).
+            let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
             match cause {
                 Cause::TractorFile => c.push(
                     "front_axle",
@@ -852,11 +918,18 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
     let share = plausible::STATIC_DEFLECTION_SHARE;
     let front = t.front_axle_load_fraction().clamp(0.0, 1.0);
     // `per_length`: the contact length a stiffness per unit length acts along (1 for a tyre).
-    let mut check = |key: String, k: f64, unit: &str, per_length: f64, load: f64, room: (f64, &str), what: &str| {
+    // The key and the words are formatted only for a problem: this runs for every tractor.
+    let mut check = |key: std::fmt::Arguments,
+                     k: f64,
+                     unit: &str,
+                     per_length: f64,
+                     load: f64,
+                     room: (f64, &str),
+                     what: std::fmt::Arguments| {
         let least = load / (share.hi * room.0 * per_length);
         if k < least {
             c.push(
-                key,
+                key.to_string(),
                 k,
                 format!(
                     "must be at least {least:.0} {unit}: {what} on level ground, {load:.1} N, deflects it by {:.4} m, beyond {} of {:.4} m ({})",
@@ -879,14 +952,26 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
                 "its section height (0.85 × width_m, at most half radius_m)",
             );
             if let Some(k) = tyre.vertical_stiffness {
-                let key = format!("wheels.{end}_tyre.vertical_stiffness_n_per_m");
-                let what = format!("the static load of the heavier {end} wheel");
-                check(key, k, "N/m", 1.0, load, room, &what);
+                check(
+                    format_args!("wheels.{end}_tyre.vertical_stiffness_n_per_m"),
+                    k,
+                    "N/m",
+                    1.0,
+                    load,
+                    room,
+                    format_args!("the static load of the heavier {end} wheel"),
+                );
             }
             if let Some(k) = tyre.lateral_stiffness {
-                let key = format!("wheels.{end}_tyre.lateral_stiffness_n_per_m");
-                let what = format!("a side force equal to the static load of the heavier {end} wheel");
-                check(key, k, "N/m", 1.0, load, room, &what);
+                check(
+                    format_args!("wheels.{end}_tyre.lateral_stiffness_n_per_m"),
+                    k,
+                    "N/m",
+                    1.0,
+                    load,
+                    room,
+                    format_args!("a side force equal to the static load of the heavier {end} wheel"),
+                );
             }
         }
     }
@@ -897,15 +982,14 @@ pub(crate) fn contact_deflection(c: &mut Checker, t: &Tractor) {
                 tr.sprocket_height.min(tr.idler_height),
                 "its lower axle height (sprocket_height_m, idler_height_m)",
             );
-            let what = "the static load of the heavier track along contact_length_m";
             check(
-                "tracks.stiffness_n_per_m2".into(),
+                format_args!("tracks.stiffness_n_per_m2"),
                 k,
                 "N/m²",
                 tr.contact_length,
                 load,
                 room,
-                what,
+                format_args!("the static load of the heavier track along contact_length_m"),
             );
         }
     }
