@@ -159,7 +159,7 @@ fn integers_options_and_configurations_on_the_parsed_file_are_the_trees_edits() 
     // A load's position is a string: every case edits the trees.
     let loads = format!(
         "{}\n[[load]]\nname = \"b\"\nkind = \"front_implement\"\nmass_kg = 500.0\ncog_m = [3.0, 0.0, 0.9]\n\
-         carried_by = \"rear_body\"\npositions = {{ up = [2.9, 0.0, 2.0] }}\n",
+         carried_by = \"rear_body\"\npositions = {{ up = [2.9, 0.0, 2.0], down = [3.0, 0.0, 0.5] }}\n",
         example("reference_4wd.toml")
     );
     let s = study(
