@@ -354,7 +354,7 @@ pub fn run(t: &Tractor, o: &Options, file: Option<ScenarioText<'_>>) -> Result<R
     let mut doc = report::document(&input, &fd, imp.as_ref());
     if refined {
         doc.defaults.push(format!(
-            "steps refined from the default {} ms / {} ms (Chisholm 1979) to {:.4} ms / {:.4} ms: at the default steps the contacts were stiffer than the step and the energy balance closed above 1 %",
+            "steps refined from the default {} ms / {} ms (Chisholm 1979) to {:.4} ms / {:.4} ms: at the default steps the energy balance closed above 1 %",
             1e3 * seed_steps.0,
             1e3 * seed_steps.1,
             1e3 * s.settings.step_before_impact,

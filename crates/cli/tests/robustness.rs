@@ -163,6 +163,28 @@ idler_height_m = 0.0096
     );
 }
 
+/// The 6 kg tracked 1:11 miniature off a bank whose top falls 45° to the
+/// edge: its friction, a damper of `F_n·dμ/dv` far stiffer than the step on
+/// so light a body, made the explicit step diverge (energy balance error
+/// 99.97 %, 230 kJ of ROPS energy, at every refinement of the steps); with
+/// the friction implicit in the step (docs/methods.md §10) it closes.
+#[test]
+fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
+    let d = json(&[
+        "impact",
+        &example("tracked_miniature_1to11.toml"),
+        "--scenario",
+        "bank",
+        "--top-slope=-45",
+    ]);
+    let e = d["energy_balance_error_fraction"].as_f64().unwrap();
+    // 1 %: docs/methods.md §10's warning threshold.
+    assert!(e < 0.01, "energy balance error {e}");
+    // The model's whole fall releases some 200 J: a ROPS energy of kJ is a divergence.
+    let rops = d["rops_energy_j"].as_f64().unwrap();
+    assert!(rops < 300.0, "ROPS energy {rops} J");
+}
+
 /// An output directory that cannot be created is exit code 1 (the README's),
 /// not 2: the marker added as context was not found in the error chain.
 #[test]

@@ -15,6 +15,15 @@ pub fn limited_cubic(psi_n: f64) -> f64 {
     }
 }
 
+/// The slope of [`limited_cubic`], `1 − 4ψn²/9` for `|ψn| ≤ 3/2`, else 0.
+pub fn limited_cubic_slope(psi_n: f64) -> f64 {
+    if psi_n.abs() <= 1.5 {
+        1.0 - 4.0 * psi_n * psi_n / 9.0
+    } else {
+        0.0
+    }
+}
+
 /// The Radt–Milliken form `ψn − ψn|ψn|/3 + ψn³/27` for `|ψn| ≤ 3`, else `±1`
 /// (Chisholm 1979, eq 24), offered for comparison.
 pub fn radt_milliken(psi_n: f64) -> f64 {
@@ -67,6 +76,34 @@ impl FrictionLaw {
         }
     }
 
+    /// The steady value with its slope `|dμ/dv|` at `v`, s/m: the same
+    /// value as [`FrictionLaw::steady`], bit for bit.
+    pub fn steady_with_slope(&self, v: f64, mu_max: f64) -> (f64, f64) {
+        match *self {
+            FrictionLaw::Sliding { full_slip_velocity } => {
+                let psi = 1.5 * v / full_slip_velocity;
+                (
+                    -mu_max * limited_cubic(psi),
+                    1.5 * mu_max / full_slip_velocity * limited_cubic_slope(psi),
+                )
+            }
+            FrictionLaw::TyreSlip {
+                cornering_stiffness,
+                forward_speed,
+                smoothing_velocity,
+                ..
+            } => {
+                let vs = forward_speed.abs() + smoothing_velocity;
+                let x = v / vs;
+                let psi_n = cornering_stiffness * x.atan() / mu_max;
+                (
+                    -mu_max * limited_cubic(psi_n),
+                    cornering_stiffness * limited_cubic_slope(psi_n) / (vs * (1.0 + x * x)),
+                )
+            }
+        }
+    }
+
     /// Largest slope `|dμ/dv|` of the steady law, s/m (at zero sliding): the
     /// friction acts on the body at most like a damper of `F_n` times this.
     pub fn max_slope(&self, mu_max: f64) -> f64 {
@@ -94,8 +131,16 @@ impl FrictionLaw {
     /// (`target = self.steady(v, mu_max)`), so that a caller that needs it
     /// anyway does not evaluate the law twice.
     pub fn next_towards(&self, mu: f64, target_before: f64, target: f64, v: f64, dt: f64) -> f64 {
+        self.next_with_weight(mu, target_before, target, v, dt).0
+    }
+
+    /// [`FrictionLaw::next_towards`] with `∂μ/∂target`, the share of a change
+    /// of this step's steady value that the coefficient follows within the
+    /// step: 1 for sliding friction, about half the rolled distance over the
+    /// relaxation length for a tyre.
+    pub fn next_with_weight(&self, mu: f64, target_before: f64, target: f64, v: f64, dt: f64) -> (f64, f64) {
         match *self {
-            FrictionLaw::Sliding { .. } => target,
+            FrictionLaw::Sliding { .. } => (target, 1.0),
             FrictionLaw::TyreSlip {
                 relaxation_length,
                 forward_speed,
@@ -103,11 +148,14 @@ impl FrictionLaw {
             } => {
                 let a = (forward_speed * forward_speed + v * v).sqrt() * dt / relaxation_length;
                 if a < 1e-12 {
-                    return mu;
+                    return (mu, 0.0);
                 }
                 let e = (-a).exp();
                 // μ(1) = μ₀ e^{-a} + T₁ (1 − e^{-a}) − (T₁ − T₀)(1 − (1 − e^{-a})/a).
-                mu * e + target * (1.0 - e) - (target - target_before) * (1.0 - (1.0 - e) / a)
+                (
+                    mu * e + target * (1.0 - e) - (target - target_before) * (1.0 - (1.0 - e) / a),
+                    ((1.0 - e) / a - e).max(0.0),
+                )
             }
         }
     }
@@ -127,6 +175,33 @@ mod tests {
         assert!(((limited_cubic(h) - limited_cubic(-h)) / (2.0 * h) - 1.0).abs() < 1e-9);
         assert!(((limited_cubic(1.5) - limited_cubic(1.5 - h)) / h).abs() < 1e-5);
         assert!((radt_milliken(3.0) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_slopes_are_the_laws_derivatives() {
+        let tyre = FrictionLaw::TyreSlip {
+            cornering_stiffness: 5.0,
+            relaxation_length: 0.8,
+            forward_speed: 1.5,
+            smoothing_velocity: 0.5,
+        };
+        let sliding = FrictionLaw::Sliding {
+            full_slip_velocity: 0.5,
+        };
+        let h = 1e-6;
+        for law in [tyre, sliding] {
+            for v in [-0.7, -0.2, 0.0, 0.05, 0.3, 2.0] {
+                let (mu, slope) = law.steady_with_slope(v, 0.7);
+                assert_eq!(mu, law.steady(v, 0.7));
+                let d = (law.steady(v - h, 0.7) - law.steady(v + h, 0.7)) / (2.0 * h);
+                // 1e-6: the central difference's error at a step of 1 µm/s.
+                assert!((slope - d).abs() < 1e-6, "{law:?} at {v}: {slope} against {d}");
+            }
+        }
+        // The lag's weight: the derivative of the next coefficient with respect to the target.
+        let (mu, w) = tyre.next_with_weight(0.1, 0.2, 0.3, 0.1, 0.01);
+        let up = tyre.next_towards(0.1, 0.2, 0.3 + h, 0.1, 0.01);
+        assert!(((up - mu) / h - w).abs() < 1e-6, "{w}");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 use overturn_model::Side;
 
 use super::impulse::{self, ImpulseRun, ImpulseSettings};
-use super::simulate::{simulate, InitialState, RollPlaneRun, SimulationSettings};
+use super::simulate::{simulate, InitialState, RollPlaneRun, SimulationSettings, StepControl};
 use super::terrain::{BankProfile, DeformableSoil, TerrainProfile};
 use super::{body_axes, RollPlaneError, RollPlaneModel};
 
@@ -386,7 +386,12 @@ impl ImpactScenario {
         // A run that absorbed nothing or put energy in has no error fraction:
         // it counts as failing the balance.
         let error = |r: &RollPlaneRun| r.outcome.energy.error_fraction.unwrap_or(f64::INFINITY);
-        let step_limited = |r: &RollPlaneRun| r.stiff_contact_steps + r.stiff_friction_steps > 0;
+        // Under the adaptive control friction is implicit and never stiffer
+        // than the step: the balance alone tells (a 6 kg model tumbling down
+        // a 45° bank top: 2.0 % at the default steps, 0.14 % at an eighth).
+        let step_limited = |r: &RollPlaneRun| {
+            r.stiff_contact_steps + r.stiff_friction_steps > 0 || r.step_control != StepControl::Fixed
+        };
         if !(defaults && (rescued || step_limited(&best)) && error(&best) > STEP_ENERGY_TOLERANCE) {
             return Ok(best);
         }

@@ -380,7 +380,8 @@ pub struct RollPlaneRun {
     pub bisection_fallbacks: usize,
     /// Contact steps at which friction was stiffer than the explicit step can
     /// follow (`F_n · dμ/dv · h` above the point's effective mass): a sign to
-    /// use smaller steps or a larger full-slip velocity.
+    /// use smaller steps or a larger full-slip velocity. At the fixed steps
+    /// only: under the adaptive control such friction is implicit.
     pub stiff_friction_steps: usize,
     /// Contact steps at which the contact was stiffer than the step resolves
     /// (`ω h > 0.5`, ω from the normal stiffness on the body's effective mass
@@ -436,6 +437,11 @@ struct PointState {
     /// explicit step (the stiff-step diagnostics' thresholds), s; infinite
     /// when unloaded.
     step_limit: f64,
+    /// `|∂μ/∂v|` of this step's friction coefficient against the sliding
+    /// velocity, s/m (0 when unloaded), and the roll moment arm of a push
+    /// along the tangent: the friction's damper for the implicit step.
+    friction_slope: f64,
+    arm: f64,
 }
 
 impl PointState {
@@ -468,6 +474,8 @@ impl PointState {
             idle: false,
             clearance: 0.0,
             step_limit: f64::INFINITY,
+            friction_slope: 0.0,
+            arm: 0.0,
         }
     }
 }
@@ -532,6 +540,10 @@ pub(crate) struct ContactSolver<'a> {
     /// Keep each loaded point's step limit (`PointState::step_limit`) for
     /// the adaptive step control.
     pub step_limits: bool,
+    /// Friction implicit in the step (`Stepper::advance`) at the points
+    /// where the explicit step would chatter (`IMPLICIT_FROM`), which are
+    /// then not counted as stiffer than the step.
+    pub implicit_friction: bool,
 }
 
 /// Outcome of solving one point.
@@ -593,6 +605,7 @@ impl<'a> ContactSolver<'a> {
             forward_speed,
             reach: model.points.iter().map(|p| p.base.norm() + 1.0).collect(),
             step_limits: false,
+            implicit_friction: false,
         }
     }
 
@@ -692,14 +705,14 @@ impl<'a> ContactSolver<'a> {
         // μ is not iterated with this step's forces (Chisholm 1979, eq 9): it follows
         // the sliding velocity at this step, which the integrator gave before
         // any force of the step is known, through its build-up lag.
-        let target = law.steady(v_slide, mu_max);
-        let mu_in = if newly {
+        let (target, slope) = law.steady_with_slope(v_slide, mu_max);
+        let (mu_in, weight) = if newly {
             match p.kind {
-                PointKind::Tyre => 0.0,
-                _ => target,
+                PointKind::Tyre => (0.0, 0.0),
+                _ => (target, 1.0),
             }
         } else {
-            law.next_towards(st.mu, st.mu_target, target, v_slide, dt)
+            law.next_with_weight(st.mu, st.mu_target, target, v_slide, dt)
         };
         st.mu_target = target;
         // Friction acts on the body like a damper of F_n·dμ/dv; beyond
@@ -707,11 +720,11 @@ impl<'a> ContactSolver<'a> {
         // surface at the point) the explicit step cannot follow it and μ
         // chatters from step to step. Count such steps for the user.
         let mut step_limit = f64::INFINITY;
+        let q = Vector2::new(r_est.y, -r_est.x).dot(&t);
+        let m_t = 1.0 / (1.0 / self.model.mass + q * q / self.model.roll_inertia);
         if old_fn > 0.0 && dt < 1.0 {
-            let q = Vector2::new(r_est.y, -r_est.x).dot(&t);
-            let m_t = 1.0 / (1.0 / self.model.mass + q * q / self.model.roll_inertia);
             let c = old_fn * law.max_slope(mu_max);
-            if c * dt > m_t {
+            if c * dt > m_t && !self.implicit_friction {
                 diagnostics[2] += 1;
             }
             if self.step_limits {
@@ -755,6 +768,17 @@ impl<'a> ContactSolver<'a> {
             }
         }
         st.step_limit = if sol.fn_ > 0.0 { step_limit } else { f64::INFINITY };
+        // The damper of the implicit step (`implicit_friction_velocity`):
+        // where the explicit step would chatter, at half its stability bound
+        // (the step held at the shortest, a light body); none where μ was
+        // limited or the point solved frictionless.
+        let damper = sol.fn_ * slope * weight;
+        st.friction_slope = if self.implicit_friction && sol.mu == mu_in && damper * dt > IMPLICIT_FROM * m_t {
+            slope * weight
+        } else {
+            0.0
+        };
+        st.arm = roll_moment(&r_est, &t);
         // Commit the lines (advance the plastic maxima).
         p.lateral.commit(&mut st.lat, sol.la, sol.xi[0]);
         p.vertical.commit(&mut st.vert, sol.lb, sol.xi[1]);
@@ -995,6 +1019,78 @@ impl<'a> ContactSolver<'a> {
     }
 }
 
+/// The damping matrix of the contacts' friction in the body's coordinates
+/// `(X, Z, θ)`: `Σ F_n |∂μ/∂v| jᵀj` over the loaded points, `j = (t_X, t_Z,
+/// arm)` the sliding velocity's gradient; `None` where no point's friction
+/// follows its velocity (all sliding at full friction, or none loaded).
+fn friction_damping(points: &[PointState]) -> Option<[[f64; 3]; 3]> {
+    let mut c = [[0.0; 3]; 3];
+    let mut any = false;
+    for st in points.iter().filter(|st| st.fn_ > 0.0 && st.friction_slope > 0.0) {
+        let k = st.fn_ * st.friction_slope;
+        let j = [st.tangent.x, st.tangent.y, st.arm];
+        for (a, row) in c.iter_mut().enumerate() {
+            for (b, x) in row.iter_mut().enumerate() {
+                *x += k * j[a] * j[b];
+            }
+        }
+        any = true;
+    }
+    any.then_some(c)
+}
+
+/// The velocity step with the friction implicit (docs/methods.md §10).
+///
+/// Friction that follows the sliding velocity is a damper `C` of `F_n·dμ/dv`
+/// on the body; explicit, its lag chatters past `h·C ≈ M`, which on a light
+/// body happens at Chisholm's shortest step (a 6 kg model: μ between ±μ_max
+/// from step to step). For the points past half that bound
+/// (`IMPLICIT_FROM`) the damper's linear part acts on the step's own
+/// velocity change (backward Euler) and the rest of the forces stay
+/// Adams–Bashforth:
+/// `(M + hC)Δv = h F_n + c (F_n − F_{n−1}) + c C (v_n − v_{n−1})`,
+/// `c = h²/(2h_{n−1})`, the last term taking the damper out of the
+/// extrapolation. A pure damper then decays as `1/(1 + h C/M)` at any step,
+/// a sticking point creeps at the speed its force over `C` allows, and
+/// without friction in its sloped range the step is Adams–Bashforth's.
+#[allow(clippy::too_many_arguments)]
+fn implicit_friction_velocity(
+    m: &RollPlaneModel,
+    c: &[[f64; 3]; 3],
+    h: f64,
+    ab2: f64,
+    y: &State,
+    f: &State,
+    f_prev: &State,
+    y_new: &mut State,
+) -> bool {
+    let mass = [m.mass, m.mass, m.roll_inertia];
+    let mut a = *c;
+    let mut rhs = [0.0; 3];
+    for k in 0..3 {
+        for j in 0..3 {
+            a[k][j] *= h;
+            rhs[k] += ab2 * c[k][j] * (f[j] - f_prev[j]);
+        }
+        a[k][k] += mass[k];
+        rhs[k] += mass[k] * (y_new[3 + k] - y[3 + k]);
+    }
+    match overturn_numerics::solve(
+        &a,
+        &rhs,
+        overturn_numerics::Pivoting::InOrder,
+        overturn_numerics::RowFactor::Quotient,
+    ) {
+        Some(dv) => {
+            for k in 0..3 {
+                y_new[3 + k] = y[3 + k] + dv[k];
+            }
+            true
+        }
+        None => false,
+    }
+}
+
 /// Mechanical energy `(kinetic, potential)` of the body.
 /// The most kinetic energy a run that does not diverge can have: what it
 /// starts with (kinetic, potential above the lowest terrain point, elastic),
@@ -1031,6 +1127,10 @@ struct Run<'a> {
     works: (f64, f64),
     /// Some point touched for the first time at the last solution.
     first_contact_now: bool,
+    /// The friction's damping matrix at the last solution (`friction_damping`),
+    /// where friction is implicit and some loaded point's coefficient follows
+    /// its sliding velocity.
+    damping: Option<[[f64; 3]; 3]>,
 }
 
 impl Run<'_> {
@@ -1064,6 +1164,9 @@ impl Run<'_> {
                 f += st.force;
                 moment += roll_moment(&(st.position - pose.g), &st.force);
             }
+        }
+        if self.solver.implicit_friction {
+            self.damping = friction_damping(&self.points);
         }
         let m = self.solver.model;
         Ok([
@@ -1302,6 +1405,9 @@ pub fn simulate(
     }
     let mut solver = ContactSolver::new(model, terrain, initial.forward_speed);
     solver.step_limits = settings.step_control != StepControl::Fixed;
+    // Chisholm's fixed steps keep his explicit friction (Chisholm 1979, §5.2);
+    // the adaptive control's long steps need it implicit.
+    solver.implicit_friction = solver.step_limits;
     let mut run = Run {
         solver,
         points: model.points.iter().map(|_| PointState::new()).collect(),
@@ -1311,6 +1417,7 @@ pub fn simulate(
         work_changed: true,
         works: (0.0, 0.0),
         first_contact_now: false,
+        damping: None,
     };
     let mut stepper = Stepper::start(&mut run, model, terrain, initial)?;
     let audit = EnergyAudit::new(model, settings.gravity, terrain.lowest(), &stepper, run.absorbed());
@@ -1360,6 +1467,8 @@ struct Stepper {
     f: State,
     f_prev: State,
     h_prev: f64,
+    /// The friction's damping matrix at `y` (`Run::damping`).
+    damping: Option<[[f64; 3]; 3]>,
     /// Local error estimate of the last step: `[position, velocity]`
     /// (`m`, the roll times 1 m; `m/s`, the roll rate times 1 m).
     error: [f64; 2],
@@ -1400,6 +1509,7 @@ impl Stepper {
             f,
             f_prev: f,
             h_prev: run.settings.step_before_impact,
+            damping: run.damping,
             error: [0.0; 2],
         })
     }
@@ -1411,6 +1521,15 @@ impl Stepper {
         let mut y_new = [0.0; 6];
         for k in 0..6 {
             y_new[k] = self.y[k] + h * self.f[k] + c * (self.f[k] - self.f_prev[k]);
+        }
+        if let Some(d) = &self.damping {
+            let m = run.solver.model;
+            if !implicit_friction_velocity(m, d, h, c, &self.y, &self.f, &self.f_prev, &mut y_new) {
+                return Err(RollPlaneError::Numerical {
+                    time: self.t + h,
+                    what: "the implicit friction step has no solution".into(),
+                });
+            }
         }
         if y_new.iter().any(|v| !v.is_finite()) {
             return Err(RollPlaneError::Numerical {
@@ -1439,6 +1558,7 @@ impl Stepper {
         }
         self.f_prev = self.f;
         self.f = f_new;
+        self.damping = run.damping;
         self.h_prev = h;
         self.y = y_new;
         Ok(())
@@ -1459,6 +1579,15 @@ const CONTACT_FRACTION: f64 = 0.5;
 /// off the 2 m wall made its first impact 19 ms early and took 4 % more
 /// ROPS energy; at a tenth both are within the seed steps' own convergence.
 const FRICTION_FRACTION: f64 = 0.1;
+
+/// The share of the explicit friction's stability bound (`F_n · dμ/dv · h`
+/// = the effective mass) from which a point's friction is implicit. Below it
+/// the explicit step is kept: it is second order, and the implicit one
+/// (backward Euler on the damper) first order, so that taken everywhere its
+/// error estimate shortened the steps (the bench 5 % more steps at the same
+/// friction limit) and without the friction limit it moved the FIAT 666DT's
+/// 2 m wall fall by +2.9 % (docs/validation.md §10, Speed).
+const IMPLICIT_FROM: f64 = 0.5;
 
 /// Largest growth of the step from one step to the next.
 const MAX_GROWTH: f64 = 1.5;
@@ -1670,7 +1799,9 @@ impl Course {
     /// the ROPS work, and the sample when one is due.
     fn audit(&mut self, run: &mut Run, audit: &EnergyAudit, s: &Stepper) -> Result<(), RollPlaneError> {
         let e = audit.energies(s);
-        if e.0 > audit.kinetic_bound {
+        // Below the lowest vertex (down a profile's end, extended without
+        // end) the fall releases what the bound could not count.
+        if e.0 > audit.kinetic_bound - 2.0 * e.1.min(0.0) {
             return Err(RollPlaneError::Numerical {
                 time: s.t,
                 what: format!(

@@ -626,8 +626,8 @@ impl TerrainProfile {
 
     /// Where a point is: among the surface pieces that cover the point (its
     /// perpendicular foot lies on them) within [`LOCATE_REACH`] of it, the
-    /// one in whose ground it lies closest to the surface; if it is in no
-    /// such piece's ground, the nearest piece above which it lies. Where no
+    /// nearest (on a tie the one in whose ground it lies, then the lower
+    /// index: `nearer`). Where no
     /// piece covers the point within the reach, the reach is widened
     /// (×4 at a time) until one does or every piece is included; if it is
     /// in no piece's extent at all (beside a sharp ridge), the nearest vertex.
@@ -689,33 +689,21 @@ impl TerrainProfile {
     /// box, so a box at a gap `g` and a distance `e` from `p` holds no piece
     /// nearer than `max(e, g / max|n_x|)`. A piece (or a block) is passed
     /// over when that exceeds what could still change the choice: the reach,
-    /// the depth of `p` in the ground of the best piece so far, its height
-    /// above the nearest piece below which it lies so far; and a piece lying
-    /// wholly below `p` cannot have `p` in its ground (outward normals point
-    /// up). A run ends where no later block can change the choice. Ties of
-    /// distance go to the lower index, as in the scan.
+    /// or the distance of the best piece so far. A run ends where no later
+    /// block can change the choice. Ties are broken as in the scan (`nearer`).
     fn choose_near(&self, p: &Vector2<f64>, reach: f64) -> Option<Location> {
         let idx = &self.index;
         let n = self.primitives.len();
-        let mut inside: Option<Location> = None;
-        let mut outside: Option<Location> = None;
-        // A foot lies at most 1e-6 of the distance below `p` (a segment's
-        // x may fall by 1e-12 m over its at least 1 µm); the boxes' rounding.
-        let below = p.y - 1e-6 * reach - 1e-9 * (1.0 + p.y.abs());
+        let mut best: Option<Location> = None;
         let slack = 1e-9 * (1.0 + p.x.abs());
         // Whether a box can hold a piece within `bound` of `p`.
         let near =
             |gx: f64, gy: f64, nx: f64, bound: f64| gx * gx + gy * gy <= bound * bound && gx <= bound * nx + slack;
-        // Whether a box (gaps `gx`, `gy`, normals up to `nx`, reaching up
-        // to `top`) can change the choice.
-        let relevant =
-            |gx: f64, gy: f64, nx: f64, top: f64, inside: &Option<Location>, outside: &Option<Location>| match inside {
-                Some(b) => top >= below && near(gx, gy, nx, -b.distance),
-                None => {
-                    (top >= below && near(gx, gy, nx, reach))
-                        || near(gx, gy, nx, outside.map_or(reach, |o| o.distance.min(reach)))
-                }
-            };
+        // Whether a box (gaps `gx`, `gy`, normals up to `nx`) can change the
+        // choice: hold a piece nearer than the best so far, within the reach.
+        let relevant = |gx: f64, gy: f64, nx: f64, best: &Option<Location>| {
+            near(gx, gy, nx, best.map_or(reach, |b| b.distance.abs().min(reach)))
+        };
         let gap_y = |y0: f64, y1: f64| (y0 - p.y).max(p.y - y1).max(0.0);
         let blocks = n.div_ceil(BLOCK);
         let start = idx.xhi.partition_point(|&x| x < p.x).min(n - 1) / BLOCK;
@@ -726,23 +714,16 @@ impl TerrainProfile {
                 let (x0, x1) = (idx.xlo[first], idx.xhi[last]);
                 let gx = if rightwards { x0 - p.x } else { p.x - x1 }.max(0.0);
                 // Later blocks of the run are farther still.
-                let bound = inside.map_or(reach, |b| reach.min(-b.distance));
+                let bound = best.map_or(reach, |b| reach.min(b.distance.abs()));
                 if gx > bound * idx.nx_max + slack {
                     break;
                 }
                 let [y0, y1, nx] = idx.blocks[b];
-                if relevant(gx, gap_y(y0, y1), nx, y1, &inside, &outside) {
+                if relevant(gx, gap_y(y0, y1), nx, &best) {
                     for k in 0..=last - first {
                         let i = if rightwards { first + k } else { last - k };
                         let gx = (idx.xlo[i] - p.x).max(p.x - idx.xhi[i]).max(0.0);
-                        if !relevant(
-                            gx,
-                            gap_y(idx.ylo[i], idx.yhi[i]),
-                            idx.nx[i],
-                            idx.yhi[i],
-                            &inside,
-                            &outside,
-                        ) {
+                        if !relevant(gx, gap_y(idx.ylo[i], idx.yhi[i]), idx.nx[i], &best) {
                             continue;
                         }
                         let Some(loc) = self.piece_location(i, p) else {
@@ -751,21 +732,15 @@ impl TerrainProfile {
                         if loc.distance.abs() > reach {
                             continue;
                         }
-                        let better =
-                            |b: &Location, closer: bool| closer || (loc.distance == b.distance && loc.piece < b.piece);
-                        if loc.distance <= 0.0 {
-                            if inside.is_none_or(|b| better(&b, loc.distance > b.distance)) {
-                                inside = Some(loc);
-                            }
-                        } else if outside.is_none_or(|b| better(&b, loc.distance < b.distance)) {
-                            outside = Some(loc);
+                        if best.is_none_or(|b| nearer(loc.distance, loc.piece, b.distance, b.piece)) {
+                            best = Some(loc);
                         }
                     }
                 }
                 b = if rightwards { b + 1 } else { b.wrapping_sub(1) };
             }
         }
-        inside.or(outside)
+        best
     }
 
     /// [`TerrainProfile::locate`] as a scan of every piece without a reach
@@ -805,8 +780,7 @@ impl TerrainProfile {
     fn choose_within(&self, pieces: impl Iterator<Item = usize>, p: &Vector2<f64>, reach: f64) -> Option<Location> {
         // The choice is made on the distances; only the chosen piece's
         // location is built (`piece_distance` is its arithmetic).
-        let mut inside: Option<(f64, usize)> = None;
-        let mut outside: Option<(f64, usize)> = None;
+        let mut best: Option<(f64, usize)> = None;
         for i in pieces {
             let Some(d) = self.piece_distance(i, p, reach) else {
                 continue;
@@ -814,15 +788,11 @@ impl TerrainProfile {
             if d.abs() > reach {
                 continue;
             }
-            if d <= 0.0 {
-                if inside.is_none_or(|b| d > b.0) {
-                    inside = Some((d, i));
-                }
-            } else if outside.is_none_or(|b| d < b.0) {
-                outside = Some((d, i));
+            if best.is_none_or(|b| nearer(d, i, b.0, b.1)) {
+                best = Some((d, i));
             }
         }
-        inside.or(outside).and_then(|(_, i)| self.piece_location(i, p))
+        best.and_then(|(_, i)| self.piece_location(i, p))
     }
 
     /// The point's location relative to piece `i`, if the piece covers it.
@@ -907,6 +877,20 @@ impl TerrainProfile {
     pub fn lowest(&self) -> f64 {
         self.vertices.iter().map(|v| v.y).fold(f64::INFINITY, f64::min)
     }
+}
+
+/// Whether a piece at signed distance `d` (index `i`) locates a point before
+/// the best so far (`db`, `ib`): the nearer surface, on a tie the ground over
+/// the air, then the lower index. With the corners rounded the surface is
+/// smooth, so its nearest point is the foot on some piece and the side of
+/// that piece is the side of the surface: the signed distance. (Preferring
+/// any piece in whose ground the point lies, as before, let the face of a
+/// ridge sharper than 90° — a bank top falling 45° away from the edge —
+/// claim a point just above the top as 0.8 m deep in its ground.)
+#[inline]
+fn nearer(d: f64, i: usize, db: f64, ib: usize) -> bool {
+    let (a, b) = (d.abs(), db.abs());
+    a < b || (a == b && ((d <= 0.0 && db > 0.0) || ((d <= 0.0) == (db <= 0.0) && i < ib)))
 }
 
 /// The unit direction of `q` (a point less an arc's centre) and its length,
@@ -1160,8 +1144,10 @@ mod tests {
         )
         .unwrap();
         let p = Vector2::new(18.0, 0.5);
+        // Without the reach the nearest surface decides as well (it once
+        // preferred any piece with the point in its ground).
         let scan = t.locate_by_scan(&p);
-        assert!(scan.distance < -40.0, "{scan:?}");
+        assert!((scan.distance - 0.5).abs() < 1e-12, "{scan:?}");
         let l = t.locate(&p);
         assert!(
             (l.distance - 0.5).abs() < 1e-12 && l.n == Vector2::new(0.0, 1.0),
