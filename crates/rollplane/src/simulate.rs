@@ -1153,6 +1153,7 @@ impl Run<'_> {
         let mut moment = 0.0;
         let moved = ((now.g - before.g).norm(), (now.theta - before.theta).abs());
         self.first_contact_now = false;
+        let mut damped = false;
         for i in 0..self.points.len() {
             let st = &mut self.points[i];
             let solved =
@@ -1163,11 +1164,10 @@ impl Run<'_> {
             if st.fn_ > 0.0 {
                 f += st.force;
                 moment += roll_moment(&(st.position - pose.g), &st.force);
+                damped |= st.friction_slope > 0.0;
             }
         }
-        if self.solver.implicit_friction {
-            self.damping = friction_damping(&self.points);
-        }
+        self.damping = if damped { friction_damping(&self.points) } else { None };
         let m = self.solver.model;
         Ok([
             y[3],
