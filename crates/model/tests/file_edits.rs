@@ -7,16 +7,8 @@
 use overturn_model::file_edit::Step;
 use overturn_model::TractorFile;
 
-const TRACTORS: [&str; 8] = [
-    include_str!("../../../examples/reference_4wd.toml"),
-    include_str!("../../../examples/tracked_miniature_1to11.toml"),
-    include_str!("../../../examples/fiat_666dt.toml"),
-    include_str!("../../../examples/daeho_rt135_1to20.toml"),
-    include_str!("../../../examples/reference_4wd_rops.toml"),
-    include_str!("../../../examples/rigid_box.toml"),
-    include_str!("../../../examples/narrow_track_4wd.toml"),
-    include_str!("../../../examples/daeho_rt135.toml"),
-];
+mod common;
+use common::TRACTORS;
 
 /// The reference 4WD with a load that has positions and a hitch load.
 const LOADS: &str = "\n[[load]]\nname = \"loader\"\nkind = \"front_implement\"\nmass_kg = 800.0\n\
