@@ -32,7 +32,7 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
 /// give, checked: the running gear, the envelope, their assumptions, the
 /// measured values and the roll-plane contacts. A study whose cases edit
 /// only `[mass]` and `[[parts]]` checks them once, on its base file
-/// ([`tractor_with`]).
+/// ([`Tractor::from_file_with`](crate::Tractor::from_file_with)).
 #[derive(Debug, Clone)]
 pub struct MasslessTables {
     gear: RunningGear,
