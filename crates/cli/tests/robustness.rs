@@ -183,6 +183,14 @@ fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
     // The model's whole fall releases some 200 J: a ROPS energy of kJ is a divergence.
     let rops = d["rops_energy_j"].as_f64().unwrap();
     assert!(rops < 300.0, "ROPS energy {rops} J");
+    // It tumbles away from the edge, down the top: its half-rolls are those
+    // of a negative roll, counted as a positive one's are.
+    let last = d["final_roll_deg"].as_f64().unwrap();
+    let half_rolls = d["half_rolls"].as_u64().unwrap();
+    assert!(
+        half_rolls as f64 >= (last.abs() / 180.0).floor() && half_rolls > 0,
+        "{half_rolls} half-rolls, ending at {last}°"
+    );
 }
 
 /// An output directory that cannot be created is exit code 1 (the README's),

@@ -1025,9 +1025,10 @@ impl Run {
     /// Half rolls completed in the step just taken (from roll `theta_old`).
     fn count_half_rolls(&mut self, theta_old: f64, step: f64) {
         let b = &self.b;
-        while b.theta >= f64::from(self.half_rolls + 1) * std::f64::consts::PI {
+        // Either way, as the force–deflection model counts them.
+        while b.theta.abs() >= f64::from(self.half_rolls + 1) * std::f64::consts::PI {
             self.half_rolls += 1;
-            let target = f64::from(self.half_rolls) * std::f64::consts::PI;
+            let target = b.theta.signum() * f64::from(self.half_rolls) * std::f64::consts::PI;
             let frac = ((target - theta_old) / (b.theta - theta_old)).clamp(0.0, 1.0);
             self.events.push(ImpactEvent {
                 time: self.t - step + frac * step,

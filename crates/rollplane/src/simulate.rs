@@ -331,7 +331,7 @@ pub struct RollOutcome {
     pub end_time: f64,
     /// Events in time order (first impact, first ROPS contact, half-rolls, rest).
     pub events: Vec<ImpactEvent>,
-    /// Completed half-rolls (the roll angle passed k·180°).
+    /// Completed half-rolls (the roll angle passed k·180° either way).
     pub half_rolls: u32,
     /// Half-rolls completed when the ROPS first touched the ground.
     pub half_rolls_at_first_rops_contact: Option<u32>,
@@ -1783,9 +1783,10 @@ impl Course {
     /// The half-rolls completed in the step of size `h` ending at `t` (roll
     /// `theta_old` to `theta`), each at its interpolated time.
     fn half_rolls(&mut self, theta: f64, theta_old: f64, t: f64, h: f64) {
-        while theta >= f64::from(self.half_rolls + 1) * std::f64::consts::PI {
+        // Either way: a body thrown back up the slope rolls through −k·180°.
+        while theta.abs() >= f64::from(self.half_rolls + 1) * std::f64::consts::PI {
             self.half_rolls += 1;
-            let target = f64::from(self.half_rolls) * std::f64::consts::PI;
+            let target = theta.signum() * f64::from(self.half_rolls) * std::f64::consts::PI;
             let frac = ((target - theta_old) / (theta - theta_old)).clamp(0.0, 1.0);
             self.events.push(ImpactEvent {
                 time: t - h + frac * h,
