@@ -60,6 +60,20 @@ pub struct TractorFile {
     /// Vertical loads on the hitch or drawbar (`[[hitch_load]]`), e.g. a trailer's.
     #[serde(default, rename = "hitch_load")]
     pub hitch_loads: Vec<HitchLoadBlock>,
+    /// The file describes a 1:n scale model of a full-size tractor; absent: full size.
+    #[serde(default)]
+    pub scale_model: Option<ScaleModelBlock>,
+}
+
+/// `[scale_model]`: the tractor of this file is a 1:`ratio` scale model (a
+/// miniature built for tilt-table tests). Its own numbers stay those of the
+/// model; what is given at full size — the impact presets, the OECD side
+/// energy — is scaled to it by Froude similarity (docs/methods.md §7).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleModelBlock {
+    /// Scale denominator n, 1 to 1000: the model is 1:n (11 for a 1:11 model).
+    pub ratio: f64,
 }
 
 impl TractorFile {
@@ -89,6 +103,7 @@ impl TractorFile {
             "rollplane" => read(value, &mut f.rollplane),
             "load" => read(value, &mut f.loads),
             "hitch_load" => read(value, &mut f.hitch_loads),
+            "scale_model" => read(value, &mut f.scale_model),
             _ => return None,
         };
         Some(r.map(|()| f))

@@ -75,6 +75,10 @@ impl TractorFile {
                 }
             }
             "measured" => self.measured.as_mut()?.number_mut(p),
+            "scale_model" => match key(p)? {
+                "ratio" => Some(&mut self.scale_model.as_mut()?.ratio),
+                _ => None,
+            },
             _ => None,
         }?;
         // The path ends at the number.
@@ -99,6 +103,7 @@ impl TractorFile {
             "rollplane" => self.rollplane.clone_from(&base.rollplane),
             "load" => self.loads.clone_from(&base.loads),
             "hitch_load" => self.hitch_loads.clone_from(&base.hitch_loads),
+            "scale_model" => self.scale_model.clone_from(&base.scale_model),
             _ => return false,
         }
         true

@@ -798,26 +798,37 @@ impl RollPlaneData {
                 d
             }
         };
+        // A 1:n scale model's default structures are the full-size defaults
+        // Froude-scaled (docs/methods.md §7): the same forces per unit of the
+        // model's weight at deflections ÷ n. At full size, n = 1.
+        let n = t.model_scale.unwrap_or(1.0);
+        let mf = m * n.powi(3);
+        let full = |s: ForceDeflectionSpec| if n == 1.0 { s } else { s.scaled(1.0 / n) };
+        let at = |x: f64| crate::tractor::fmt_num(x / n);
         let rops_lateral = take(
             &spec.rops_lateral,
             "rops_lateral",
-            ForceDeflectionSpec::rops_lateral_default(m),
+            full(ForceDeflectionSpec::rops_lateral_default(mf)),
             &format!(
-                "elastic to {:.0} N at 0.04 m, plastic to {:.0} N at 0.30 m (a ROPS that just meets the OECD Code 4 side-load energy 1.75 M J)",
+                "elastic to {:.0} N at {} m, plastic to {:.0} N at {} m (a ROPS that just meets the OECD Code 4 side-load energy 1.75 M J{})",
                 9.0 * m,
-                11.0 * m
+                at(0.04),
+                11.0 * m,
+                at(0.30),
+                if n == 1.0 { String::new() } else { format!(" at full size, scaled to 1:{}", crate::tractor::fmt_num(n)) }
             ),
         );
         let rops_vertical = take(
             &spec.rops_vertical,
             "rops_vertical",
-            ForceDeflectionSpec::rops_vertical_default(m),
+            full(ForceDeflectionSpec::rops_vertical_default(mf)),
             &format!(
-                "elastic to the OECD crushing force 20 M = {:.0} N at 0.02 m, then plastic",
-                20.0 * m
+                "elastic to the OECD crushing force 20 M = {:.0} N at {} m, then plastic",
+                20.0 * m,
+                at(0.02)
             ),
         );
-        let rim_default = ForceDeflectionSpec::rim_default(w);
+        let rim_default = full(ForceDeflectionSpec::rim_default(mf * STANDARD_GRAVITY));
         let rim_lateral = take(
             &spec.rim_lateral,
             "rim_lateral",
@@ -837,7 +848,14 @@ impl RollPlaneData {
         let tyre_radial = ForceDeflectionSpec::tyre_radial(sec.radial_stiffness, bottoming, sec.radial_damping);
         let tyre_lateral = ForceDeflectionSpec::elastic(sec.lateral_stiffness, sec.lateral_damping);
         // A structure point: stiff steel, elastic to 2 x weight then plastic.
-        let structure = ForceDeflectionSpec::elastic_plastic(0.02, 2.0 * w, 0.22, 2.4 * w, 0.05 * w);
+        let wf = mf * STANDARD_GRAVITY;
+        let structure = full(ForceDeflectionSpec::elastic_plastic(
+            0.02,
+            2.0 * wf,
+            0.22,
+            2.4 * wf,
+            0.05 * wf,
+        ));
         let by_kind = |k: PointKind, lateral: bool| -> ForceDeflectionSpec {
             match (k, lateral) {
                 (PointKind::Rops, true) => rops_lateral.clone(),

@@ -276,6 +276,10 @@ pub struct Tractor {
     pub loads: Vec<AppliedLoad>,
     /// The name of the configuration file this tractor comes from, if any.
     pub configuration: Option<String>,
+    /// Scale denominator n of a 1:n scale model (`[scale_model] ratio`);
+    /// `None` at full size. What is given at full size is scaled to it by
+    /// [`Froude`](crate::Froude) (docs/methods.md §7).
+    pub model_scale: Option<f64>,
 }
 
 impl Tractor {
@@ -614,6 +618,7 @@ impl Tractor {
             },
             loads: self.loads.iter().map(|a| a.scaled(l)).collect(),
             configuration: self.configuration.clone(),
+            model_scale: Some(self.model_scale.unwrap_or(1.0) * n),
         }
     }
 

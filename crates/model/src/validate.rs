@@ -136,6 +136,7 @@ pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -
         limits,
         loads: Vec::new(),
         configuration: None,
+        model_scale: f.scale_model.as_ref().map(|s| s.ratio),
     };
     standing(
         &mut c,
@@ -158,6 +159,22 @@ fn header(c: &mut Checker, f: &TractorFile) {
     c.schema(&f.schema, TRACTOR_SCHEMA);
     if f.name.trim().is_empty() {
         c.push("name", "\"\"", "must not be empty");
+    }
+    if let Some(s) = &f.scale_model {
+        let n = s.ratio;
+        if !(1.0..=1e3).contains(&n) {
+            // Below 1 is almost always the ratio typed the wrong way up.
+            let hint = if n > 0.0 && n < 1.0 {
+                format!(": a 1:{0:.0} model is ratio = {0:.0}", 1.0 / n)
+            } else {
+                String::new()
+            };
+            c.push(
+                "scale_model.ratio",
+                n,
+                format!("must be a scale denominator from 1 to 1000 (the model is 1:ratio){hint}"),
+            );
+        }
     }
 }
 

@@ -3,7 +3,8 @@
 //! slope) or read from a scenario file ([`ImpactScenario::from_toml_str`]).
 
 use nalgebra::Vector2;
-use overturn_model::Side;
+use overturn_model::tractor::fmt_num;
+use overturn_model::{Froude, Side};
 
 use super::impulse::{self, ImpulseRun, ImpulseSettings};
 use super::simulate::{simulate, InitialState, RollPlaneRun, SimulationSettings, StepControl};
@@ -170,6 +171,94 @@ impl ImpactScenario {
             },
             ..ImpactScenario::bank(3.0, 0.0)
         }
+    }
+
+    /// This scenario, given at full size, for a 1:n scale model (Froude
+    /// similarity, docs/methods.md §7): the terrain's lengths ÷ n and its
+    /// soils scaled ([`TerrainProfile::froude_scaled`]); the start's distances
+    /// ÷ n, its speeds ÷ √n and its roll rate × √n; every time of the
+    /// settings — steps, duration, output interval, rest time — ÷ √n, the
+    /// step control's position tolerance ÷ n. The run of a Froude-scaled
+    /// tractor ([`overturn_model::Tractor::scaled`]) in it is then the
+    /// full-size run in dimensionless form (docs/validation.md §10).
+    pub fn froude_scaled(&self, n: f64) -> Result<ImpactScenario, RollPlaneError> {
+        let f = Froude::new(n);
+        let l = 1.0 / n;
+        let terrain = self.terrain.build()?;
+        let name = format!("{} at 1:{}", terrain.name, fmt_num(n));
+        let start = match self.start {
+            Start::Tipping {
+                edge_distance,
+                roll_rate,
+                lateral_velocity,
+            } => Start::Tipping {
+                edge_distance: f.length(edge_distance),
+                roll_rate: f.rate(roll_rate),
+                lateral_velocity: f.speed(lateral_velocity),
+            },
+            Start::Upright {
+                edge_distance,
+                roll_rate,
+                lateral_velocity,
+            } => Start::Upright {
+                edge_distance: f.length(edge_distance),
+                roll_rate: f.rate(roll_rate),
+                lateral_velocity: f.speed(lateral_velocity),
+            },
+            Start::State {
+                position,
+                roll,
+                velocity,
+                roll_rate,
+            } => Start::State {
+                position: position * l,
+                roll,
+                velocity: velocity * l.sqrt(),
+                roll_rate: f.rate(roll_rate),
+            },
+        };
+        let s = &self.settings;
+        let settings = SimulationSettings {
+            step_before_impact: f.time(s.step_before_impact),
+            step_after_impact: f.time(s.step_after_impact),
+            duration: f.time(s.duration),
+            output_interval: s.output_interval.map(|h| f.time(h)),
+            rest_speed: f.speed(s.rest_speed),
+            rest_roll_rate: f.rate(s.rest_roll_rate),
+            rest_time: f.time(s.rest_time),
+            gravity: s.gravity,
+            step_control: match s.step_control {
+                StepControl::Fixed => StepControl::Fixed,
+                StepControl::Adaptive {
+                    tolerance,
+                    energy_tolerance,
+                    largest_step,
+                } => StepControl::Adaptive {
+                    tolerance: f.length(tolerance),
+                    energy_tolerance,
+                    largest_step: f.time(largest_step),
+                },
+            },
+            length_scale: s.length_scale * l,
+        };
+        let i = &self.impulse;
+        let impulse = ImpulseSettings {
+            restitution: i.restitution,
+            step: f.time(i.step),
+            largest_step: f.time(i.largest_step),
+            duration: f.time(i.duration),
+            gravity: i.gravity,
+            output_interval: i.output_interval.map(|h| f.time(h)),
+        };
+        Ok(ImpactScenario {
+            name: format!("{} at 1:{}", self.name, fmt_num(n)),
+            side: self.side,
+            terrain: TerrainSpec::Profile(terrain.froude_scaled(l, name)?),
+            start,
+            forward_speed: f.speed(self.forward_speed),
+            settings,
+            impulse,
+        })
     }
 
     /// Where the pivot (tipping) or the outer tread edge (upright) is placed:

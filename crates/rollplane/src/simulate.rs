@@ -53,6 +53,11 @@ pub struct SimulationSettings {
     /// their own length where the motion allows (docs/methods.md §10).
     /// Default [`StepControl::adaptive`].
     pub step_control: StepControl,
+    /// Scale of the model's own lengths — the approach distance of 0.1 m at
+    /// which the step after impact begins, the 0.25 m crater, the 2 cm idle
+    /// margin, the 10 µm of the energy balance's allowance: 1 at full size,
+    /// 1/n for a 1:n scale model ([`crate::ImpactScenario::froude_scaled`]).
+    pub length_scale: f64,
 }
 
 /// How the force–deflection integration chooses its steps.
@@ -123,6 +128,7 @@ impl SimulationSettings {
             rest_time: 0.3,
             gravity: STANDARD_GRAVITY,
             step_control: StepControl::Fixed,
+            length_scale: 1.0,
         }
     }
 
@@ -544,6 +550,8 @@ pub(crate) struct ContactSolver<'a> {
     /// where the explicit step would chatter (`IMPLICIT_FROM`), which are
     /// then not counted as stiffer than the step.
     pub implicit_friction: bool,
+    /// [`SimulationSettings::length_scale`].
+    pub length_scale: f64,
 }
 
 /// Outcome of solving one point.
@@ -606,6 +614,7 @@ impl<'a> ContactSolver<'a> {
             reach: model.points.iter().map(|p| p.base.norm() + 1.0).collect(),
             step_limits: false,
             implicit_friction: false,
+            length_scale: 1.0,
         }
     }
 
@@ -664,7 +673,7 @@ impl<'a> ContactSolver<'a> {
         // once per step). Its position is not stored (`Run::position`).
         if st.idle {
             st.clearance -= moved.0 + moved.1 * self.reach[i];
-            if st.clearance > IDLE_MARGIN {
+            if st.clearance > IDLE_MARGIN * self.length_scale {
                 return Ok(false);
             }
         }
@@ -688,7 +697,9 @@ impl<'a> ContactSolver<'a> {
         // still below the undisturbed surface, ploughing its crater along.
         let newly = !st.in_contact;
         if newly {
-            let same = st.crater.is_some_and(|c| (c - loc.surface).norm() < CRATER_SIZE);
+            let same = st
+                .crater
+                .is_some_and(|c| (c - loc.surface).norm() < CRATER_SIZE * self.length_scale);
             if !same && loc.distance > 0.0 {
                 st.soil = CharacteristicState::default();
                 st.w = 0.0;
@@ -1327,6 +1338,9 @@ fn check_settings(s: &SimulationSettings) -> Result<(), RollPlaneError> {
     if !(s.gravity > 0.0 && s.gravity.is_finite()) {
         return bad("impact.gravity", s.gravity, "must be greater than zero");
     }
+    if !(s.length_scale > 0.0 && s.length_scale.is_finite()) {
+        return bad("impact.length_scale", s.length_scale, "must be greater than zero");
+    }
     // The work and the memory a run may take, known before it starts.
     let (key, step) = if s.step_before_impact <= s.step_after_impact {
         ("impact.step_before", s.step_before_impact)
@@ -1408,6 +1422,7 @@ pub fn simulate(
     // Chisholm's fixed steps keep his explicit friction (Chisholm 1979, §5.2);
     // the adaptive control's long steps need it implicit.
     solver.implicit_friction = solver.step_limits;
+    solver.length_scale = settings.length_scale;
     let mut run = Run {
         solver,
         points: model.points.iter().map(|_| PointState::new()).collect(),
@@ -1430,7 +1445,7 @@ pub fn simulate(
     let mut end = ImpactEndReason::Duration;
     let mut control = Control::new(settings);
     control.balance = course.balance;
-    control.weight_work = model.mass * settings.gravity * 1e-5;
+    control.weight_work = model.mass * settings.gravity * 1e-5 * settings.length_scale;
     while stepper.t < settings.duration - 1e-12 {
         let shortest = if course.fine {
             settings.step_after_impact
@@ -1777,7 +1792,7 @@ impl Course {
                 .points
                 .iter()
                 .zip(&self.initially)
-                .any(|(st, &init)| !init && st.clearance < APPROACH_DISTANCE);
+                .any(|(st, &init)| !init && st.clearance < APPROACH_DISTANCE * run.solver.length_scale);
     }
 
     /// The half-rolls completed in the step of size `h` ending at `t` (roll

@@ -81,6 +81,19 @@ impl DeformableSoil {
     /// Names of the presets.
     pub const PRESETS: [&'static str; 3] = ["firm", "soft", "hard"];
 
+    /// The same soil under a 1:n scale model (Froude similarity,
+    /// docs/methods.md §7): deflections × `l` = 1/n, forces × l³, the
+    /// full-slip velocity × √l; friction unchanged.
+    pub fn froude_scaled(&self, l: f64) -> DeformableSoil {
+        DeformableSoil {
+            name: self.name.clone(),
+            normal: self.normal.scaled(l),
+            friction: self.friction,
+            tyre_friction: self.tyre_friction,
+            full_slip_velocity: self.full_slip_velocity * l.sqrt(),
+        }
+    }
+
     fn preset(
         name: &str,
         y: [f64; 2],
@@ -420,6 +433,23 @@ impl TerrainProfile {
             index: PieceIndex::default(),
         };
         t.round_corners(DEFAULT_FILLET_RADIUS);
+        Ok(t)
+    }
+
+    /// The same profile under a 1:n scale model: every length and the corner
+    /// rounding × `l` = 1/n, its soils [`DeformableSoil::froude_scaled`].
+    pub fn froude_scaled(&self, l: f64, name: impl Into<String>) -> Result<TerrainProfile, RollPlaneError> {
+        let segment_soil: Vec<usize> = self.segments.iter().map(|s| s.soil).collect();
+        let mut t = TerrainProfile::profile(
+            name,
+            self.vertices.iter().map(|v| v * l).collect(),
+            self.soils.iter().map(|s| s.froude_scaled(l)).collect(),
+            &segment_soil,
+        )?;
+        // The bank preset names its edge where the face is less steep than
+        // the profile's own rule finds; the scaled edge is the same corner.
+        t.edge = self.edge.map(|e| e * l);
+        t.round_corners(self.fillet_radius * l);
         Ok(t)
     }
 

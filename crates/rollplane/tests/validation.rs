@@ -432,3 +432,62 @@ fn adaptive_steps_keep_the_fixed_steps_answers() {
         }
     }
 }
+
+/// A Froude-scaled tractor in the Froude-scaled scenario is the full-size
+/// run in dimensionless form (docs/methods.md §7): every force, length and
+/// time of the model and the scenario scaled, its ROPS energy is the
+/// full-size energy ÷ n⁴.
+#[test]
+fn froude_scaled_bank_fall_is_the_full_size_fall() {
+    for file in ["reference_4wd.toml", "fiat_666dt.toml", "narrow_track_4wd.toml"] {
+        let t = tractor(file);
+        for control in [StepControl::Fixed, StepControl::adaptive()] {
+            let mut s = ImpactScenario::bank(3.0, 20f64.to_radians());
+            s.settings.step_control = control;
+            let model = RollPlaneModel::from_tractor(&t, Side::Right);
+            let full = s.run(&model).expect("run");
+            let full_impulse = s.run_impulse(&model).expect("run");
+            for n in [11.0, 20.0] {
+                let m = s.froude_scaled(n).expect("scaled");
+                let mini_model = RollPlaneModel::from_tractor(&t.scaled(n), Side::Right);
+                let mini = m.run(&mini_model).expect("run");
+                let e = mini.rops_energy * n.powi(4);
+                // Fixed steps: 1e-4. The runs are the same equations in other
+                // units, but their round-off differs and the rest at the end
+                // is found some steps apart (the step counts differ by up to
+                // 2 %). Adaptive: 0.5 %, the control's own accuracy
+                // (docs/validation.md §10), since its tolerances in metres
+                // and its step lengths round differently.
+                let tol = if control == StepControl::Fixed { 1e-4 } else { 5e-3 };
+                let rel = (e - full.rops_energy).abs() / full.rops_energy;
+                assert!(
+                    rel < tol,
+                    "{file} 1:{n} {control:?}: ROPS energy {e:.1} J at full size against {:.1} J ({rel:.2e})",
+                    full.rops_energy
+                );
+                assert_eq!(mini.outcome.half_rolls, full.outcome.half_rolls, "{file} 1:{n}");
+                // The CoG's resting place, at full size: within 5 mm.
+                for k in 0..2 {
+                    let d = (mini.final_position[k] * n - full.final_position[k]).abs();
+                    assert!(
+                        d < 5e-3,
+                        "{file} 1:{n} {control:?}: final position {k} differs by {d:.2e} m"
+                    );
+                }
+                if control == StepControl::Fixed {
+                    // The impulse model: 1e-6, round-off (its impacts are
+                    // located to 1 µm and 1 nm at either scale).
+                    let imp = m.run_impulse(&mini_model).expect("run");
+                    let ei = imp.rops_energy * n.powi(4);
+                    let rel = (ei - full_impulse.rops_energy).abs() / full_impulse.rops_energy;
+                    assert!(
+                        rel < 1e-6,
+                        "{file} 1:{n}: impulse model {ei:.1} J against {:.1} J",
+                        full_impulse.rops_energy
+                    );
+                    assert_eq!(imp.outcome.half_rolls, full_impulse.outcome.half_rolls);
+                }
+            }
+        }
+    }
+}
