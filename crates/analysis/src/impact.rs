@@ -328,6 +328,16 @@ impl Run {
 /// Run `overturn impact` on a preset terrain or a scenario file.
 pub fn run(t: &Tractor, o: &Options, file: Option<ScenarioText<'_>>) -> Result<Run, AnalysisError> {
     let mut s = o.scenario(file)?;
+    // A scale model meets a preset, given at full size, Froude-scaled; a
+    // scenario file's terrain is the model's own (docs/methods.md §7).
+    let scaled_preset = match (file, t.model_scale) {
+        (None, Some(n)) if n != 1.0 => {
+            let full = s.name.clone();
+            s = s.froude_scaled(n)?;
+            Some((n, full))
+        }
+        _ => None,
+    };
     let model = RollPlaneModel::from_tractor(t, s.side);
     let terrain = s.terrain.build()?;
     // Steps given as options are kept; otherwise Chisholm's are refined where
@@ -350,13 +360,21 @@ pub fn run(t: &Tractor, o: &Options, file: Option<ScenarioText<'_>>) -> Result<R
         model: &model,
         terrain: &terrain,
         restitution: s.impulse.restitution,
+        model_scale: t.model_scale,
     };
     let mut doc = report::document(&input, &fd, imp.as_ref());
+    if let Some((n, full)) = &scaled_preset {
+        let n = fmt(*n);
+        doc.defaults.push(format!(
+            "a 1:{n} scale model (scale_model.ratio): the preset is the full-size scenario ({full}) Froude-scaled, lengths ÷ {n}, times and speeds ÷ √{n}, forces ÷ {n}³, energies ÷ {n}⁴"
+        ));
+    }
     if refined {
         doc.defaults.push(format!(
-            "steps refined from the default {} ms / {} ms (Chisholm 1979) to {:.4} ms / {:.4} ms: at the default steps the energy balance closed above 1 %",
-            1e3 * seed_steps.0,
-            1e3 * seed_steps.1,
+            "steps refined from the default {} ms / {} ms (Chisholm 1979{}) to {:.4} ms / {:.4} ms: at the default steps the energy balance closed above 1 %",
+            fmt(1e3 * seed_steps.0),
+            fmt(1e3 * seed_steps.1),
+            if scaled_preset.is_some() { ", Froude-scaled" } else { "" },
             1e3 * s.settings.step_before_impact,
             1e3 * s.settings.step_after_impact
         ));
@@ -380,6 +398,7 @@ impl Run {
             model: &self.model,
             terrain: &self.terrain,
             restitution: self.scenario.impulse.restitution,
+            model_scale: tractor.model_scale,
         }
     }
 }

@@ -27,6 +27,17 @@ pub fn oecd_side_energy(m: f64) -> f64 {
     1.75 * m
 }
 
+/// The same demand for a 1:`n` scale model of mass `m` kg: the full-size
+/// demand 1.75 · (n³ m) J ÷ n⁴ (Froude similarity, docs/methods.md §7), so
+/// that the model's ROPS energy is compared with what the full-size
+/// structure must absorb. `None`: full size.
+pub fn oecd_side_energy_of(m: f64, model_scale: Option<f64>) -> f64 {
+    match model_scale {
+        Some(n) => oecd_side_energy(m) / n,
+        None => oecd_side_energy(m),
+    }
+}
+
 /// What was run, for the header of the outputs.
 #[derive(Debug, Clone)]
 pub struct ImpactInput<'a> {
@@ -40,6 +51,22 @@ pub struct ImpactInput<'a> {
     pub terrain: &'a TerrainProfile,
     /// Restitution used by the impulse model.
     pub restitution: f64,
+    /// Scale denominator n of a 1:n scale model (`[scale_model] ratio`);
+    /// `None` at full size.
+    pub model_scale: Option<f64>,
+}
+
+/// A scale model's results at full size (Froude similarity, docs/methods.md §7).
+#[derive(Debug, Clone, Serialize)]
+pub struct ScaleModelDoc {
+    /// Scale denominator n: the tractor is a 1:n model.
+    pub ratio: f64,
+    /// The full-size tractor's mass, n³ · M, kg.
+    pub full_size_mass_kg: f64,
+    /// The ROPS energy at full size, n⁴ times the model's, J.
+    pub rops_energy_full_size_j: f64,
+    /// The OECD side-load energy of the full-size tractor, 1.75 · n³ M, J.
+    pub oecd_side_load_energy_full_size_j: f64,
 }
 
 /// One event.
@@ -162,7 +189,9 @@ pub struct ImpactDoc {
     pub rops_energy_final_j: f64,
     /// Largest deflection of a ROPS point, m.
     pub rops_peak_deflection_m: f64,
-    /// Side-load energy of the OECD/ISO static ROPS test for this mass (1.75·M), J.
+    /// Side-load energy of the OECD/ISO static ROPS test for this mass
+    /// (1.75·M), J; for a 1:n scale model the full-size demand scaled to it
+    /// (1.75·M/n).
     pub oecd_side_load_energy_j: f64,
     /// `rops_energy_j / oecd_side_load_energy_j`.
     pub rops_energy_over_oecd_side_load_energy: f64,
@@ -203,6 +232,9 @@ pub struct ImpactDoc {
     pub defaults: Vec<String>,
     /// Counts of numerical special cases in the run.
     pub diagnostics: DiagnosticsDoc,
+    /// For a 1:n scale model (`[scale_model]`), the results at full size;
+    /// `null` at full size.
+    pub scale_model: Option<ScaleModelDoc>,
 }
 
 /// Numerical special cases of an impact run (use smaller steps if either of
@@ -282,7 +314,7 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
             beyond_characteristic: p.beyond_characteristic,
         })
         .collect();
-    let oecd = oecd_side_energy(m.mass);
+    let oecd = oecd_side_energy_of(m.mass, input.model_scale);
     let impulse_model = impulse.map(|i| ImpulseDoc {
         rops_energy_j: i.rops_energy,
         rops_peak_deflection_m: None,
@@ -344,6 +376,12 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
             friction_stiffer_than_step: run.stiff_friction_steps,
             contact_stiffer_than_step: run.stiff_contact_steps,
         },
+        scale_model: input.model_scale.map(|n| ScaleModelDoc {
+            ratio: n,
+            full_size_mass_kg: m.mass * n.powi(3),
+            rops_energy_full_size_j: run.rops_energy * n.powi(4),
+            oecd_side_load_energy_full_size_j: oecd_side_energy(m.mass * n.powi(3)),
+        }),
     }
 }
 
@@ -440,25 +478,52 @@ pub fn text(d: &ImpactDoc) -> String {
         stops_words(d.stops_after_first_rops_impact),
         rops_t
     );
+    // A scale model's forces and energies are a thousand times smaller: N and J.
+    let (kilo, prefix) = if d.scale_model.is_some() {
+        (1.0, "")
+    } else {
+        (1000.0, "k")
+    };
+    let e = |j: f64| format!("{} {prefix}J", f(j / kilo, 2));
     let _ = writeln!(
         s,
-        "  ROPS energy      {} kJ (at the end {} kJ), peak deflection {} mm",
-        f(d.rops_energy_j / 1000.0, 2),
-        f(d.rops_energy_final_j / 1000.0, 2),
+        "  ROPS energy      {} (at the end {}), peak deflection {} mm",
+        e(d.rops_energy_j),
+        e(d.rops_energy_final_j),
         f(1000.0 * d.rops_peak_deflection_m, 1)
     );
+    match &d.scale_model {
+        None => {
+            let _ = writeln!(
+                s,
+                "  OECD/ISO test    side-load energy 1.75·M = {} kJ: the ROPS absorbs {} times that",
+                f(d.oecd_side_load_energy_j / 1000.0, 2),
+                f(d.rops_energy_over_oecd_side_load_energy, 2)
+            );
+        }
+        Some(m) => {
+            let _ = writeln!(
+                s,
+                "  OECD/ISO test    side-load energy of the full-size tractor 1.75·M·n³ = {} kJ, ÷ n⁴ = {} J at 1:{}: the ROPS absorbs {} times that",
+                f(m.oecd_side_load_energy_full_size_j / 1000.0, 2),
+                f(d.oecd_side_load_energy_j, 3),
+                overturn_model::tractor::fmt_num(m.ratio),
+                f(d.rops_energy_over_oecd_side_load_energy, 2)
+            );
+            let _ = writeln!(
+                s,
+                "  at full size     ROPS energy {} kJ ({} t tractor; Froude similarity: energies × n⁴)",
+                f(m.rops_energy_full_size_j / 1000.0, 2),
+                f(m.full_size_mass_kg / 1000.0, 2)
+            );
+        }
+    }
     let _ = writeln!(
         s,
-        "  OECD/ISO test    side-load energy 1.75·M = {} kJ: the ROPS absorbs {} times that",
-        f(d.oecd_side_load_energy_j / 1000.0, 2),
-        f(d.rops_energy_over_oecd_side_load_energy, 2)
-    );
-    let _ = writeln!(
-        s,
-        "  energy balance   error {} of the {} kJ absorbed at the contacts (initial {} kJ)",
+        "  energy balance   error {} of the {} absorbed at the contacts (initial {})",
         pct(d.energy_balance_error_fraction),
-        f(d.energy_absorbed_j / 1000.0, 2),
-        f(d.energy_initial_j / 1000.0, 2)
+        e(d.energy_absorbed_j),
+        e(d.energy_initial_j)
     );
     let _ = writeln!(
         s,
@@ -477,22 +542,31 @@ pub fn text(d: &ImpactDoc) -> String {
     let _ = writeln!(
         s,
         "  {:<24} {:>9} {:>9} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9}",
-        "point", "Fn kN", "F kN", "lat mm", "vert mm", "soil mm", "struct kJ", "soil kJ", "frict kJ", "total kJ"
+        "point",
+        format!("Fn {prefix}N"),
+        format!("F {prefix}N"),
+        "lat mm",
+        "vert mm",
+        "soil mm",
+        format!("struct {prefix}J"),
+        format!("soil {prefix}J"),
+        format!("frict {prefix}J"),
+        format!("total {prefix}J")
     );
     for p in d.points.iter().filter(|p| p.first_contact_s.is_some()) {
         let _ = writeln!(
             s,
             "  {:<24} {:>9} {:>9} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9}",
             p.name,
-            f(p.peak_normal_force_n / 1000.0, 1),
-            f(p.peak_force_n / 1000.0, 1),
+            f(p.peak_normal_force_n / kilo, 1),
+            f(p.peak_force_n / kilo, 1),
             f(1000.0 * p.peak_lateral_deflection_m, 1),
             f(1000.0 * p.peak_vertical_deflection_m, 1),
             f(1000.0 * p.peak_soil_penetration_m, 1),
-            f((p.energy_lateral_j + p.energy_vertical_j) / 1000.0, 2),
-            f(p.energy_soil_j / 1000.0, 2),
-            f(p.energy_friction_j / 1000.0, 2),
-            f(p.energy_total_j / 1000.0, 2)
+            f((p.energy_lateral_j + p.energy_vertical_j) / kilo, 2),
+            f(p.energy_soil_j / kilo, 2),
+            f(p.energy_friction_j / kilo, 2),
+            f(p.energy_total_j / kilo, 2)
         );
     }
     let untouched: Vec<&str> = d
@@ -507,9 +581,9 @@ pub fn text(d: &ImpactDoc) -> String {
     if let Some(i) = &d.impulse_model {
         let _ = writeln!(
             s,
-            "  impulse model    (rigid, plastic impulses, restitution {}): ROPS energy {} kJ ({} against the force–deflection model), {} half-roll(s), {}; {} impacts, energy balance error {}",
+            "  impulse model    (rigid, plastic impulses, restitution {}): ROPS energy {} ({} against the force–deflection model), {} half-roll(s), {}; {} impacts, energy balance error {}",
             f(i.restitution, 2),
-            f(i.rops_energy_j / 1000.0, 2),
+            e(i.rops_energy_j),
             i.rops_energy_difference_fraction
                 .map(|v| format!("{:+.1} %", 100.0 * v))
                 .unwrap_or_else(|| "—".into()),
@@ -1044,6 +1118,7 @@ mod tests {
             model: &model,
             terrain: &terrain,
             restitution: 0.0,
+            model_scale: None,
         };
         let d = document(&input, &run, Some(&imp));
         let json = crate::document(SCHEMA, &d);
@@ -1110,6 +1185,7 @@ mod tests {
             model: &model,
             terrain: &terrain,
             restitution: 0.0,
+            model_scale: None,
         };
         assert_eq!(document(&input, &run, None).stops_after_first_rops_impact, None);
         let a = artifacts(&input, &run, None);

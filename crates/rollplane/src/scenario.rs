@@ -185,7 +185,8 @@ impl ImpactScenario {
         let f = Froude::new(n);
         let l = 1.0 / n;
         let terrain = self.terrain.build()?;
-        let name = format!("{} at 1:{}", terrain.name, fmt_num(n));
+        let at = format!(", Froude-scaled to 1:{}", fmt_num(n));
+        let name = format!("{}{at}", terrain.name);
         let start = match self.start {
             Start::Tipping {
                 edge_distance,
@@ -251,7 +252,7 @@ impl ImpactScenario {
             output_interval: i.output_interval.map(|h| f.time(h)),
         };
         Ok(ImpactScenario {
-            name: format!("{} at 1:{}", self.name, fmt_num(n)),
+            name: format!("{}{at}", self.name),
             side: self.side,
             terrain: TerrainSpec::Profile(terrain.froude_scaled(l, name)?),
             start,
@@ -440,9 +441,13 @@ impl ImpactScenario {
     /// the friction limiting, stays as it is) and `self.settings` is left at
     /// its steps.
     pub fn run_refining_default_steps(&mut self, model: &RollPlaneModel) -> Result<RollPlaneRun, RollPlaneError> {
+        // Chisholm's steps, or a scale model's Froude-scaled steps (the
+        // scale's √(1/n) rounds either way in the last bit).
+        let time_scale = self.settings.length_scale.sqrt();
         let seed = SimulationSettings::seed();
-        let defaults = self.settings.step_before_impact == seed.step_before_impact
-            && self.settings.step_after_impact == seed.step_after_impact;
+        let same = |h: f64, seed: f64| (h - seed * time_scale).abs() <= 1e-12 * seed;
+        let defaults = same(self.settings.step_before_impact, seed.step_before_impact)
+            && same(self.settings.step_after_impact, seed.step_after_impact);
         let mut rescued = false;
         let best = match self.run(model) {
             Ok(r) => r,

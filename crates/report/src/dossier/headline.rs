@@ -9,6 +9,7 @@ use super::{
 use crate::impact::ImpactDoc;
 use crate::statics::StaticDoc;
 use crate::text::sig;
+use overturn_model::tractor::fmt_num;
 
 /// A value per side the tractor falls to.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -134,8 +135,12 @@ pub struct HeadlineDoc {
     pub critical_speed_at_min_turning_radius_km_h: Option<TurnsDoc>,
     /// Critical pitch rate for backward rollover on level ground, degrees per second.
     pub critical_pitch_rate_deg_s: Option<f64>,
-    /// The OECD Code 4 side-load energy 1.75·M, J.
+    /// The OECD Code 4 side-load energy 1.75·M, J; for a 1:n scale model
+    /// the full-size tractor's demand ÷ n⁴ (1.75·M/n).
     pub oecd_side_load_energy_j: f64,
+    /// Scale denominator n of a 1:n scale model (`[scale_model] ratio`): the
+    /// impact presets are the full-size scenarios Froude-scaled (null: full size).
+    pub model_scale: Option<f64>,
     /// The 3 m bank fall.
     pub bank_3m: Option<RopsDoc>,
     /// The roll down the 1:1.5 slope.
@@ -235,7 +240,8 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
             Some(AnalysisDoc::Backward(b)) => Some(b.critical_pitch_rate_deg_s),
             _ => None,
         },
-        oecd_side_load_energy_j: OECD_SIDE_ENERGY_J_PER_KG * d.tractor.mass,
+        oecd_side_load_energy_j: OECD_SIDE_ENERGY_J_PER_KG * d.tractor.mass / d.tractor.model_scale.unwrap_or(1.0),
+        model_scale: d.tractor.model_scale,
         bank_3m: match doc(super::BANK_ID) {
             Some(AnalysisDoc::Impact(i)) => Some(rops(super::BANK_ID, i)),
             _ => None,
@@ -422,19 +428,46 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
         None => missing(q, "backward"),
     });
     let oecd = h.oecd_side_load_energy_j;
-    let code4 = format!("OECD Code 4: ROPS side-load energy 1.75·M = {} J", sig(oecd, 3));
+    let (code4, at_scale, full_size) = match h.model_scale {
+        None => (
+            format!("OECD Code 4: ROPS side-load energy 1.75·M = {} J", sig(oecd, 3)),
+            String::new(),
+            1.0,
+        ),
+        Some(n) => (
+            format!(
+                "OECD Code 4: ROPS side-load energy 1.75·M of the full-size tractor, ÷ n⁴ at 1:{0} = {1} J",
+                fmt_num(n),
+                sig(oecd, 3)
+            ),
+            format!(" (Froude-scaled to 1:{})", fmt_num(n)),
+            n.powi(4),
+        ),
+    };
     for (q, r, id) in [
-        ("ROPS energy, fall off a 3 m bank", &h.bank_3m, super::BANK_ID),
         (
-            "ROPS energy, roll down a 1:1.5 slope",
+            format!("ROPS energy, fall off a 3 m bank{at_scale}"),
+            &h.bank_3m,
+            super::BANK_ID,
+        ),
+        (
+            format!("ROPS energy, roll down a 1:1.5 slope{at_scale}"),
             &h.slope_1_in_1_5,
             super::SLOPE_ID,
         ),
     ] {
         out.push(match r {
             Some(r) => StandardDoc {
-                quantity: q.into(),
-                value: format!("{} J", sig(r.rops_energy_j, 3)),
+                quantity: q.clone(),
+                value: if h.model_scale.is_some() {
+                    format!(
+                        "{} J ({} J at full size)",
+                        sig(r.rops_energy_j, 3),
+                        sig(r.rops_energy_j * full_size, 3)
+                    )
+                } else {
+                    format!("{} J", sig(r.rops_energy_j, 3))
+                },
                 source: id.into(),
                 standard: Some(code4.clone()),
                 verdict: if r.over_oecd_side_load_energy <= 1.0 {
@@ -450,7 +483,7 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
                 },
                 within: Some(r.over_oecd_side_load_energy <= 1.0),
             },
-            None => missing(q, id),
+            None => missing(&q, id),
         });
     }
     let q = "roll stops after the first ROPS impact on the 1:1.5 slope";

@@ -428,12 +428,22 @@ fn impact_section(out: &mut String, i: &crate::impact::ImpactDoc) {
     kv(
         &mut rows,
         "ROPS energy",
-        format!(
-            "{} ({} × the 1.75·M = {} J of OECD Code 4)",
-            sig(i.rops_energy_j, 3),
-            n(i.rops_energy_over_oecd_side_load_energy, 2),
-            sig(i.oecd_side_load_energy_j, 3)
-        ),
+        match &i.scale_model {
+            None => format!(
+                "{} ({} × the 1.75·M = {} J of OECD Code 4)",
+                sig(i.rops_energy_j, 3),
+                n(i.rops_energy_over_oecd_side_load_energy, 2),
+                sig(i.oecd_side_load_energy_j, 3)
+            ),
+            Some(m) => format!(
+                "{} ({} × the {} J of OECD Code 4 for the full-size tractor ÷ n⁴ at 1:{}; {} J at full size)",
+                sig(i.rops_energy_j, 3),
+                n(i.rops_energy_over_oecd_side_load_energy, 2),
+                sig(i.oecd_side_load_energy_j, 3),
+                overturn_model::tractor::fmt_num(m.ratio),
+                sig(m.rops_energy_full_size_j, 3)
+            ),
+        },
         "J",
     );
     kv(&mut rows, "ROPS peak deflection", n(i.rops_peak_deflection_m, 3), "m");
