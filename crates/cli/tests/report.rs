@@ -173,7 +173,8 @@ fn a_miniature_keeps_the_digits_of_its_small_numbers() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
-    assert!(html.contains("1.75·M = 0.491 J"));
+    // A 1:20 model: the full-size tractor's 1.75·M ÷ 20⁴ (docs/methods.md §7).
+    assert!(html.contains("1.75·M of the full-size tractor, ÷ n⁴ at 1:20 = 0.0245 J"));
     // The bank's ROPS energy, about 2 J, with its decimals on the terminal.
     let bank = stdout.lines().find(|l| l.contains("3 m bank")).unwrap();
     let joules = bank.split(" J").next().unwrap().rsplit(' ').next().unwrap();
