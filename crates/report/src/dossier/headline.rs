@@ -385,10 +385,20 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
             (Some(s), Some(r)) => StandardDoc {
                 quantity: q.into(),
                 value: format!(
-                    "{} left turn, {} right turn (R = {} m)",
+                    "{} left turn, {} right turn (R = {} m){}",
                     s.left_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     s.right_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
-                    sig(r, 3)
+                    sig(r, 3),
+                    match (h.model_scale, s.left_turn.or(s.right_turn)) {
+                        // Froude similarity: speeds × √n (docs/methods.md §7).
+                        (Some(n), Some(_)) => format!(
+                            "; at full size {} left, {} right (R = {} m)",
+                            s.left_turn.map_or("—".into(), |v| format!("{:.1} km/h", v * n.sqrt())),
+                            s.right_turn.map_or("—".into(), |v| format!("{:.1} km/h", v * n.sqrt())),
+                            sig(r * n, 3)
+                        ),
+                        _ => String::new(),
+                    }
                 ),
                 source: "turn".into(),
                 standard: None,
@@ -419,7 +429,11 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
     out.push(match h.critical_pitch_rate_deg_s {
         Some(r) => StandardDoc {
             quantity: q.into(),
-            value: format!("{r:.1}°/s"),
+            value: match h.model_scale {
+                // Froude similarity: angular rates ÷ √n at full size.
+                Some(n) => format!("{r:.1}°/s ({:.1}°/s at full size)", r / n.sqrt()),
+                None => format!("{r:.1}°/s"),
+            },
             source: "backward".into(),
             standard: None,
             verdict: "a sudden clutch engagement faster than this rolls the tractor over backwards".into(),
@@ -461,9 +475,9 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
                 quantity: q.clone(),
                 value: if h.model_scale.is_some() {
                     format!(
-                        "{} J ({} J at full size)",
+                        "{} J ({} kJ at full size)",
                         sig(r.rops_energy_j, 3),
-                        sig(r.rops_energy_j * full_size, 3)
+                        sig(r.rops_energy_j * full_size / 1000.0, 3)
                     )
                 } else {
                     format!("{} J", sig(r.rops_energy_j, 3))

@@ -436,12 +436,12 @@ fn impact_section(out: &mut String, i: &crate::impact::ImpactDoc) {
                 sig(i.oecd_side_load_energy_j, 3)
             ),
             Some(m) => format!(
-                "{} ({} × the {} J of OECD Code 4 for the full-size tractor ÷ n⁴ at 1:{}; {} J at full size)",
+                "{} ({} × the {} J of OECD Code 4 for the full-size tractor ÷ n⁴ at 1:{}; {} kJ at full size)",
                 sig(i.rops_energy_j, 3),
                 n(i.rops_energy_over_oecd_side_load_energy, 2),
                 sig(i.oecd_side_load_energy_j, 3),
                 overturn_model::tractor::fmt_num(m.ratio),
-                sig(m.rops_energy_full_size_j, 3)
+                sig(m.rops_energy_full_size_j / 1000.0, 3)
             ),
         },
         "J",
