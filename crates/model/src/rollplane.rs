@@ -760,8 +760,6 @@ impl RollPlaneData {
     pub fn resolve(t: &Tractor) -> RollPlaneData {
         let mut defaults = Vec::new();
         let spec = t.rollplane.clone().unwrap_or_default();
-        let m = t.mass;
-        let w = m * STANDARD_GRAVITY;
         let sec = section(t, &mut defaults);
         let rops_height = spec.rops_height.unwrap_or_else(|| {
             defaults.push(format!(
@@ -791,71 +789,16 @@ impl RollPlaneData {
             defaults.push(format!("rollplane.rim_width_m not given: {v:.3} m (0.8 x tyre width)"));
             v
         });
-        let mut take = |o: &Option<ForceDeflectionSpec>, name: &str, d: ForceDeflectionSpec, why: &str| match o {
-            Some(s) => s.clone(),
-            None => {
-                defaults.push(format!("rollplane.{name} not given: {why}"));
-                d
-            }
-        };
-        // A 1:n scale model's default structures are the full-size defaults
-        // Froude-scaled (docs/methods.md §7): the same forces per unit of the
-        // model's weight at deflections ÷ n. At full size, n = 1.
-        let n = t.model_scale.unwrap_or(1.0);
-        let mf = m * n.powi(3);
-        let full = |s: ForceDeflectionSpec| if n == 1.0 { s } else { s.scaled(1.0 / n) };
-        let at = |x: f64| crate::tractor::fmt_num(x / n);
-        let rops_lateral = take(
-            &spec.rops_lateral,
-            "rops_lateral",
-            full(ForceDeflectionSpec::rops_lateral_default(mf)),
-            &format!(
-                "elastic to {:.0} N at {} m, plastic to {:.0} N at {} m (a ROPS that just meets the OECD Code 4 side-load energy 1.75 M J{})",
-                9.0 * m,
-                at(0.04),
-                11.0 * m,
-                at(0.30),
-                if n == 1.0 { String::new() } else { format!(" at full size, scaled to 1:{}", crate::tractor::fmt_num(n)) }
-            ),
-        );
-        let rops_vertical = take(
-            &spec.rops_vertical,
-            "rops_vertical",
-            full(ForceDeflectionSpec::rops_vertical_default(mf)),
-            &format!(
-                "elastic to the OECD crushing force 20 M = {:.0} N at {} m, then plastic",
-                20.0 * m,
-                at(0.02)
-            ),
-        );
-        let rim_default = full(ForceDeflectionSpec::rim_default(mf * STANDARD_GRAVITY));
-        let rim_lateral = take(
-            &spec.rim_lateral,
-            "rim_lateral",
-            rim_default.clone(),
-            &format!(
-                "elastic to 1.2 x weight = {:.0} N, then plastic (generic steel rim and disc)",
-                1.2 * w
-            ),
-        );
-        let rim_vertical = take(
-            &spec.rim_vertical,
-            "rim_vertical",
-            rim_default,
-            "as rim_lateral (generic steel rim and disc)",
-        );
+        let Structures {
+            rops_lateral,
+            rops_vertical,
+            rim_lateral,
+            rim_vertical,
+            structure,
+        } = structures(t, &spec, &mut defaults);
         let bottoming = 0.6 * sec.section_height;
         let tyre_radial = ForceDeflectionSpec::tyre_radial(sec.radial_stiffness, bottoming, sec.radial_damping);
         let tyre_lateral = ForceDeflectionSpec::elastic(sec.lateral_stiffness, sec.lateral_damping);
-        // A structure point: stiff steel, elastic to 2 x weight then plastic.
-        let wf = mf * STANDARD_GRAVITY;
-        let structure = full(ForceDeflectionSpec::elastic_plastic(
-            0.02,
-            2.0 * wf,
-            0.22,
-            2.4 * wf,
-            0.05 * wf,
-        ));
         let by_kind = |k: PointKind, lateral: bool| -> ForceDeflectionSpec {
             match (k, lateral) {
                 (PointKind::Rops, true) => rops_lateral.clone(),
@@ -974,6 +917,91 @@ impl RollPlaneData {
             rops_width,
             defaults,
         }
+    }
+}
+
+/// The ROPS, rim and structure characteristics of a roll-plane section.
+struct Structures {
+    rops_lateral: ForceDeflectionSpec,
+    rops_vertical: ForceDeflectionSpec,
+    rim_lateral: ForceDeflectionSpec,
+    rim_vertical: ForceDeflectionSpec,
+    structure: ForceDeflectionSpec,
+}
+
+/// The `[rollplane]` block's ROPS and rim characteristics, else the
+/// defaults (each default used said in `defaults`); the structure points'.
+fn structures(t: &Tractor, spec: &RollPlaneSpec, defaults: &mut Vec<String>) -> Structures {
+    let m = t.mass;
+    let w = m * STANDARD_GRAVITY;
+    let mut take = |o: &Option<ForceDeflectionSpec>, name: &str, d: ForceDeflectionSpec, why: &str| match o {
+        Some(s) => s.clone(),
+        None => {
+            defaults.push(format!("rollplane.{name} not given: {why}"));
+            d
+        }
+    };
+    // A 1:n scale model's default structures are the full-size defaults
+    // Froude-scaled (docs/methods.md §7): the same forces per unit of the
+    // model's weight at deflections ÷ n. At full size, n = 1.
+    let n = t.model_scale.unwrap_or(1.0);
+    let mf = m * n.powi(3);
+    let full = |s: ForceDeflectionSpec| if n == 1.0 { s } else { s.scaled(1.0 / n) };
+    let at = |x: f64| crate::tractor::fmt_num(x / n);
+    let rops_lateral = take(
+        &spec.rops_lateral,
+        "rops_lateral",
+        full(ForceDeflectionSpec::rops_lateral_default(mf)),
+        &format!(
+            "elastic to {:.0} N at {} m, plastic to {:.0} N at {} m (a ROPS that just meets the OECD Code 4 side-load energy 1.75 M J{})",
+            9.0 * m,
+            at(0.04),
+            11.0 * m,
+            at(0.30),
+            if n == 1.0 { String::new() } else { format!(" at full size, scaled to 1:{}", crate::tractor::fmt_num(n)) }
+        ),
+    );
+    let rops_vertical = take(
+        &spec.rops_vertical,
+        "rops_vertical",
+        full(ForceDeflectionSpec::rops_vertical_default(mf)),
+        &format!(
+            "elastic to the OECD crushing force 20 M = {:.0} N at {} m, then plastic",
+            20.0 * m,
+            at(0.02)
+        ),
+    );
+    let rim_default = full(ForceDeflectionSpec::rim_default(mf * STANDARD_GRAVITY));
+    let rim_lateral = take(
+        &spec.rim_lateral,
+        "rim_lateral",
+        rim_default.clone(),
+        &format!(
+            "elastic to 1.2 x weight = {:.0} N, then plastic (generic steel rim and disc)",
+            1.2 * w
+        ),
+    );
+    let rim_vertical = take(
+        &spec.rim_vertical,
+        "rim_vertical",
+        rim_default,
+        "as rim_lateral (generic steel rim and disc)",
+    );
+    // A structure point: stiff steel, elastic to 2 x weight then plastic.
+    let wf = mf * STANDARD_GRAVITY;
+    let structure = full(ForceDeflectionSpec::elastic_plastic(
+        0.02,
+        2.0 * wf,
+        0.22,
+        2.4 * wf,
+        0.05 * wf,
+    ));
+    Structures {
+        rops_lateral,
+        rops_vertical,
+        rim_lateral,
+        rim_vertical,
+        structure,
     }
 }
 

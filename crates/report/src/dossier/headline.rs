@@ -441,6 +441,33 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
         },
         None => missing(q, "backward"),
     });
+    rops_energy_rows(h, &missing, &mut out);
+    let q = "roll stops after the first ROPS impact on the 1:1.5 slope";
+    let ncr = format!(
+        "non-continuous-rolling test: a 1:1.5 slope ({:.1}°), the roll must stop after the first ROPS impact",
+        non_continuous_rolling_slope_deg()
+    );
+    out.push(match &h.slope_1_in_1_5 {
+        Some(r) => StandardDoc {
+            quantity: q.into(),
+            value: match r.stops_after_first_rops_impact {
+                Some(true) => "yes".into(),
+                Some(false) => "no".into(),
+                None => "no ROPS impact".into(),
+            },
+            source: super::SLOPE_ID.into(),
+            standard: Some(ncr),
+            verdict: format!("{} half-roll{}", r.half_rolls, if r.half_rolls == 1 { "" } else { "s" }),
+            within: r.stops_after_first_rops_impact.or(Some(true)),
+        },
+        None => missing(q, super::SLOPE_ID),
+    });
+    out
+}
+
+/// The rows of the ROPS energies of the bank fall and the slope roll against
+/// OECD Code 4 (for a scale model, at its scale and at full size).
+fn rops_energy_rows(h: &HeadlineDoc, missing: &dyn Fn(&str, &str) -> StandardDoc, out: &mut Vec<StandardDoc>) {
     let oecd = h.oecd_side_load_energy_j;
     let (code4, at_scale, full_size) = match h.model_scale {
         None => (
@@ -500,25 +527,4 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
             None => missing(&q, id),
         });
     }
-    let q = "roll stops after the first ROPS impact on the 1:1.5 slope";
-    let ncr = format!(
-        "non-continuous-rolling test: a 1:1.5 slope ({:.1}°), the roll must stop after the first ROPS impact",
-        non_continuous_rolling_slope_deg()
-    );
-    out.push(match &h.slope_1_in_1_5 {
-        Some(r) => StandardDoc {
-            quantity: q.into(),
-            value: match r.stops_after_first_rops_impact {
-                Some(true) => "yes".into(),
-                Some(false) => "no".into(),
-                None => "no ROPS impact".into(),
-            },
-            source: super::SLOPE_ID.into(),
-            standard: Some(ncr),
-            verdict: format!("{} half-roll{}", r.half_rolls, if r.half_rolls == 1 { "" } else { "s" }),
-            within: r.stops_after_first_rops_impact.or(Some(true)),
-        },
-        None => missing(q, super::SLOPE_ID),
-    });
-    out
 }
