@@ -228,18 +228,8 @@ impl ImpactScenario {
             rest_roll_rate: f.rate(s.rest_roll_rate),
             rest_time: f.time(s.rest_time),
             gravity: s.gravity,
-            step_control: match s.step_control {
-                StepControl::Fixed => StepControl::Fixed,
-                StepControl::Adaptive {
-                    tolerance,
-                    energy_tolerance,
-                    largest_step,
-                } => StepControl::Adaptive {
-                    tolerance: f.length(tolerance),
-                    energy_tolerance,
-                    largest_step: f.time(largest_step),
-                },
-            },
+            // The tolerance in metres ÷ n, the longest step ÷ √n.
+            step_control: s.step_control.scaled(l, 1.0, f.time(1.0)),
             length_scale: s.length_scale * l,
         };
         let i = &self.impulse;

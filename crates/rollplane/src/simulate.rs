@@ -104,6 +104,23 @@ impl StepControl {
         }
     }
 
+    /// The same control with its tolerance, energy tolerance and longest
+    /// step multiplied by these factors (fixed steps have none).
+    pub fn scaled(self, tolerance_factor: f64, energy_factor: f64, step_factor: f64) -> Self {
+        match self {
+            StepControl::Fixed => StepControl::Fixed,
+            StepControl::Adaptive {
+                tolerance,
+                energy_tolerance,
+                largest_step,
+            } => StepControl::Adaptive {
+                tolerance: tolerance * tolerance_factor,
+                energy_tolerance: energy_tolerance * energy_factor,
+                largest_step: largest_step * step_factor,
+            },
+        }
+    }
+
     /// `fixed` or `adaptive`, as the scenario file's `integration.step_control`
     /// names it.
     pub fn name(&self) -> &'static str {
@@ -140,18 +157,7 @@ impl SimulationSettings {
         SimulationSettings {
             step_before_impact: self.step_before_impact / f,
             step_after_impact: self.step_after_impact / f,
-            step_control: match self.step_control {
-                StepControl::Fixed => StepControl::Fixed,
-                StepControl::Adaptive {
-                    tolerance,
-                    energy_tolerance,
-                    largest_step,
-                } => StepControl::Adaptive {
-                    tolerance: tolerance / (f * f * f),
-                    energy_tolerance: energy_tolerance / (f * f),
-                    largest_step: largest_step / f,
-                },
-            },
+            step_control: self.step_control.scaled(1.0 / (f * f * f), 1.0 / (f * f), 1.0 / f),
             ..self
         }
     }
