@@ -7,7 +7,7 @@
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::Body;
 
-use super::linalg::{dot7, generalised_axis, ger6, ger7, M7, V7};
+use super::linalg::{dot7, generalised_axis, ger_terms, M7, V7};
 use super::step::StepFrame;
 use super::Simulation;
 use crate::contact::PointProperties;
@@ -243,21 +243,26 @@ impl Kin {
             return;
         }
         // A rear-body point does not move with the axle: its vectors end in 0.
-        let ger = if self.sigma.is_some() { ger7 } else { ger6 };
-        if self.lin_n {
-            ger(
-                c,
-                pr.normal_damping.value + kappa * pr.normal_stiffness.value,
-                &g[3],
-                &g[0],
-            );
+        if self.sigma.is_some() {
+            self.add_dampers::<7>(c, g, pr, kappa);
+        } else {
+            self.add_dampers::<6>(c, g, pr, kappa);
         }
-        if self.lin_t {
-            let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
-            ger(c, ct, &g[4], &g[1]);
-            if !self.free {
-                ger(c, ct, &g[5], &g[2]);
-            }
+    }
+
+    /// The linear dampers' rank-one terms `(c + κ·k)·g_patch·g_rimᵀ`
+    /// (normal, lateral, forward) on the leading `N × N` block of `c`.
+    #[inline(never)]
+    fn add_dampers<const N: usize>(&self, c: &mut M7, g: &GenVectors, pr: &PointProperties, kappa: f64) {
+        let cn = pr.normal_damping.value + kappa * pr.normal_stiffness.value;
+        let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
+        match (self.lin_n, self.lin_t, self.free) {
+            (true, true, false) => ger_terms::<N, 3>(c, [cn, ct, ct], [&g[3], &g[4], &g[5]], [&g[0], &g[1], &g[2]]),
+            (true, true, true) => ger_terms::<N, 2>(c, [cn, ct], [&g[3], &g[4]], [&g[0], &g[1]]),
+            (true, false, _) => ger_terms::<N, 1>(c, [cn], [&g[3]], [&g[0]]),
+            (false, true, false) => ger_terms::<N, 2>(c, [ct, ct], [&g[4], &g[5]], [&g[1], &g[2]]),
+            (false, true, true) => ger_terms::<N, 1>(c, [ct], [&g[4]], [&g[1]]),
+            (false, false, _) => {}
         }
     }
 

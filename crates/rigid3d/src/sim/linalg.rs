@@ -26,22 +26,25 @@ pub(super) fn axpy7(y: &mut V7, a: f64, x: &V7) {
     }
 }
 
-/// `m += a·x·yᵀ`.
-pub(super) fn ger7(m: &mut M7, a: f64, x: &V7, y: &V7) {
-    for i in 0..7 {
-        let ax = a * x[i];
-        for j in 0..7 {
-            m[i][j] += ax * y[j];
+/// `m += a₁·x₁·y₁ᵀ + … + a_T·x_T·y_Tᵀ` on the leading `N × N` block (`N`
+/// = 6 for vectors whose last entry is zero), the terms added to each entry
+/// in order: the same sums as `T` rank-one updates one after the other, in
+/// one pass over `m` (a contact's two or three dampers).
+#[inline(always)]
+pub(super) fn ger_terms<const N: usize, const T: usize>(m: &mut M7, a: [f64; T], x: [&V7; T], y: [&V7; T]) {
+    let mut ax = [[0.0; N]; T];
+    for t in 0..T {
+        for i in 0..N {
+            ax[t][i] = a[t] * x[t][i];
         }
     }
-}
-
-/// [`ger7`] for vectors whose last entry is zero.
-pub(super) fn ger6(m: &mut M7, a: f64, x: &V7, y: &V7) {
-    for i in 0..6 {
-        let ax = a * x[i];
-        for j in 0..6 {
-            m[i][j] += ax * y[j];
+    for i in 0..N {
+        for j in 0..N {
+            let mut v = m[i][j];
+            for t in 0..T {
+                v += ax[t][i] * y[t][j];
+            }
+            m[i][j] = v;
         }
     }
 }

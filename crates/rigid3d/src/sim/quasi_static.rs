@@ -126,14 +126,15 @@ impl<T: Terrain> Simulation<T> {
     /// stiffness for stiff contacts and a few per cent for soft tyres, so a
     /// Newton iteration with this `K` still converges, linearly.
     pub fn static_residual(&self) -> (Vec7, Mat7) {
-        let (q, k) = self.static_residual_rows();
+        let (q, k) = self.static_residual_rows(true);
         (q, Mat7::from_fn(|i, j| k[i][j]))
     }
 
     /// [`Simulation::static_residual`] with the stiffness as rows (what the
     /// corrector's solve takes; the outer products written out, the same
-    /// operations as nalgebra's).
-    fn static_residual_rows(&self) -> (Vec7, M7) {
+    /// operations as nalgebra's); `with_k: false` leaves the stiffness zero
+    /// (the corrector's test of a trial needs the residual alone).
+    fn static_residual_rows(&self, with_k: bool) -> (Vec7, M7) {
         let rot = self.q.to_rotation_matrix().into_inner();
         let rx = Model::front_rotation(self.phi);
         let mut q = self.model.gravity_force(&rot, self.phi);
@@ -173,6 +174,9 @@ impl<T: Terrain> Simulation<T> {
                 (rho, sigma)
             };
             add_point_force(&mut q, &rot, &rho_p, sigma_p.as_ref(), &force);
+            if !with_k {
+                continue;
+            }
             let mut stiffen = |a: &Vector3<f64>, c: f64| {
                 let gp = direction_jacobian(a, &rot, &rho_p, sigma_p.as_ref());
                 let gr = direction_jacobian(a, &rot, &rho, sigma.as_ref());
@@ -201,7 +205,9 @@ impl<T: Terrain> Simulation<T> {
                 let e = self.phi.abs() - f.limit;
                 if e > 0.0 {
                     q[6] -= self.phi.signum() * f.stop.stiffness * e;
-                    k[6][6] += f.stop.stiffness;
+                    if with_k {
+                        k[6][6] += f.stop.stiffness;
+                    }
                 }
             }
             // The locked coordinate of a rigid axle.
@@ -264,7 +270,7 @@ impl<T: Terrain> Simulation<T> {
     /// change of stored energy is booked as work of the ground, as in
     /// [`Simulation::set_configuration`]. Returns the residual reached.
     pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
-        let (q, k) = self.static_residual_rows();
+        let (q, k) = self.static_residual_rows(true);
         let r0 = self.residual_size(&q);
         if r0 < target || max_iterations == 0 {
             return r0;
@@ -289,7 +295,7 @@ impl<T: Terrain> Simulation<T> {
     ) -> f64 {
         let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
-        for _ in 0..max_iterations {
+        for it in 0..max_iterations {
             let Some(dq) = solve7(&k, &q.into()).map(Vec7::from) else {
                 break;
             };
@@ -301,16 +307,19 @@ impl<T: Terrain> Simulation<T> {
             }
             self.configuration_into(before);
             self.displace(&dq);
-            let (q1, k1) = self.static_residual_rows();
+            // The trial's stiffness only where another iteration reads it
+            // (the residual again with it: the same numbers).
+            let (q1, _) = self.static_residual_rows(false);
             let r1 = self.residual_size(&q1);
             if !(r1.is_finite() && r1 < r) {
                 self.restore(before);
                 break;
             }
-            (q, k, r) = (q1, k1, r1);
-            if r < target {
+            r = r1;
+            if r < target || it + 1 == max_iterations {
                 break;
             }
+            (q, k) = self.static_residual_rows(true);
         }
         if r >= r0 {
             self.restore(start);
