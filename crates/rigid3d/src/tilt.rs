@@ -20,6 +20,8 @@
 //! track width (about 15° of roll about the downslope contacts); the overturn
 //! angle is the table angle held while it tipped.
 
+use std::cell::Cell;
+
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::{ContactGroup, Side, Tractor, TractorKind};
 
@@ -593,6 +595,7 @@ impl TiltTableTest {
                 },
                 None => LongSteps::NONE,
             },
+            rotation_memo: Cell::new((f64::NAN, Matrix3::identity())),
         };
         // Settle on the level table.
         // No long steps on the level table: the tractor settles there from its start.
@@ -1130,6 +1133,8 @@ struct RunCtx {
     upslope: Side,
     /// When an increment may take long steps.
     long: LongSteps,
+    /// The last table rotation and its angle, degrees ([`RunCtx::table_rotation`]).
+    rotation_memo: Cell<(f64, Matrix3<f64>)>,
 }
 
 impl RunCtx {
@@ -1145,8 +1150,16 @@ impl RunCtx {
         }
     }
 
+    /// The table's rotation at `angle_deg`, kept for the next call: the
+    /// predictor and the record of one increment ask at the same angle.
     fn table_rotation(&self, angle_deg: f64) -> Matrix3<f64> {
-        nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner()
+        let (kept_angle, kept) = self.rotation_memo.get();
+        if kept_angle == angle_deg {
+            return kept;
+        }
+        let t = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner();
+        self.rotation_memo.set((angle_deg, t));
+        t
     }
 
     /// Turn a configuration between world and table axes in place

@@ -9,12 +9,19 @@ use crate::terrain::Terrain;
 
 /// Loaded points the support margin handles without allocating.
 const MARGIN_STACK_POINTS: usize = 64;
+/// Loaded points of the small stack buffers (a wheeled tractor's four or
+/// five contacts: zeroing the large buffers cost more than the hull).
+const MARGIN_SMALL_POINTS: usize = 8;
 
 /// Signed distance of `p` from the convex hull of `pts` (sorted in place),
 /// as [`overturn_model::SupportPolygon::signed_distance`] of the hull, or `None` when the hull
 /// has fewer than three vertices or an area below `min_area`. Allocates
 /// only beyond [`MARGIN_STACK_POINTS`] points.
 fn convex_margin(pts: &mut [Vector2<f64>], p: &Vector2<f64>, min_area: f64) -> Option<f64> {
+    if pts.len() <= MARGIN_SMALL_POINTS {
+        let mut stack = [Vector2::zeros(); 2 * MARGIN_SMALL_POINTS];
+        return convex_margin_in(pts, &mut stack[..2 * pts.len()], p, min_area);
+    }
     let mut stack = [Vector2::zeros(); 2 * MARGIN_STACK_POINTS];
     let mut heap = Vec::new();
     let buffer = if pts.len() <= MARGIN_STACK_POINTS {
@@ -23,6 +30,11 @@ fn convex_margin(pts: &mut [Vector2<f64>], p: &Vector2<f64>, min_area: f64) -> O
         heap.resize(2 * pts.len(), Vector2::zeros());
         &mut heap[..]
     };
+    convex_margin_in(pts, buffer, p, min_area)
+}
+
+/// [`convex_margin`] with the hull written to `buffer` (twice the points).
+fn convex_margin_in(pts: &mut [Vector2<f64>], buffer: &mut [Vector2<f64>], p: &Vector2<f64>, min_area: f64) -> Option<f64> {
     let h = convex_hull_in_place(pts, buffer);
     if h < 3 {
         return None;
@@ -63,10 +75,14 @@ impl<T: Terrain> Simulation<T> {
         }
         // The loaded points in a stack buffer (no allocation per check) unless
         // there are many (long track rows).
-        let mut buf = [Vector2::zeros(); MARGIN_STACK_POINTS];
+        let mut small = [Vector2::zeros(); MARGIN_SMALL_POINTS];
+        let mut large;
         let mut heap = Vec::new();
-        let loaded: &mut [Vector2<f64>] = if nl <= MARGIN_STACK_POINTS {
-            &mut buf[..nl]
+        let loaded: &mut [Vector2<f64>] = if nl <= MARGIN_SMALL_POINTS {
+            &mut small[..nl]
+        } else if nl <= MARGIN_STACK_POINTS {
+            large = [Vector2::zeros(); MARGIN_STACK_POINTS];
+            &mut large[..nl]
         } else {
             heap.resize(nl, Vector2::zeros());
             &mut heap[..]
