@@ -560,6 +560,8 @@ impl TiltTableTest {
     /// Run one side; returns the result, the step and ω_max.
     pub fn run_side(&self, side: Side) -> Result<(SideResult, f64, f64), Rigid3dError> {
         let mut sim = self.new_sim(side)?;
+        // Every move to rest (the predictor, the corrector) is followed by a step.
+        sim.defer_ground_work(true);
         let (omega_min, omega, _) = sim.contact_modes();
         let h = sim.step;
         let o = &self.options;
@@ -696,6 +698,7 @@ impl TiltTableTest {
             .find(|s| s.settled && s.friction_utilisation > 0.999)
             .map(|s| s.angle)
             .or(ctx.slid_off);
+        sim.defer_ground_work(false);
         let audit = *sim.audit();
         let result = SideResult {
             side,

@@ -11,7 +11,7 @@ use super::linalg::{dot7, generalised_axis, ger_terms, M7, V7};
 use super::step::StepFrame;
 use super::Simulation;
 use crate::contact::PointProperties;
-use crate::model::{ContactPoint, ContactShape, WheelDrive};
+use crate::model::{ContactPoint, ContactShape, Model, WheelDrive};
 use crate::terrain::Terrain;
 
 /// Per-step state of one contact, kept between the force pass, the solve and
@@ -556,6 +556,37 @@ impl<T: Terrain> Simulation<T> {
             elastic: 0.0,
             slide_diss,
         }
+    }
+
+    /// Book a deferred move to rest ([`Simulation::defer_ground_work`]) from
+    /// the gaps the contact pass just found and the anchored deflections it
+    /// left alone on the loaded contacts: `Simulation::stored_energy`'s terms
+    /// in its order.
+    #[inline(always)]
+    pub(super) fn book_pending_ground_work(&mut self, rot: &Matrix3<f64>) {
+        if let Some(e0) = self.pending_ground_work.take() {
+            self.book_pending_ground_work_now(e0, rot);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn book_pending_ground_work_now(&mut self, e0: f64, rot: &Matrix3<f64>) {
+        let mut e = self.model.potential_energy_at(&self.r, rot, Model::axle_sin_cos(self.phi));
+        for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
+            if st.gap < 0.0 {
+                let kt = p.props.tangential_stiffness.value;
+                e += 0.5 * p.props.normal_stiffness.value * st.gap * st.gap;
+                e += 0.5 * kt * st.deflection.norm_squared();
+            }
+        }
+        if let Some(f) = &self.model.front {
+            let ex = self.phi.abs() - f.limit;
+            if ex > 0.0 {
+                e += 0.5 * f.stop.stiffness * ex * ex;
+            }
+        }
+        self.book_ground_work(e0, e);
     }
 
     /// The axle stop: engaged beyond the oscillation limit, a spring–damper

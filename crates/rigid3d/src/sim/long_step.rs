@@ -51,6 +51,7 @@ impl<T: Terrain> Simulation<T> {
         };
         let frame = self.step_frame_with(h, 0.5 * h, true);
         let mut loads = self.contact_forces(&frame);
+        self.book_pending_ground_work(&frame.rot);
         let mut stop = self.axle_stop(&frame, &mut loads);
         let (m_rows, b) = self.mass_rows(&frame);
         let (acc, switched) = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;
@@ -88,6 +89,7 @@ impl<T: Terrain> Simulation<T> {
         let after_long = self.after_long_step();
         let frame = self.regular_frame();
         let mut loads = self.contact_forces(&frame);
+        self.book_pending_ground_work(&frame.rot);
         loads.slide_diss += given_up.map_or(0.0, |g| g.slide_diss);
         let mut stop = self.axle_stop(&frame, &mut loads);
         let (m_rows, b) = self.mass_rows(&frame);

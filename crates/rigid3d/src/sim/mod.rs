@@ -217,6 +217,12 @@ pub struct Simulation<T: Terrain> {
     /// The static corrector's saved configurations (its start, and the state
     /// before a trial iteration), kept so that a correction allocates nothing.
     corrector_saved: [Configuration; 2],
+    /// Book a move to rest as ground work at the next contact pass instead
+    /// of at once ([`Simulation::defer_ground_work`]).
+    defer_ground_work: bool,
+    /// The energy before a move to rest whose ground work is not booked yet
+    /// (kinetic plus stored, J).
+    pending_ground_work: Option<f64>,
 }
 
 /// Safety factor on the stiffest contact mode: `h = 0.3/ω_max` (the default
@@ -343,6 +349,8 @@ impl<T: Terrain> Simulation<T> {
             overturn_clearance: clearance,
             last_drift: 0.0,
             corrector_saved: Default::default(),
+            defer_ground_work: false,
+            pending_ground_work: None,
         };
         if sim.model.front.is_none() {
             sim.rigid_inverse = Some(
@@ -562,6 +570,7 @@ impl<T: Terrain> Simulation<T> {
     pub fn advance(&mut self) -> Result<(), Rigid3dError> {
         let frame = self.regular_frame();
         let mut loads = self.contact_forces(&frame);
+        self.book_pending_ground_work(&frame.rot);
         let mut stop = self.axle_stop(&frame, &mut loads);
         let (m_rows, b) = self.mass_rows(&frame);
         let (acc, _) = self.accelerations(&frame, &mut loads, &mut stop, &m_rows, &b)?;

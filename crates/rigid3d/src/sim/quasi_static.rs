@@ -19,6 +19,7 @@ impl<T: Terrain> Simulation<T> {
     /// inertial forces of that motion; the change of potential energy is
     /// booked as work put in by the ground.
     pub fn carry_rigidly(&mut self, pivot: &Vector3<f64>, g: &Matrix3<f64>) {
+        self.flush_ground_work();
         let rot = self.q.to_rotation_matrix().into_inner();
         // The axle angle does not change: one sine and cosine for both energies.
         let sc = Model::axle_sin_cos(self.phi);
@@ -71,6 +72,7 @@ impl<T: Terrain> Simulation<T> {
     /// put in by the ground, which is the work a slow motion of the ground
     /// does on a tractor that follows it quasi-statically.
     pub fn set_configuration(&mut self, c: &Configuration) {
+        self.flush_ground_work();
         let e0 = self.audit.kinetic_j + self.stored_energy();
         self.restore(c);
         self.q.renormalize();
@@ -78,15 +80,50 @@ impl<T: Terrain> Simulation<T> {
     }
 
     /// Stop the tractor where it is and book the change from the energy `e0`
-    /// (kinetic plus stored, J) to the stored energy now as work of the ground.
+    /// (kinetic plus stored, J) to the stored energy now as work of the ground
+    /// (deferred to the next contact pass, [`Simulation::defer_ground_work`]).
     fn come_to_rest_by_ground_work(&mut self, e0: f64) {
         self.u_half = Vec7::zeros();
         self.u_now = Vec7::zeros();
-        let e1 = self.stored_energy();
-        if self.audit_started {
-            self.audit.input_work_j += e1 - e0;
-            self.audit.input_work_abs_j += (e1 - e0).abs();
+        if !self.audit_started {
+            return;
+        }
+        self.flush_ground_work();
+        if self.defer_ground_work {
+            self.pending_ground_work = Some(e0);
             self.audit.kinetic_j = 0.0;
+            return;
+        }
+        let e1 = self.stored_energy();
+        self.book_ground_work(e0, e1);
+    }
+
+    /// Book the change from `e0` to the stored energy `e1` at rest as work of the ground.
+    #[inline]
+    pub(super) fn book_ground_work(&mut self, e0: f64, e1: f64) {
+        self.audit.input_work_j += e1 - e0;
+        self.audit.input_work_abs_j += (e1 - e0).abs();
+        self.audit.kinetic_j = 0.0;
+    }
+
+    /// Book a deferred move to rest now (the stored energy computed on its own).
+    pub(super) fn flush_ground_work(&mut self) {
+        if let Some(e0) = self.pending_ground_work.take() {
+            let e1 = self.stored_energy();
+            self.book_ground_work(e0, e1);
+        }
+    }
+
+    /// A quasi-static test that steps right after each move to rest
+    /// ([`Simulation::set_configuration`], the corrector) may have the move's
+    /// ground work booked at the next step's contact pass, which finds the
+    /// same gaps: one pass over the contacts fewer per move, the same
+    /// numbers booked in the same order. Until that step the audit lacks the
+    /// move's work.
+    pub(crate) fn defer_ground_work(&mut self, on: bool) {
+        self.defer_ground_work = on;
+        if !on {
+            self.flush_ground_work();
         }
     }
 
@@ -293,6 +330,7 @@ impl<T: Terrain> Simulation<T> {
         target: f64,
         max_move: f64,
     ) -> f64 {
+        self.flush_ground_work();
         let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
         for it in 0..max_iterations {
