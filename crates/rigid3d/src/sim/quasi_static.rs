@@ -172,8 +172,19 @@ impl<T: Terrain> Simulation<T> {
     /// operations as nalgebra's); `with_k: false` leaves the stiffness zero
     /// (the corrector's test of a trial needs the residual alone).
     fn static_residual_rows(&self, with_k: bool) -> (Vec7, M7) {
+        self.static_residual_and_energy(with_k, None)
+    }
+
+    /// [`Simulation::static_residual_rows`], and with `stored` the stored
+    /// energy ([`Simulation::stored_energy`]: the same terms in its order)
+    /// from the same gaps.
+    fn static_residual_and_energy(&self, with_k: bool, mut stored: Option<&mut f64>) -> (Vec7, M7) {
         let rot = self.q.to_rotation_matrix().into_inner();
-        let rx = Model::front_rotation(self.phi);
+        let sc = Model::axle_sin_cos(self.phi);
+        let rx = Model::front_rotation_at(self.phi, sc);
+        if let Some(e) = stored.as_deref_mut() {
+            *e = self.model.potential_energy_at(&self.r, &rot, sc);
+        }
         let mut q = self.model.gravity_force(&rot, self.phi);
         let mut k: M7 = [[0.0; 7]; 7];
         for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
@@ -181,6 +192,11 @@ impl<T: Terrain> Simulation<T> {
             let surf = self.terrain.surface(&point);
             if surf.gap >= 0.0 {
                 continue;
+            }
+            if let Some(e) = stored.as_deref_mut() {
+                let kt = p.props.tangential_stiffness.value;
+                *e += 0.5 * p.props.normal_stiffness.value * surf.gap * surf.gap;
+                *e += 0.5 * kt * st.deflection.norm_squared();
             }
             let n = surf.normal;
             let fwd = (forward_hint - n * forward_hint.dot(&n))
@@ -235,6 +251,12 @@ impl<T: Terrain> Simulation<T> {
                 let gp = direction_jacobian(&dh, &rot, &rho_p, sigma_p.as_ref());
                 let gr = direction_jacobian(&n, &rot, &rho, sigma.as_ref());
                 outer_add(&mut k, &gp, &gr, -(pr.friction.value * kn));
+            }
+        }
+        if let (Some(e), Some(f)) = (stored, &self.model.front) {
+            let ex = self.phi.abs() - f.limit;
+            if ex > 0.0 {
+                *e += 0.5 * f.stop.stiffness * ex * ex;
             }
         }
         match &self.model.front {
@@ -307,31 +329,32 @@ impl<T: Terrain> Simulation<T> {
     /// change of stored energy is booked as work of the ground, as in
     /// [`Simulation::set_configuration`]. Returns the residual reached.
     pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
-        let (q, k) = self.static_residual_rows(true);
+        self.flush_ground_work();
+        let mut stored = 0.0;
+        let (q, k) = self.static_residual_and_energy(true, Some(&mut stored));
         let r0 = self.residual_size(&q);
         if r0 < target || max_iterations == 0 {
             return r0;
         }
         let [mut start, mut before] = std::mem::take(&mut self.corrector_saved);
         self.configuration_into(&mut start);
-        let r = self.correct_from(&start, &mut before, (q, k, r0), max_iterations, target, max_move);
+        let e0 = self.audit.kinetic_j + stored;
+        let r = self.correct_from(&start, &mut before, (q, k, r0), e0, (max_iterations, target, max_move));
         self.corrector_saved = [start, before];
         r
     }
 
     /// [`Simulation::correct_to_equilibrium`] from the configuration `start`
-    /// with its residual `(q, k, r0)`; `before` holds each trial's starting state.
+    /// with its residual `(q, k, r0)` and energy `e0` (kinetic plus stored,
+    /// J); `before` holds each trial's starting state.
     fn correct_from(
         &mut self,
         start: &Configuration,
         before: &mut Configuration,
         (mut q, mut k, r0): (Vec7, M7, f64),
-        max_iterations: usize,
-        target: f64,
-        max_move: f64,
+        e0: f64,
+        (max_iterations, target, max_move): (usize, f64, f64),
     ) -> f64 {
-        self.flush_ground_work();
-        let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
         for it in 0..max_iterations {
             let Some(dq) = solve7(&k, &q.into()).map(Vec7::from) else {
