@@ -1160,7 +1160,8 @@ impl RunCtx {
         if kept_angle == angle_deg {
             return kept;
         }
-        let t = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner();
+        let t =
+            nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner();
         self.rotation_memo.set((angle_deg, t));
         t
     }

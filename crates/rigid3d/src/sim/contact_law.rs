@@ -572,7 +572,9 @@ impl<T: Terrain> Simulation<T> {
     #[cold]
     #[inline(never)]
     fn book_pending_ground_work_now(&mut self, e0: f64, rot: &Matrix3<f64>) {
-        let mut e = self.model.potential_energy_at(&self.r, rot, Model::axle_sin_cos(self.phi));
+        let mut e = self
+            .model
+            .potential_energy_at(&self.r, rot, Model::axle_sin_cos(self.phi));
         for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
             if st.gap < 0.0 {
                 let kt = p.props.tangential_stiffness.value;

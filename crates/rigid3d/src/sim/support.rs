@@ -34,7 +34,12 @@ fn convex_margin(pts: &mut [Vector2<f64>], p: &Vector2<f64>, min_area: f64) -> O
 }
 
 /// [`convex_margin`] with the hull written to `buffer` (twice the points).
-fn convex_margin_in(pts: &mut [Vector2<f64>], buffer: &mut [Vector2<f64>], p: &Vector2<f64>, min_area: f64) -> Option<f64> {
+fn convex_margin_in(
+    pts: &mut [Vector2<f64>],
+    buffer: &mut [Vector2<f64>],
+    p: &Vector2<f64>,
+    min_area: f64,
+) -> Option<f64> {
     let h = convex_hull_in_place(pts, buffer);
     if h < 3 {
         return None;
