@@ -20,6 +20,8 @@
 //! track width (about 15° of roll about the downslope contacts); the overturn
 //! angle is the table angle held while it tipped.
 
+use std::cell::Cell;
+
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::{ContactGroup, Side, Tractor, TractorKind};
 
@@ -558,6 +560,8 @@ impl TiltTableTest {
     /// Run one side; returns the result, the step and ω_max.
     pub fn run_side(&self, side: Side) -> Result<(SideResult, f64, f64), Rigid3dError> {
         let mut sim = self.new_sim(side)?;
+        // Every move to rest (the predictor, the corrector) is followed by a step.
+        sim.defer_ground_work(true);
         let (omega_min, omega, _) = sim.contact_modes();
         let h = sim.step;
         let o = &self.options;
@@ -593,6 +597,7 @@ impl TiltTableTest {
                 },
                 None => LongSteps::NONE,
             },
+            rotation_memo: Cell::new((f64::NAN, Matrix3::identity())),
         };
         // Settle on the level table.
         // No long steps on the level table: the tractor settles there from its start.
@@ -693,6 +698,7 @@ impl TiltTableTest {
             .find(|s| s.settled && s.friction_utilisation > 0.999)
             .map(|s| s.angle)
             .or(ctx.slid_off);
+        sim.defer_ground_work(false);
         let audit = *sim.audit();
         let result = SideResult {
             side,
@@ -1130,6 +1136,8 @@ struct RunCtx {
     upslope: Side,
     /// When an increment may take long steps.
     long: LongSteps,
+    /// The last table rotation and its angle, degrees ([`RunCtx::table_rotation`]).
+    rotation_memo: Cell<(f64, Matrix3<f64>)>,
 }
 
 impl RunCtx {
@@ -1145,8 +1153,17 @@ impl RunCtx {
         }
     }
 
+    /// The table's rotation at `angle_deg`, kept for the next call: the
+    /// predictor and the record of one increment ask at the same angle.
     fn table_rotation(&self, angle_deg: f64) -> Matrix3<f64> {
-        nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner()
+        let (kept_angle, kept) = self.rotation_memo.get();
+        if kept_angle == angle_deg {
+            return kept;
+        }
+        let t =
+            nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), self.sense * angle_deg.to_radians()).into_inner();
+        self.rotation_memo.set((angle_deg, t));
+        t
     }
 
     /// Turn a configuration between world and table axes in place

@@ -7,11 +7,11 @@
 use nalgebra::{Matrix3, Vector3};
 use overturn_model::Body;
 
-use super::linalg::{dot7, generalised_axis, ger6, ger7, M7, V7};
+use super::linalg::{dot7, generalised_axis, ger_terms, M7, V7};
 use super::step::StepFrame;
 use super::Simulation;
 use crate::contact::PointProperties;
-use crate::model::{ContactPoint, ContactShape, WheelDrive};
+use crate::model::{ContactPoint, ContactShape, Model, WheelDrive};
 use crate::terrain::Terrain;
 
 /// Per-step state of one contact, kept between the force pass, the solve and
@@ -243,21 +243,26 @@ impl Kin {
             return;
         }
         // A rear-body point does not move with the axle: its vectors end in 0.
-        let ger = if self.sigma.is_some() { ger7 } else { ger6 };
-        if self.lin_n {
-            ger(
-                c,
-                pr.normal_damping.value + kappa * pr.normal_stiffness.value,
-                &g[3],
-                &g[0],
-            );
+        if self.sigma.is_some() {
+            self.add_dampers::<7>(c, g, pr, kappa);
+        } else {
+            self.add_dampers::<6>(c, g, pr, kappa);
         }
-        if self.lin_t {
-            let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
-            ger(c, ct, &g[4], &g[1]);
-            if !self.free {
-                ger(c, ct, &g[5], &g[2]);
-            }
+    }
+
+    /// The linear dampers' rank-one terms `(c + κ·k)·g_patch·g_rimᵀ`
+    /// (normal, lateral, forward) on the leading `N × N` block of `c`.
+    #[inline(never)]
+    fn add_dampers<const N: usize>(&self, c: &mut M7, g: &GenVectors, pr: &PointProperties, kappa: f64) {
+        let cn = pr.normal_damping.value + kappa * pr.normal_stiffness.value;
+        let ct = pr.tangential_damping.value + kappa * pr.tangential_stiffness.value;
+        match (self.lin_n, self.lin_t, self.free) {
+            (true, true, false) => ger_terms::<N, 3>(c, [cn, ct, ct], [&g[3], &g[4], &g[5]], [&g[0], &g[1], &g[2]]),
+            (true, true, true) => ger_terms::<N, 2>(c, [cn, ct], [&g[3], &g[4]], [&g[0], &g[1]]),
+            (true, false, _) => ger_terms::<N, 1>(c, [cn], [&g[3]], [&g[0]]),
+            (false, true, false) => ger_terms::<N, 2>(c, [ct, ct], [&g[4], &g[5]], [&g[1], &g[2]]),
+            (false, true, true) => ger_terms::<N, 1>(c, [ct], [&g[4]], [&g[1]]),
+            (false, false, _) => {}
         }
     }
 
@@ -551,6 +556,39 @@ impl<T: Terrain> Simulation<T> {
             elastic: 0.0,
             slide_diss,
         }
+    }
+
+    /// Book a deferred move to rest ([`Simulation::defer_ground_work`]) from
+    /// the gaps the contact pass just found and the anchored deflections it
+    /// left alone on the loaded contacts: `Simulation::stored_energy`'s terms
+    /// in its order.
+    #[inline(always)]
+    pub(super) fn book_pending_ground_work(&mut self, rot: &Matrix3<f64>) {
+        if let Some(e0) = self.pending_ground_work.take() {
+            self.book_pending_ground_work_now(e0, rot);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn book_pending_ground_work_now(&mut self, e0: f64, rot: &Matrix3<f64>) {
+        let mut e = self
+            .model
+            .potential_energy_at(&self.r, rot, Model::axle_sin_cos(self.phi));
+        for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
+            if st.gap < 0.0 {
+                let kt = p.props.tangential_stiffness.value;
+                e += 0.5 * p.props.normal_stiffness.value * st.gap * st.gap;
+                e += 0.5 * kt * st.deflection.norm_squared();
+            }
+        }
+        if let Some(f) = &self.model.front {
+            let ex = self.phi.abs() - f.limit;
+            if ex > 0.0 {
+                e += 0.5 * f.stop.stiffness * ex * ex;
+            }
+        }
+        self.book_ground_work(e0, e);
     }
 
     /// The axle stop: engaged beyond the oscillation limit, a spring–damper

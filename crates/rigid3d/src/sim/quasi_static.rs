@@ -19,6 +19,7 @@ impl<T: Terrain> Simulation<T> {
     /// inertial forces of that motion; the change of potential energy is
     /// booked as work put in by the ground.
     pub fn carry_rigidly(&mut self, pivot: &Vector3<f64>, g: &Matrix3<f64>) {
+        self.flush_ground_work();
         let rot = self.q.to_rotation_matrix().into_inner();
         // The axle angle does not change: one sine and cosine for both energies.
         let sc = Model::axle_sin_cos(self.phi);
@@ -71,6 +72,7 @@ impl<T: Terrain> Simulation<T> {
     /// put in by the ground, which is the work a slow motion of the ground
     /// does on a tractor that follows it quasi-statically.
     pub fn set_configuration(&mut self, c: &Configuration) {
+        self.flush_ground_work();
         let e0 = self.audit.kinetic_j + self.stored_energy();
         self.restore(c);
         self.q.renormalize();
@@ -78,15 +80,50 @@ impl<T: Terrain> Simulation<T> {
     }
 
     /// Stop the tractor where it is and book the change from the energy `e0`
-    /// (kinetic plus stored, J) to the stored energy now as work of the ground.
+    /// (kinetic plus stored, J) to the stored energy now as work of the ground
+    /// (deferred to the next contact pass, [`Simulation::defer_ground_work`]).
     fn come_to_rest_by_ground_work(&mut self, e0: f64) {
         self.u_half = Vec7::zeros();
         self.u_now = Vec7::zeros();
-        let e1 = self.stored_energy();
-        if self.audit_started {
-            self.audit.input_work_j += e1 - e0;
-            self.audit.input_work_abs_j += (e1 - e0).abs();
+        if !self.audit_started {
+            return;
+        }
+        self.flush_ground_work();
+        if self.defer_ground_work {
+            self.pending_ground_work = Some(e0);
             self.audit.kinetic_j = 0.0;
+            return;
+        }
+        let e1 = self.stored_energy();
+        self.book_ground_work(e0, e1);
+    }
+
+    /// Book the change from `e0` to the stored energy `e1` at rest as work of the ground.
+    #[inline]
+    pub(super) fn book_ground_work(&mut self, e0: f64, e1: f64) {
+        self.audit.input_work_j += e1 - e0;
+        self.audit.input_work_abs_j += (e1 - e0).abs();
+        self.audit.kinetic_j = 0.0;
+    }
+
+    /// Book a deferred move to rest now (the stored energy computed on its own).
+    pub(super) fn flush_ground_work(&mut self) {
+        if let Some(e0) = self.pending_ground_work.take() {
+            let e1 = self.stored_energy();
+            self.book_ground_work(e0, e1);
+        }
+    }
+
+    /// A quasi-static test that steps right after each move to rest
+    /// ([`Simulation::set_configuration`], the corrector) may have the move's
+    /// ground work booked at the next step's contact pass, which finds the
+    /// same gaps: one pass over the contacts fewer per move, the same
+    /// numbers booked in the same order. Until that step the audit lacks the
+    /// move's work.
+    pub(crate) fn defer_ground_work(&mut self, on: bool) {
+        self.defer_ground_work = on;
+        if !on {
+            self.flush_ground_work();
         }
     }
 
@@ -126,16 +163,28 @@ impl<T: Terrain> Simulation<T> {
     /// stiffness for stiff contacts and a few per cent for soft tyres, so a
     /// Newton iteration with this `K` still converges, linearly.
     pub fn static_residual(&self) -> (Vec7, Mat7) {
-        let (q, k) = self.static_residual_rows();
+        let (q, k) = self.static_residual_rows(true);
         (q, Mat7::from_fn(|i, j| k[i][j]))
     }
 
     /// [`Simulation::static_residual`] with the stiffness as rows (what the
     /// corrector's solve takes; the outer products written out, the same
-    /// operations as nalgebra's).
-    fn static_residual_rows(&self) -> (Vec7, M7) {
+    /// operations as nalgebra's); `with_k: false` leaves the stiffness zero
+    /// (the corrector's test of a trial needs the residual alone).
+    fn static_residual_rows(&self, with_k: bool) -> (Vec7, M7) {
+        self.static_residual_and_energy(with_k, None)
+    }
+
+    /// [`Simulation::static_residual_rows`], and with `stored` the stored
+    /// energy ([`Simulation::stored_energy`]: the same terms in its order)
+    /// from the same gaps.
+    fn static_residual_and_energy(&self, with_k: bool, mut stored: Option<&mut f64>) -> (Vec7, M7) {
         let rot = self.q.to_rotation_matrix().into_inner();
-        let rx = Model::front_rotation(self.phi);
+        let sc = Model::axle_sin_cos(self.phi);
+        let rx = Model::front_rotation_at(self.phi, sc);
+        if let Some(e) = stored.as_deref_mut() {
+            *e = self.model.potential_energy_at(&self.r, &rot, sc);
+        }
         let mut q = self.model.gravity_force(&rot, self.phi);
         let mut k: M7 = [[0.0; 7]; 7];
         for (p, st) in self.model.contacts.iter().zip(&self.contacts) {
@@ -143,6 +192,11 @@ impl<T: Terrain> Simulation<T> {
             let surf = self.terrain.surface(&point);
             if surf.gap >= 0.0 {
                 continue;
+            }
+            if let Some(e) = stored.as_deref_mut() {
+                let kt = p.props.tangential_stiffness.value;
+                *e += 0.5 * p.props.normal_stiffness.value * surf.gap * surf.gap;
+                *e += 0.5 * kt * st.deflection.norm_squared();
             }
             let n = surf.normal;
             let fwd = (forward_hint - n * forward_hint.dot(&n))
@@ -173,6 +227,9 @@ impl<T: Terrain> Simulation<T> {
                 (rho, sigma)
             };
             add_point_force(&mut q, &rot, &rho_p, sigma_p.as_ref(), &force);
+            if !with_k {
+                continue;
+            }
             let mut stiffen = |a: &Vector3<f64>, c: f64| {
                 let gp = direction_jacobian(a, &rot, &rho_p, sigma_p.as_ref());
                 let gr = direction_jacobian(a, &rot, &rho, sigma.as_ref());
@@ -196,12 +253,20 @@ impl<T: Terrain> Simulation<T> {
                 outer_add(&mut k, &gp, &gr, -(pr.friction.value * kn));
             }
         }
+        if let (Some(e), Some(f)) = (stored, &self.model.front) {
+            let ex = self.phi.abs() - f.limit;
+            if ex > 0.0 {
+                *e += 0.5 * f.stop.stiffness * ex * ex;
+            }
+        }
         match &self.model.front {
             Some(f) => {
                 let e = self.phi.abs() - f.limit;
                 if e > 0.0 {
                     q[6] -= self.phi.signum() * f.stop.stiffness * e;
-                    k[6][6] += f.stop.stiffness;
+                    if with_k {
+                        k[6][6] += f.stop.stiffness;
+                    }
                 }
             }
             // The locked coordinate of a rigid axle.
@@ -264,32 +329,34 @@ impl<T: Terrain> Simulation<T> {
     /// change of stored energy is booked as work of the ground, as in
     /// [`Simulation::set_configuration`]. Returns the residual reached.
     pub fn correct_to_equilibrium(&mut self, max_iterations: usize, target: f64, max_move: f64) -> f64 {
-        let (q, k) = self.static_residual_rows();
+        self.flush_ground_work();
+        let mut stored = 0.0;
+        let (q, k) = self.static_residual_and_energy(true, Some(&mut stored));
         let r0 = self.residual_size(&q);
         if r0 < target || max_iterations == 0 {
             return r0;
         }
         let [mut start, mut before] = std::mem::take(&mut self.corrector_saved);
         self.configuration_into(&mut start);
-        let r = self.correct_from(&start, &mut before, (q, k, r0), max_iterations, target, max_move);
+        let e0 = self.audit.kinetic_j + stored;
+        let r = self.correct_from(&start, &mut before, (q, k, r0), e0, (max_iterations, target, max_move));
         self.corrector_saved = [start, before];
         r
     }
 
     /// [`Simulation::correct_to_equilibrium`] from the configuration `start`
-    /// with its residual `(q, k, r0)`; `before` holds each trial's starting state.
+    /// with its residual `(q, k, r0)` and energy `e0` (kinetic plus stored,
+    /// J); `before` holds each trial's starting state.
     fn correct_from(
         &mut self,
         start: &Configuration,
         before: &mut Configuration,
         (mut q, mut k, r0): (Vec7, M7, f64),
-        max_iterations: usize,
-        target: f64,
-        max_move: f64,
+        e0: f64,
+        (max_iterations, target, max_move): (usize, f64, f64),
     ) -> f64 {
-        let e0 = self.audit.kinetic_j + self.stored_energy();
         let mut r = r0;
-        for _ in 0..max_iterations {
+        for it in 0..max_iterations {
             let Some(dq) = solve7(&k, &q.into()).map(Vec7::from) else {
                 break;
             };
@@ -301,16 +368,19 @@ impl<T: Terrain> Simulation<T> {
             }
             self.configuration_into(before);
             self.displace(&dq);
-            let (q1, k1) = self.static_residual_rows();
+            // The trial's stiffness only where another iteration reads it
+            // (the residual again with it: the same numbers).
+            let (q1, _) = self.static_residual_rows(false);
             let r1 = self.residual_size(&q1);
             if !(r1.is_finite() && r1 < r) {
                 self.restore(before);
                 break;
             }
-            (q, k, r) = (q1, k1, r1);
-            if r < target {
+            r = r1;
+            if r < target || it + 1 == max_iterations {
                 break;
             }
+            (q, k) = self.static_residual_rows(true);
         }
         if r >= r0 {
             self.restore(start);
