@@ -41,7 +41,8 @@ pub enum StepControl {
     Fixed,
     /// Steps of whole multiples of `step_s`, as long as the local error
     /// estimate (the embedded third-order solution against RK4's, from the
-    /// slope at the step's end) stays within `tolerance` and at most
+    /// slope at the step's end; where RK4 is held to `step_s` by it, a
+    /// Dormand–Prince 5(4) step's) stays within `tolerance` and at most
     /// `largest_step`; a step that may hold an event, a new extreme at one of
     /// its inner `step_s` points, or a numerical failure is taken again in
     /// steps of `step_s`, so that events and extremes are found as with

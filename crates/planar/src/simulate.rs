@@ -1,6 +1,7 @@
 //! Time integration of a handling scenario: classical fourth-order
 //! Runge–Kutta, with steps of its own length where the motion allows
-//! ([`StepControl::Adaptive`], the default) or fixed steps, written here
+//! ([`StepControl::Adaptive`], the default; Dormand–Prince 5(4) for those
+//! where RK4's error estimate holds it to the grid) or fixed steps, written here
 //! rather than taken from a library because the run must
 //! - land exactly on every breakpoint of the input histories (a steer ramp's
 //!   corner, a brake step), so that each step sees smooth inputs and keeps
@@ -21,8 +22,9 @@ use super::scenario::{Scenario, Steering, StepControl};
 use super::terramechanics::TractionSoil;
 use super::PlanarError;
 
+mod dormand_prince;
 mod step_control;
-use step_control::{grown, StepBounds};
+use step_control::{Plan, StepBounds};
 
 /// One instant of the time series.
 #[derive(Debug, Clone, PartialEq)]
@@ -439,6 +441,8 @@ fn run(
         stats: Stats::default(),
         k4: [0.0; 7],
         trace: [([0.0; 7], 0.0, [0.0; 4]); 2],
+        fifth_order: false,
+        dp_error: [0.0; 7],
         start_loads: veh.static_loads,
         load_rate: None,
         first_order_stages: matches!(scenario.step_control, StepControl::Adaptive { .. }) && veh.first_order_stages(),
@@ -642,9 +646,16 @@ struct Integrator<'a> {
     stats: Stats,
     /// The last RK4 step's fourth slope (its error estimate).
     k4: State,
-    /// The last RK4 step's second and third stage states with their lateral
-    /// accelerations (a look inside the step for the extremes).
+    /// The last RK4 step's second and third stage states (a Dormand–Prince
+    /// step's third and fourth) with their lateral accelerations and
+    /// four-contact loads (a look inside the step for the extremes).
     trace: [(State, f64, [f64; 4]); 2],
+    /// Whether the step being taken is a Dormand–Prince one (a long step of
+    /// the adaptive control where RK4 is held to the grid).
+    fifth_order: bool,
+    /// The last Dormand–Prince step's error weights times its first six
+    /// slopes (its error estimate less the end's share).
+    dp_error: State,
     /// The loads at the start of the current step.
     start_loads: [f64; 4],
     /// The loads' rate of change over the last step (adaptive steps only).
@@ -890,7 +901,12 @@ impl Integrator<'_> {
     #[allow(clippy::too_many_arguments)]
     fn try_step_from(&mut self, t: f64, y: &State, h: f64, theta: f64, p: &StepInputs, k1: &State) -> Trial {
         let t1 = t + theta * h;
-        let y1 = match self.rk4(t, y, theta * h, p, k1) {
+        let step = if self.fifth_order {
+            self.dp5(t, y, theta * h, p, k1)
+        } else {
+            self.rk4(t, y, theta * h, p, k1)
+        };
+        let y1 = match step {
             Ok((y1, true)) => y1,
             Ok((_, false)) => return Trial::Unresolved,
             Err(e) => return Trial::Failed(e),
@@ -937,6 +953,8 @@ impl Integrator<'_> {
         t1: f64,
         p: &StepInputs,
     ) -> Result<(StepEnd, f64), PlanarError> {
+        // Grid steps are RK4's, as with fixed steps.
+        self.fifth_order = false;
         let guess = self.guess;
         let mut part = t1;
         let mut halvings = 0;
@@ -1097,8 +1115,7 @@ impl Integrator<'_> {
                 ((largest_step / h_nom) * (1.0 + 1e-9)).floor().max(1.0) as u64,
             )),
         };
-        let mut n_plan = 1u64;
-        let mut nominal_left = 0u64;
+        let mut plan = Plan::default();
         while end == HandlingEndReason::Completed && t < t_end {
             let bounds = StepBounds {
                 anchor,
@@ -1110,40 +1127,24 @@ impl Integrator<'_> {
             };
             self.sample_from = (next_output - 1e-9 * h_nom).min(t_end);
             let rate = veh.decay_rate_bound(&y, &inp, &e);
-            let long = match (control, nominal_left) {
+            let long = match (control, plan.nominal_left) {
                 (Some((tolerance, n_max)), 0) => self
-                    .long_step(&bounds, t, &y, &inp, &e, rate, n_plan.min(n_max))
+                    .long_step(&bounds, t, &y, &inp, &e, rate, plan.n.min(n_max))
                     .map(|(n, t1, at_bp)| (tolerance, n_max, n, t1, at_bp)),
                 _ => None,
             };
             let (next, at_breakpoint, advance);
             if let Some((tolerance, n_max, n, t1, at_bp)) = long {
-                let f0 = self.flags(&y, &e);
-                self.start_loads = e.loads.active;
                 let guess = self.guess;
-                let h = t1 - t;
-                let accepted = match self.try_step(t, &y, h, 1.0, &p, &e.deriv) {
-                    Trial::Reached(end, f) if !f0.eventful(&f) => {
-                        let err = self.error_norm(&y, &end, h, tolerance);
-                        if err > 1.0 {
-                            n_plan = ((n as f64 * 0.9 * err.powf(-0.25)).floor() as u64).clamp(1, n - 1);
-                            None
-                        } else if self.may_hold_extreme(&y, &e, &end, &log.summary, |m| (bounds.grid(m) - t) / h, n) {
-                            nominal_left = n;
-                            None
-                        } else {
-                            n_plan = grown(n, err, n_max);
-                            Some(end)
-                        }
-                    }
-                    // An event, a tip-over or a failure inside: the grid
-                    // steps find it as the fixed steps do.
-                    _ => {
-                        nominal_left = n;
-                        None
-                    }
-                };
-                let Some(end) = accepted else {
+                let Some(end) = self.long_trial(
+                    &mut plan,
+                    &bounds,
+                    (t, &y, &e, &p),
+                    t1,
+                    n,
+                    (tolerance, n_max),
+                    &log.summary,
+                ) else {
                     counts.rejected += 1;
                     self.guess = guess;
                     continue;
@@ -1172,12 +1173,12 @@ impl Integrator<'_> {
                 let reached = step_end.t >= t1;
                 if let Some((tolerance, n_max)) = control {
                     if !shortened && reached && step_end.events.is_empty() {
-                        let err = self.error_norm(&y, &step_end, t1 - t, tolerance);
-                        n_plan = grown(1, err, n_max);
+                        let err = self.error_norm::<false>(&y, &step_end, t1 - t, tolerance);
+                        plan.after_grid_step(err, n_max);
                     }
                 }
                 advance = u64::from(!shortened && reached);
-                nominal_left = nominal_left.saturating_sub(advance);
+                plan.nominal_left = plan.nominal_left.saturating_sub(advance);
                 at_breakpoint = at_bp && reached;
                 next = step_end;
             }
@@ -1197,8 +1198,7 @@ impl Integrator<'_> {
             if event_here {
                 // The dynamics change form at an event: the control starts
                 // again from one grid step.
-                n_plan = 1;
-                nominal_left = 0;
+                plan = Plan::default();
             }
             if control.is_some() {
                 // The loads' rate over the step, for the next step's first guesses
