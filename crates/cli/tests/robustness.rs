@@ -167,16 +167,17 @@ idler_height_m = 0.0096
 /// edge: its friction, a damper of `F_n·dμ/dv` far stiffer than the step on
 /// so light a body, made the explicit step diverge (energy balance error
 /// 99.97 %, 230 kJ of ROPS energy, at every refinement of the steps); with
-/// the friction implicit in the step (docs/methods.md §10) it closes.
+/// the friction implicit in the step (docs/methods.md §10) it closes. The
+/// file without its `[scale_model]`, so that it meets the full-size bank.
 #[test]
 fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
-    let d = json(&[
-        "impact",
-        &example("tracked_miniature_1to11.toml"),
-        "--scenario",
-        "bank",
-        "--top-slope=-45",
-    ]);
+    let dir = temp_dir("miniature-full-size-bank");
+    let text = example_text("tracked_miniature_1to11.toml");
+    let (head, rest) = text.split_once("[scale_model]").expect("the example is a scale model");
+    let file = dir.join("miniature.toml");
+    std::fs::write(&file, format!("{head}{}", &rest[rest.find("[mass]").unwrap()..])).unwrap();
+    let d = json(&["impact", file.to_str().unwrap(), "--scenario", "bank", "--top-slope=-45"]);
+    assert!(d["scale_model"].is_null());
     let e = d["energy_balance_error_fraction"].as_f64().unwrap();
     // 1 %: docs/methods.md §10's warning threshold.
     assert!(e < 0.01, "energy balance error {e}");
@@ -191,6 +192,9 @@ fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
         half_rolls as f64 >= (last.abs() / 180.0).floor() && half_rolls > 0,
         "{half_rolls} half-rolls, ending at {last}°"
     );
+    // The largest roll is the one of largest magnitude, negative here (it read 0°).
+    let max = d["max_roll_deg"].as_f64().unwrap();
+    assert!(max < 0.0 && max.abs() >= last.abs(), "largest roll {max}°, ending at {last}°");
 }
 
 /// An output directory that cannot be created is exit code 1 (the README's),

@@ -154,7 +154,7 @@ pub struct ImpulseDoc {
     pub restitution: f64,
     /// Number of impacts.
     pub impacts: usize,
-    /// Largest roll angle, degrees.
+    /// The roll angle of largest magnitude, degrees (negative: rolled the other way).
     pub max_roll_deg: f64,
     /// Energy lost per contact point.
     pub points: Vec<ImpulsePointDoc>,
@@ -199,7 +199,7 @@ pub struct ImpactDoc {
     pub half_rolls: u32,
     /// No half-roll after the first ROPS impact (`null`: the ROPS never touched).
     pub stops_after_first_rops_impact: Option<bool>,
-    /// Largest roll angle, degrees.
+    /// The roll angle of largest magnitude, degrees (negative: rolled the other way).
     pub max_roll_deg: f64,
     /// Final roll angle, degrees.
     pub final_roll_deg: f64,

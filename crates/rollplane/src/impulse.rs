@@ -1035,7 +1035,10 @@ impl Run {
                 kind: ImpactEventKind::HalfRoll { k: self.half_rolls },
             });
         }
-        self.max_roll = self.max_roll.max(b.theta);
+        // The roll of largest magnitude, either way (as the force–deflection model).
+        if b.theta.abs() > self.max_roll.abs() {
+            self.max_roll = b.theta;
+        }
     }
 
     /// Impacts: every touching vertex that approaches the ground is struck

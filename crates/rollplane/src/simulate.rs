@@ -350,7 +350,8 @@ pub struct RollOutcome {
     /// `Some(true)` when no further half-roll followed the first ROPS impact;
     /// `None` when the ROPS never touched the ground.
     pub stops_after_first_rops_impact: Option<bool>,
-    /// Largest roll angle, rad.
+    /// The roll angle of largest magnitude, rad (negative: the body rolled
+    /// the other way).
     pub max_roll: f64,
     /// Roll angle at the end, rad.
     pub final_roll: f64,
@@ -1814,7 +1815,11 @@ impl Course {
                 kind: ImpactEventKind::HalfRoll { k: self.half_rolls },
             });
         }
-        self.max_roll = self.max_roll.max(theta);
+        // The roll of largest magnitude, either way (a body can tumble away
+        // from the edge, down a bank top falling the other way).
+        if theta.abs() > self.max_roll.abs() {
+            self.max_roll = theta;
+        }
     }
 
     /// The energy balance after a step (an error where the state diverges),
