@@ -370,7 +370,7 @@ impl Tractor {
             return (self.mass_properties(), true);
         }
         let mass = self.mass - f.mass;
-        let cog = (self.cog * self.mass - f.cog * f.mass) / mass;
+        let cog = rear_cog(self, f.cog, f.mass, mass);
         let ir = self.inertia
             - f.inertia
             - mass::parallel_axis(f.mass, f.cog - self.cog)
@@ -385,6 +385,15 @@ impl Tractor {
             },
             ok,
         )
+    }
+
+    /// The rear body's CoG ([`Tractor::rear_body`]'s), without its inertia.
+    pub(crate) fn rear_body_cog(&self) -> Vector3<f64> {
+        // The front body's mass and CoG as `front_body` gives them, without its inertia.
+        match (self.front_axle, self.wheels()) {
+            (Some(a), Some(_)) if a.mass != 0.0 => rear_cog(self, a.cog, a.mass, self.mass - a.mass),
+            _ => self.cog,
+        }
     }
 
     /// The rear body (see [`Tractor::rear_body_with_flag`]).
@@ -654,6 +663,12 @@ pub fn fmt_num(v: f64) -> String {
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     s.to_string()
+}
+
+/// The rear body's CoG: the tractor's less the front body's (`front_cog`,
+/// `front_mass`); `mass` is the rear body's.
+fn rear_cog(t: &Tractor, front_cog: Vector3<f64>, front_mass: f64, mass: f64) -> Vector3<f64> {
+    (t.cog * t.mass - front_cog * front_mass) / mass
 }
 
 #[cfg(test)]

@@ -30,7 +30,8 @@ pub(crate) fn tractor(f: &TractorFile) -> Result<Tractor, ModelError> {
 
 /// What the tables of a tractor file other than `[mass]` and `[[parts]]`
 /// give, checked: the running gear, the envelope, their assumptions, the
-/// measured values and the roll-plane contacts. A study whose cases edit
+/// measured values, the roll-plane contacts, the tyres' load capacities and
+/// the standing check's polygons. A study whose cases edit
 /// only `[mass]` and `[[parts]]` checks them once, on its base file
 /// ([`Tractor::from_file_with`](crate::Tractor::from_file_with)).
 #[derive(Debug, Clone)]
@@ -41,6 +42,11 @@ pub struct MasslessTables {
     assumptions: Vec<String>,
     measured: Measured,
     rollplane: Option<crate::rollplane::RollPlaneSpec>,
+    /// The tyres' load capacities (`[wheels]`).
+    tyres: TyreCapacities,
+    /// The standing check's polygons, of the first tractor checked (they
+    /// depend on none of `[mass]` and `[[parts]]`).
+    standing: std::sync::OnceLock<StandingPolygons>,
 }
 
 impl MasslessTables {
@@ -56,12 +62,15 @@ impl MasslessTables {
         gear_proportions(&mut c, &gear, &envelope);
         let measured = measured_block(&mut c, f.measured.as_ref());
         let rollplane = crate::rollplane::check_block(&mut c, f.rollplane.as_ref(), &envelope);
+        let tyres = tyre_capacities(&mut c, f.wheels.as_ref());
         c.is_ok().then_some(MasslessTables {
             gear,
             envelope,
             assumptions,
             measured,
             rollplane,
+            tyres,
+            standing: std::sync::OnceLock::new(),
         })
     }
 }
@@ -104,7 +113,7 @@ pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -
     gyration(&mut c, &f.mass, &envelope);
     let front_axle = front_axle_block(&mut c, f, &gear, &envelope);
     steering_and_rear_wheels(&mut c, f, &gear, &mut assumptions);
-    let limits = limits(&mut c, &f.mass, f.wheels.as_ref());
+    let limits = limits(&mut c, &f.mass, f.wheels.as_ref(), massless.map(|m| m.tyres));
     c.checkpoint()?;
 
     let (measured, rollplane) = match massless {
@@ -137,9 +146,18 @@ pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -
         loads: Vec::new(),
         configuration: None,
     };
-    standing(
+    let own;
+    let polygons = match massless {
+        Some(m) => m.standing.get_or_init(|| StandingPolygons::of(&tractor)),
+        None => {
+            own = StandingPolygons::of(&tractor);
+            &own
+        }
+    };
+    standing_on(
         &mut c,
         &tractor,
+        polygons,
         "mass.cog_m",
         format_args!("{:?}", cog_array(&cog)),
         Cause::TractorFile,
@@ -732,20 +750,36 @@ fn tyre_capacity(c: &mut Checker, key: &str, t: &TyreBlock) -> Option<TyreCapaci
     })
 }
 
-/// The permissible total and axle loads of `[mass]`, the tyres' capacities.
-fn limits(c: &mut Checker, m: &MassBlock, wheels: Option<&WheelsBlock>) -> Limits {
+/// The permissible total and axle loads of `[mass]`, the tyres' capacities
+/// (`tyres`: those of [`MasslessTables`], else checked here, after `[mass]`).
+fn limits(c: &mut Checker, m: &MassBlock, wheels: Option<&WheelsBlock>, tyres: Option<TyreCapacities>) -> Limits {
     let pos = |c: &mut Checker, key: &str, v: Option<f64>| {
         v.inspect(|&v| {
             c.positive(format_args!("mass.{key}"), v);
         })
     };
+    let total = pos(c, "permissible_total_kg", m.permissible_total_kg);
+    let front_axle = pos(c, "permissible_front_axle_load_kg", m.permissible_front_axle_load_kg);
+    let rear_axle = pos(c, "permissible_rear_axle_load_kg", m.permissible_rear_axle_load_kg);
+    let (front_tyre, rear_tyre) = tyres.unwrap_or_else(|| tyre_capacities(c, wheels));
     Limits {
-        total: pos(c, "permissible_total_kg", m.permissible_total_kg),
-        front_axle: pos(c, "permissible_front_axle_load_kg", m.permissible_front_axle_load_kg),
-        rear_axle: pos(c, "permissible_rear_axle_load_kg", m.permissible_rear_axle_load_kg),
-        front_tyre: wheels.and_then(|w| tyre_capacity(c, "wheels.front_tyre", &w.front_tyre)),
-        rear_tyre: wheels.and_then(|w| tyre_capacity(c, "wheels.rear_tyre", &w.rear_tyre)),
+        total,
+        front_axle,
+        rear_axle,
+        front_tyre,
+        rear_tyre,
     }
+}
+
+/// The front and rear tyres' load capacities.
+type TyreCapacities = (Option<TyreCapacity>, Option<TyreCapacity>);
+
+/// The tyres' capacities of `[wheels]`, checked.
+fn tyre_capacities(c: &mut Checker, wheels: Option<&WheelsBlock>) -> TyreCapacities {
+    (
+        wheels.and_then(|w| tyre_capacity(c, "wheels.front_tyre", &w.front_tyre)),
+        wheels.and_then(|w| tyre_capacity(c, "wheels.rear_tyre", &w.rear_tyre)),
+    )
 }
 
 /// The inertia tensor: given, from the parts, or the envelope box.
@@ -837,12 +871,54 @@ fn loads_cure(what: &str, margin: f64, side: &str, region: &str) -> String {
 /// messages, `cause` what the user changes to move it. `value` is formatted
 /// only when there is a problem to report.
 pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: impl std::fmt::Display, cause: Cause) {
+    standing_on(c, tractor, &StandingPolygons::of(tractor), key, value, cause);
+}
+
+/// The polygons of the standing check: the support polygon of the ground
+/// contacts and, with a pivoting front axle, the rear body's triangle (its
+/// two rear wheels and the pivot). They depend on the running gear and
+/// `[front_axle]` alone, so a study's cases that edit only `[mass]` and
+/// `[[parts]]` share them ([`MasslessTables`]).
+#[derive(Debug, Clone)]
+pub(crate) struct StandingPolygons {
+    support: SupportPolygon,
+    rear: Option<SupportPolygon>,
+}
+
+impl StandingPolygons {
+    fn of(tractor: &Tractor) -> StandingPolygons {
+        let rear = match (tractor.front_axle, tractor.wheels()) {
+            (Some(a), Some(w)) => Some(SupportPolygon::from_points(&[
+                Vector2::new(0.0, -0.5 * w.rear_track),
+                Vector2::new(0.0, 0.5 * w.rear_track),
+                Vector2::new(a.pivot.x, a.pivot.y),
+            ])),
+            _ => None,
+        };
+        StandingPolygons {
+            support: tractor.support_polygon(),
+            rear,
+        }
+    }
+}
+
+/// [`standing`] with the tractor's polygons.
+fn standing_on(
+    c: &mut Checker,
+    tractor: &Tractor,
+    polygons: &StandingPolygons,
+    key: &str,
+    value: impl std::fmt::Display,
+    cause: Cause,
+) {
     let envelope = &tractor.envelope;
-    if let (Some(a), Some(w)) = (tractor.front_axle, tractor.wheels()) {
-        let rb = tractor.rear_body();
-        if !envelope.contains(&rb.cog, envelope_tolerance(envelope)) {
+    if let (Some(a), Some(tri)) = (tractor.front_axle, &polygons.rear) {
+        // Its CoG alone: the check runs for every tractor (every case of a
+        // study), and the rear body's inertia is not needed here.
+        let rb_cog = tractor.rear_body_cog();
+        if !envelope.contains(&rb_cog, envelope_tolerance(envelope)) {
             // Formatted only here: this check runs for every tractor (every case of a study).
-            let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb.cog.x, rb.cog.y, rb.cog.z);
+            let rb_cog = format!("rear body CoG [{:.4}, {:.4}, {:.4}]", rb_cog.x, rb_cog.y, rb_cog.z);
             match cause {
                 Cause::TractorFile => c.push(
                     "front_axle",
@@ -857,19 +933,14 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
             }
         } else if a.limit > 0.0 {
             // On level ground the rear body stands on its two rear wheels and the pivot.
-            let tri = SupportPolygon::from_points(&[
-                Vector2::new(0.0, -0.5 * w.rear_track),
-                Vector2::new(0.0, 0.5 * w.rear_track),
-                Vector2::new(a.pivot.x, a.pivot.y),
-            ]);
-            let p = Vector2::new(rb.cog.x, rb.cog.y);
+            let p = Vector2::new(rb_cog.x, rb_cog.y);
             let margin = tri.signed_distance(&p);
             if margin <= 0.0 {
                 c.push(
                     key,
                     format!(
                         "{value} (rear body CoG [{:.4}, {:.4}], {:.4} m outside)",
-                        rb.cog.x, rb.cog.y, -margin
+                        rb_cog.x, rb_cog.y, -margin
                     ),
                     match cause {
                         Cause::TractorFile => "with front_axle.mass_kg and front_axle.cog_m, the rear body's CoG lies outside the triangle of the rear contacts and the pivot: the tractor cannot stand on level ground".into(),
@@ -884,7 +955,7 @@ pub(crate) fn standing(c: &mut Checker, tractor: &Tractor, key: &str, value: imp
             }
         }
     }
-    let poly = tractor.support_polygon();
+    let poly = &polygons.support;
     let p = Vector2::new(tractor.cog.x, tractor.cog.y);
     let margin = poly.signed_distance(&p);
     if margin <= 0.0 {

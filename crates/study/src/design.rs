@@ -184,6 +184,19 @@ pub struct Study {
     permutations: Vec<Permutation>,
 }
 
+/// Uniform numbers a case keeps on the stack (more go to the heap).
+const UNIFORMS_ON_STACK: usize = 32;
+
+/// The first `n` of `stack`, or of `long` where they do not fit.
+fn scratch<'a>(stack: &'a mut [f64; UNIFORMS_ON_STACK], long: &'a mut Vec<f64>, n: usize) -> &'a mut [f64] {
+    if n <= UNIFORMS_ON_STACK {
+        &mut stack[..n]
+    } else {
+        long.resize(n, 0.0);
+        &mut long[..]
+    }
+}
+
 /// A case's edited trees ([`Study::case_trees`], [`Study::case_entries`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseTrees {
@@ -1408,23 +1421,21 @@ impl Study {
         }
     }
 
-    /// The uniform numbers in (0, 1) of draw `s` for Saltelli matrix `m` (0 = A, 1 = B).
-    fn uniforms(&self, s: u64, matrices: usize) -> Vec<f64> {
+    /// The uniform numbers in (0, 1) of draw `s` for Saltelli matrices A
+    /// (and B, with `matrices` = 2), written to `out` (`matrices × dims` long).
+    fn uniforms(&self, s: u64, out: &mut [f64]) {
         const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
         let mut rng = self.rng.clone();
         rng.set_stream(s);
-        let n = matrices * self.dims;
-        (0..n)
-            .map(|d| {
-                // 53 random bits, centred in their interval: never 0, never 1.
-                let v = ((rng.next_u64() >> 11) as f64 + 0.5) * SCALE;
-                if self.permutations.is_empty() {
-                    v
-                } else {
-                    (self.permutations[d].apply(s) as f64 + v) / self.samples as f64
-                }
-            })
-            .collect()
+        for (d, u) in out.iter_mut().enumerate() {
+            // 53 random bits, centred in their interval: never 0, never 1.
+            let v = ((rng.next_u64() >> 11) as f64 + 0.5) * SCALE;
+            *u = if self.permutations.is_empty() {
+                v
+            } else {
+                (self.permutations[d].apply(s) as f64 + v) / self.samples as f64
+            };
+        }
     }
 
     fn values_from(&self, grid_point: u64, u: &[f64]) -> Vec<InputValue> {
@@ -1472,25 +1483,27 @@ impl Study {
     /// If `index >= case_count()` (a caller's bug, never the user's input).
     pub fn case(&self, index: u64) -> Case {
         assert!(index < self.case_count, "case {index} of {}", self.case_count);
+        // A case's uniforms on the stack where they fit (every case draws them).
+        let (mut stack, mut long) = ([0.0; UNIFORMS_ON_STACK], Vec::new());
         let values = if self.is_sobol() {
             let k = self.dims;
             let (n, r) = (index / (k as u64 + 2), (index % (k as u64 + 2)) as usize);
-            let u = self.uniforms(n, 2);
-            let (a, b) = u.split_at(k);
-            let row: Vec<f64> = match r {
-                0 => a.to_vec(),
-                1 => b.to_vec(),
-                _ => {
-                    let mut x = a.to_vec();
-                    x[r - 2] = b[r - 2];
-                    x
-                }
-            };
-            self.values_from(0, &row)
+            let u = scratch(&mut stack, &mut long, 2 * k);
+            self.uniforms(n, u);
+            let (a, b) = u.split_at_mut(k);
+            match r {
+                0 => {}
+                1 => a.copy_from_slice(b),
+                _ => a[r - 2] = b[r - 2],
+            }
+            self.values_from(0, a)
         } else {
             let (g, s) = (index / self.samples, index % self.samples);
-            let u = if self.dims > 0 { self.uniforms(s, 1) } else { Vec::new() };
-            self.values_from(g, &u)
+            let u = scratch(&mut stack, &mut long, self.dims);
+            if self.dims > 0 {
+                self.uniforms(s, u);
+            }
+            self.values_from(g, u)
         };
         Case { index, values }
     }
@@ -1653,7 +1666,7 @@ impl Study {
             .map(|(i, o)| {
                 // The key is formatted only for a message: this runs for every case.
                 let key = || format!("output[{i}].path");
-                match paths::json_output(doc, &o.path, &key())? {
+                match paths::json_output(doc, &o.path, &key)? {
                     Reached::Value(v) => output_value(v, &key, &o.path_text),
                     Reached::Missing => Ok(None),
                 }
@@ -1677,7 +1690,7 @@ impl Study {
             // A path through a null or past an array's end may reach a value
             // in another case: only a path that leaves the document otherwise
             // (a key its object lacks) is refused.
-            let checked = paths::json_output(doc, &o.path, &key()).and_then(|r| match r {
+            let checked = paths::json_output(doc, &o.path, &key).and_then(|r| match r {
                 Reached::Value(v) => output_value(v, &key, &o.path_text).map(|_| ()),
                 Reached::Missing => Ok(()),
             });

@@ -337,9 +337,10 @@ pub(crate) fn json_get<'a>(
 pub(crate) fn json_output<'a>(
     doc: &'a serde_json::Value,
     segments: &[Segment],
-    key: &str,
+    key: &dyn Fn() -> String,
 ) -> Result<Reached<'a>, Problem> {
-    json_reach(doc, segments).ok_or_else(|| not_in_document(doc, segments, key))
+    // The key formatted only for the message: this runs for every case.
+    json_reach(doc, segments).ok_or_else(|| not_in_document(doc, segments, &key()))
 }
 
 fn not_in_document(doc: &serde_json::Value, segments: &[Segment], key: &str) -> Problem {
