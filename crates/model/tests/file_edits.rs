@@ -135,6 +135,7 @@ fn the_mass_and_parts_checked_alone_are_the_file_checked_whole() {
     use overturn_model::{MasslessTables, Tractor};
     let with_loads = format!("{}{LOADS}", TRACTORS[0]);
     let (mut compared, mut refused) = (0, 0);
+    let mut messages = String::new();
     for text in TRACTORS.iter().copied().chain([with_loads.as_str()]) {
         let tree: toml::Value = toml::from_str(text).unwrap();
         let base = parse(&tree);
@@ -152,6 +153,9 @@ fn the_mass_and_parts_checked_alone_are_the_file_checked_whole() {
                 let whole = Tractor::from_file(&f).map_err(|e| e.to_string());
                 let alone = Tractor::from_file_with(&f, &massless).map_err(|e| e.to_string());
                 assert_eq!(format!("{whole:?}"), format!("{alone:?}"), "{path:?} = {v}");
+                if let Err(e) = &whole {
+                    messages += e;
+                }
                 compared += 1;
                 refused += usize::from(whole.is_err());
             }
@@ -174,4 +178,13 @@ fn the_mass_and_parts_checked_alone_are_the_file_checked_whole() {
         compared > 300 && refused > 50 && refused < compared,
         "{compared} {refused}"
     );
+    // The standing check's refusals are among them (its polygons are the
+    // base file's, `MasslessTables`): the CoG off the support polygon, the
+    // rear body's CoG off its triangle.
+    for told in [
+        "the CoG lies outside the support polygon",
+        "the rear body's CoG lies outside the triangle",
+    ] {
+        assert!(messages.contains(told), "{told}");
+    }
 }
