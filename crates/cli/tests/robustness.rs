@@ -176,7 +176,13 @@ fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
     let (head, rest) = text.split_once("[scale_model]").expect("the example is a scale model");
     let file = dir.join("miniature.toml");
     std::fs::write(&file, format!("{head}{}", &rest[rest.find("[mass]").unwrap()..])).unwrap();
-    let d = json(&["impact", file.to_str().unwrap(), "--scenario", "bank", "--top-slope=-45"]);
+    let d = json(&[
+        "impact",
+        file.to_str().unwrap(),
+        "--scenario",
+        "bank",
+        "--top-slope=-45",
+    ]);
     assert!(d["scale_model"].is_null());
     let e = d["energy_balance_error_fraction"].as_f64().unwrap();
     // 1 %: docs/methods.md §10's warning threshold.
@@ -194,7 +200,10 @@ fn impact_of_the_tracked_miniature_off_a_steep_bank_top_closes_its_balance() {
     );
     // The largest roll is the one of largest magnitude, negative here (it read 0°).
     let max = d["max_roll_deg"].as_f64().unwrap();
-    assert!(max < 0.0 && max.abs() >= last.abs(), "largest roll {max}°, ending at {last}°");
+    assert!(
+        max < 0.0 && max.abs() >= last.abs(),
+        "largest roll {max}°, ending at {last}°"
+    );
 }
 
 /// An output directory that cannot be created is exit code 1 (the README's),
