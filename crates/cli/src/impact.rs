@@ -45,7 +45,9 @@ pub struct Args {
     pub positions: crate::input::PositionArgs,
     /// `bank` (tipping off a bank at its edge), `slope` (thrown into a roll on
     /// a long uniform slope: the multiple-roll case), or a scenario file
-    /// (`overturn.impact-scenario.v1`).
+    /// (`overturn.impact-scenario.v1`). For a 1:n scale model (`[scale_model]`
+    /// in the tractor file) a preset and the flags below are full-size
+    /// values, Froude-scaled to the model; a scenario file is the model's own.
     #[arg(long, default_value = "bank", value_name = "bank|slope|FILE")]
     pub scenario: String,
     /// Bank height, m [bank; default 3].
