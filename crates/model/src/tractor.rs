@@ -627,7 +627,7 @@ impl Tractor {
             },
             loads: self.loads.iter().map(|a| a.scaled(l)).collect(),
             configuration: self.configuration.clone(),
-            model_scale: Some(self.model_scale.unwrap_or(1.0) * n),
+            model_scale: Some(self.model_scale.unwrap_or(1.0) * n).filter(|&n| n != 1.0),
         }
     }
 
@@ -885,5 +885,33 @@ rear_tyre = { radius_m = 0.5, width_m = 0.3 }
         let s = t.scaled(2.0);
         assert!((s.mass - 125.0).abs() < 1e-12);
         assert!((s.cog.z - 0.35).abs() < 1e-12);
+        // The scaled tractor is a 1:2 model; scaled back it is full size.
+        assert_eq!(s.model_scale, Some(2.0));
+        assert_eq!(s.scaled(0.5).model_scale, None);
+    }
+
+    /// `[scale_model]`: the ratio's range (a reciprocal named as such), its
+    /// full-size tractor a tractor's mass, 1:1 as full size.
+    #[test]
+    fn scale_model_is_checked() {
+        let with = |ratio: &str| BASE.replace("[mass]", &format!("[scale_model]\nratio = {ratio}\n[mass]"));
+        let t = Tractor::from_toml_str(&with("2"), "t.toml").unwrap();
+        assert_eq!(t.model_scale, Some(2.0));
+        assert_eq!(Tractor::from_toml_str(&with("1"), "t.toml").unwrap().model_scale, None);
+        let e = err(&with("0.05"));
+        assert!(
+            e.contains("`scale_model.ratio` = 0.05") && e.contains("a 1:20 model is ratio = 20"),
+            "{e}"
+        );
+        let e = err(&with("nan"));
+        assert!(e.contains("scale_model.ratio") && e.contains("from 1 to 1000"), "{e}");
+        // 1000 kg at 1:100 would be a 1e9 kg tractor.
+        let e = err(&with("100"));
+        assert!(
+            e.contains("`scale_model.ratio` = 100") && e.contains("1000000000 kg"),
+            "{e}"
+        );
+        let e = err(&with("2").replace("ratio = 2", "ratio = 2\nscale = 3"));
+        assert!(e.contains("unknown key `scale`, expected `ratio`"), "{e}");
     }
 }

@@ -87,6 +87,7 @@ pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -
         header(&mut c, f);
     }
     mass_block(&mut c, &f.mass);
+    scale_model_mass(&mut c, f);
     envelope_block(&mut c, &f.envelope, f.mass.total_kg);
     let gear = match massless {
         Some(m) => {
@@ -145,7 +146,8 @@ pub(crate) fn tractor_with(f: &TractorFile, massless: Option<&MasslessTables>) -
         limits,
         loads: Vec::new(),
         configuration: None,
-        model_scale: f.scale_model.as_ref().map(|s| s.ratio),
+        // 1:1 is full size.
+        model_scale: f.scale_model.as_ref().map(|s| s.ratio).filter(|&n| n != 1.0),
     };
     let own;
     let polygons = match massless {
@@ -193,6 +195,27 @@ fn header(c: &mut Checker, f: &TractorFile) {
                 format!("must be a scale denominator from 1 to 1000 (the model is 1:ratio){hint}"),
             );
         }
+    }
+}
+
+/// A scale model's full-size tractor, n³ times its mass, must be a tractor:
+/// a full-size file marked as a model (or the ratio typed for another
+/// model) would meet its scenarios shrunk n times over.
+fn scale_model_mass(c: &mut Checker, f: &TractorFile) {
+    let Some(s) = &f.scale_model else { return };
+    let (n, m) = (s.ratio, f.mass.total_kg);
+    let full = m * n.powi(3);
+    if (1.0..=1e3).contains(&n) && m > 0.0 && !(100.0..=plausible::MASS.hi).contains(&full) {
+        c.push(
+            "scale_model.ratio",
+            n,
+            format!(
+                "with mass.total_kg = {} the full-size tractor would weigh {} kg (n³ × mass); a 1:n model's full size must be a tractor of 100 kg to {} kg",
+                crate::tractor::fmt_num(m),
+                crate::tractor::fmt_num(full),
+                crate::tractor::fmt_num(plausible::MASS.hi)
+            ),
+        );
     }
 }
 
