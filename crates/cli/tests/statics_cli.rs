@@ -26,6 +26,13 @@ fn every_example_passes_every_static_analysis() {
         assert!(c["mass_kg"].as_f64().unwrap() > 0.0);
         assert_eq!(c["cog_m"].as_array().unwrap().len(), 3);
         assert!(c["front_axle_load_fraction"].is_number());
+        // The two miniatures say they are scale models (`[scale_model]`), the rest full size.
+        let scale = match p.file_name().unwrap().to_str().unwrap() {
+            "tracked_miniature_1to11.toml" => Some(11.0),
+            "daeho_rt135_1to20.toml" => Some(20.0),
+            _ => None,
+        };
+        assert_eq!(c["model_scale"].as_f64(), scale, "{f}");
 
         let s = json(&["static", f]);
         assert_eq!(s["schema"], "overturn.static.v1");

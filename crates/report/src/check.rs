@@ -56,6 +56,9 @@ pub struct CheckDoc {
     pub assumptions: Vec<String>,
     /// Measured front axle load fraction, for comparison.
     pub measured_front_axle_load_fraction: Option<f64>,
+    /// Scale denominator n when the file describes a 1:n scale model
+    /// (`[scale_model]`); null at full size.
+    pub model_scale: Option<f64>,
 }
 
 /// Build the document.
@@ -100,6 +103,7 @@ pub fn document(t: &Tractor) -> CheckDoc {
                 _ => None,
             },
         ),
+        model_scale: t.model_scale,
     }
 }
 
@@ -108,6 +112,13 @@ pub fn text(d: &CheckDoc) -> String {
     let mut s = String::new();
     s += &format!("{} ({}): valid\n", d.name, d.kind);
     s += &format!("  mass                 {} kg\n", f(d.mass_kg, 3));
+    if let Some(n) = d.model_scale {
+        s += &format!(
+            "  scale model          1:{} of a {} t tractor (impact presets and the OECD side energy scaled to it)\n",
+            overturn_model::tractor::fmt_num(n),
+            f(d.mass_kg * n.powi(3) / 1000.0, 2)
+        );
+    }
     s += &format!("  centre of gravity    {} m\n", vec3(&d.cog_m, 4));
     s += &format!(
         "  axle loads           front {} N ({} %), rear {} N ({} %)\n",
