@@ -394,8 +394,14 @@ pub fn artifacts(d: &Dossier<'_>, html: bool) -> Vec<Artifact> {
 /// A short text of the headline numbers, for the terminal.
 pub fn text(doc: &ReportDoc) -> String {
     let mut s = format!("{}: report\n", doc.tractor);
+    // At least 58 columns; wider where a quantity is (a scale model's).
+    let w = doc
+        .standards
+        .iter()
+        .map(|st| st.quantity.chars().count())
+        .fold(58, usize::max);
     for st in &doc.standards {
-        s += &format!("  {:<58} {:>12}  {}\n", st.quantity, st.value, st.verdict);
+        s += &format!("  {:<w$} {:>12}  {}\n", st.quantity, st.value, st.verdict);
     }
     let skipped: Vec<&EntryDoc> = doc.analyses.iter().filter(|e| e.status != "done").collect();
     for e in skipped {
