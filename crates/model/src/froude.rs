@@ -5,14 +5,15 @@
 //! scenario given at full size (a 3 m bank, the OECD side energy) becomes the
 //! model's by these factors.
 
-/// The factors from full size to a 1:n model.
+/// The factors between full size and a 1:n model, both ways.
 ///
 /// ```
 /// use overturn_model::Froude;
 /// let f = Froude::new(4.0);
 /// assert_eq!(f.length(3.0), 0.75);
 /// assert_eq!(f.time(2.0), 1.0);
-/// assert_eq!(f.energy(256.0), 1.0);
+/// assert_eq!(f.full_size_energy(1.0), 256.0);
+/// assert_eq!(f.full_size_mass(1.0), 64.0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Froude {
@@ -25,12 +26,7 @@ impl Froude {
         Froude { n }
     }
 
-    /// The denominator n.
-    pub fn n(&self) -> f64 {
-        self.n
-    }
-
-    /// A full-size length, m, at the model's scale.
+    /// A full-size length, m, at the model's scale: 1/n.
     pub fn length(&self, x: f64) -> f64 {
         x / self.n
     }
@@ -50,14 +46,24 @@ impl Froude {
         x * self.n.sqrt()
     }
 
-    /// A full-size mass, kg, or force, N: 1/n³.
-    pub fn force(&self, x: f64) -> f64 {
-        x / self.n.powi(3)
+    /// The model's length, m, at full size: n.
+    pub fn full_size_length(&self, x: f64) -> f64 {
+        x * self.n
     }
 
-    /// A full-size energy, J: 1/n⁴.
-    pub fn energy(&self, x: f64) -> f64 {
-        x / self.n.powi(4)
+    /// The model's mass, kg, at full size: n³.
+    pub fn full_size_mass(&self, x: f64) -> f64 {
+        x * self.n.powi(3)
+    }
+
+    /// The model's speed at full size: √n.
+    pub fn full_size_speed(&self, x: f64) -> f64 {
+        x * self.n.sqrt()
+    }
+
+    /// The model's angular rate at full size: 1/√n.
+    pub fn full_size_rate(&self, x: f64) -> f64 {
+        x / self.n.sqrt()
     }
 
     /// The model's energy, J, at full size: n⁴.

@@ -116,7 +116,7 @@ pub fn text(d: &CheckDoc) -> String {
         s += &format!(
             "  scale model          1:{} of a {} t tractor (impact presets and the OECD side energy scaled to it)\n",
             overturn_model::tractor::fmt_num(n),
-            f(d.mass_kg * n.powi(3) / 1000.0, 2)
+            f(overturn_model::Froude::new(n).full_size_mass(d.mass_kg) / 1000.0, 2)
         );
     }
     s += &format!("  centre of gravity    {} m\n", vec3(&d.cog_m, 4));

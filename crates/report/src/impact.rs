@@ -7,7 +7,7 @@ use std::fmt::Write;
 use nalgebra::Vector2;
 use overturn_model::geometry::convex_hull;
 use overturn_model::rollplane::PointKind;
-use overturn_model::STANDARD_GRAVITY;
+use overturn_model::{Froude, STANDARD_GRAVITY};
 use overturn_rollplane::impulse::ImpulseRun;
 use overturn_rollplane::{ImpactEndReason, ImpactEventKind, RollPlaneModel, RollPlaneRun, TerrainProfile};
 use serde::Serialize;
@@ -376,11 +376,14 @@ pub fn document(input: &ImpactInput<'_>, run: &RollPlaneRun, impulse: Option<&Im
             friction_stiffer_than_step: run.stiff_friction_steps,
             contact_stiffer_than_step: run.stiff_contact_steps,
         },
-        scale_model: input.model_scale.map(|n| ScaleModelDoc {
-            ratio: n,
-            full_size_mass_kg: m.mass * n.powi(3),
-            rops_energy_full_size_j: run.rops_energy * n.powi(4),
-            oecd_side_load_energy_full_size_j: oecd_side_energy(m.mass * n.powi(3)),
+        scale_model: input.model_scale.map(|n| {
+            let f = Froude::new(n);
+            ScaleModelDoc {
+                ratio: n,
+                full_size_mass_kg: f.full_size_mass(m.mass),
+                rops_energy_full_size_j: f.full_size_energy(run.rops_energy),
+                oecd_side_load_energy_full_size_j: oecd_side_energy(f.full_size_mass(m.mass)),
+            }
         }),
     }
 }

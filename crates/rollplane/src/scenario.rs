@@ -212,9 +212,9 @@ impl ImpactScenario {
                 velocity,
                 roll_rate,
             } => Start::State {
-                position: position * l,
+                position: position.map(|x| f.length(x)),
                 roll,
-                velocity: velocity * l.sqrt(),
+                velocity: velocity.map(|v| f.speed(v)),
                 roll_rate: f.rate(roll_rate),
             },
         };

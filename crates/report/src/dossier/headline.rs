@@ -2,14 +2,12 @@
 
 use serde::Serialize;
 
-use super::{
-    non_continuous_rolling_slope_deg, not_run_sentence, AnalysisDoc, Dossier, OECD_SIDE_ENERGY_J_PER_KG,
-    OECD_TILT_TABLE_DEG,
-};
+use super::{non_continuous_rolling_slope_deg, not_run_sentence, AnalysisDoc, Dossier, OECD_TILT_TABLE_DEG};
 use crate::impact::ImpactDoc;
 use crate::statics::StaticDoc;
 use crate::text::sig;
 use overturn_model::tractor::fmt_num;
+use overturn_model::Froude;
 
 /// A value per side the tractor falls to.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -240,7 +238,7 @@ pub(crate) fn headline(d: &Dossier<'_>) -> HeadlineDoc {
             Some(AnalysisDoc::Backward(b)) => Some(b.critical_pitch_rate_deg_s),
             _ => None,
         },
-        oecd_side_load_energy_j: OECD_SIDE_ENERGY_J_PER_KG * d.tractor.mass / d.tractor.model_scale.unwrap_or(1.0),
+        oecd_side_load_energy_j: crate::impact::oecd_side_energy_of(d.tractor.mass, d.tractor.model_scale),
         model_scale: d.tractor.model_scale,
         bank_3m: match doc(super::BANK_ID) {
             Some(AnalysisDoc::Impact(i)) => Some(rops(super::BANK_ID, i)),
@@ -389,13 +387,15 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
                     s.left_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     s.right_turn.map_or("—".into(), |v| format!("{v:.1} km/h")),
                     sig(r, 3),
-                    match (h.model_scale, s.left_turn.or(s.right_turn)) {
-                        // Froude similarity: speeds × √n (docs/methods.md §7).
-                        (Some(n), Some(_)) => format!(
+                    match (h.model_scale.map(Froude::new), s.left_turn.or(s.right_turn)) {
+                        // Froude similarity (docs/methods.md §7).
+                        (Some(f), Some(_)) => format!(
                             "; at full size {} left, {} right (R = {} m)",
-                            s.left_turn.map_or("—".into(), |v| format!("{:.1} km/h", v * n.sqrt())),
-                            s.right_turn.map_or("—".into(), |v| format!("{:.1} km/h", v * n.sqrt())),
-                            sig(r * n, 3)
+                            s.left_turn
+                                .map_or("—".into(), |v| format!("{:.1} km/h", f.full_size_speed(v))),
+                            s.right_turn
+                                .map_or("—".into(), |v| format!("{:.1} km/h", f.full_size_speed(v))),
+                            sig(f.full_size_length(r), 3)
                         ),
                         _ => String::new(),
                     }
@@ -430,8 +430,7 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
         Some(r) => StandardDoc {
             quantity: q.into(),
             value: match h.model_scale {
-                // Froude similarity: angular rates ÷ √n at full size.
-                Some(n) => format!("{r:.1}°/s ({:.1}°/s at full size)", r / n.sqrt()),
+                Some(n) => format!("{r:.1}°/s ({:.1}°/s at full size)", Froude::new(n).full_size_rate(r)),
                 None => format!("{r:.1}°/s"),
             },
             source: "backward".into(),
@@ -469,11 +468,11 @@ pub(crate) fn standards(h: &HeadlineDoc, not_run: &dyn Fn(&str) -> Option<String
 /// OECD Code 4 (for a scale model, at its scale and at full size).
 fn rops_energy_rows(h: &HeadlineDoc, missing: &dyn Fn(&str, &str) -> StandardDoc, out: &mut Vec<StandardDoc>) {
     let oecd = h.oecd_side_load_energy_j;
-    let (code4, at_scale, full_size) = match h.model_scale {
+    let froude = h.model_scale.map(Froude::new);
+    let (code4, at_scale) = match h.model_scale {
         None => (
             format!("OECD Code 4: ROPS side-load energy 1.75·M = {} J", sig(oecd, 3)),
             String::new(),
-            1.0,
         ),
         Some(n) => (
             format!(
@@ -482,7 +481,6 @@ fn rops_energy_rows(h: &HeadlineDoc, missing: &dyn Fn(&str, &str) -> StandardDoc
                 sig(oecd, 3)
             ),
             format!(" (Froude-scaled to 1:{})", fmt_num(n)),
-            n.powi(4),
         ),
     };
     for (q, r, id) in [
@@ -500,14 +498,13 @@ fn rops_energy_rows(h: &HeadlineDoc, missing: &dyn Fn(&str, &str) -> StandardDoc
         out.push(match r {
             Some(r) => StandardDoc {
                 quantity: q.clone(),
-                value: if h.model_scale.is_some() {
-                    format!(
+                value: match froude {
+                    Some(f) => format!(
                         "{} J ({} kJ at full size)",
                         sig(r.rops_energy_j, 3),
-                        sig(r.rops_energy_j * full_size / 1000.0, 3)
-                    )
-                } else {
-                    format!("{} J", sig(r.rops_energy_j, 3))
+                        sig(f.full_size_energy(r.rops_energy_j) / 1000.0, 3)
+                    ),
+                    None => format!("{} J", sig(r.rops_energy_j, 3)),
                 },
                 source: id.into(),
                 standard: Some(code4.clone()),

@@ -29,9 +29,6 @@ pub use html::html;
 /// Schema tag of the document.
 pub const SCHEMA: &str = "overturn.report.v1";
 
-/// The side-energy demand of OECD Code 4 (1.75·M J, M in kg), as context.
-pub const OECD_SIDE_ENERGY_J_PER_KG: f64 = 1.75;
-
 /// The lateral stability angle of OECD Codes 6 and 7 on the tilt table, degrees, as context.
 pub const OECD_TILT_TABLE_DEG: f64 = 38.0;
 
